@@ -39,20 +39,28 @@ def eq5_cost_factory(seed: int = 0):
     obstacles = robot + ranges[:, None] * np.stack([np.cos(ang), np.sin(ang)], axis=1)
     theta_goal = np.arctan2(goal[1] - robot[1], goal[0] - robot[0])     # Eq. 6
     a1, a2, a3 = 1.0, 2.0, 0.5
-    m2o = -2.0 * obstacles.T                                            # |p - o|^2 = |p|^2 - 2 p.o + |o|^2
-    o2 = (obstacles * obstacles).sum(axis=1)
+    # |p' - q|^2 = |r - q|^2 + step^2 - 2 step u.(q - r) for the heading's unit vector u, so one
+    # matrix product gives it for every obstacle point q and, in the last column, for the goal
+    cols = np.vstack([obstacles, goal]) - robot
+    B = -2.0 * step * cols.T
+    R = (cols * cols).sum(axis=1) + step * step
+    m = len(obstacles)
 
     def cost(H: np.ndarray) -> np.ndarray:
         th = H[:, 0]
-        p = np.empty((len(th), 2))
-        p[:, 0] = robot[0] + step * np.cos(th)                          # Eq. 1
-        p[:, 1] = robot[1] + step * np.sin(th)                          # Eq. 2
-        g = goal - p
-        d_rg = np.sqrt((g * g).sum(axis=1))                             # Eq. 3
-        d2 = (p @ m2o + o2).min(axis=1) + (p * p).sum(axis=1)
-        d_ro = np.sqrt(np.maximum(d2, 0.0))                             # Eq. 4, nearest of the 360 points
-        return a1 * d_rg + a2 / d_ro + a3 * np.abs(th - theta_goal)     # Eq. 5
-
+        U = np.empty((len(th), 2))
+        np.cos(th, out=U[:, 0])                                         # Eqs. 1-2: p' = p + step u
+        np.sin(th, out=U[:, 1])
+        E = U @ B
+        E += R
+        d_rg = np.sqrt(E[:, m])                                         # Eq. 3
+        d_ro = np.sqrt(np.maximum(E[:, :m].min(axis=1), 0.0))           # Eq. 4, nearest of the 360 points
+        th = th - theta_goal
+        np.abs(th, out=th)
+        th *= a3
+        th += a2 / d_ro
+        th += a1 * d_rg
+        return th                                                       # Eq. 5
     return cost
 
 

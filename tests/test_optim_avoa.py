@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from vulturenav.optim import minimize
+from vulturenav.optim import _avoa_compiled, minimize
 from vulturenav.optim.avoa import levy_sigma, update_archive
 from vulturenav.optim.benchfuncs import ackley, rastrigin, rosenbrock, sphere
 
@@ -103,13 +103,17 @@ def reference_moves(seed, n, d, T, lb, ub, pops, vals):
     return moves
 
 
+ENGINES = ["numpy", "numba"] if _avoa_compiled.AVAILABLE else ["numpy"]
+
+
+@pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("seed, n, d, T", [(0, 6, 3, 40), (1, 10, 1, 10), (2, 2, 4, 25), (3, 15, 2, 60)])
-def test_each_move_follows_the_authors_formulas(seed, n, d, T):
+def test_each_move_follows_the_authors_formulas(seed, n, d, T, engine):
     lb = np.linspace(-3.0, -1.0, d)
     ub = np.linspace(2.0, 6.0, d)
     f = lambda X: ((X - 0.3) ** 2).sum(axis=1) + np.sin(3 * X).sum(axis=1)
     res = minimize(f, np.stack([lb, ub], axis=1), "avoa", pop_size=n, iterations=T, seed=seed,
-                   record=True)
+                   record=True, engine=engine)
     moves = reference_moves(seed, n, d, T, lb, ub, res.population_history, res.values_history)
     for t in range(T - 1):
         np.testing.assert_allclose(res.population_history[t + 1], moves[t], rtol=1e-9, atol=1e-12,
@@ -135,8 +139,9 @@ def test_branches_all_exercised():
 @pytest.mark.slow
 @pytest.mark.parametrize("fun, half, limit", [
     (sphere, 100.0, 1e-100), (rastrigin, 5.12, 1e-8), (ackley, 32.0, 1e-12), (rosenbrock, 30.0, 1e-2)])
-def test_acceptance_d30(fun, half, limit):
-    vals = [minimize(fun, [(-half, half)] * 30, "avoa", pop_size=30, iterations=500, seed=s).fun
+@pytest.mark.parametrize("engine", ENGINES)
+def test_acceptance_d30(fun, half, limit, engine):
+    vals = [minimize(fun, [(-half, half)] * 30, "avoa", pop_size=30, iterations=500, seed=s, engine=engine).fun
             for s in range(10)]
     assert np.mean(vals) < limit, vals
 

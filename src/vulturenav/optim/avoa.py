@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from . import _avoa_compiled as _compiled
 from ._base import evaluate, initial_population, nan_error, register_method
 from .result import OptimizeResult
 
@@ -55,6 +56,7 @@ _IS_P3A = np.array([False, False, True, False, False, False])
 _IS_P2A = np.array([False, False, False, False, True, False])
 _IS_P2B = np.array([False, False, False, False, False, True])
 _BIT = np.array([1, 2, 4, 8, 16, 32], dtype=np.intp)
+_TABLES = np.stack([_ALPHA, _G_F, _G_R, _C_R, _C_1, _W_E2, _W_P3B, _W_P2A])   # for the compiled engine
 _REGION_EDGES = np.array([0.5, 1.0])                                  # |F| < 0.5, < 1, >= 1
 _SCHEDULES: dict = {}
 _THRESHOLDS: dict = {}
@@ -74,6 +76,17 @@ def _schedule(t0, t1, T, gamma):
             _SCHEDULES.clear()
         _SCHEDULES[key] = out
     return out
+
+
+def levy_steps(rng, m, d, levy_beta, sigma):
+    """``m`` Levy steps of dimension ``d`` by Mantegna's method (Eq. 22, without a 0.01 factor)."""
+    z = rng.standard_normal((2, m, d))
+    if levy_beta == 1.5:
+        step = z[0] / np.cbrt(z[1] * z[1])
+    else:
+        step = z[0] / np.abs(z[1]) ** (1.0 / levy_beta)
+    step *= sigma
+    return step
 
 
 def _coefficients(rng, t0, t1, T, n, lb, ub, thresholds, p_best1, gamma, levy_beta, sigma):
@@ -105,12 +118,7 @@ def _coefficients(rng, t0, t1, T, n, lb, ub, thresholds, p_best1, gamma, levy_be
         bits |= b
     if bits & 32:                                                      # Eq. 21: -F * Levy(d)
         p2b = _IS_P2B[code[..., 0]]
-        z = rng.standard_normal((2, int(np.count_nonzero(p2b)), d))
-        if levy_beta == 1.5:                                           # Eq. 22 (Mantegna, no 0.01 factor)
-            step = z[0] / np.cbrt(z[1] * z[1])
-        else:
-            step = z[0] / np.abs(z[1]) ** (1.0 / levy_beta)
-        step *= sigma
+        step = levy_steps(rng, int(np.count_nonzero(p2b)), d, levy_beta, sigma)
         if d > 1:
             G = np.repeat(G, d, axis=2)
         G[p2b] *= step
@@ -185,8 +193,23 @@ def update_archive(v, X, i, fmin, f1, f2, Bv, inf=_INF):
     return f1, f2, False
 
 
+def _use_compiled(engine, authors: bool) -> bool:
+    """Whether this run takes the numba engine: 'auto' does when numba is installed."""
+    if engine == "auto":
+        return authors and _compiled.AVAILABLE
+    if engine == "numpy":
+        return False
+    if engine == "numba":
+        if not _compiled.AVAILABLE:
+            raise ValueError("avoa: engine 'numba' needs numba (pip install \"vulturenav[fast]\")")
+        if not authors:
+            raise ValueError("avoa: engine 'numba' runs variant 'authors' only")
+        return True
+    raise ValueError(f"avoa: engine must be 'auto', 'numpy' or 'numba'; got {engine!r}")
+
+
 def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.8, beta=0.2,
-         gamma=2.5, levy_beta=1.5, variant="authors"):
+         gamma=2.5, levy_beta=1.5, variant="authors", engine="auto"):
     """AVOA solver (see module docstring); called through ``minimize(..., method="avoa")``."""
     if variant not in ("authors", "mealpy"):
         raise ValueError(f"avoa: variant must be 'authors' or 'mealpy'; got {variant!r}")
@@ -199,6 +222,9 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
         thresholds = _THRESHOLDS.setdefault((p1, p3, p2), np.array([p1, p3, p2]))
     p_best1 = alpha / (alpha + beta)                                   # roulette wheel over [alpha, beta]
     sigma = levy_sigma(levy_beta)
+    if _use_compiled(engine, authors):
+        return _compiled.run(fun, lb, ub, n, T, rng, x0, record, thresholds=thresholds, p_best1=p_best1,
+                             gamma=gamma, levy_beta=levy_beta, sigma=sigma)
     X = initial_population(rng, lb, ub, n, x0)
     UB, LB, TINY, INF, ORIGIN = _constants(lb, ub, n)
     # archive of the two guides; the authors' code starts both at the origin (clipped here into the box)
@@ -298,7 +324,7 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
 register_method(
     "avoa", avoa,
     options={"p1": 0.6, "p2": 0.4, "p3": 0.6, "alpha": 0.8, "beta": 0.2, "gamma": 2.5,
-             "levy_beta": 1.5, "variant": "authors"},
+             "levy_beta": 1.5, "variant": "authors", "engine": "auto"},
     description="African Vultures Optimization Algorithm, as the authors' MATLAB code runs it",
     citation="Abdollahzadeh, Gharehchopogh & Mirjalili 2021, Computers & Industrial Engineering 158:107408",
 )

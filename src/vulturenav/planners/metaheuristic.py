@@ -79,6 +79,7 @@ class MetaheuristicOptions(PlannerOptions):
     plan_cell: float = Field(0.4, gt=0, description="cell (m) of the escape's path grid")
     memory_cell: float = Field(0.2, gt=0, description="cell (m) of the static-point memory")
     record: bool = Field(True, description="put the evaluated candidates and costs in Command.info")
+    engine: Literal["auto", "numpy", "numba"] = Field("auto", description="cost (and AVOA) evaluation: compiled by numba when installed ('auto'), or numpy")
 
 
 class _Context:
@@ -137,6 +138,10 @@ class MetaheuristicPlanner(Planner):
         self.turn_limit = lim if lim is not None and lim < math.pi else None  # search the reachable headings only
         self.method_name = o.optimizer or self.method
         self.minimizer = _resolve_optimizer(self.name, self.method_name)
+        self.compiled = _use_compiled(self.name, o.engine)
+        self.optimizer_options = dict(o.optimizer_options)
+        if o.engine != "auto" and "engine" in _method_option_names(self.method_name):
+            self.optimizer_options.setdefault("engine", o.engine)  # one switch for the whole planner
         self.step_len = task.speed * task.dt
         self.r = task.robot_radius
         self.r_eff = task.robot_radius + o.safety_margin
@@ -339,6 +344,8 @@ class MetaheuristicPlanner(Planner):
 
     def _cost_function(self, ctx: _Context):
         """The population cost of Eq. 5 (plus the feasibility penalty) as one vectorised function."""
+        if self.compiled:
+            return _compiled_cost_function(ctx, self.task.dt)
         U_buf = self._U
         cos, sin, sqrt, minimum, maximum, remainder, absolute = (
             np.cos, np.sin, np.sqrt, np.minimum, np.maximum, np.remainder, np.abs)
@@ -391,7 +398,7 @@ class MetaheuristicPlanner(Planner):
         fun = self._cost_function(ctx)
         bounds = self.search_bounds if self.turn_limit is None else [(-self.turn_limit, self.turn_limit)]
         res = self.minimizer(fun, bounds, self.method_name, pop_size=self.pop_size,
-                             iterations=self.iterations, seed=self.rng, **self.options.optimizer_options)
+                             iterations=self.iterations, seed=self.rng, **self.optimizer_options)
         heading, best = float(res.x[0]) + ctx.base, float(res.fun)
         speed = None
         if best >= PENALTY:  # no feasible heading among the candidates: search a dense fan once
@@ -440,6 +447,71 @@ def _outside(p: np.ndarray, s: float, U: np.ndarray, bounds, r: float) -> np.nda
     x = p[0] + s * U[:, 0]
     y = p[1] + s * U[:, 1]
     return (x < xmin + r) | (x > xmax - r) | (y < ymin + r) | (y > ymax - r)
+
+
+def _compiled_cost_function(ctx: _Context, dt: float):
+    """The cost of ``_cost_function`` as one numba call per population (planners/_cost_kernel.py).
+
+    It also offers the compiled AVOA engine the hook ``_avoa_fused``, which runs every iteration of
+    the optimisation, cost included, in a single compiled call (same result as the iteration loop).
+    """
+    from vulturenav.planners._cost_kernel import avoa_eq5, eq5_cost
+
+    hasb = ctx.bounds is not None
+    xmin, ymin, xmax, ymax = ctx.bounds if hasb else (0.0, 0.0, 0.0, 0.0)
+    e = ctx.r_eff
+    if ctx.mov is not None:
+        qx, qy, vx, vy, horizon, thr = ctx.mov
+        mov = np.stack((qx, qy, vx, vy, thr))
+    else:
+        horizon, mov = 0.0, _NO_MOVING
+    par = np.array((ctx.base, ctx.m, ctx.mn, ctx.lo2, ctx.hi2, ctx.r, ctx.a2, ctx.a3, ctx.ref,
+                    ctx.a2 / (ctx.hi2 ** 0.5 - ctx.r), ctx.s, horizon, ctx.pos[0], ctx.pos[1],
+                    xmin + e, ymin + e, xmax - e, ymax - e, float(hasb), PENALTY))   # order: _cost_kernel.PAR
+    B, R, K, log = ctx.B, ctx.R, ctx.K, ctx.log
+    empty = np.empty
+
+    def fun(X: np.ndarray) -> np.ndarray:
+        n = X.shape[0]
+        th, cost = empty(n), empty(n)
+        eq5_cost(X, B, R, K, mov, par, th, cost)
+        if log is not None:
+            log.append((th, cost))
+        return cost
+
+    def fused(X0, Bv, state, code, CO, G, DL, bits, lb, ub, tiny, history):
+        T = history.shape[0]
+        n, d = X0.shape
+        pops = empty((T, n, d))
+        pops[0] = X0
+        th, cost = empty((T, n)), empty((T, n))
+        bad = avoa_eq5(pops, Bv, state, code, CO, G, DL, bits, lb, ub, tiny, history, th, cost, B, R, K, mov, par)
+        if log is not None:
+            log.append((th.ravel(), cost.ravel()))
+        return bad, pops, cost
+
+    fun._avoa_fused = fused
+    return fun
+
+
+_NO_MOVING = np.empty((5, 0))
+
+
+def _use_compiled(planner: str, engine: str) -> bool:
+    """Whether the cost runs compiled: 'auto' when numba is installed; 'numba' insists on it."""
+    from vulturenav.optim._avoa_compiled import AVAILABLE
+
+    if engine == "numba" and not AVAILABLE:
+        raise PlannerOptionError(f"planner '{planner}': option 'engine': 'numba' needs numba "
+                                 "(pip install \"vulturenav[fast]\")")
+    return engine == "numba" or (engine == "auto" and AVAILABLE)
+
+
+def _method_option_names(method: str) -> set[str]:
+    """Names of the options the registered optimizer ``method`` accepts."""
+    from vulturenav.optim import method_options
+
+    return set(method_options(method))
 
 
 def _resolve_optimizer(planner: str, method: str):
