@@ -4,6 +4,7 @@
     paper's Eq. 5 (alpha1 dRG + alpha2 / dRO + alpha3 |theta - theta_goal|) over 360 obstacle points;
 (b) the standard problem: d = 30, pop 30, 500 iterations, sphere on [-100, 100]^30.
 Also the per-call overhead of minimize() for every method at the planner size with a trivial objective.
+AVOA runs with both engines when numba is installed (the ``fast`` extra): they give identical results.
 
     python benchmarks/optimizers.py [--quick]
 
@@ -18,7 +19,7 @@ import time
 
 import numpy as np
 
-from vulturenav.optim import methods, minimize
+from vulturenav.optim import _avoa_compiled, methods, minimize
 from vulturenav.optim.benchfuncs import sphere
 
 try:
@@ -26,6 +27,9 @@ try:
     from mealpy import FloatVar
 except ImportError:                                   # optional extra: pip install -e ".[mealpy]"
     _MEALPY_AVOA = None
+
+
+ENGINES = ("numpy", "numba") if _avoa_compiled.AVAILABLE else ("numpy",)   # numba: pip install ".[fast]"
 
 
 def eq5_cost_factory(seed: int = 0):
@@ -101,6 +105,10 @@ def main() -> None:
         t = median_time(lambda m=m: minimize(trivial, [(-5.0, 5.0)], m, pop_size=10, iterations=10, seed=rng),
                         300 if q else 3000)
         print(f"  {m:7s} {t * 1e6:8.1f} us")
+    for engine in ENGINES:
+        t = median_time(lambda e=engine: minimize(trivial, [(-5.0, 5.0)], pop_size=10, iterations=10, seed=rng,
+                                                  engine=e), 300 if q else 3000)
+        print(f"  avoa, engine {engine:5s}: {t * 1e6:8.1f} us")
     t_int = median_time(lambda: minimize(trivial, [(-5.0, 5.0)], pop_size=10, iterations=10, seed=1),
                         300 if q else 3000)
     print(f"  avoa with seed=int (creates a Generator per call): {t_int * 1e6:.1f} us")
@@ -108,26 +116,33 @@ def main() -> None:
     # ---- (a) planner-sized problem ----
     cost = eq5_cost_factory()
     t_cost = median_time(lambda: cost(np.zeros((10, 1))), 1000)
-    ours_a = median_time(lambda: minimize(cost, [(-5.0, 5.0)], "avoa", pop_size=10, iterations=10, seed=rng),
-                         300 if q else 2000)
     print(f"\n(a) d=1, pop 10, 10 it, Eq. 5 cost over 360 points (one cost call on 10 headings: "
           f"{t_cost * 1e6:.1f} us)")
-    print(f"  vulturenav avoa : {ours_a * 1e3:8.3f} ms")
+    ours_a = {}
+    for engine in ENGINES:
+        ours_a[engine] = median_time(lambda e=engine: minimize(cost, [(-5.0, 5.0)], "avoa", pop_size=10,
+                                                               iterations=10, seed=rng, engine=e),
+                                     300 if q else 2000)
+        print(f"  vulturenav avoa, engine {engine:5s}: {ours_a[engine] * 1e3:8.3f} ms")
     if _MEALPY_AVOA is not None:
         th = mealpy_solver(cost, [-5.0], [5.0], 10, 10, 0)
         theirs_a = median_time(th, 20 if q else 100, warmup=2)
-        print(f"  mealpy AVOA     : {theirs_a * 1e3:8.3f} ms   ratio {theirs_a / ours_a:6.1f}x")
+        ratios = "   ".join(f"{e} {theirs_a / t:5.1f}x" for e, t in ours_a.items())
+        print(f"  mealpy AVOA                : {theirs_a * 1e3:8.3f} ms   ratio mealpy / ours: {ratios}")
 
     # ---- (b) standard problem ----
     B = [(-100.0, 100.0)] * 30
-    ours_b = median_time(lambda: minimize(sphere, B, "avoa", pop_size=30, iterations=500, seed=rng),
-                         5 if q else 15, warmup=1)
     print("\n(b) d=30, pop 30, 500 it, sphere")
-    print(f"  vulturenav avoa : {ours_b * 1e3:8.1f} ms")
+    ours_b = {}
+    for engine in ENGINES:
+        ours_b[engine] = median_time(lambda e=engine: minimize(sphere, B, "avoa", pop_size=30, iterations=500,
+                                                               seed=rng, engine=e), 5 if q else 15, warmup=1)
+        print(f"  vulturenav avoa, engine {engine:5s}: {ours_b[engine] * 1e3:8.1f} ms")
     if _MEALPY_AVOA is not None:
         th = mealpy_solver(sphere, [-100.0] * 30, [100.0] * 30, 30, 500, 0)
         theirs_b = median_time(th, 3 if q else 5, warmup=1)
-        print(f"  mealpy AVOA     : {theirs_b * 1e3:8.1f} ms   ratio {theirs_b / ours_b:6.1f}x")
+        ratios = "   ".join(f"{e} {theirs_b / t:5.1f}x" for e, t in ours_b.items())
+        print(f"  mealpy AVOA                : {theirs_b * 1e3:8.1f} ms   ratio mealpy / ours: {ratios}")
     else:
         print("  (mealpy not installed: pip install -e \".[mealpy]\")")
     print(f"\nload average now: {os.getloadavg()[0]:.2f}")

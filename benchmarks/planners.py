@@ -23,7 +23,7 @@ import time
 
 import numpy as np
 
-from vulturenav.optim import methods, register_method
+from vulturenav.optim import _avoa_compiled, methods, register_method
 from vulturenav.optim.result import OptimizeResult
 from vulturenav.planners import make_planner
 from vulturenav.planners.base import Planner
@@ -75,15 +75,17 @@ class CpuTimed(Planner):
 def decision_times(planner: str, scene: str, seeds, **options):
     """Wall-clock and CPU times (ms) of every decision, and a mask of those that ran the optimizer."""
     scenario = load_scenario(scene)
-    wall, cpu, opt, optimizer = [], [], [], []
+    wall, cpu, opt, optimizer, escape = [], [], [], [], []
     for seed in seeds:
         timed = CpuTimed(make_planner(planner, options))
         ep = simulate(scenario, timed, seed=seed)
         wall.append(ep.planner_ms)
         cpu.append(np.array(timed.cpu_ms[: len(ep.planner_ms)]))
         opt.append(np.array([bool(i) and i["mode"] not in ("straight", "gave_up") for i in ep.infos]))
+        escape.append(np.array([bool(i) and i["mode"].startswith("escape") for i in ep.infos]))
         optimizer.append(np.array(timed.optimizer_ms))
     decision_times.optimizer_ms = np.concatenate(optimizer)
+    decision_times.escape = np.concatenate(escape)
     return np.concatenate(wall), np.concatenate(cpu), np.concatenate(opt)
 
 
@@ -100,6 +102,7 @@ def main(argv=None) -> int:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, {platform.machine()}, "
           f"{os.cpu_count()} CPUs, load average {load:.1f} at start")
+    print(f"engine: {'numba (compiled cost and AVOA)' if _avoa_compiled.AVAILABLE else 'numpy (numba not installed)'}")
     print("wall = time.perf_counter around plan() (as the simulator records it); cpu = thread CPU time")
     print(f"\nplan() time per decision, ms (median / p95), seeds 0-{args.seeds - 1}")
     print(f"{'planner':8} {'scene':24} {'wall, all':>17} {'cpu, all':>17} {'cpu, optimizer steps':>21} {'opt':>4}")
@@ -117,19 +120,19 @@ def main(argv=None) -> int:
     if "mealpy-avoa" not in methods():
         register_method("mealpy-avoa", mealpy_avoa, description="mealpy OriginalAVOA (benchmark only)")
     print(f"\navoa planner: vulturenav.optim AVOA vs mealpy 3 OriginalAVOA, seeds 0-{args.mealpy_seeds - 1}, cpu ms")
-    print(f"{'scene':24} {'optimizer':11} {'all decisions':>17} {'optimizer steps':>17} {'minimize() call':>17}")
+    print(f"{'scene':24} {'optimizer':11} {'all decisions':>17} {'optimizer steps':>17} {'  of which escape':>17} "
+          f"{'  not escaping':>17} {'minimize() call':>17}")
     for scene in SCENES:
-        _, ours, ours_opt = decision_times("avoa", scene, range(args.mealpy_seeds))
-        ours_min = decision_times.optimizer_ms
-        _, theirs, theirs_opt = decision_times("avoa", scene, range(args.mealpy_seeds), optimizer="mealpy-avoa")
-        theirs_min = decision_times.optimizer_ms
-        print(f"{scene:24} {'vulturenav':11} {stats(ours):>17} {stats(ours[ours_opt]):>17} {stats(ours_min):>17}")
-        print(f"{scene:24} {'mealpy':11} {stats(theirs):>17} {stats(theirs[theirs_opt]):>17} {stats(theirs_min):>17}")
-        r_all = np.median(theirs) / np.median(ours)
-        r_opt = np.median(theirs[theirs_opt]) / np.median(ours[ours_opt])
-        r_min = np.median(theirs_min) / np.median(ours_min)
-        print(f"{scene:24} ratio mealpy / vulturenav (medians): {r_all:.1f}x all decisions, "
-              f"{r_opt:.1f}x optimizer steps, {r_min:.1f}x the optimizer call alone", flush=True)
+        rows = {}
+        for label, options in (("vulturenav", {}), ("mealpy", {"optimizer": "mealpy-avoa"})):
+            _, cpu, opt = decision_times("avoa", scene, range(args.mealpy_seeds), **options)
+            esc = decision_times.escape
+            rows[label] = (cpu, cpu[opt], cpu[opt & esc], cpu[opt & ~esc], decision_times.optimizer_ms)
+            print(f"{scene:24} {label:11} " + " ".join(f"{stats(x):>17}" for x in rows[label]))
+        ratios = [np.median(t) / np.median(o) if len(o) and len(t) else float("nan")
+                  for o, t in zip(rows["vulturenav"], rows["mealpy"])]
+        print(f"{scene:24} {'ratio':11} " + " ".join(f"{r:>16.1f}x" for r in ratios), flush=True)
+    print("ratio = mealpy median / vulturenav median; the optimizer steps are where the two differ")
     return 0
 
 

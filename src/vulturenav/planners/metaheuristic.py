@@ -99,6 +99,7 @@ class _Context:
         "m",
         "mn",
         "mov",
+        "mov_rows",
         "pos",
         "r",
         "r_eff",
@@ -184,13 +185,13 @@ class MetaheuristicPlanner(Planner):
         p = obs.position
         static_pts, mov_pts, mov_vel = self._sense(obs)
         target = obs.target
-        shift = float(np.hypot(*(target - self.prev_target)))
+        shift = math.hypot(target[0] - self.prev_target[0], target[1] - self.prev_target[1])
         self.target_vel = 0.5 * self.target_vel + 0.5 * (target - self.prev_target) / self.task.dt
         self.prev_target = target.copy()
         goal = self._intercept(p, target) if o.intercept else target
         mode = "optimize"
         if self.escape is not None:
-            self.escape.update(float(np.hypot(*(target - p))), shift)
+            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift)
             if self.escape.active:
                 sub = self.escape.goal(lambda: self.memory.occupied(obs.step), self.memory.version,
                                        obs.step, p, target, self._seen)
@@ -302,7 +303,7 @@ class MetaheuristicPlanner(Planner):
             d = static_pts - p
             rho2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
         near = rho2 < (s + self.r_eff) ** 2
-        mn = int(near.sum())
+        mn = int(np.count_nonzero(near))
         if 0 < mn < len(d):
             order = np.argsort(~near, kind="stable")
             d, rho2 = d[order], rho2[order]
@@ -312,8 +313,12 @@ class MetaheuristicPlanner(Planner):
         a1sq = o.alpha1 * o.alpha1
         cols = np.concatenate((d, qm, a1sq * g[None, :]))
         ctx.B = (2.0 * s) * cols.T
-        ctx.R = np.concatenate((rho2, (qm * qm).sum(axis=1), [a1sq * float(g @ g)])) + s * s
-        ctx.R[-1] = a1sq * (float(g @ g) + s * s)
+        nd, nq = len(d), len(qm)
+        ctx.R = R = np.empty(nd + nq + 1)  # |q - p|² + s² per column (see the docstring)
+        np.add(rho2, s * s, out=R[:nd])
+        if nq:
+            np.add((qm * qm).sum(axis=1), s * s, out=R[nd:-1])
+        R[-1] = a1sq * (float(g @ g) + s * s)
         # a point already closer than r + margin (noise, a moving obstacle that came close) must not
         # forbid every heading: then a step is infeasible only if it brings the point closer still
         thr = np.minimum(self.r_eff * self.r_eff, rho2[:mn] * (1.0 - 1e-9))
@@ -331,12 +336,15 @@ class MetaheuristicPlanner(Planner):
         ctx.base = obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0)
         ctx.ref = (obs.heading if o.heading_term == "turn" else gb) - math.pi
         ctx.pos = p
-        ctx.mov = None
+        ctx.mov = ctx.mov_rows = None
         if len(mov_pts):
             rel = mov_pts - p
-            dt = self.task.dt
-            thr = np.minimum(self.r_eff * self.r_eff, (rel * rel).sum(axis=1) * (1.0 - 1e-9))
-            ctx.mov = (rel[:, 0], rel[:, 1], mov_vel[:, 0] * dt, mov_vel[:, 1] * dt, float(o.horizon), thr)
+            rows = np.empty((5, len(rel)))  # relative x, y, per-step vx, vy, contact threshold
+            rows[:2] = rel.T
+            np.multiply(mov_vel.T, self.task.dt, out=rows[2:4])
+            np.minimum(self.r_eff * self.r_eff, (rel * rel).sum(axis=1) * (1.0 - 1e-9), out=rows[4])
+            ctx.mov = (rows[0], rows[1], rows[2], rows[3], float(o.horizon), rows[4])
+            ctx.mov_rows = rows
         ctx.bounds = self.task.bounds if near_bounds else None
         ctx.a2, ctx.a3 = (o.escape_alpha2 if escaping else o.alpha2), o.alpha3
         ctx.log = [] if o.record else None
@@ -455,14 +463,16 @@ def _compiled_cost_function(ctx: _Context, dt: float):
     It also offers the compiled AVOA engine the hook ``_avoa_fused``, which runs every iteration of
     the optimisation, cost included, in a single compiled call (same result as the iteration loop).
     """
-    from vulturenav.planners._cost_kernel import avoa_eq5, eq5_cost
-
+    global _KERNELS
+    if _KERNELS is None:
+        from vulturenav.planners import _cost_kernel
+        _KERNELS = (_cost_kernel.avoa_eq5, _cost_kernel.eq5_cost)
+    avoa_eq5, eq5_cost = _KERNELS
     hasb = ctx.bounds is not None
     xmin, ymin, xmax, ymax = ctx.bounds if hasb else (0.0, 0.0, 0.0, 0.0)
     e = ctx.r_eff
     if ctx.mov is not None:
-        qx, qy, vx, vy, horizon, thr = ctx.mov
-        mov = np.stack((qx, qy, vx, vy, thr))
+        horizon, mov = ctx.mov[4], ctx.mov_rows
     else:
         horizon, mov = 0.0, _NO_MOVING
     par = np.array((ctx.base, ctx.m, ctx.mn, ctx.lo2, ctx.hi2, ctx.r, ctx.a2, ctx.a3, ctx.ref,
@@ -495,6 +505,7 @@ def _compiled_cost_function(ctx: _Context, dt: float):
 
 
 _NO_MOVING = np.empty((5, 0))
+_KERNELS = None  # (avoa_eq5, eq5_cost), imported on first use: importing numba takes 0.3 s
 
 
 def _use_compiled(planner: str, engine: str) -> bool:
