@@ -19,7 +19,9 @@ class StaticMemory:
     """Occupancy grid of remembered static obstacle points (see the module docstring).
 
     The per-cell arrays are flat (index ``ix * ny + iy``) so that one index array addresses them;
-    ``count2`` and ``last2`` are 2-D views of the same memory for window queries.
+    ``count2``, ``last2`` and ``occ2`` are 2-D views of the same memory for window queries.
+    ``occ`` mirrors ``count > 0`` (kept by :meth:`add` and :meth:`clear`): the bool grid is cheaper
+    to scan.
     """
 
     def __init__(self, bounds, cell: float, pad: float, recent: int = 3):
@@ -32,12 +34,15 @@ class StaticMemory:
         self.nx = int(np.ceil((xmax - xmin + 2 * pad) / cell)) + 1
         self.ny = int(np.ceil((ymax - ymin + 2 * pad) / cell)) + 1
         self.hi = np.array([self.nx - 1, self.ny - 1])
+        self._stride = np.array([self.ny, 1], dtype=np.intp)  # (ix, iy) @ stride = flat index
         n = self.nx * self.ny
         self.count = np.zeros(n, dtype=np.int32)
         self.last = np.full(n, -(10**6), dtype=np.int32)
         self.sx = np.zeros(n)
         self.sy = np.zeros(n)
+        self.occ = np.zeros(n, dtype=bool)
         self.count2 = self.count.reshape(self.nx, self.ny)
+        self.occ2 = self.occ.reshape(self.nx, self.ny)
         self.last2 = self.last.reshape(self.nx, self.ny)
         self.recent = int(recent)
         self.version = 0  # bumped whenever a cell becomes occupied or is cleared
@@ -47,7 +52,7 @@ class StaticMemory:
         a = ((points - self.origin) * self.inv).astype(np.intp)
         np.maximum(a, 0, out=a)
         np.minimum(a, self.hi, out=a)
-        return a[:, 0] * self.ny + a[:, 1]
+        return a @ self._stride
 
     def add(self, points: np.ndarray, step: int) -> None:
         """Record static hit points (n, 2) seen at ``step``: one count per cell and step.
@@ -58,8 +63,9 @@ class StaticMemory:
         if not len(points):
             return
         k = self.flat(points)
-        if not self.count[k].all():
+        if not self.occ[k].all():
             self.version += 1
+            self.occ[k] = True
         self.count[k] += 1
         self.last[k] = step
         self.sx[k] += points[:, 0]
@@ -81,11 +87,10 @@ class StaticMemory:
     def query(self, center: np.ndarray, radius: float, step: int) -> tuple[np.ndarray, np.ndarray]:
         """Remembered points within the square around ``center``: (points (m, 2), flat cell indices)."""
         wx, wy = self.window(center, radius)
-        ii, jj = np.nonzero(self.count2[wx, wy])
-        ii += wx.start
-        ii *= self.ny
-        ii += jj
-        k = ii + wy.start
+        k, jj = np.nonzero(self.occ2[wx, wy])
+        k *= self.ny
+        k += jj
+        k += wx.start * self.ny + wy.start
         n = self.count[k]
         if n.min(initial=2) < 2:  # drop the cells hit once, long ago
             keep = (n >= 2) | (self.last[k] >= step - self.recent)
@@ -99,6 +104,7 @@ class StaticMemory:
         """Forget the given cells (flat indices)."""
         if len(k):
             self.count[k] = 0
+            self.occ[k] = False
             self.sx[k] = 0.0
             self.sy[k] = 0.0
             self.version += 1
@@ -123,9 +129,10 @@ def carve(points: np.ndarray, position: np.ndarray, angles: np.ndarray, ranges: 
         k *= nb / (2 * np.pi)
         k0 = np.mod(k, nb).astype(np.intp)  # the beam just before the point; k0 + 1 the one after
         np.minimum(k0, nb - 1, out=k0)
-        ring = np.append(ranges, ranges[0])
-        beyond = np.minimum(ring[k0], ring[k0 + 1]) > dist + margin
-        return beyond & (dist < max_range - margin), d, dist
+        # the beam after the last one is the first: wrap instead of appending ranges[0]
+        beyond = np.minimum(ranges[k0], ranges.take(k0 + 1, mode="wrap")) > dist + margin
+        beyond &= dist < max_range - margin
+        return beyond, d, dist
     step = (angles[-1] - angles[0]) / (nb - 1)
     k = np.mod(np.arctan2(d[:, 1], d[:, 0]) - angles[0], 2 * np.pi) / step
     k0 = k.astype(np.intp)

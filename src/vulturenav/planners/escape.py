@@ -100,11 +100,38 @@ class MapGuidance:
         self.bounds = tuple(float(b) for b in bounds)
         self.path: np.ndarray | None = None
         self.inflation_used: float | None = None
+        self._geom = None  # (path, x, y, segment lengths) of the path they were computed for
+        self._near = None  # (path, x, y, nearest index, its distance) of the last position asked about
+        self._ahead = None  # (path, nearest index, lookahead, sub-goal index) of the last sub-goal
 
     def _cell_of(self, p: np.ndarray, shape, cell: float) -> tuple[int, int]:
-        i = int(np.clip((p[0] - self.x0) / cell, 0, shape[0] - 1))
-        j = int(np.clip((p[1] - self.y0) / cell, 0, shape[1] - 1))
+        i = int(min(max((p[0] - self.x0) / cell, 0), shape[0] - 1))
+        j = int(min(max((p[1] - self.y0) / cell, 0), shape[1] - 1))
         return i, j
+
+    def _path_geometry(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The current path's x and y (contiguous) and its segment lengths, computed once per path."""
+        g = self._geom
+        if g is None or g[0] is not self.path:
+            px, py = self.path[:, 0].copy(), self.path[:, 1].copy()
+            g = self._geom = (self.path, px, py, np.hypot(np.diff(px), np.diff(py)))
+        return g[1], g[2], g[3]
+
+    def _nearest(self, position: np.ndarray) -> tuple[int, float]:
+        """Index of the current path's point nearest to ``position`` and its distance.
+
+        distance_to_path, blocked and subgoal all ask this for the same position in one step, so
+        the answer for the last (path, position) is kept.
+        """
+        x, y = float(position[0]), float(position[1])
+        c = self._near
+        if c is not None and c[0] is self.path and c[1] == x and c[2] == y:
+            return c[3], c[4]
+        px, py, _ = self._path_geometry()
+        d = np.hypot(px - x, py - y)
+        i = int(d.argmin())
+        self._near = (self.path, x, y, i, float(d[i]))
+        return i, self._near[4]
 
     def _inside(self, shape, shrink: float, cell: float) -> np.ndarray:
         """Cells whose centre lies inside the bounds shrunk by ``shrink``."""
@@ -166,27 +193,34 @@ class MapGuidance:
         """The point of the current path ``lookahead`` ahead of its point nearest to ``position``."""
         if self.path is None or not len(self.path):
             return None
-        d = np.hypot(*(self.path - position).T)
-        i = int(d.argmin())
-        seg = np.hypot(*np.diff(self.path[i:], axis=0).T)
-        ahead = np.searchsorted(np.cumsum(seg), lookahead)
-        return self.path[min(i + int(ahead) + 1, len(self.path) - 1)]
+        i, _ = self._nearest(position)
+        c = self._ahead
+        if c is None or c[0] is not self.path or c[1] != i or c[2] != lookahead:
+            seg = self._path_geometry()[2][i:]
+            ahead = int(np.cumsum(seg).searchsorted(lookahead))
+            c = self._ahead = (self.path, i, lookahead, min(i + ahead + 1, len(self.path) - 1))
+        return self.path[c[3]]
 
     def blocked(self, points: np.ndarray, position: np.ndarray, ahead: float) -> bool:
         """True when a point lies on the next ``ahead`` metres of the path (closer than its inflation)."""
         if self.path is None or not len(points):
             return False
-        i = int(np.hypot(*(self.path - position).T).argmin())
-        seg = self.path[i: i + int(ahead / self.cell) + 2]
+        i, _ = self._nearest(position)
+        px, py, _ = self._path_geometry()
+        stop = i + int(ahead / self.cell) + 2
         tol = max((self.inflation_used or 0.0) - 1.5 * self.cell, 0.25 * self.radius)  # beyond rounding
-        d2 = ((seg[:, None, :] - points[None, :, :]) ** 2).sum(axis=2)
+        d2 = np.subtract.outer(px[i:stop], points[:, 0])
+        d2 *= d2
+        dy = np.subtract.outer(py[i:stop], points[:, 1])
+        dy *= dy
+        d2 += dy
         return bool(d2.min() < tol * tol)
 
     def distance_to_path(self, position: np.ndarray) -> float:
         """Distance from ``position`` to the current path (inf without a path)."""
         if self.path is None or not len(self.path):
             return np.inf
-        return float(np.hypot(*(self.path - position).T).min())
+        return self._nearest(position)[1]
 
 
 class EscapeMode:

@@ -34,7 +34,7 @@ def cluster_scan(points: np.ndarray, beam_index: np.ndarray, n_beams: int, gap: 
     brk |= (beam_index[1:] - beam_index[:-1]) != 1
     labels = np.empty(n, dtype=np.intp)
     labels[0] = 0
-    np.cumsum(brk, out=labels[1:])
+    np.add.accumulate(brk, dtype=np.intp, out=labels[1:])  # cumsum, without a buffered bool -> int cast
     k = int(labels[-1]) + 1
     seam = full_circle and k > 1 and beam_index[0] == 0 and beam_index[-1] == n_beams - 1
     if seam and math.dist(points[0], points[-1]) <= gap:  # the run crosses the scan's seam
@@ -63,22 +63,28 @@ class HitHistory:
         self.nx = int(np.ceil((xmax - xmin + 2 * pad) * self.inv)) + 3
         self.ny = int(np.ceil((ymax - ymin + 2 * pad) * self.inv)) + 3
         self.grid = np.zeros(self.nx * self.ny, dtype=bool)  # flat, row-major (ix * ny + iy)
+        self.hit = np.zeros(self.nx * self.ny, dtype=bool)  # the cells hit themselves (not dilated)
         self._ring = (np.arange(-1, 2)[:, None] * self.ny + np.arange(-1, 2)[None, :]).ravel()
         self.origin = np.array([self.x0, self.y0])
         self.hi = np.array([self.nx - 2, self.ny - 2])
+        self._stride = np.array([self.ny, 1], dtype=np.intp)  # (ix, iy) @ stride = flat index
 
     def _flat(self, points: np.ndarray) -> np.ndarray:
         """Flat cell index of each point (kept one cell away from the grid's edge)."""
         a = ((points - self.origin) * self.inv).astype(np.intp)
         np.maximum(a, 1, out=a)
         np.minimum(a, self.hi, out=a)
-        return a[:, 0] * self.ny + a[:, 1]
+        return a @ self._stride
 
     def seen_then_mark(self, points: np.ndarray) -> np.ndarray:
         """True for points within about one cell of an earlier hit; then remember these hits (dilated)."""
         flat = self._flat(points)
         seen = self.grid[flat]
-        self.grid[(flat[:, None] + self._ring).ravel()] = True
+        # a cell hit before had its neighbourhood marked then: only the newly hit cells need marking
+        new = flat[~self.hit[flat]]
+        if len(new):
+            self.hit[new] = True
+            self.grid[new[:, None] + self._ring] = True
         return seen
 
 
@@ -115,13 +121,14 @@ class Tracker:
         labels, k = cluster_scan(points, beam_index, n_beams, self.gap, full_circle)
         cnt = np.bincount(labels, minlength=k)
         persistent = np.bincount(labels, weights=seen, minlength=k) / cnt
+        candidate = persistent < self.persistence  # only a cluster that is not where hits were can move
+        if not candidate.any():  # nothing can move: keep no tracks (a track needs an unexplained cluster to start)
+            self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
+            return Clusters(labels, np.zeros((0, 2)), np.zeros((k, 2)), np.zeros(k, dtype=bool), np.zeros(n, bool))
+        cent, _ = cluster_stats(points, labels, k)
         vel = np.zeros((k, 2))
         moving = np.zeros(k, dtype=bool)
-        candidate = persistent < self.persistence  # only a cluster that is not where hits were can move
-        cent = self.prev_c
-        if candidate.any():
-            cent, _ = cluster_stats(points, labels, k)
-        if len(self.prev_c) and candidate.any():
+        if len(self.prev_c):
             d = np.hypot(cent[:, None, 0] - self.prev_c[None, :, 0], cent[:, None, 1] - self.prev_c[None, :, 1])
             j = d.argmin(axis=1)
             matched = d[np.arange(k), j] <= self.gate
@@ -132,8 +139,5 @@ class Tracker:
             vel = np.where(matched[:, None], ema, 0.0)
             moving = candidate & matched & (np.hypot(vel[:, 0], vel[:, 1]) > self.speed_threshold)
             vel[~candidate] = 0.0
-        if candidate.any():
-            self.prev_c, self.prev_v = cent, vel
-        else:  # nothing can move: keep no tracks (a track needs an unexplained cluster to start)
-            self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
-        return Clusters(labels, cent if candidate.any() else np.zeros((0, 2)), vel, moving, moving[labels])
+        self.prev_c, self.prev_v = cent, vel
+        return Clusters(labels, cent, vel, moving, moving[labels])
