@@ -23,6 +23,8 @@ the progress steps are finite in number.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 from scipy import ndimage
 from scipy.sparse import csr_matrix
@@ -59,9 +61,15 @@ def _pool(occ: np.ndarray, f: int) -> np.ndarray:
     if f == 1:
         return occ
     nx, ny = occ.shape
-    px, py = (-nx) % f, (-ny) % f
-    occ = np.pad(occ, ((0, px), (0, py)))
-    return occ.reshape(occ.shape[0] // f, f, occ.shape[1] // f, f).any(axis=(1, 3))
+    padded = np.zeros((nx + (-nx) % f, ny + (-ny) % f), dtype=bool)
+    padded[:nx, :ny] = occ
+    rows = padded[0::f].copy()  # OR of strided slices: much cheaper than any() over a 4-D view
+    for r in range(1, f):
+        rows |= padded[r::f]
+    out = rows[:, 0::f].copy()
+    for r in range(1, f):
+        out |= rows[:, r::f]
+    return out
 
 
 def _disc(radius_cells: int) -> np.ndarray:
@@ -71,21 +79,59 @@ def _disc(radius_cells: int) -> np.ndarray:
     return x * x + y * y <= r * r + r
 
 
+def _dilate(occ: np.ndarray, structure: np.ndarray) -> np.ndarray:
+    """Binary dilation by a symmetric, odd-sized structuring element, empty outside the grid.
+
+    The same cells as ``ndimage.binary_dilation(occ, structure)``, as an OR of shifted copies.
+    """
+    r, s = structure.shape[0] // 2, structure.shape[1] // 2
+    nx, ny = occ.shape
+    padded = np.zeros((nx + 2 * r, ny + 2 * s), dtype=bool)
+    padded[r:r + nx, s:s + ny] = occ
+    out = np.zeros_like(occ)
+    for dx, dy in zip(*np.nonzero(structure)):
+        out |= padded[dx:dx + nx, dy:dy + ny]
+    return out
+
+
+@lru_cache(maxsize=4)
+def _grid_edges(nx: int, ny: int, diagonal: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Column and weight of every possible edge of an (nx, ny) grid, flat as (cell, edge) (cached).
+
+    Each cell's edges go to higher flat indices, in ascending column order:
+    +1 (0, 1), +ny-1 (1, -1), +ny (1, 0), +ny+1 (1, 1); 4-connected: +1 and +ny only.
+    """
+    step, weight = ([1, ny - 1, ny, ny + 1], [1.0, _SQRT2, 1.0, _SQRT2]) if diagonal else ([1, ny], [1.0, 1.0])
+    cols = (np.arange(nx * ny, dtype=np.int64)[:, None] + np.array(step)).ravel()
+    return cols.astype(np.int32 if cols[-1] < 2**31 else np.int64), np.tile(weight, nx * ny)
+
+
 def _grid_graph(free: np.ndarray, diagonal: bool) -> csr_matrix:
-    """The 4- or 8-connected graph of the free cells (edge weight = step length in cells)."""
+    """The 4- or 8-connected graph of the free cells (edge weight = step length in cells).
+
+    Each edge is stored once, from the lower flat index to the higher; the CSR arrays are built
+    directly in canonical order (per row, columns ascending), the very arrays scipy would make.
+    """
     nx, ny = free.shape
-    idx = np.arange(nx * ny).reshape(nx, ny)
-    offsets = [(1, 0, 1.0), (0, 1, 1.0)] + ([(1, 1, _SQRT2), (1, -1, _SQRT2)] if diagonal else [])
-    rows, cols, wts = [], [], []
-    for dx, dy, w in offsets:
-        a_sl = (slice(0, nx - dx), slice(max(0, -dy), ny - max(0, dy)))
-        b_sl = (slice(dx, nx), slice(max(0, dy), ny - max(0, -dy)))
-        m = free[a_sl] & free[b_sl]
-        rows.append(idx[a_sl][m])
-        cols.append(idx[b_sl][m])
-        wts.append(np.full(m.sum(), w))
-    r, c, w = np.concatenate(rows), np.concatenate(cols), np.concatenate(wts)
-    return csr_matrix((w, (r, c)), shape=(nx * ny, nx * ny))
+    n = nx * ny
+    k = 4 if diagonal else 2
+    m = np.zeros((nx, ny, k), dtype=bool)  # m[i, j, e]: edge e of cell (i, j) joins two free cells
+    np.logical_and(free[:, :-1], free[:, 1:], out=m[:, :-1, 0])
+    np.logical_and(free[:-1], free[1:], out=m[:-1, :, k // 2])
+    if diagonal:
+        np.logical_and(free[:-1, 1:], free[1:, :-1], out=m[:-1, 1:, 1])
+        np.logical_and(free[:-1, :-1], free[1:, 1:], out=m[:-1, :-1, 3])
+    m = m.reshape(n, k)
+    if n * k <= 2**20:
+        cols, weight = _grid_edges(nx, ny, diagonal)
+    else:  # too big to keep
+        cols, weight = _grid_edges.__wrapped__(nx, ny, diagonal)
+    e = np.flatnonzero(m)
+    indptr = np.zeros(n + 1, dtype=cols.dtype)
+    for j in range(k):
+        indptr[1:] += m[:, j]
+    np.cumsum(indptr, out=indptr)
+    return csr_matrix((weight.take(e), cols.take(e), indptr), shape=(n, n))
 
 
 class MapGuidance:
@@ -173,7 +219,7 @@ class MapGuidance:
         start, gcell = self._cell_of(position, occ.shape, self.cell), self._cell_of(goal, occ.shape, self.cell)
         for inflation in (self.radius, 0.5 * self.radius):
             k = int(np.ceil(inflation / self.cell))
-            blocked = ndimage.binary_dilation(occ, structure=_disc(k)) if k > 0 else occ.copy()
+            blocked = _dilate(occ, _disc(k)) if k > 0 else occ.copy()
             blocked |= ~self._inside(occ.shape, inflation, self.cell)
             path = self._search(blocked, start, gcell, diagonal=True, cell=self.cell)
             if path is not None:
