@@ -128,6 +128,7 @@ def test_planner_cost_engines_agree_along_episodes(scene):
 @given(seed=st.integers(0, 2**31), n_static=st.integers(0, 40), n_moving=st.integers(0, 4),
        near_bounds=st.booleans(), escaping=st.booleans(), preset=st.sampled_from(["default", "paper"]))
 def test_planner_cost_engines_agree_on_random_contexts(seed, n_static, n_moving, near_bounds, escaping, preset):
+    """The compiled context arrays equal numpy's exactly; the compiled cost equals numpy's to rounding."""
     rng = np.random.default_rng(seed)
     sc = load_scenario("paper-dynamic-obstacles")
     planner = make_planner("avoa", {"preset": preset})
@@ -135,16 +136,24 @@ def test_planner_cost_engines_agree_on_random_contexts(seed, n_static, n_moving,
     xmin, ymin, xmax, ymax = planner.task.bounds
     p = np.array([xmin + 0.8, rng.uniform(ymin + 1, ymax - 1)]) if near_bounds else np.array([
         rng.uniform(xmin + 5, xmax - 5), rng.uniform(ymin + 5, ymax - 5)])
-    static = p + rng.uniform(-2.5, 2.5, (n_static, 2))
+    static = p + rng.uniform(-2.5, 2.5, (n_static, 2))  # some within one step, some farther
     moving = p + rng.uniform(-3, 3, (n_moving, 2))
     velocity = rng.uniform(-1, 1, (n_moving, 2))
     goal = p + rng.uniform(-20, 20, 2)
     obs = type("Obs", (), {"heading": float(rng.uniform(-np.pi, np.pi))})()
-    funs = []
+    funs, ctxs = [], []
     for compiled in (False, True):
         planner.compiled = compiled
         ctx = planner._context(obs, p, goal, static, moving, velocity, near_bounds, escaping)
         funs.append(planner._cost_function(ctx))
+        ctxs.append(ctx)
+    slow, fast = ctxs  # the per-step arrays are the same bits with either engine
+    assert (slow.m, slow.mn) == (fast.m, fast.mn)
+    for name in ("B", "R", "K", "mov_rows"):
+        a, b = getattr(slow, name), getattr(fast, name)
+        assert (a is None) == (b is None), name
+        if a is not None:
+            np.testing.assert_array_equal(a, b, err_msg=name)
     H = rng.uniform(-6, 6, (200, 1))
     np.testing.assert_allclose(funs[1](H), funs[0](H), rtol=1e-12, atol=1e-9)
 

@@ -12,10 +12,11 @@ from __future__ import annotations
 import math
 
 import numba
+import numpy as np
 
 from vulturenav.optim._avoa_kernels import step as avoa_step
 
-__all__ = ["PAR", "avoa_eq5", "eq5_cost"]
+__all__ = ["PAR", "avoa_eq5", "context_arrays", "eq5_cost"]
 
 # layout of the scalar parameter vector ``par``
 PAR = ("base", "m", "mn", "lo2", "hi2", "r", "a2", "a3", "ref", "no_obstacle", "s", "horizon",
@@ -97,3 +98,60 @@ def avoa_eq5(pops, Bv, state, code, CO, G, DL, bits, lb, ub, tiny, history, th_l
             return t
         history[t] = state[0]
     return -1
+
+
+@numba.njit(cache=True, error_model="numpy", nogil=True)
+def context_arrays(d, rho2, mov_pts, mov_vel, p, g, dt, s, near2, a1sq, r_eff2, r_last):
+    """The arrays of MetaheuristicPlanner._context (B, R, K, the moving rows, mn), element for element.
+
+    Same operations in the same order as the numpy code there, so the same bits: static points
+    within one step (rho2 < near2) first in their original order, then the others; then the
+    moving points predicted one step ahead; then the goal scaled by α1² (its R is ``r_last``).
+    """
+    nd = d.shape[0]
+    k = mov_pts.shape[0]
+    cols = nd + k + 1
+    B = np.empty((2, cols))
+    R = np.empty(cols)
+    rows = np.empty((5, k))
+    s2 = 2.0 * s
+    ss = s * s
+    mn = 0
+    for i in range(nd):
+        if rho2[i] < near2:
+            mn += 1
+    K = np.empty(mn)
+    j_near, j_far = 0, mn
+    for i in range(nd):
+        if rho2[i] < near2:
+            j = j_near
+            j_near += 1
+            thr = min(r_eff2, rho2[i] * (1.0 - 1e-9))
+            tangent = math.sqrt(rho2[i] - thr)
+            kappa = tangent if tangent <= s else (rho2[i] + ss - thr) / s2
+            K[j] = s2 * kappa
+        else:
+            j = j_far
+            j_far += 1
+        B[0, j] = s2 * d[i, 0]
+        B[1, j] = s2 * d[i, 1]
+        R[j] = rho2[i] + ss
+    for i in range(k):
+        rx = mov_pts[i, 0] - p[0]
+        ry = mov_pts[i, 1] - p[1]
+        vx = mov_vel[i, 0] * dt
+        vy = mov_vel[i, 1] * dt
+        qx = rx + vx
+        qy = ry + vy
+        B[0, nd + i] = s2 * qx
+        B[1, nd + i] = s2 * qy
+        R[nd + i] = (qx * qx + qy * qy) + ss
+        rows[0, i] = rx
+        rows[1, i] = ry
+        rows[2, i] = vx
+        rows[3, i] = vy
+        rows[4, i] = min(r_eff2, (rx * rx + ry * ry) * (1.0 - 1e-9))
+    B[0, cols - 1] = s2 * (a1sq * g[0])
+    B[1, cols - 1] = s2 * (a1sq * g[1])
+    R[cols - 1] = r_last
+    return B, R, K, rows, mn

@@ -302,15 +302,41 @@ class MetaheuristicPlanner(Planner):
         else:
             d = static_pts - p
             rho2 = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+        g = goal - p
+        gb = math.atan2(g[1], g[0])
+        a1sq = o.alpha1 * o.alpha1
+        r_last = a1sq * (float(g @ g) + s * s)
+        ctx.mov = ctx.mov_rows = None
+        if self.compiled:  # the same arrays, bit for bit, in one compiled call (_cost_kernel.py)
+            ctx.B, ctx.R, ctx.K, rows, mn = _kernels().context_arrays(
+                d, rho2, mov_pts, mov_vel, p, g, self.task.dt, s, (s + self.r_eff) ** 2, a1sq,
+                self.r_eff * self.r_eff, r_last)
+            if len(mov_pts):
+                ctx.mov = (rows[0], rows[1], rows[2], rows[3], float(o.horizon), rows[4])
+                ctx.mov_rows = rows
+        else:
+            mn = self._numpy_context_arrays(ctx, d, rho2, mov_pts, mov_vel, p, g, a1sq, r_last)
+        ctx.m, ctx.mn, ctx.s = len(ctx.R) - 1, mn, s
+        ctx.r = self.r
+        ctx.lo2, ctx.hi2 = (self.r + 1e-3) ** 2, (self.r + o.clearance_cap) ** 2
+        ctx.r_eff, ctx.r_eff2 = self.r_eff, self.r_eff * self.r_eff
+        ctx.base = obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0)
+        ctx.ref = (obs.heading if o.heading_term == "turn" else gb) - math.pi
+        ctx.pos = p
+        ctx.bounds = self.task.bounds if near_bounds else None
+        ctx.a2, ctx.a3 = (o.escape_alpha2 if escaping else o.alpha2), o.alpha3
+        ctx.log = [] if o.record else None
+        return ctx
+
+    def _numpy_context_arrays(self, ctx, d, rho2, mov_pts, mov_vel, p, g, a1sq, r_last) -> int:
+        """ctx.B, ctx.R, ctx.K and the moving points' rows with numpy; returns mn (see _context)."""
+        s = self.step_len
         near = rho2 < (s + self.r_eff) ** 2
         mn = int(np.count_nonzero(near))
         if 0 < mn < len(d):
             order = np.argsort(~near, kind="stable")
             d, rho2 = d[order], rho2[order]
         qm = mov_pts - p + mov_vel * self.task.dt  # moving points, predicted one step ahead
-        g = goal - p
-        gb = math.atan2(g[1], g[0])
-        a1sq = o.alpha1 * o.alpha1
         cols = np.concatenate((d, qm, a1sq * g[None, :]))
         ctx.B = (2.0 * s) * cols.T
         nd, nq = len(d), len(qm)
@@ -318,7 +344,7 @@ class MetaheuristicPlanner(Planner):
         np.add(rho2, s * s, out=R[:nd])
         if nq:
             np.add((qm * qm).sum(axis=1), s * s, out=R[nd:-1])
-        R[-1] = a1sq * (float(g @ g) + s * s)
+        R[-1] = r_last
         # a point already closer than r + margin (noise, a moving obstacle that came close) must not
         # forbid every heading: then a step is infeasible only if it brings the point closer still
         thr = np.minimum(self.r_eff * self.r_eff, rho2[:mn] * (1.0 - 1e-9))
@@ -329,26 +355,15 @@ class MetaheuristicPlanner(Planner):
         tangent = np.sqrt(rho2[:mn] - thr)
         kappa = np.where(tangent <= s, tangent, (rho2[:mn] + s * s - thr) / (2.0 * s))
         ctx.K = (2.0 * s) * kappa
-        ctx.m, ctx.mn, ctx.s = len(cols) - 1, mn, s
-        ctx.r = self.r
-        ctx.lo2, ctx.hi2 = (self.r + 1e-3) ** 2, (self.r + o.clearance_cap) ** 2
-        ctx.r_eff, ctx.r_eff2 = self.r_eff, self.r_eff * self.r_eff
-        ctx.base = obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0)
-        ctx.ref = (obs.heading if o.heading_term == "turn" else gb) - math.pi
-        ctx.pos = p
-        ctx.mov = ctx.mov_rows = None
         if len(mov_pts):
             rel = mov_pts - p
             rows = np.empty((5, len(rel)))  # relative x, y, per-step vx, vy, contact threshold
             rows[:2] = rel.T
             np.multiply(mov_vel.T, self.task.dt, out=rows[2:4])
             np.minimum(self.r_eff * self.r_eff, (rel * rel).sum(axis=1) * (1.0 - 1e-9), out=rows[4])
-            ctx.mov = (rows[0], rows[1], rows[2], rows[3], float(o.horizon), rows[4])
+            ctx.mov = (rows[0], rows[1], rows[2], rows[3], float(self.options.horizon), rows[4])
             ctx.mov_rows = rows
-        ctx.bounds = self.task.bounds if near_bounds else None
-        ctx.a2, ctx.a3 = (o.escape_alpha2 if escaping else o.alpha2), o.alpha3
-        ctx.log = [] if o.record else None
-        return ctx
+        return mn
 
     def _cost_function(self, ctx: _Context):
         """The population cost of Eq. 5 (plus the feasibility penalty) as one vectorised function."""
@@ -463,11 +478,8 @@ def _compiled_cost_function(ctx: _Context, dt: float):
     It also offers the compiled AVOA engine the hook ``_avoa_fused``, which runs every iteration of
     the optimisation, cost included, in a single compiled call (same result as the iteration loop).
     """
-    global _KERNELS
-    if _KERNELS is None:
-        from vulturenav.planners import _cost_kernel
-        _KERNELS = (_cost_kernel.avoa_eq5, _cost_kernel.eq5_cost)
-    avoa_eq5, eq5_cost = _KERNELS
+    kernels = _kernels()
+    avoa_eq5, eq5_cost = kernels.avoa_eq5, kernels.eq5_cost
     hasb = ctx.bounds is not None
     xmin, ymin, xmax, ymax = ctx.bounds if hasb else (0.0, 0.0, 0.0, 0.0)
     e = ctx.r_eff
@@ -505,7 +517,15 @@ def _compiled_cost_function(ctx: _Context, dt: float):
 
 
 _NO_MOVING = np.empty((5, 0))
-_KERNELS = None  # (avoa_eq5, eq5_cost), imported on first use: importing numba takes 0.3 s
+_KERNELS = []
+
+
+def _kernels():
+    """The compiled kernels (planners/_cost_kernel.py), imported on first use: numba takes 0.3 s."""
+    if not _KERNELS:
+        from vulturenav.planners import _cost_kernel
+        _KERNELS.append(_cost_kernel)
+    return _KERNELS[0]
 
 
 def _use_compiled(planner: str, engine: str) -> bool:
