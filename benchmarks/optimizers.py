@@ -68,6 +68,62 @@ def eq5_cost_factory(seed: int = 0):
     return cost
 
 
+def eq5_cost_compiled_factory(seed: int = 0):
+    """The same cost compiled with numba (None without numba): the objective a planner would use."""
+    if not _avoa_compiled.AVAILABLE:
+        return None
+    import numba
+
+    rng = np.random.default_rng(seed)
+    robot, goal, step = np.array([5.0, 5.0]), np.array([45.0, 45.0]), 0.5
+    ang = np.linspace(0, 2 * np.pi, 360, endpoint=False)
+    ranges = rng.uniform(2.0, 8.0, 360)
+    obstacles = robot + ranges[:, None] * np.stack([np.cos(ang), np.sin(ang)], axis=1)
+    theta_goal = float(np.arctan2(goal[1] - robot[1], goal[0] - robot[0]))
+
+    @numba.njit(cache=True)
+    def kernel(H, robot, goal, obstacles, step, theta_goal, out):
+        for i in range(H.shape[0]):
+            th = H[i, 0]
+            px = robot[0] + step * np.cos(th)                               # Eqs. 1-2
+            py = robot[1] + step * np.sin(th)
+            d_rg = np.sqrt((goal[0] - px) ** 2 + (goal[1] - py) ** 2)        # Eq. 3
+            d2 = np.inf
+            for k in range(obstacles.shape[0]):
+                d2 = min(d2, (obstacles[k, 0] - px) ** 2 + (obstacles[k, 1] - py) ** 2)
+            out[i] = 1.0 * d_rg + 2.0 / np.sqrt(d2) + 0.5 * abs(th - theta_goal)   # Eqs. 4-5
+
+    def cost(H: np.ndarray) -> np.ndarray:
+        out = np.empty(H.shape[0])
+        kernel(H, robot, goal, obstacles, step, theta_goal, out)
+        return out
+
+    return cost
+
+
+def paired_times(ours, theirs, rounds: int, inner: int = 25):
+    """Median times of ours() and theirs() and the median of their per-round ratio.
+
+    Each round times ``inner`` calls of ours (their median) right next to one call of theirs, so
+    both see the same machine load; a shared machine's load drifts over a run of seconds.
+    """
+    for _ in range(3):
+        ours()
+        theirs()
+    t_ours, t_theirs = np.empty(rounds), np.empty(rounds)
+    for r in range(rounds):
+        ts = np.empty(inner)
+        for k in range(inner):
+            t = time.perf_counter()
+            ours()
+            ts[k] = time.perf_counter() - t
+        t = time.perf_counter()
+        theirs()
+        t_theirs[r] = time.perf_counter() - t
+        t_ours[r] = np.median(ts)
+    return float(np.median(t_ours)), float(np.median(t_theirs)), float(np.median(t_theirs / t_ours))
+
+
 def median_time(fn, repeats: int, warmup: int = 3) -> float:
     """Median wall time of fn() in seconds."""
     for _ in range(warmup):
@@ -114,21 +170,27 @@ def main() -> None:
     print(f"  avoa with seed=int (creates a Generator per call): {t_int * 1e6:.1f} us")
 
     # ---- (a) planner-sized problem ----
-    cost = eq5_cost_factory()
-    t_cost = median_time(lambda: cost(np.zeros((10, 1))), 1000)
-    print(f"\n(a) d=1, pop 10, 10 it, Eq. 5 cost over 360 points (one cost call on 10 headings: "
-          f"{t_cost * 1e6:.1f} us)")
-    ours_a = {}
-    for engine in ENGINES:
-        ours_a[engine] = median_time(lambda e=engine: minimize(cost, [(-5.0, 5.0)], "avoa", pop_size=10,
-                                                               iterations=10, seed=rng, engine=e),
-                                     300 if q else 2000)
-        print(f"  vulturenav avoa, engine {engine:5s}: {ours_a[engine] * 1e3:8.3f} ms")
-    if _MEALPY_AVOA is not None:
-        th = mealpy_solver(cost, [-5.0], [5.0], 10, 10, 0)
-        theirs_a = median_time(th, 20 if q else 100, warmup=2)
-        ratios = "   ".join(f"{e} {theirs_a / t:5.1f}x" for e, t in ours_a.items())
-        print(f"  mealpy AVOA                : {theirs_a * 1e3:8.3f} ms   ratio mealpy / ours: {ratios}")
+    costs = {"numpy": eq5_cost_factory(), "compiled": eq5_cost_compiled_factory()}
+    H = np.random.default_rng(1).uniform(-5, 5, (50, 1))
+    if costs["compiled"] is not None:
+        assert np.allclose(costs["compiled"](H), costs["numpy"](H), rtol=1e-12)   # the same objective
+    print("\n(a) d=1, pop 10, 10 it, Eq. 5 cost over 360 points; mealpy timed in the same rounds "
+          "(ratio = median over rounds of mealpy / ours)")
+    for cost_name, cost in costs.items():
+        if cost is None:
+            continue
+        t_cost = median_time(lambda c=cost: c(np.zeros((10, 1))), 1000)
+        print(f"  cost written in {cost_name} (one call on 10 headings: {t_cost * 1e6:.1f} us):")
+        th = mealpy_solver(cost, [-5.0], [5.0], 10, 10, 0) if _MEALPY_AVOA is not None else None
+        for engine in ENGINES:
+            ours = lambda e=engine, c=cost: minimize(c, [(-5.0, 5.0)], "avoa", pop_size=10, iterations=10,
+                                                     seed=rng, engine=e)
+            if th is None:
+                print(f"    vulturenav avoa, engine {engine:5s}: {median_time(ours, 2000) * 1e3:8.3f} ms")
+                continue
+            t_ours, t_theirs, ratio = paired_times(ours, th, 10 if q else 40)
+            print(f"    vulturenav avoa, engine {engine:5s}: {t_ours * 1e3:8.3f} ms   mealpy {t_theirs * 1e3:7.3f} ms"
+                  f"   ratio {ratio:5.1f}x")
 
     # ---- (b) standard problem ----
     B = [(-100.0, 100.0)] * 30

@@ -123,11 +123,15 @@ def main(argv=None) -> int:
     print(f"{'scene':24} {'optimizer':11} {'all decisions':>17} {'optimizer steps':>17} {'  of which escape':>17} "
           f"{'  not escaping':>17} {'minimize() call':>17}")
     for scene in SCENES:
+        parts = {"vulturenav": [], "mealpy": []}
+        for seed in range(args.mealpy_seeds):  # interleaved, so that both see the same machine load
+            for label, options in (("vulturenav", {}), ("mealpy", {"optimizer": "mealpy-avoa"})):
+                _, cpu, opt = decision_times("avoa", scene, [seed], **options)
+                parts[label].append((cpu, opt, decision_times.escape, decision_times.optimizer_ms))
         rows = {}
-        for label, options in (("vulturenav", {}), ("mealpy", {"optimizer": "mealpy-avoa"})):
-            _, cpu, opt = decision_times("avoa", scene, range(args.mealpy_seeds), **options)
-            esc = decision_times.escape
-            rows[label] = (cpu, cpu[opt], cpu[opt & esc], cpu[opt & ~esc], decision_times.optimizer_ms)
+        for label, runs in parts.items():
+            cpu, opt, esc, minimize_ms = (np.concatenate(x) for x in zip(*runs))
+            rows[label] = (cpu, cpu[opt], cpu[opt & esc], cpu[opt & ~esc], minimize_ms)
             print(f"{scene:24} {label:11} " + " ".join(f"{stats(x):>17}" for x in rows[label]))
         ratios = [np.median(t) / np.median(o) if len(o) and len(t) else float("nan")
                   for o, t in zip(rows["vulturenav"], rows["mealpy"])]
