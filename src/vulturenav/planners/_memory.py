@@ -24,7 +24,7 @@ class StaticMemory:
     to scan.
     """
 
-    def __init__(self, bounds, cell: float, pad: float, recent: int = 3):
+    def __init__(self, bounds, cell: float, pad: float, recent: int = 3, compiled: bool = False):
         xmin, ymin, xmax, ymax = (float(b) for b in bounds)
         span = max(xmax - xmin, ymax - ymin) + 2 * pad
         cell = max(float(cell), span / np.sqrt(MAX_CELLS))
@@ -46,6 +46,8 @@ class StaticMemory:
         self.last2 = self.last.reshape(self.nx, self.ny)
         self.recent = int(recent)
         self.version = 0  # bumped whenever a cell becomes occupied or is cleared
+        self._kernels = _sense_kernels() if compiled else None  # add and query compiled, same results
+        self._visited = np.zeros(n, dtype=bool) if compiled else None  # add's scratch, all False between calls
 
     def flat(self, points: np.ndarray) -> np.ndarray:
         """Flat cell index (clipped to the grid) of each point (n, 2)."""
@@ -61,6 +63,12 @@ class StaticMemory:
         the count and the sums (call at most once per step).
         """
         if not len(points):
+            return
+        if self._kernels is not None:
+            if self._kernels.memory_add(points, step, self.count, self.last, self.sx, self.sy, self.occ,
+                                        self._visited, self.x0, self.y0, self.inv, self.nx - 1, self.ny - 1,
+                                        self.ny):
+                self.version += 1
             return
         k = self.flat(points)
         if not self.occ[k].all():
@@ -86,6 +94,10 @@ class StaticMemory:
 
     def query(self, center: np.ndarray, radius: float, step: int) -> tuple[np.ndarray, np.ndarray]:
         """Remembered points within the square around ``center``: (points (m, 2), flat cell indices)."""
+        if self._kernels is not None:
+            return self._kernels.memory_query(float(center[0]), float(center[1]), radius, step, self.recent,
+                                              self.count, self.last, self.sx, self.sy, self.occ, self.x0,
+                                              self.y0, self.inv, self.nx, self.ny)
         wx, wy = self.window(center, radius)
         k, jj = np.nonzero(self.occ2[wx, wy])
         k *= self.ny
@@ -115,12 +127,17 @@ class StaticMemory:
 
 
 def carve(points: np.ndarray, position: np.ndarray, angles: np.ndarray, ranges: np.ndarray,
-          max_range: float, margin: float, full_circle: bool):
+          max_range: float, margin: float, full_circle: bool, compiled: bool = False):
     """Which remembered points the scan sees through (both neighbouring beams pass beyond them).
 
     Returns (mask, offsets from the robot (m, 2), distances (m,)) so that callers reuse the geometry.
+    With ``compiled``, the same through a numba kernel (the bearings still from numpy's arctan2).
     """
     d = points - position
+    if compiled:
+        cut, dist = _sense_kernels().carve(d, np.arctan2(d[:, 1], d[:, 0]), angles[0], angles[-1], ranges,
+                                           max_range, margin, full_circle)
+        return cut, d, dist
     dist = np.hypot(d[:, 0], d[:, 1])
     nb = len(angles)
     if full_circle:
@@ -140,3 +157,15 @@ def carve(points: np.ndarray, position: np.ndarray, angles: np.ndarray, ranges: 
     np.minimum(k0, nb - 2, out=k0)
     beyond = np.minimum(ranges[k0], ranges[k0 + 1]) > dist + margin
     return ok & beyond & (dist < max_range - margin), d, dist
+
+
+_KERNELS = []
+
+
+def _sense_kernels():
+    """The compiled sensing kernels (planners/_sense_kernels.py), imported on first use."""
+    if not _KERNELS:
+        from vulturenav.planners import _sense_kernels as k
+
+        _KERNELS.append(k)
+    return _KERNELS[0]

@@ -158,12 +158,18 @@ class MetaheuristicPlanner(Planner):
     def _build_sensing(self, task: Task) -> None:
         """The static memory and the tracker, their thresholds scaled by the sensor's noise."""
         noise, pad = task.sensor.noise_std, 1.0
-        self.memory = StaticMemory(task.bounds, self.options.memory_cell, pad=pad)
+        self.memory = StaticMemory(task.bounds, self.options.memory_cell, pad=pad, compiled=self.compiled)
         self.tracker = Tracker(
             task.bounds, task.dt, gap=max(0.6, 4.0 * noise), history_cell=max(0.15, 1.5 * noise),
-            gate=2.0 * task.speed * task.dt + 0.5, speed_threshold=0.25 * task.speed, pad=pad)
+            gate=2.0 * task.speed * task.dt + 0.5, speed_threshold=0.25 * task.speed, pad=pad,
+            compiled=self.compiled)
         self.carve_margin = 0.2 + 3.0 * noise
         self.full_circle = task.sensor.fov_deg >= 360.0
+        self._kernels_sense = None
+        if self.compiled:  # _sense's own array work in numba kernels too, the same bits (_sense_kernels.py)
+            from vulturenav.planners import _sense_kernels
+
+            self._kernels_sense = _sense_kernels
 
     def _build_escape(self, task: Task) -> None:
         """The progress monitor and the map-based escape (None with escape='none')."""
@@ -210,21 +216,35 @@ class MetaheuristicPlanner(Planner):
     def _sense(self, obs: Observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Cluster and classify the scan, update the memory; return nearby static and moving points."""
         p = obs.position
-        beams = np.flatnonzero(obs.hit)
+        kern = self._kernels_sense
+        if kern is not None:
+            beams, pts = kern.hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1])
+        else:
+            beams = np.flatnonzero(obs.hit)
+        any_moving = False
         if len(beams):
-            a, r = obs.angles[beams], obs.ranges[beams]
-            pts = np.column_stack((p[0] + r * np.cos(a), p[1] + r * np.sin(a)))
+            if kern is None:
+                a, r = obs.angles[beams], obs.ranges[beams]
+                pts = np.column_stack((p[0] + r * np.cos(a), p[1] + r * np.sin(a)))
             cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle)
             moving = cl.point_moving
-            self._seen = pts[~moving] if moving.any() else pts
+            any_moving = moving.any()
+            self._seen = pts[~moving] if any_moving else pts
             self.memory.add(self._seen, obs.step)
         else:
             self._seen = np.zeros((0, 2))
             self.tracker.update(np.zeros((0, 2)), beams, len(obs.angles), self.full_circle)
-            moving = np.zeros(0, dtype=bool)
         mem, cells = self.memory.query(p, self.reach, obs.step)
         self._rel = None
-        if len(mem):
+        if len(mem) and kern is not None:  # carve and keep as below, in one compiled call
+            rel = mem - p
+            cut_cells, mem, rel, rho2 = kern.carve_keep(
+                mem, cells, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1], obs.ranges,
+                self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
+            if len(cut_cells):
+                self.memory.clear(cut_cells)
+            self._rel = (mem, rel, rho2)
+        elif len(mem):
             cut, rel, dist = carve(mem, p, obs.angles, obs.ranges, self.task.sensor.range, self.carve_margin,
                                    self.full_circle)
             if cut.any():
@@ -233,8 +253,8 @@ class MetaheuristicPlanner(Planner):
             keep &= ~cut
             mem, rel, dist = mem[keep], rel[keep], dist[keep]
             self._rel = (mem, rel, dist * dist)  # reused by _context for these very points
-        mpts = pts[moving] if moving.any() else np.zeros((0, 2))
-        mvel = cl.velocity[cl.labels[moving]] if moving.any() else np.zeros((0, 2))
+        mpts = pts[moving] if any_moving else np.zeros((0, 2))
+        mvel = cl.velocity[cl.labels[moving]] if any_moving else np.zeros((0, 2))
         if not self.full_circle:
             mpts, mvel = self._coast(obs, mpts, mvel)
         if len(mpts):

@@ -103,16 +103,24 @@ class Tracker:
     """Clusters each scan, associates clusters over time and classifies them static or moving."""
 
     def __init__(self, bounds, dt: float, gap: float, history_cell: float, gate: float,
-                 speed_threshold: float, persistence: float = 0.5, smoothing: float = 0.5, pad: float = 6.0):
+                 speed_threshold: float, persistence: float = 0.5, smoothing: float = 0.5, pad: float = 6.0,
+                 compiled: bool = False):
         self.dt, self.gap, self.gate = float(dt), float(gap), float(gate)
         self.speed_threshold, self.persistence, self.smoothing = speed_threshold, persistence, smoothing
         self.history = HitHistory(bounds, history_cell, pad)
         self.prev_c = np.zeros((0, 2))
         self.prev_v = np.zeros((0, 2))
+        self._kernels = None
+        if compiled:  # update() runs as one numba kernel, with the same results (_sense_kernels.py)
+            from vulturenav.planners import _sense_kernels
+
+            self._kernels = _sense_kernels
 
     def update(self, points: np.ndarray, beam_index: np.ndarray, n_beams: int, full_circle: bool) -> Clusters:
         """Process one scan's hit points (in beam order)."""
         n = len(points)
+        if n and self._kernels is not None:
+            return self._update_compiled(points, beam_index, n_beams, full_circle)
         seen = self.history.seen_then_mark(points) if n else np.zeros(0, bool)
         if n == 0 or seen.all():  # every hit is where hits were before: nothing can be moving
             self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
@@ -141,3 +149,19 @@ class Tracker:
             vel[~candidate] = 0.0
         self.prev_c, self.prev_v = cent, vel
         return Clusters(labels, cent, vel, moving, moving[labels])
+
+    def _update_compiled(self, points: np.ndarray, beam_index: np.ndarray, n_beams: int,
+                         full_circle: bool) -> Clusters:
+        """update() for n > 0 points through the numba kernel."""
+        h, K = self.history, self._kernels
+        # cluster_scan's seam test, here: math.dist is not numpy's hypot to the last bit
+        seam_close = bool(full_circle and beam_index[0] == 0 and beam_index[-1] == n_beams - 1
+                          and math.dist(points[0], points[-1]) <= self.gap)
+        outcome, labels, cent, vel, moving, point_moving = K.track(
+            points, beam_index, seam_close, self.gap, h.grid, h.hit, h.x0, h.y0, h.inv, h.nx - 2, h.ny - 2, h.ny,
+            self.prev_c, self.prev_v, self.dt, self.gate, self.smoothing, self.speed_threshold, self.persistence)
+        if outcome == K.TRACKED:
+            self.prev_c, self.prev_v = cent, vel
+        else:
+            self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
+        return Clusters(labels, cent, vel, moving, point_moving)
