@@ -14,8 +14,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from vulturenav.core import Observation, SensorSpec, Task
-from vulturenav.planners import PlannerOptionError, _scan, fuzzy_wdo, make_planner
+from vulturenav.core import Command, Observation, SensorSpec, Task
+from vulturenav.planners import PlannerOptionError, _scan, dwa, fuzzy_wdo, make_planner
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 
@@ -146,6 +146,72 @@ def test_tangentbug_gives_up_when_the_target_is_enclosed():
 def test_dwa_speed_stays_within_limits(scenarios):
     ep = simulate(scenarios["paper-map2"], make_planner("dwa"), seed=0, max_steps=80)
     assert np.all(ep.commands[:, 1] >= 0) and np.all(ep.commands[:, 1] <= 1.0 + 1e-12)
+
+
+class _StraightDwa(dwa.DwaPlanner):
+    """The DWA step evaluated the straightforward way: every arc rolled out, queried and scored."""
+
+    def rollout(self, obs, v, w):
+        dt = self.task.dt
+        k = max(1, round(self.options.horizon / dt))
+        theta = obs.heading + w[:, None] * dt * np.arange(1, k + 1)
+        ends = obs.position + np.cumsum((v[:, None, None] * dt) * _scan.unit(theta), axis=1)
+        starts = np.concatenate((np.broadcast_to(obs.position, (len(v), 1, 2)), ends[:, :-1]), axis=1)
+        mids = 0.5 * (starts + ends)
+        return np.concatenate((starts[:, :1], np.stack((mids, ends), axis=2).reshape(len(v), 2 * k, 2)), axis=1), theta[:, -1]
+
+    def arc_distance(self, obs, v, w, tree):
+        cap = self.options.distance_cap
+        s = np.arange(1, int(np.ceil(cap / dwa.ARC_STEP)) + 1) * dwa.ARC_STEP
+        kappa = np.where(v > 1e-9, w / np.maximum(v, 1e-9), 0.0)[:, None]
+        th = obs.heading + kappa * s
+        small = np.abs(kappa) < 1e-6
+        safe_k = np.where(small, 1.0, kappa)
+        dx = np.where(small, s * np.cos(obs.heading), (np.sin(th) - np.sin(obs.heading)) / safe_k)
+        dy = np.where(small, s * np.sin(obs.heading), (np.cos(obs.heading) - np.cos(th)) / safe_k)
+        blocked = self.nearest(obs.position + np.stack((dx, dy), axis=-1), tree) < self.task.robot_radius + self.options.margin
+        first = np.where(blocked.any(axis=1), np.argmax(blocked, axis=1), len(s))
+        return np.where(v > 1e-9, np.where(first < len(s), np.concatenate(([0.0], s))[first], cap), 0.0)
+
+    def plan(self, observation):
+        obs, o, task = observation, self.options, self.task
+        self.memory.update(obs, task)
+        pts = _scan.obstacle_points(obs, task, self.memory.points())
+        reach = max(self.v_max * o.horizon, o.distance_cap) + task.robot_radius + o.margin + 0.2
+        if len(pts):
+            pts = pts[np.hypot(*(pts - obs.position).T) < reach]
+        if self.recovering:
+            return self._recover(obs, pts)
+        V, W = (a.ravel() for a in np.meshgrid(*self.window(), indexing="ij"))
+        path, theta_end = self.rollout(obs, V, W)
+        tree = dwa.cKDTree(pts) if len(pts) else None
+        clear = self.nearest(path[:, 1:], tree).min(axis=1) - task.robot_radius
+        here = float(self.nearest(obs.position[None], tree)[0]) - task.robot_radius
+        admissible = clear > min(o.margin, here - 0.02)
+        if not admissible.any():
+            return self._start_recovery(obs, pts, "no admissible arc")
+        dist = self.arc_distance(obs, V, W, tree)  # every arc
+        admissible &= V <= np.sqrt(2.0 * dist * o.max_accel) + 1e-9
+        if not admissible.any():
+            return self._start_recovery(obs, pts, "no admissible arc")
+        G = self.score(obs, path[:, -1], theta_end, V, dist, admissible)
+        best = int(np.argmax(G))
+        v, w = float(V[best]), float(W[best])
+        self.stuck = self.stuck + 1 if v < o.stuck_speed else 0
+        if self.stuck >= o.stuck_steps:
+            return self._start_recovery(obs, pts, "stuck")
+        self.v, self.w = v, w
+        return Command(heading=float(_scan.wrap(obs.heading + w * task.dt)), speed=v, info={"v": v, "w": w, "score": float(G[best])})
+
+
+@pytest.mark.parametrize("name", ["paper-map3", "paper-dynamic-target"])
+def test_dwa_matches_the_straightforward_evaluation(scenarios, name):
+    # the planner skips the arcs and samples that cannot change the choice; the episode must not change
+    a = simulate(scenarios[name], make_planner("dwa"), seed=0, max_steps=150)
+    b = simulate(scenarios[name], _StraightDwa(), seed=0, max_steps=150)
+    np.testing.assert_array_equal(a.commands, b.commands)
+    np.testing.assert_array_equal(a.poses, b.poses)
+    assert a.outcome == b.outcome
 
 
 def test_fuzzy_wdo_ships_tuned_parameters():

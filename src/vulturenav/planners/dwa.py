@@ -27,7 +27,7 @@ from pydantic import Field
 from scipy.spatial import cKDTree
 
 from vulturenav.core import Command, Observation, Task
-from vulturenav.planners._scan import PointMemory, free_travel, obstacle_points, unit, wrap
+from vulturenav.planners._scan import PointMemory, free_travel, obstacle_points, wrap
 from vulturenav.planners.base import Planner, PlannerOptions, register
 
 ARC_STEP = 0.2  # m between the samples of an arc in dist(v, w)
@@ -91,11 +91,12 @@ class DwaPlanner(Planner):
         dt = self.task.dt
         k = max(1, round(self.options.horizon / dt))
         theta = obs.heading + w[:, None] * dt * np.arange(1, k + 1)  # (n, k): turn, then move
-        steps = (v[:, None, None] * dt) * unit(theta)  # (n, k, 2)
-        ends = obs.position + np.cumsum(steps, axis=1)
-        starts = np.concatenate((np.broadcast_to(obs.position, (len(v), 1, 2)), ends[:, :-1]), axis=1)
-        mids = 0.5 * (starts + ends)
-        path = np.concatenate((starts[:, :1], np.stack((mids, ends), axis=2).reshape(len(v), 2 * k, 2)), axis=1)
+        vdt = v[:, None] * dt
+        path = np.empty((len(v), 2 * k + 1, 2))
+        path[:, 0] = obs.position
+        path[:, 2::2, 0] = obs.position[0] + np.cumsum(vdt * np.cos(theta), axis=1)  # step ends
+        path[:, 2::2, 1] = obs.position[1] + np.cumsum(vdt * np.sin(theta), axis=1)
+        path[:, 1::2] = 0.5 * (path[:, :-1:2] + path[:, 2::2])  # mid-steps
         return path, theta[:, -1]
 
     def nearest(self, samples: np.ndarray, tree: cKDTree | None) -> np.ndarray:
@@ -110,8 +111,13 @@ class DwaPlanner(Planner):
         """Fox's dist(v, w): the length along each circular arc before it meets an obstacle (capped)."""
         o = self.options
         cap = o.distance_cap
+        out = np.zeros(len(v))
+        going = v > 1e-9  # dist is 0 at rest
+        if not going.any():
+            return out
+        v, w = v[going], w[going]
         s = np.arange(1, int(np.ceil(cap / ARC_STEP)) + 1) * ARC_STEP  # (S,)
-        kappa = np.where(v > 1e-9, w / np.maximum(v, 1e-9), 0.0)[:, None]  # curvature of each arc
+        kappa = (w / v)[:, None]  # curvature of each arc
         th = obs.heading + kappa * s  # (n, S)
         small = np.abs(kappa) < 1e-6
         safe_k = np.where(small, 1.0, kappa)
@@ -120,8 +126,8 @@ class DwaPlanner(Planner):
         samples = obs.position + np.stack((dx, dy), axis=-1)  # (n, S, 2)
         blocked = self.nearest(samples, tree) < self.task.robot_radius + o.margin
         first = np.where(blocked.any(axis=1), np.argmax(blocked, axis=1), len(s))
-        out = np.where(first < len(s), np.concatenate(([0.0], s))[first], cap)
-        return np.where(v > 1e-9, out, 0.0)
+        out[going] = np.where(first < len(s), np.concatenate(([0.0], s))[first], cap)
+        return out
 
     def plan(self, observation: Observation) -> Command:
         """Choose the best admissible (v, w) in the dynamic window."""
@@ -135,16 +141,22 @@ class DwaPlanner(Planner):
         if self.recovering:
             return self._recover(obs, pts)
         vs, ws = self.window()
-        V, W = (a.ravel() for a in np.meshgrid(vs, ws, indexing="ij"))
+        V, W = np.repeat(vs, len(ws)), np.tile(ws, len(vs))  # the (v, w) grid, v-major
         path, theta_end = self.rollout(obs, V, W)
         tree = cKDTree(pts) if len(pts) else None
-        clear = self.nearest(path[:, 1:], tree).min(axis=1) - task.robot_radius
-        here = float(self.nearest(obs.position[None], tree)[0]) - task.robot_radius
+        # an arc at v = 0 stays exactly at the robot's position: its clearance is the robot's own,
+        # so only the moving arcs are queried (in one batch with the robot's position)
+        moving = V != 0.0
+        d = self.nearest(np.concatenate((obs.position[None], path[moving, 1:].reshape(-1, 2))), tree)
+        here = float(d[0]) - task.robot_radius
+        clear = np.full(len(V), here)
+        clear[moving] = d[1:].reshape(-1, path.shape[1] - 1).min(axis=1) - task.robot_radius
         # an arc must keep the margin; if the robot is already inside it, it must not get closer
         admissible = clear > min(o.margin, here - 0.02)
         if not admissible.any():
             return self._start_recovery(obs, pts, "no admissible arc")
-        dist = self.arc_distance(obs, V, W, tree)
+        dist = np.zeros(len(V))  # an inadmissible arc scores -inf whatever its dist
+        dist[admissible] = self.arc_distance(obs, V[admissible], W[admissible], tree)
         admissible &= V <= np.sqrt(2.0 * dist * o.max_accel) + 1e-9  # Fox's admissible velocities
         if not admissible.any():
             return self._start_recovery(obs, pts, "no admissible arc")
