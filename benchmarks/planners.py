@@ -72,12 +72,15 @@ class CpuTimed(Planner):
         return cmd
 
 
+ENGINE = ["auto"]  # set from --engine
+
+
 def decision_times(planner: str, scene: str, seeds, **options):
     """Wall-clock and CPU times (ms) of every decision, and a mask of those that ran the optimizer."""
     scenario = load_scenario(scene)
     wall, cpu, opt, optimizer, escape = [], [], [], [], []
     for seed in seeds:
-        timed = CpuTimed(make_planner(planner, options))
+        timed = CpuTimed(make_planner(planner, {"engine": ENGINE[0], **options}))
         ep = simulate(scenario, timed, seed=seed)
         wall.append(ep.planner_ms)
         cpu.append(np.array(timed.cpu_ms[: len(ep.planner_ms)]))
@@ -98,11 +101,15 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=5, help="episodes per planner and scene")
     ap.add_argument("--mealpy-seeds", type=int, default=2, help="episodes for the mealpy comparison")
+    ap.add_argument("--engine", choices=("auto", "numpy", "numba"), default="auto",
+                    help="the planners' engine option (auto = numba when installed)")
     args = ap.parse_args(argv)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, {platform.machine()}, "
           f"{os.cpu_count()} CPUs, load average {load:.1f} at start")
-    print(f"engine: {'numba (compiled cost and AVOA)' if _avoa_compiled.AVAILABLE else 'numpy (numba not installed)'}")
+    ENGINE[0] = args.engine
+    compiled = args.engine == "numba" or (args.engine == "auto" and _avoa_compiled.AVAILABLE)
+    print(f"engine: {'numba (compiled sensing, cost and AVOA)' if compiled else 'numpy'}")
     print("wall = time.perf_counter around plan() (as the simulator records it); cpu = thread CPU time")
     print(f"\nplan() time per decision, ms (median / p95), seeds 0-{args.seeds - 1}")
     print(f"{'planner':8} {'scene':24} {'wall, all':>17} {'cpu, all':>17} {'cpu, optimizer steps':>21} {'opt':>4}")
