@@ -98,14 +98,19 @@ def free_travel(points: np.ndarray, position: np.ndarray, headings: np.ndarray, 
     d = d[(d[:, 0] ** 2 + d[:, 1] ** 2) < (cap + radius) ** 2]  # farther points cannot stop the disc in time
     if len(d) == 0:
         return out
-    u = unit(headings)  # (k, 2)
+    c, s = np.cos(headings), np.sin(headings)
+    u = np.empty(headings.shape + (2,))  # unit(headings), without np.stack's overhead
+    u[:, 0], u[:, 1] = c, s
     along = u @ d.T  # (k, m)
-    across = u[:, 0:1] * d[None, :, 1] - u[:, 1:2] * d[None, :, 0]
+    across = c[:, None] * d[:, 1] - s[:, None] * d[:, 0]
     # a point blocks a heading when the disc moving along it would touch the point; a point the
     # disc already overlaps blocks only the headings that approach it (along > 0)
-    inside = (np.abs(across) < radius) & (along > 0)
-    reach = np.maximum(along - np.sqrt(np.clip(radius**2 - across**2, 0.0, None)), 0.0)
-    reach = np.where(inside, reach, np.inf)
+    inside = np.abs(across) < radius
+    inside &= along > 0
+    # the reach only of the blocking pairs (the others are inf)
+    a = across[inside]
+    reach = np.full(along.shape, np.inf)
+    reach[inside] = np.maximum(along[inside] - np.sqrt(np.clip(radius**2 - a * a, 0.0, None)), 0.0)
     return np.clip(reach.min(axis=1), 0.0, cap)
 
 
@@ -130,17 +135,31 @@ def free_heading(
 class PointMemory:
     """Obstacle points seen before, on a grid; points the current scan sees through are forgotten."""
 
+    # decoding a key: column 0 is the high half (an arithmetic shift, all bits kept), column 1 the low 32 bits
+    _SHIFT = np.array([32, 0], dtype=np.int64)
+    _MASK = np.array([-1, 0xFFFFFFFF], dtype=np.int64)
+
     def __init__(self, cell: float = 0.1, max_points: int = 20000) -> None:
         self.cell = cell
         self.max_points = max_points
         self.keys = np.empty(0, dtype=np.int64)
+        self._decoded = (None, None)  # (keys array, its points): update and the planner both ask for them
+        self._beams = (None, None, 0.0)  # (sensor, its relative beam angles, the beam step)
 
     def update(self, obs: Observation, task: Task) -> None:
         """Forget points the beams passed through, then add the current hit points."""
-        pts = self.points()
-        if len(pts):
-            pts = pts[~self._seen_through(pts, obs, task)]
-        keys = np.unique(self._key(np.concatenate((pts, obs.points))))
+        kept = self.keys
+        if len(kept):
+            # the keys of the remembered points are the stored keys themselves (decoding and re-encoding a key
+            # gives it back), so only the seen-through ones are dropped; sort + dedupe is what np.unique does
+            kept = kept[~self._seen_through(self._points(), obs, task)]
+        keys = np.concatenate((kept, self._key(obs.points)))
+        keys.sort()
+        if len(keys) > 1:
+            first = np.empty(len(keys), dtype=bool)
+            first[0] = True
+            np.not_equal(keys[1:], keys[:-1], out=first[1:])
+            keys = keys[first]
         if len(keys) > self.max_points:  # keep the points nearest to the robot
             self.keys = keys
             d = np.hypot(*(self.points() - obs.position).T)
@@ -149,9 +168,17 @@ class PointMemory:
 
     def points(self) -> np.ndarray:
         """The remembered points (cell centres), shape (n, 2)."""
-        ix = (self.keys >> 32) - (1 << 30)
-        iy = (self.keys & 0xFFFFFFFF) - (1 << 30)
-        return np.column_stack((ix, iy)).astype(float) * self.cell
+        return self._points().copy()
+
+    def _points(self) -> np.ndarray:
+        """The remembered points, decoded once per ``keys`` array (replaced by update, never edited); read-only."""
+        keys, pts = self._decoded
+        if keys is not self.keys:
+            keys = self.keys
+            # int64 * float converts exactly as .astype(float) does
+            pts = (((keys[:, None] >> self._SHIFT) & self._MASK) - (1 << 30)) * float(self.cell)
+            self._decoded = (keys, pts)
+        return pts
 
     def _key(self, pts: np.ndarray) -> np.ndarray:
         """Integer keys of the grid cells containing ``pts``."""
@@ -160,16 +187,37 @@ class PointMemory:
 
     def _seen_through(self, pts: np.ndarray, obs: Observation, task: Task) -> np.ndarray:
         """Mask of points lying in front of where a current beam ended (so no longer there)."""
+        sensor = task.sensor
+        cached, beams, step = self._beams
+        if cached is not sensor:  # SensorSpec is frozen: its beams are computed once
+            beams = sensor.relative_angles
+            step = beams[1] - beams[0] if len(beams) >= 2 else 0.0
+            self._beams = (sensor, beams, step)
+        n = len(beams)
+        if n < 2:
+            return np.zeros(len(pts), bool)
         d = pts - obs.position
         dist = np.hypot(d[:, 0], d[:, 1])
-        rel = wrap(np.arctan2(d[:, 1], d[:, 0]) - obs.heading)
-        beams = task.sensor.relative_angles
-        if len(beams) < 2:
-            return np.zeros(len(pts), bool)
-        step = beams[1] - beams[0]
-        idx = np.round(wrap(rel - beams[0]) / step).astype(int) % len(beams) if task.sensor.fov_deg >= 360 else (
-            np.round((rel - beams[0]) / step).astype(int)
-        )
-        valid = (idx >= 0) & (idx < len(beams)) & (np.abs(wrap(beams[np.clip(idx, 0, len(beams) - 1)] - rel)) < step)
-        rng = obs.ranges[np.clip(idx, 0, len(beams) - 1)]
-        return valid & (dist < rng - 2 * self.cell) & (dist < task.sensor.range)
+        rel = np.arctan2(d[:, 1], d[:, 0])
+        rel -= obs.heading
+        rel = _wrap_inplace(rel)
+        if sensor.fov_deg >= 360:
+            idx = np.rint(_wrap_inplace(rel - beams[0]) / step).astype(int)
+            idx %= n  # in [0, n): no range check, no clipping
+            valid = np.abs(_wrap_inplace(beams[idx] - rel)) < step
+        else:
+            idx = np.rint((rel - beams[0]) / step).astype(int)
+            inside = (idx >= 0) & (idx < n)
+            np.clip(idx, 0, n - 1, out=idx)
+            valid = inside & (np.abs(_wrap_inplace(beams[idx] - rel)) < step)
+        # dist < r - 2 cell and dist < range  <=>  dist < min(r - 2 cell, range), taken per beam
+        limit = np.minimum(obs.ranges - 2 * self.cell, sensor.range, dtype=np.float64)
+        return valid & (dist < limit[idx])
+
+
+def _wrap_inplace(x: np.ndarray) -> np.ndarray:
+    """``wrap`` of a float array that may be overwritten (same operations, in place)."""
+    x += np.pi
+    np.remainder(x, TWO_PI, out=x)
+    x -= np.pi
+    return x
