@@ -72,15 +72,12 @@ class CpuTimed(Planner):
         return cmd
 
 
-ENGINE = ["auto"]  # set from --engine
-
-
-def decision_times(planner: str, scene: str, seeds, **options):
+def decision_times(planner: str, scene: str, seeds, engine: str = "auto", **options):
     """Wall-clock and CPU times (ms) of every decision, and a mask of those that ran the optimizer."""
     scenario = load_scenario(scene)
     wall, cpu, opt, optimizer, escape = [], [], [], [], []
     for seed in seeds:
-        timed = CpuTimed(make_planner(planner, {"engine": ENGINE[0], **options}))
+        timed = CpuTimed(make_planner(planner, {"engine": engine, **options}))
         ep = simulate(scenario, timed, seed=seed)
         wall.append(ep.planner_ms)
         cpu.append(np.array(timed.cpu_ms[: len(ep.planner_ms)]))
@@ -107,7 +104,6 @@ def main(argv=None) -> int:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, {platform.machine()}, "
           f"{os.cpu_count()} CPUs, load average {load:.1f} at start")
-    ENGINE[0] = args.engine
     compiled = args.engine == "numba" or (args.engine == "auto" and _avoa_compiled.AVAILABLE)
     print(f"engine: {'numba (compiled sensing, cost and AVOA)' if compiled else 'numpy'}")
     print("wall = time.perf_counter around plan() (as the simulator records it); cpu = thread CPU time")
@@ -115,7 +111,7 @@ def main(argv=None) -> int:
     print(f"{'planner':8} {'scene':24} {'wall, all':>17} {'cpu, all':>17} {'cpu, optimizer steps':>21} {'opt':>4}")
     for scene in SCENES:
         for planner in PLANNERS:
-            wall, cpu, opt = decision_times(planner, scene, range(args.seeds))
+            wall, cpu, opt = decision_times(planner, scene, range(args.seeds), args.engine)
             print(f"{planner:8} {scene:24} {stats(wall):>17} {stats(cpu):>17} {stats(cpu[opt]):>21} "
                   f"{opt.mean():4.0%}", flush=True)
 
@@ -133,7 +129,7 @@ def main(argv=None) -> int:
         parts = {"vulturenav": [], "mealpy": []}
         for seed in range(args.mealpy_seeds):  # interleaved, so that both see the same machine load
             for label, options in (("vulturenav", {}), ("mealpy", {"optimizer": "mealpy-avoa"})):
-                _, cpu, opt = decision_times("avoa", scene, [seed], **options)
+                _, cpu, opt = decision_times("avoa", scene, [seed], args.engine, **options)
                 parts[label].append((cpu, opt, decision_times.escape, decision_times.optimizer_ms))
         rows = {}
         for label, runs in parts.items():

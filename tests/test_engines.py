@@ -149,7 +149,7 @@ def test_planner_cost_engines_agree_on_random_contexts(seed, n_static, n_moving,
         ctxs.append(ctx)
     slow, fast = ctxs  # the per-step arrays are the same bits with either engine
     assert (slow.m, slow.mn) == (fast.m, fast.mn)
-    for name in ("B", "R", "K", "mov_rows"):
+    for name in ("B", "R", "K", "mov"):
         a, b = getattr(slow, name), getattr(fast, name)
         assert (a is None) == (b is None), name
         if a is not None:

@@ -4,7 +4,7 @@ The same run as :mod:`vulturenav.optim.avoa`'s numpy loop, operation for operati
 numbers are drawn by the same numpy Generator in the same order, the coefficients are folded with
 the same formulas, and each vulture's move repeats the numpy loop's sequence of IEEE operations, so
 the two engines give identical results wherever numpy's and the C library's ``cos``/``hypot``/
-``atan2`` agree (tests/test_optim_avoa_engines.py checks both).  What changes is the cost: one
+``atan2`` agree (tests/test_engines.py checks it).  What changes is the cost: one
 compiled call per iteration replaces about thirty numpy calls, which at the planner's size (10
 vultures, one variable) is most of the time of a solve.
 

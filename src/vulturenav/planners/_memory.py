@@ -46,7 +46,7 @@ class StaticMemory:
         self.last2 = self.last.reshape(self.nx, self.ny)
         self.recent = int(recent)
         self.version = 0  # bumped whenever a cell becomes occupied or is cleared
-        self._kernels = _sense_kernels() if compiled else None  # add and query compiled, same results
+        self._kernels = sense_kernels() if compiled else None  # add and query compiled, same results
         self._visited = np.zeros(n, dtype=bool) if compiled else None  # add's scratch, all False between calls
 
     def flat(self, points: np.ndarray) -> np.ndarray:
@@ -135,7 +135,7 @@ def carve(points: np.ndarray, position: np.ndarray, angles: np.ndarray, ranges: 
     """
     d = points - position
     if compiled:
-        cut, dist = _sense_kernels().carve(d, np.arctan2(d[:, 1], d[:, 0]), angles[0], angles[-1], ranges,
+        cut, dist = sense_kernels().carve(d, np.arctan2(d[:, 1], d[:, 0]), angles[0], angles[-1], ranges,
                                            max_range, margin, full_circle)
         return cut, d, dist
     dist = np.hypot(d[:, 0], d[:, 1])
@@ -159,13 +159,8 @@ def carve(points: np.ndarray, position: np.ndarray, angles: np.ndarray, ranges: 
     return ok & beyond & (dist < max_range - margin), d, dist
 
 
-_KERNELS = []
+def sense_kernels():
+    """The compiled sensing kernels (planners/_sense_kernels.py), imported only when used (numba is slow to import)."""
+    from vulturenav.planners import _sense_kernels
 
-
-def _sense_kernels():
-    """The compiled sensing kernels (planners/_sense_kernels.py), imported on first use."""
-    if not _KERNELS:
-        from vulturenav.planners import _sense_kernels as k
-
-        _KERNELS.append(k)
-    return _KERNELS[0]
+    return _sense_kernels

@@ -33,7 +33,7 @@ import numpy as np
 from pydantic import Field
 
 from vulturenav.core import Command, Observation, Task
-from vulturenav.planners._memory import StaticMemory, carve
+from vulturenav.planners._memory import StaticMemory, carve, sense_kernels
 from vulturenav.planners.base import (
     Planner,
     PlannerOptionError,
@@ -98,8 +98,8 @@ class _Context:
         "log",
         "m",
         "mn",
+        "horizon",
         "mov",
-        "mov_rows",
         "pos",
         "r",
         "r_eff",
@@ -141,7 +141,7 @@ class MetaheuristicPlanner(Planner):
         self.minimizer = _resolve_optimizer(self.name, self.method_name)
         self.compiled = _use_compiled(self.name, o.engine)
         self.optimizer_options = dict(o.optimizer_options)
-        if o.engine != "auto" and "engine" in _method_option_names(self.method_name):
+        if o.engine != "auto" and "engine" in _optimizer_options(self.method_name):
             self.optimizer_options.setdefault("engine", o.engine)  # one switch for the whole planner
         self.step_len = task.speed * task.dt
         self.r = task.robot_radius
@@ -165,11 +165,9 @@ class MetaheuristicPlanner(Planner):
             compiled=self.compiled)
         self.carve_margin = 0.2 + 3.0 * noise
         self.full_circle = task.sensor.fov_deg >= 360.0
-        self._kernels_sense = None
-        if self.compiled:  # _sense's own array work in numba kernels too, the same bits (_sense_kernels.py)
-            from vulturenav.planners import _sense_kernels
-
-            self._kernels_sense = _sense_kernels
+        # _sense's own array work in numba kernels too, the same bits (_sense_kernels.py)
+        self._kernels_sense = sense_kernels() if self.compiled else None
+        self._kernels_cost = _cost_kernels() if self.compiled else None
 
     def _build_escape(self, task: Task) -> None:
         """The progress monitor and the map-based escape (None with escape='none')."""
@@ -326,14 +324,13 @@ class MetaheuristicPlanner(Planner):
         gb = math.atan2(g[1], g[0])
         a1sq = o.alpha1 * o.alpha1
         r_last = a1sq * (float(g @ g) + s * s)
-        ctx.mov = ctx.mov_rows = None
+        ctx.mov, ctx.horizon = None, float(o.horizon)
         if self.compiled:  # the same arrays, bit for bit, in one compiled call (_cost_kernel.py)
-            ctx.B, ctx.R, ctx.K, rows, mn = _kernels().context_arrays(
+            ctx.B, ctx.R, ctx.K, rows, mn = self._kernels_cost.context_arrays(
                 d, rho2, mov_pts, mov_vel, p, g, self.task.dt, s, (s + self.r_eff) ** 2, a1sq,
                 self.r_eff * self.r_eff, r_last)
             if len(mov_pts):
-                ctx.mov = (rows[0], rows[1], rows[2], rows[3], float(o.horizon), rows[4])
-                ctx.mov_rows = rows
+                ctx.mov = rows
         else:
             mn = self._numpy_context_arrays(ctx, d, rho2, mov_pts, mov_vel, p, g, a1sq, r_last)
         ctx.m, ctx.mn, ctx.s = len(ctx.R) - 1, mn, s
@@ -381,14 +378,13 @@ class MetaheuristicPlanner(Planner):
             rows[:2] = rel.T
             np.multiply(mov_vel.T, self.task.dt, out=rows[2:4])
             np.minimum(self.r_eff * self.r_eff, (rel * rel).sum(axis=1) * (1.0 - 1e-9), out=rows[4])
-            ctx.mov = (rows[0], rows[1], rows[2], rows[3], float(self.options.horizon), rows[4])
-            ctx.mov_rows = rows
+            ctx.mov = rows
         return mn
 
     def _cost_function(self, ctx: _Context):
         """The population cost of Eq. 5 (plus the feasibility penalty) as one vectorised function."""
         if self.compiled:
-            return _compiled_cost_function(ctx, self.task.dt)
+            return _compiled_cost_function(ctx, self._kernels_cost)
         U_buf = self._U
         cos, sin, sqrt, minimum, maximum, remainder, absolute = (
             np.cos, np.sin, np.sqrt, np.minimum, np.maximum, np.remainder, np.abs)
@@ -422,7 +418,7 @@ class MetaheuristicPlanner(Planner):
             if mn:  # swept step against the static points within one step (see _context)
                 bad = (M[:, :mn] > ctx.K).any(axis=1)
             if ctx.mov is not None:
-                hit = _moving_contact(U, s, ctx.mov)
+                hit = _moving_contact(U, s, ctx.mov, ctx.horizon)
                 bad = hit if bad is None else bad | hit
             if ctx.bounds is not None:
                 out = _outside(ctx.pos, s, U, ctx.bounds, ctx.r_eff)
@@ -472,9 +468,13 @@ class MetaheuristicPlanner(Planner):
         return Command(heading=heading, speed=speed, info=info)
 
 
-def _moving_contact(U: np.ndarray, s: float, mov) -> np.ndarray:
-    """True where the step, relative to each moving point over the horizon, comes within r_eff."""
-    qx, qy, vx, vy, h, thr = mov
+def _moving_contact(U: np.ndarray, s: float, mov: np.ndarray, h: float) -> np.ndarray:
+    """True where the step, relative to each moving point over ``h`` steps, comes within r_eff.
+
+    ``mov`` (5, k): the points' offsets x, y from the robot, their per-step motion vx, vy, and the
+    squared contact distance.
+    """
+    qx, qy, vx, vy, thr = mov
     wx = h * (s * U[:, 0:1] - vx)  # relative displacement (n, k)
     wy = h * (s * U[:, 1:2] - vy)
     ww = wx * wx + wy * wy + 1e-12
@@ -492,23 +492,19 @@ def _outside(p: np.ndarray, s: float, U: np.ndarray, bounds, r: float) -> np.nda
     return (x < xmin + r) | (x > xmax - r) | (y < ymin + r) | (y > ymax - r)
 
 
-def _compiled_cost_function(ctx: _Context, dt: float):
+def _compiled_cost_function(ctx: _Context, kernels):
     """The cost of ``_cost_function`` as one numba call per population (planners/_cost_kernel.py).
 
     It also offers the compiled AVOA engine the hook ``_avoa_fused``, which runs every iteration of
     the optimisation, cost included, in a single compiled call (same result as the iteration loop).
     """
-    kernels = _kernels()
     avoa_eq5, eq5_cost = kernels.avoa_eq5, kernels.eq5_cost
     hasb = ctx.bounds is not None
     xmin, ymin, xmax, ymax = ctx.bounds if hasb else (0.0, 0.0, 0.0, 0.0)
     e = ctx.r_eff
-    if ctx.mov is not None:
-        horizon, mov = ctx.mov[4], ctx.mov_rows
-    else:
-        horizon, mov = 0.0, _NO_MOVING
+    mov = _NO_MOVING if ctx.mov is None else ctx.mov
     par = np.array((ctx.base, ctx.m, ctx.mn, ctx.lo2, ctx.hi2, ctx.r, ctx.a2, ctx.a3, ctx.ref,
-                    ctx.a2 / (ctx.hi2 ** 0.5 - ctx.r), ctx.s, horizon, ctx.pos[0], ctx.pos[1],
+                    ctx.a2 / (ctx.hi2 ** 0.5 - ctx.r), ctx.s, ctx.horizon, ctx.pos[0], ctx.pos[1],
                     xmin + e, ymin + e, xmax - e, ymax - e, float(hasb), PENALTY))   # order: _cost_kernel.PAR
     B, R, K, log = ctx.B, ctx.R, ctx.K, ctx.log
     empty = np.empty
@@ -537,15 +533,13 @@ def _compiled_cost_function(ctx: _Context, dt: float):
 
 
 _NO_MOVING = np.empty((5, 0))
-_KERNELS = []
 
 
-def _kernels():
-    """The compiled kernels (planners/_cost_kernel.py), imported on first use: numba takes 0.3 s."""
-    if not _KERNELS:
-        from vulturenav.planners import _cost_kernel
-        _KERNELS.append(_cost_kernel)
-    return _KERNELS[0]
+def _cost_kernels():
+    """The compiled cost kernels (planners/_cost_kernel.py), imported only when used: numba takes 0.3 s."""
+    from vulturenav.planners import _cost_kernel
+
+    return _cost_kernel
 
 
 def _use_compiled(planner: str, engine: str) -> bool:
@@ -558,11 +552,11 @@ def _use_compiled(planner: str, engine: str) -> bool:
     return engine == "numba" or (engine == "auto" and AVAILABLE)
 
 
-def _method_option_names(method: str) -> set[str]:
-    """Names of the options the registered optimizer ``method`` accepts."""
+def _optimizer_options(method: str) -> dict[str, Any]:
+    """The options (with defaults) of the registered optimizer ``method``."""
     from vulturenav.optim import method_options
 
-    return set(method_options(method))
+    return method_options(method)
 
 
 def _resolve_optimizer(planner: str, method: str):

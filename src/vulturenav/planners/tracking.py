@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from vulturenav.planners._memory import sense_kernels
+
 
 def cluster_scan(points: np.ndarray, beam_index: np.ndarray, n_beams: int, gap: float,
                  full_circle: bool) -> tuple[np.ndarray, int]:
@@ -110,11 +112,8 @@ class Tracker:
         self.history = HitHistory(bounds, history_cell, pad)
         self.prev_c = np.zeros((0, 2))
         self.prev_v = np.zeros((0, 2))
-        self._kernels = None
-        if compiled:  # update() runs as one numba kernel, with the same results (_sense_kernels.py)
-            from vulturenav.planners import _sense_kernels
-
-            self._kernels = _sense_kernels
+        # update() runs as one numba kernel when compiled, with the same results (_sense_kernels.py)
+        self._kernels = sense_kernels() if compiled else None
 
     def update(self, points: np.ndarray, beam_index: np.ndarray, n_beams: int, full_circle: bool) -> Clusters:
         """Process one scan's hit points (in beam order)."""
