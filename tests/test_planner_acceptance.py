@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from shapely.geometry import MultiPoint, Point, Polygon
 
-from vulturenav import geometry as geo
+from oracles import static_shapes
 from vulturenav.planners import make_planner
 from vulturenav.planners.base import Planner
 from vulturenav.scenario import load_scenario
@@ -47,19 +47,6 @@ class Recorder(Planner):
         return self.inner.plan(observation)
 
 
-def static_obstacles(scenario) -> list:
-    """The scenario's static obstacles as shapely geometries (the independent oracle)."""
-    out = []
-    for ob in scenario.obstacles:
-        if ob.type == "polygon":
-            out.append(Polygon(ob.points))
-        elif ob.type == "wall":
-            out.append(Polygon(geo.wall_polygon(ob.start, ob.end, ob.thickness)))
-        elif ob.type == "circle" and ob.motion.type == "static":
-            out.append(Point(ob.center).buffer(ob.radius, 64))
-    return out
-
-
 def with_noise(scenario, fraction: float):
     """The scenario with sensor noise_std = fraction * range."""
     sensor = scenario.sensor.model_copy(update={"noise_std": fraction * scenario.sensor.range})
@@ -72,7 +59,7 @@ def run(name: str, planner: str = "avoa", noise: float = 0.0, seeds: tuple = tup
     scenario = load_scenario(name)
     if noise:
         scenario = with_noise(scenario, noise)
-    shapes = static_obstacles(scenario)
+    shapes = static_shapes(scenario)
     tol = 1e-6 + 4.0 * scenario.sensor.noise_std
     episodes, seen_hits = [], []
     for seed in seeds:

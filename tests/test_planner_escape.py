@@ -8,7 +8,7 @@ from scipy import ndimage
 from scipy.sparse import csr_matrix
 from shapely.geometry import LineString, Point, Polygon
 
-from vulturenav import geometry as geo
+from oracles import static_shapes
 from vulturenav.planners import make_planner
 from vulturenav.planners.escape import MapGuidance, ProgressMonitor, _dilate, _disc, _grid_graph, _pool
 from vulturenav.scenario import load_scenario
@@ -33,11 +33,6 @@ U_TRAP = scene("deep-u", [-5, -20, 45, 20], [32, 0],
                [([20, -6], [20, 6]), ([20 - DEPTH, 6], [20, 6]), ([20 - DEPTH, -6], [20, -6])], 800)
 ENCLOSED = scene("enclosed", [-5, -12, 32, 12], [20, 0],
                  [([16, -4], [24, -4]), ([24, -4], [24, 4]), ([24, 4], [16, 4]), ([16, 4], [16, -4])], 2000)
-
-
-def walls_of(scenario):
-    """Shapely polygons of the scenario's walls (the oracle)."""
-    return [Polygon(geo.wall_polygon(o.start, o.end, o.thickness)) for o in scenario.obstacles]
 
 
 def test_progress_monitor_stalls_only_without_progress():
@@ -92,7 +87,7 @@ def test_guidance_finds_a_gap_the_robot_fits_and_proves_a_closed_ring_unreachabl
 def test_a_u_trap_twice_as_deep_as_the_sensor_range_is_solved_by_the_escape():
     ep = simulate(U_TRAP, make_planner("avoa"), seed=0)
     assert ep.outcome == "reached"
-    walls = walls_of(U_TRAP)
+    walls = static_shapes(U_TRAP)
     path = LineString(ep.trajectory)
     assert min(path.distance(w) for w in walls) >= U_TRAP.robot.radius - 1e-9
     assert any(info and info["mode"] == "escape" for info in ep.infos)
@@ -106,7 +101,7 @@ def test_an_enclosed_target_ends_with_gave_up_not_timeout(planner):
     ep = simulate(ENCLOSED, make_planner(planner), seed=1)
     assert ep.outcome == "gave_up", ep.events
     assert ep.steps < ENCLOSED.world.max_steps
-    walls = walls_of(ENCLOSED)
+    walls = static_shapes(ENCLOSED)
     assert min(LineString(ep.trajectory).distance(w) for w in walls) >= ENCLOSED.robot.radius - 1e-9
     # it gave up outside the box, having gone far enough round it to see it closed
     box = Polygon([(16, -4), (24, -4), (24, 4), (16, 4)])

@@ -5,25 +5,15 @@ import math
 
 import numpy as np
 import pytest
-from shapely.geometry import LineString, Point, Polygon, box
+from shapely.geometry import LineString, Point, box
 
+from oracles import static_shapes
 from vulturenav import geometry as geo
 from vulturenav.reference import reference_path
 from vulturenav.scenario import load_scenario
 from vulturenav.world import World
 
 STATIC = ["paper-map1", "paper-map2", "paper-map3", "paper-map4", "paper-map5"]
-
-
-def obstacles(scenario):
-    """The static obstacles of a scenario as shapely shapes (independent of reference.py)."""
-    shapes = []
-    for ob in scenario.static_obstacles:
-        if ob.type == "polygon":
-            shapes.append(Polygon(ob.points))
-        elif ob.type == "wall":
-            shapes.append(Polygon(geo.wall_polygon(ob.start, ob.end, ob.thickness)))
-    return shapes
 
 
 def test_open_map_equals_the_straight_distance():
@@ -39,7 +29,7 @@ def test_never_passes_through_a_grown_obstacle(name):
     assert ref.reachable
     line = LineString(ref.points)
     r = scen.robot.radius
-    for ob in obstacles(scen):
+    for ob in static_shapes(scen):
         assert line.distance(ob) >= r - 1e-6, f"{name}: the path comes {line.distance(ob):.6f} from an obstacle"
     for c in (o for o in scen.static_obstacles if o.type == "circle"):  # exact: centre distance - radius
         assert line.distance(Point(c.center)) - c.radius >= r - 1e-6

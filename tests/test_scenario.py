@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, Polygon, box
 from shapely.ops import unary_union
 
+from oracles import obstacle_shape
 from vulturenav.scenario import (
     Scenario,
     ScenarioError,
@@ -279,21 +280,11 @@ def test_builtin_matches_the_paper_and_the_suggested_units(name):
     assert s.world.max_steps * s.robot.speed * s.world.dt >= 4 * math.dist(start, goal)
 
 
-def shapely_obstacle(ob):
-    """The obstacle at t = 0 as a shapely geometry (independent of vulturenav.geometry)."""
-    if ob.type == "circle":
-        return Point(initial_position(ob.center, ob.motion)).buffer(ob.radius, quad_segs=64)
-    if ob.type == "polygon":
-        return Polygon(ob.points)
-    line = LineString([ob.start, ob.end])
-    return line.buffer(ob.thickness / 2, cap_style="flat") if ob.thickness > 0 else line
-
-
 def free_space(s: Scenario, clearance: float):
     """Where the centre of a disc of radius ``clearance`` may be among the static obstacles."""
     xmin, ymin, xmax, ymax = s.world.bounds
     room = box(xmin + clearance, ymin + clearance, xmax - clearance, ymax - clearance)
-    blocked = unary_union([shapely_obstacle(o) for o in s.static_obstacles])
+    blocked = unary_union([obstacle_shape(o) for o in s.static_obstacles])
     return room.difference(blocked.buffer(clearance, quad_segs=32)) if not blocked.is_empty else room
 
 
@@ -321,7 +312,7 @@ def test_static_maps_are_not_solved_by_the_straight_line():
     for name in ("paper-map2", "paper-map3", "paper-map4", "paper-map5"):
         s = load_scenario(name)
         line = LineString([s.robot.start, s.target.position]).buffer(s.robot.radius)
-        assert any(line.intersects(shapely_obstacle(o)) for o in s.obstacles), name
+        assert any(line.intersects(obstacle_shape(o)) for o in s.obstacles), name
 
 
 def test_map3_is_a_u_trap_opening_towards_the_robot_deeper_than_the_sensor_range():
@@ -330,7 +321,7 @@ def test_map3_is_a_u_trap_opening_towards_the_robot_deeper_than_the_sensor_range
     start, goal = np.array(s.robot.start), np.array(s.target.position)
     u = (goal - start) / np.linalg.norm(goal - start)
     # the straight line crosses the back wall, which is perpendicular to it
-    assert LineString([start, goal]).intersects(shapely_obstacle(back))
+    assert LineString([start, goal]).intersects(obstacle_shape(back))
     assert abs(np.dot(np.subtract(back.end, back.start), u)) < 1e-9
     # both arms run from the back wall towards the robot: the opening faces the robot
     mouth = np.array([arm1.start, arm2.start], dtype=float)
@@ -340,12 +331,12 @@ def test_map3_is_a_u_trap_opening_towards_the_robot_deeper_than_the_sensor_range
     assert depth > s.sensor.range
     # and the straight line enters through the opening (it does not cross an arm)
     line = LineString([start, goal])
-    assert not line.intersects(shapely_obstacle(arm1)) and not line.intersects(shapely_obstacle(arm2))
+    assert not line.intersects(obstacle_shape(arm1)) and not line.intersects(obstacle_shape(arm2))
 
 
 def test_map4_starts_the_robot_in_a_cup_that_opens_away_from_the_goal():
     s = load_scenario("paper-map4")
-    cup = unary_union([shapely_obstacle(o) for o in s.obstacles[:3]])
+    cup = unary_union([obstacle_shape(o) for o in s.obstacles[:3]])
     start, goal = Point(s.robot.start), np.array(s.target.position)
     assert cup.convex_hull.contains(start)
     # no way out towards the goal's side: the cup's bottom blocks the straight line
@@ -414,7 +405,7 @@ def test_dynamic_target_is_slower_than_the_robot_and_can_be_caught():
     # plan: drive straight to where the target stops and wait for it there
     stop = m.points[-1]
     route = LineString([s.robot.start, stop]).buffer(s.robot.radius)
-    assert not any(route.intersects(shapely_obstacle(o)) for o in s.obstacles)
+    assert not any(route.intersects(obstacle_shape(o)) for o in s.obstacles)
     target_arrival = sum(math.dist(a, b) for a, b in zip(m.points[:-1], m.points[1:])) / m.speed
     robot_arrival = math.dist(s.robot.start, stop) / s.robot.speed
     assert robot_arrival < target_arrival <= s.world.max_steps * s.world.dt
