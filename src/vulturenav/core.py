@@ -13,6 +13,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from vulturenav.metrics import episode_metrics
+
 OUTCOMES = ("reached", "collision", "timeout", "gave_up")
 
 
@@ -127,8 +129,6 @@ class Episode:
 
     def to_dict(self, timings: bool = True) -> dict[str, Any]:
         """A JSON-ready dict of the metrics and the trajectory; ``timings=False`` drops wall times."""
-        from vulturenav.metrics import episode_metrics
-
         out: dict[str, Any] = {"scenario": self.scenario, "planner": self.planner, "seed": self.seed}
         out.update(episode_metrics(self))
         if not timings:

@@ -23,7 +23,8 @@ from gymnasium import spaces
 
 from vulturenav import scenario as sc
 from vulturenav.core import Command, Observation
-from vulturenav.world import World, wrap_angle
+from vulturenav.angles import wrap_angle
+from vulturenav.world import World
 
 ENV_ID = "vulturenav/UnknownNav-v0"
 

@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from vulturenav.core import Episode
+from vulturenav.angles import wrap_angle
+
+if TYPE_CHECKING:  # annotations only: core imports this module
+    from vulturenav.core import Episode
 
 METRIC_NAMES = (
     "outcome", "success", "steps", "sim_time", "path_length", "min_clearance", "mean_clearance",
@@ -21,8 +24,7 @@ def path_length(trajectory: np.ndarray) -> float:
 
 def turning(headings: np.ndarray) -> np.ndarray:
     """Absolute heading changes |Δθ| between consecutive headings, wrapped to [0, π]."""
-    d = np.diff(headings)
-    return np.abs((d + np.pi) % (2 * np.pi) - np.pi)
+    return np.abs(wrap_angle(np.diff(headings)))
 
 
 def _finite_or_none(x: float) -> float | None:

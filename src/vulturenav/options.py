@@ -24,7 +24,15 @@ def parse_set_items(items: Iterable[str]) -> dict[str, Any]:
             out[key] = yaml.safe_load(raw) if raw.strip() else ""
         except yaml.YAMLError:
             out[key] = raw
+        except RecursionError:
+            raise OptionsError(f"--set {key}: value nested too deeply") from None
+        except ValueError as exc:  # e.g. an integer of more than 4300 digits
+            raise OptionsError(f"--set {key}: {_first_line(exc)}") from None
     return out
+
+
+def _first_line(exc: BaseException) -> str:
+    return str(exc).split("\n", 1)[0].split(";", 1)[0]
 
 
 def load_config(path: str | Path) -> tuple[str | None, dict[str, Any]]:
@@ -34,14 +42,24 @@ def load_config(path: str | Path) -> tuple[str | None, dict[str, Any]]:
     ``{planner: avoa, options: {alpha2: 5}}``. Returns (planner name or None, options).
     """
     p = Path(path)
+    if p.is_dir():
+        raise OptionsError(f"{p}: is a folder, not a config file")
     try:
-        data = yaml.safe_load(p.read_text())
+        data = yaml.safe_load(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise OptionsError(f"{p}: no such file") from None
+    except UnicodeDecodeError as exc:
+        raise OptionsError(f"{p}: not UTF-8 text (byte {exc.start})") from None
+    except OSError as exc:
+        raise OptionsError(f"{p}: cannot read ({exc.strerror or exc})") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark is not None else ""
         raise OptionsError(f"{p}: not valid YAML{where}") from None
+    except RecursionError:
+        raise OptionsError(f"{p}: nested too deeply to be a config file") from None
+    except ValueError as exc:  # a value YAML cannot build, e.g. an integer of more than 4300 digits
+        raise OptionsError(f"{p}: {_first_line(exc)}") from None
     if data is None:
         return None, {}
     if not isinstance(data, dict):

@@ -14,14 +14,10 @@ import numpy as np
 
 from vulturenav import geometry as geo
 from vulturenav import scenario as sc
+from vulturenav.angles import wrap_angle  # noqa: F401  (also re-exported: vulturenav.world.wrap_angle)
 from vulturenav.core import Command, Observation, SensorSpec, Task
 from vulturenav.motion import MOVING_KINDS, build_group
 from vulturenav.sensor import Lidar
-
-
-def wrap_angle(a):
-    """Wrap angles to [-π, π)."""
-    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
 
 
 @dataclass(frozen=True)

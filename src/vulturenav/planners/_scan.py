@@ -9,14 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from vulturenav.angles import TWO_PI, wrap_angle
+from vulturenav.angles import wrap_angle as wrap  # noqa: F401  (the old name, re-exported)
 from vulturenav.core import Observation, Task
-
-TWO_PI = 2.0 * np.pi
-
-
-def wrap(angle):
-    """Wrap an angle (or array of angles) to [-pi, pi)."""
-    return (np.asarray(angle) + np.pi) % TWO_PI - np.pi
 
 
 def unit(angle) -> np.ndarray:
@@ -81,7 +76,7 @@ def sector_distances(
         return out
     d = points - position
     dist = np.hypot(d[:, 0], d[:, 1])
-    rel = wrap(np.arctan2(d[:, 1], d[:, 0]) - heading)
+    rel = wrap_angle(np.arctan2(d[:, 1], d[:, 0]) - heading)
     idx = np.searchsorted(edges, rel, side="right") - 1
     ok = (idx >= 0) & (idx < len(out)) & (dist < far)
     np.minimum.at(out, idx[ok], dist[ok])
@@ -128,8 +123,8 @@ def free_heading(
     cand = desired + offsets * (TWO_PI / n)
     ok = free_travel(points, position, cand, radius, need) >= need - 1e-9
     if not ok.any():
-        return False, float(wrap(desired))
-    return True, float(wrap(cand[np.argmax(ok)]))
+        return False, float(wrap_angle(desired))
+    return True, float(wrap_angle(cand[np.argmax(ok)]))
 
 
 class PointMemory:
@@ -200,24 +195,20 @@ class PointMemory:
         dist = np.hypot(d[:, 0], d[:, 1])
         rel = np.arctan2(d[:, 1], d[:, 0])
         rel -= obs.heading
-        rel = _wrap_inplace(rel)
+        wrap_angle(rel, out=rel)
         if sensor.fov_deg >= 360:
-            idx = np.rint(_wrap_inplace(rel - beams[0]) / step).astype(int)
+            off = rel - beams[0]
+            idx = np.rint(wrap_angle(off, out=off) / step).astype(int)
             idx %= n  # in [0, n): no range check, no clipping
-            valid = np.abs(_wrap_inplace(beams[idx] - rel)) < step
+            gap = beams[idx] - rel
+            valid = np.abs(wrap_angle(gap, out=gap)) < step
         else:
             idx = np.rint((rel - beams[0]) / step).astype(int)
             inside = (idx >= 0) & (idx < n)
             np.clip(idx, 0, n - 1, out=idx)
-            valid = inside & (np.abs(_wrap_inplace(beams[idx] - rel)) < step)
+            gap = beams[idx] - rel
+            valid = inside & (np.abs(wrap_angle(gap, out=gap)) < step)
         # dist < r - 2 cell and dist < range  <=>  dist < min(r - 2 cell, range), taken per beam
         limit = np.minimum(obs.ranges - 2 * self.cell, sensor.range, dtype=np.float64)
         return valid & (dist < limit[idx])
 
-
-def _wrap_inplace(x: np.ndarray) -> np.ndarray:
-    """``wrap`` of a float array that may be overwritten (same operations, in place)."""
-    x += np.pi
-    np.remainder(x, TWO_PI, out=x)
-    x -= np.pi
-    return x

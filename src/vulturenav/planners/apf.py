@@ -45,7 +45,6 @@ class ApfOptions(PlannerOptions):
 class ApfPlanner(Planner):
     """Artificial potential field: attraction to the target, repulsion from sensed points."""
 
-    name = "apf"
     description = "artificial potential field (Khatib 1986) with a no-progress detector"
     Options = ApfOptions
 

@@ -76,9 +76,14 @@ _DESCRIPTIONS: dict[str, str] = {}
 
 
 def register(name: str, factory: Callable[..., Planner] | None = None, description: str | None = None):
-    """Register a planner class or factory under ``name``; usable as a decorator."""
+    """Register a planner class or factory under ``name`` (a class takes it as its ``name``); a decorator."""
 
     def deco(obj: Callable[..., Planner]) -> Callable[..., Planner]:
+        if isinstance(obj, type):
+            declared = obj.__dict__.get("name", name)
+            if declared != name:
+                raise ValueError(f"{obj.__qualname__}.name is '{declared}' but it is registered as '{name}'")
+            obj.name = name
         _REGISTRY[name] = obj
         doc = description or getattr(obj, "description", "") or (obj.__doc__ or "").strip().split("\n")[0]
         _DESCRIPTIONS[name] = doc

@@ -1,4 +1,4 @@
-"""CLI commands of the benchmark package (``bench``, ``report``, ``reproduce``), registered on the app."""
+"""The benchmark commands (``bench``, ``report``, ``reproduce``): thin calls of :mod:`vulturenav.bench`."""
 
 from __future__ import annotations
 
@@ -7,49 +7,32 @@ from typing import List, Optional
 
 import typer
 
-from vulturenav.cli import _fail, app, console
+from vulturenav.cli._common import MAX_STEPS_LIMIT, console, reported, split_list
 
 
-def _bench_errors():
-    """The exception types of this package that are a user's fault."""
-    from vulturenav.bench.executors import ExecutorError
-    from vulturenav.bench.report import ReportError
-    from vulturenav.bench.runner import SweepError
-    from vulturenav.bench.store import StoreError
-    from vulturenav.bench.suite import SuiteError
-
-    return (SuiteError, StoreError, SweepError, ReportError, ExecutorError)
-
-
-def _split(values: List[str]) -> list[str]:
-    return [v for item in values for v in item.split(",") if v]
-
-
-@app.command("bench")
 def bench_cmd(
     suite: str = typer.Option("paper", "--suite", help="The named suite 'paper' or a suite YAML file."),
     seeds: Optional[int] = typer.Option(None, "--seeds", help="Run seeds 0..N-1 (default: the suite's; paper: 10)."),
     db: Path = typer.Option(Path("results.sqlite"), "--db", help="The SQLite result store (created if missing)."),
-    workers: Optional[int] = typer.Option(None, "--workers", "-j", help="Local worker processes (default: all cores; 1 = serial)."),
+    workers: Optional[int] = typer.Option(None, "--workers", "-j", min=1, help="Local worker processes (default: all cores; 1 = serial)."),
     dask: Optional[str] = typer.Option(None, "--dask", help="Run on Dask: 'local' (a LocalCluster) or a scheduler address tcp://host:8786."),
     resume: bool = typer.Option(False, "--resume", help="Skip the episodes already in the store."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Run again the episodes already in the store."),
     retry_errors: bool = typer.Option(False, "--retry-errors", help="With --resume: run again the episodes recorded as errors."),
     planner: List[str] = typer.Option([], "--planner", "-p", help="Only these planners of the suite (repeatable or comma-separated)."),
     scenario: List[str] = typer.Option([], "--scenario", help="Only these scenarios of the suite (repeatable or comma-separated)."),
-    max_steps: Optional[int] = typer.Option(None, "--max-steps", help="Override every scenario's step budget."),
+    max_steps: Optional[int] = typer.Option(None, "--max-steps", min=1, max=MAX_STEPS_LIMIT,
+                                            help=f"Override every scenario's step budget (1 to {MAX_STEPS_LIMIT:,})."),
 ) -> None:
     """Run a benchmark suite (planners × scenarios × seeds) into a resumable SQLite store."""
     from vulturenav.bench.executors import make_executor
     from vulturenav.bench.runner import run_suite
     from vulturenav.bench.suite import load_suite, select
 
-    try:
-        s = select(load_suite(suite, seeds, max_steps), _split(planner), _split(scenario))
+    with reported():
+        s = select(load_suite(suite, seeds, max_steps), split_list(planner), split_list(scenario))
         result = run_suite(s, db, make_executor(workers, dask), resume=resume, overwrite=overwrite,
                            retry_errors=retry_errors, progress=True, console=console)
-    except _bench_errors() as exc:
-        _fail(str(exc))
     _print_sweep(result, db, {c["cell_id"] for c in s.cells()})
     if result.interrupted:
         raise typer.Exit(130)
@@ -85,7 +68,6 @@ def _summary_table(summary: list[dict]) -> None:
     console.print(table)
 
 
-@app.command("report")
 def report_cmd(
     db: Path = typer.Argument(..., help="A result store written by `vulturenav bench`."),
     out: Path = typer.Option(Path("report"), "--out", "-o", help="Directory for the Markdown, CSV, JSON and figures."),
@@ -95,26 +77,21 @@ def report_cmd(
     """Summarise a result store per scenario × planner, with paired tests and figures."""
     from vulturenav.bench.report import write_report
 
-    try:
+    with reported():
         files = write_report(db, out, baseline=baseline, figures=figures)
-    except _bench_errors() as exc:
-        _fail(str(exc))
     console.print(f"wrote {len(files)} files to {out}/ ({', '.join(f.name for f in files[:4])}, ...)", highlight=False)
 
 
-@app.command("reproduce")
 def reproduce_cmd(
     seeds: Optional[int] = typer.Option(None, "--seeds", help="Seeds per scenario × planner (default: a budget that finishes in < 10 min on 2 cores)."),
     out: Path = typer.Option(Path("reproduction"), "--out", "-o", help="Directory for results.sqlite, REPRODUCTION.md and figures."),
-    workers: Optional[int] = typer.Option(None, "--workers", "-j", help="Local worker processes (default: all cores)."),
+    workers: Optional[int] = typer.Option(None, "--workers", "-j", min=1, help="Local worker processes (default: all cores)."),
     dask: Optional[str] = typer.Option(None, "--dask", help="Run on Dask: 'local' or tcp://host:8786."),
 ) -> None:
     """Run the seed paper's suite and write REPRODUCTION.md: our Tables 2-3 beside the published ones."""
     from vulturenav.bench.executors import make_executor
     from vulturenav.bench.reproduce import reproduce
 
-    try:
+    with reported():
         path = reproduce(out, seeds=seeds, executor=make_executor(workers, dask), console=console)
-    except _bench_errors() as exc:
-        _fail(str(exc))
     console.print(f"wrote {path}", highlight=False)

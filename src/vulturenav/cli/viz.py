@@ -1,4 +1,4 @@
-"""CLI commands of the visualisation package (``inspect``), registered on the app."""
+"""The visual commands (``inspect``): thin calls of :mod:`vulturenav.viz`."""
 
 from __future__ import annotations
 
@@ -8,31 +8,36 @@ from typing import List, Optional
 
 import typer
 
-from vulturenav.cli import _fail, _user_errors, app, build_planner, console
+from vulturenav.cli._common import (
+    FIGURE_SUFFIXES,
+    build_planner,
+    check_output,
+    console,
+    reported,
+    safe_file_name,
+    writing,
+)
 
 
-@app.command("inspect")
 def inspect_cmd(
     scenario: str = typer.Argument(..., help="A built-in scenario name or a YAML/JSON file."),
     step: Optional[int] = typer.Option(None, "--step", "-k", help="The planning step to inspect (default: the first that optimised)."),
     planner: Optional[str] = typer.Option(None, "--planner", "-p", help="A metaheuristic planner (avoa, apso, pso, gwo, wdo, grid); default avoa."),
-    seed: int = typer.Option(0, "--seed", "-s", help="Episode seed."),
+    seed: int = typer.Option(0, "--seed", "-s", min=0, help="Episode seed (>= 0)."),
     set_: List[str] = typer.Option([], "--set", help="Planner option KEY=VALUE (repeatable)."),
     config: Optional[Path] = typer.Option(None, "--config", help="YAML file of planner options (may name the planner)."),
     out: Optional[Path] = typer.Option(None, "--out", "-o", help="Figure file (PNG, SVG, PDF); default inspect-SCENARIO-PLANNER-stepK.png."),
 ) -> None:
     """Look inside one planning step: cost over the heading range, agents' samples, convergence."""
     from vulturenav.scenario import load_scenario
-    from vulturenav.viz.inspect import InspectError, inspect_step, plot_inspection
+    from vulturenav.viz.inspect import inspect_step, plot_inspection
 
-    try:
+    check_output(out, "--out", FIGURE_SUFFIXES)
+    with reported():
         scen = load_scenario(scenario)
         plan = build_planner(planner, set_, config)
         ins = inspect_step(scen, plan, step=step, seed=seed)
-    except (*_user_errors(), InspectError) as exc:
-        _fail(str(exc))
-    path = out or Path(f"inspect-{scen.name}-{ins.planner}-step{ins.step}.png")
-    plot_inspection(ins, str(path))
+    path = check_output(out or Path(safe_file_name(f"inspect-{scen.name}-{ins.planner}-step{ins.step}") + ".png"), "--out")
     evals = sum(len(v) for v in ins.values)
     console.print(
         f"{ins.scenario} · {ins.planner} · seed {ins.seed} · step {ins.step} ({ins.mode}): "
@@ -40,4 +45,5 @@ def inspect_cmd(
         f"(dense grid: {ins.grid_costs.min():.6g}), heading {math.degrees(ins.chosen_heading):.1f}°",
         highlight=False,
     )
-    console.print(f"wrote {path}")
+    with writing(path, "--out"):
+        plot_inspection(ins, str(path))

@@ -1,0 +1,143 @@
+"""What every command shares: the consoles, one-line errors (exit status 2), output checks, the planner.
+
+Exit status: 0 done, 2 a user's error (bad file, option or output path: one line on stderr, nothing
+run), 130 interrupted. Anything else is a bug and keeps its traceback.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+from pathlib import Path
+from typing import Iterable, Iterator, NoReturn
+
+import typer
+from rich.console import Console
+from rich.markup import escape
+from typer.core import TyperGroup
+
+console = Console()
+err_console = Console(stderr=True)
+
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")  # what --plot and inspect --out write (matplotlib, no extra tools)
+MAX_STEPS_LIMIT = 1_000_000  # the largest --max-steps: a step budget, not a way to run for days
+
+
+def fail(message: str) -> NoReturn:
+    """Report a user's error in one line on stderr and exit with status 2."""
+    err_console.print(f"[bold red]error:[/] {escape(' '.join(message.split()))}", highlight=False, soft_wrap=True)
+    raise typer.Exit(2)
+
+
+def user_errors() -> tuple[type[Exception], ...]:
+    """The exception types that are a user's fault (bad file, bad option), not bugs."""
+    from vulturenav.bench.executors import ExecutorError
+    from vulturenav.bench.report import ReportError
+    from vulturenav.bench.runner import SweepError
+    from vulturenav.bench.store import StoreError
+    from vulturenav.bench.suite import SuiteError
+    from vulturenav.options import OptionsError
+    from vulturenav.planners.base import PlannerOptionError
+    from vulturenav.scenario import ScenarioError
+    from vulturenav.viz.animate import AnimationError
+    from vulturenav.viz.inspect import InspectError
+
+    return (ScenarioError, PlannerOptionError, OptionsError, AnimationError, InspectError,
+            SuiteError, StoreError, SweepError, ReportError, ExecutorError)
+
+
+@contextlib.contextmanager
+def reported() -> Iterator[None]:
+    """Turn a user's error (and running out of memory) raised inside the block into one line and exit 2."""
+    try:
+        yield
+    except MemoryError:
+        fail("out of memory: an option or the scenario asks for more than this machine has "
+             "(e.g. pop_size, iterations, w_samples, beams); see the limits in the README")
+    except user_errors() as exc:  # evaluated only when something was raised: no imports on success
+        fail(str(exc))
+
+
+class OneLineUsageErrors(TyperGroup):
+    """The command group: a bad or missing option, argument or command is one line and exit status 2."""
+
+    def make_context(self, info_name, args, parent=None, **extra):
+        """Parse the group's own options, reporting a usage error in one line."""
+        with _one_line_usage():
+            return super().make_context(info_name, args, parent=parent, **extra)
+
+    def invoke(self, ctx):
+        """Resolve and run the subcommand, reporting its usage errors in one line."""
+        with _one_line_usage():
+            return super().invoke(ctx)
+
+
+# typer raises click's UsageError, from click itself or from the copy of click it carries (typer >= 0.29)
+_USAGE_ERROR = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "UsageError")
+
+
+@contextlib.contextmanager
+def _one_line_usage() -> Iterator[None]:
+    try:
+        yield
+    except _USAGE_ERROR as exc:
+        if type(exc).__name__ == "NoArgsIsHelpError":
+            raise  # a bare command prints its help
+        ctx = getattr(exc, "ctx", None)
+        where = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
+        fail(f"{exc.format_message()}{where}")
+
+
+def check_output(path: Path | None, option: str, suffixes: Iterable[str] | None = None) -> Path | None:
+    """Fail in one line unless ``path`` can be written as a file (checked before anything runs)."""
+    if path is None:
+        return None
+    path = Path(path)
+    if path.is_dir():
+        fail(f"{option} {path}: is a folder; give a file name")
+    if suffixes is not None and path.suffix.lower() not in suffixes:
+        got = f"'{path.suffix}'" if path.suffix else "no suffix"
+        fail(f"{option} {path}: unsupported format ({got}); use one of {', '.join(suffixes)}")
+    folder = path.parent
+    if not folder.exists():
+        fail(f"{option} {path}: folder '{folder}' does not exist")
+    if not folder.is_dir():
+        fail(f"{option} {path}: '{folder}' is not a folder")
+    if not os.access(folder, os.W_OK):
+        fail(f"{option} {path}: folder '{folder}' is not writable")
+    return path
+
+
+@contextlib.contextmanager
+def writing(path: Path, option: str) -> Iterator[None]:
+    """Report a failed write of ``path`` (disk full, removed folder) in one line instead of a traceback."""
+    try:
+        yield
+    except OSError as exc:
+        fail(f"{option} {path}: cannot write ({exc.strerror or exc})")
+    console.print(f"wrote {path}", highlight=False)
+
+
+def build_planner(planner: str | None, set_items: list[str], config: Path | None):
+    """The planner named on the command line, with options from --config then --set (default avoa)."""
+    from vulturenav.options import load_config, parse_set_items
+    from vulturenav.planners import make_planner
+
+    options: dict = {}
+    name_from_file = None
+    if config is not None:
+        name_from_file, options = load_config(config)
+    options.update(parse_set_items(set_items))
+    name = planner if planner is not None else name_from_file if name_from_file is not None else "avoa"
+    return make_planner(name, options)
+
+
+def safe_file_name(text: str) -> str:
+    """``text`` as one file name: letters, digits, '.', '-' and '_' kept, any other run of characters '_'."""
+    return re.sub(r"[^\w.-]+", "_", text).strip(".") or "_"
+
+
+def split_list(values: list[str]) -> list[str]:
+    """Repeatable options that also take comma-separated values: ``-p a,b -p c`` -> [a, b, c]."""
+    return [v for item in values for v in item.split(",") if v]
