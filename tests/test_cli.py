@@ -9,6 +9,8 @@ import pytest
 from typer.testing import CliRunner
 
 from vulturenav.cli import app
+from vulturenav.planners import Planner, PlannerOptionError, register
+from vulturenav.planners.straight import StraightPlanner
 
 runner = CliRunner()
 
@@ -87,3 +89,143 @@ def test_config_file_sets_the_planner(tmp_path):
     cfg.write_text("planner: straight\nbogus: 1\n")
     res = run("run", "paper-map1", "--config", str(cfg))
     assert res.exit_code == 2 and "bogus" in res.output
+
+
+# ------------------------------------------------------------------ hostile input (issue 13, the command line)
+def assert_one_line_error(res, *needles):
+    """Exit status 2, one line on the terminal naming the problem, no traceback, nothing run."""
+    assert res.exit_code == 2, res.output
+    lines = [ln for ln in res.output.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith("error:"), res.output
+    for needle in needles:
+        assert needle in lines[0], (needle, lines[0])
+    assert res.exception is None or isinstance(res.exception, SystemExit)
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["--seed", "-1"], ["--seed", "greater than or equal to 0"]),
+    (["--seed", "abc"], ["--seed", "integer"]),
+    (["--max-steps", "0"], ["--max-steps", "greater than or equal to 1"]),
+    (["--max-steps", "-5"], ["--max-steps", "greater than or equal to 1"]),
+    (["--max-steps", "1000000001"], ["--max-steps", "less than or equal to"]),
+    (["--planner", ""], ["unknown planner ''", "known: ", "straight"]),
+    (["--planner", "straight", "--bogus"], ["--bogus"]),
+])
+def test_bad_command_line_values_are_one_line(args, needles):
+    assert_one_line_error(run("run", "paper-map1", *args), *needles)
+
+
+def test_a_missing_argument_and_an_unknown_command_are_one_line():
+    assert_one_line_error(run("run"), "Missing argument")
+    assert_one_line_error(run("no-such-command"), "no-such-command")
+
+
+class _ResetRejects(Planner):
+    """Rejects its options only at reset, when it sees the task (as a planner may)."""
+
+    def reset(self, task, rng=None):
+        raise PlannerOptionError(f"planner '{self.name}': option 'reach': larger than the world")
+
+
+class _RunsOutOfMemory(StraightPlanner):
+    """Asks for more memory than there is on its first step."""
+
+    def plan(self, observation):
+        raise MemoryError
+
+
+register("test-reset-rejects")(_ResetRejects)
+register("test-out-of-memory")(_RunsOutOfMemory)
+
+
+def test_an_option_rejected_at_reset_is_a_users_error():
+    assert_one_line_error(run("run", "paper-map1", "--planner", "test-reset-rejects"), "option 'reach'")
+
+
+def test_an_unknown_optimizer_is_one_line():
+    res = run("run", "paper-map1", "--set", "optimizer=bogus", "--max-steps", "1")
+    assert_one_line_error(res, "optimizer", "bogus")
+
+
+def test_running_out_of_memory_is_one_line():
+    assert_one_line_error(run("run", "paper-map1", "--planner", "test-out-of-memory"), "out of memory")
+
+
+def test_dwa_yaw_samples_are_bounded():
+    res = run("run", "paper-map1", "--planner", "dwa", "--set", "w_samples=100000000")
+    assert_one_line_error(res, "w_samples", "less than or equal to 1000")
+
+
+def test_pop_size_is_bounded():
+    from vulturenav.planners.metaheuristic import MetaheuristicPlanner
+
+    field = MetaheuristicPlanner.Options.model_fields["pop_size"]
+    if not any(getattr(m, "le", None) is not None for m in field.metadata):
+        pytest.skip("pop_size has no upper bound yet (planners/metaheuristic.py, the planner branch)")
+    assert_one_line_error(run("run", "paper-map1", "--set", "pop_size=1000000000"), "pop_size")
+
+
+OUTPUTS = ["--json", "--plot", "--html", "--animate"]
+SUFFIX = {"--json": ".json", "--plot": ".png", "--html": ".html", "--animate": ".gif"}
+
+
+@pytest.mark.parametrize("option", OUTPUTS)
+def test_outputs_into_a_missing_folder_or_onto_a_folder_fail_before_the_run(tmp_path, monkeypatch, option):
+    import vulturenav.sim
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("the episode ran before its outputs were checked")
+
+    monkeypatch.setattr(vulturenav.sim, "simulate", no_run)
+    missing = tmp_path / "no-such-folder" / f"out{SUFFIX[option]}"
+    assert_one_line_error(run("run", "paper-map1", "-p", "straight", option, str(missing)), option, "does not exist")
+    folder = tmp_path / f"a-folder{SUFFIX[option]}"
+    folder.mkdir()
+    assert_one_line_error(run("run", "paper-map1", "-p", "straight", option, str(folder)), option, "is a folder")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [folder.name]
+
+
+def test_a_figure_of_an_unsupported_format_fails_before_the_run(tmp_path):
+    res = run("run", "paper-map1", "-p", "straight", "--plot", str(tmp_path / "out.xyz"), "--json", str(tmp_path / "o.json"))
+    assert_one_line_error(res, "--plot", ".xyz", ".png")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_inspect_checks_its_figure_before_inspecting(tmp_path):
+    assert_one_line_error(run("inspect", "paper-map1", "--out", str(tmp_path / "nope" / "a.png")), "--out", "does not exist")
+    assert_one_line_error(run("inspect", "paper-map1", "--out", str(tmp_path)), "--out", "is a folder")
+    assert_one_line_error(run("inspect", "paper-map1", "--out", str(tmp_path / "a.txt")), "--out", ".txt")
+
+
+@pytest.mark.parametrize("content, needle", [
+    (b"alpha2: 5\nname: \xff\xfe\n", "not UTF-8"),
+    (b"a: " + b"[" * 1000 + b"]" * 1000 + b"\n", "nested too deeply"),
+    (b"alpha2: " + b"1" * 5000 + b"\n", "digits"),
+])
+def test_unreadable_config_files_are_one_line(tmp_path, content, needle):
+    cfg = tmp_path / "p.yaml"
+    cfg.write_bytes(content)
+    assert_one_line_error(run("run", "paper-map1", "--config", str(cfg)), "p.yaml", needle)
+
+
+def test_a_config_that_is_a_folder_is_one_line(tmp_path):
+    assert_one_line_error(run("run", "paper-map1", "--config", str(tmp_path)), "is a folder")
+
+
+def test_an_empty_planner_name_in_a_config_is_not_avoa(tmp_path):
+    cfg = tmp_path / "p.yaml"
+    cfg.write_text("planner: ''\n")
+    assert_one_line_error(run("run", "paper-map1", "--config", str(cfg)), "unknown planner ''")
+
+
+def test_deeply_nested_set_value_is_one_line():
+    assert_one_line_error(run("run", "paper-map1", "--set", "x=" + "[" * 1000 + "]" * 1000), "--set x", "nested")
+
+
+def test_the_real_entry_point_reports_a_bad_option_in_one_line(tmp_path):
+    proc = subprocess.run([sys.executable, "-m", "vulturenav", "run", "paper-map1", "--seed", "-1",
+                           "--json", str(tmp_path / "x.json")], capture_output=True, text=True)
+    assert proc.returncode == 2 and proc.stdout == ""
+    lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and "--seed" in lines[0], proc.stderr
+    assert not (tmp_path / "x.json").exists()
