@@ -110,6 +110,8 @@ def assert_one_line_error(res, *needles):
     (["--max-steps", "1000000001"], ["--max-steps", "less than or equal to"]),
     (["--planner", ""], ["unknown planner ''", "known: ", "straight"]),
     (["--planner", "straight", "--bogus"], ["--bogus"]),
+    (["--set", "alpha2=.inf"], ["alpha2", "finite"]),
+    (["--planner", "dwa", "--set", "v_samples=.nan"], ["v_samples"]),
 ])
 def test_bad_command_line_values_are_one_line(args, needles):
     assert_one_line_error(run("run", "paper-map1", *args), *needles)
@@ -229,3 +231,23 @@ def test_the_real_entry_point_reports_a_bad_option_in_one_line(tmp_path):
     lines = [ln for ln in proc.stderr.strip().splitlines() if ln.strip()]
     assert len(lines) == 1 and "--seed" in lines[0], proc.stderr
     assert not (tmp_path / "x.json").exists()
+
+
+@pytest.mark.parametrize("args, needles", [
+    (["bench", "--seeds", "0"], ["--seeds", "greater than or equal to 1"]),
+    (["bench", "--workers", "0"], ["--workers", "greater than or equal to 1"]),
+    (["bench", "--max-steps", "0"], ["--max-steps"]),
+    (["reproduce", "--seeds", "-1"], ["--seeds"]),
+])
+def test_bad_sweep_sizes_are_one_line(args, needles):
+    assert_one_line_error(run(*args), *needles)
+
+
+def test_sweep_outputs_are_checked_before_anything_runs(tmp_path):
+    a_file = tmp_path / "a-file"
+    a_file.write_text("")
+    assert_one_line_error(run("bench", "--db", str(tmp_path)), "--db", "is a folder")
+    assert_one_line_error(run("bench", "--db", str(a_file / "r.sqlite")), "--db", "not a folder")
+    assert_one_line_error(run("reproduce", "--out", str(a_file)), "--out", "not a folder")
+    assert_one_line_error(run("report", str(tmp_path / "r.sqlite"), "--out", str(a_file / "sub")), "--out", "not a folder")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]

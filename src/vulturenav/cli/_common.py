@@ -109,6 +109,17 @@ def check_output(path: Path | None, option: str, suffixes: Iterable[str] | None 
     return path
 
 
+def check_folder(path: Path, option: str) -> Path:
+    """Fail in one line unless ``path`` is a writable folder or can be made one (checked before running)."""
+    path = Path(path)
+    existing = next(p for p in (path, *path.parents) if p.exists())
+    if not existing.is_dir():
+        fail(f"{option} {path}: '{existing}' is a file, not a folder")
+    if not os.access(existing, os.W_OK):
+        fail(f"{option} {path}: folder '{existing}' is not writable")
+    return path
+
+
 @contextlib.contextmanager
 def writing(path: Path, option: str) -> Iterator[None]:
     """Report a failed write of ``path`` (disk full, removed folder) in one line instead of a traceback."""

@@ -7,12 +7,12 @@ from typing import List, Optional
 
 import typer
 
-from vulturenav.cli._common import MAX_STEPS_LIMIT, console, reported, split_list
+from vulturenav.cli._common import MAX_STEPS_LIMIT, check_folder, console, fail, reported, split_list
 
 
 def bench_cmd(
     suite: str = typer.Option("paper", "--suite", help="The named suite 'paper' or a suite YAML file."),
-    seeds: Optional[int] = typer.Option(None, "--seeds", help="Run seeds 0..N-1 (default: the suite's; paper: 10)."),
+    seeds: Optional[int] = typer.Option(None, "--seeds", min=1, help="Run seeds 0..N-1 (default: the suite's; paper: 10)."),
     db: Path = typer.Option(Path("results.sqlite"), "--db", help="The SQLite result store (created if missing)."),
     workers: Optional[int] = typer.Option(None, "--workers", "-j", min=1, help="Local worker processes (default: all cores; 1 = serial)."),
     dask: Optional[str] = typer.Option(None, "--dask", help="Run on Dask: 'local' (a LocalCluster) or a scheduler address tcp://host:8786."),
@@ -29,6 +29,9 @@ def bench_cmd(
     from vulturenav.bench.runner import run_suite
     from vulturenav.bench.suite import load_suite, select
 
+    if db.is_dir():
+        fail(f"--db {db}: is a folder; give the store's file name")
+    check_folder(db.parent, "--db")  # the store makes the missing folders
     with reported():
         s = select(load_suite(suite, seeds, max_steps), split_list(planner), split_list(scenario))
         result = run_suite(s, db, make_executor(workers, dask), resume=resume, overwrite=overwrite,
@@ -77,13 +80,14 @@ def report_cmd(
     """Summarise a result store per scenario × planner, with paired tests and figures."""
     from vulturenav.bench.report import write_report
 
+    check_folder(out, "--out")
     with reported():
         files = write_report(db, out, baseline=baseline, figures=figures)
     console.print(f"wrote {len(files)} files to {out}/ ({', '.join(f.name for f in files[:4])}, ...)", highlight=False)
 
 
 def reproduce_cmd(
-    seeds: Optional[int] = typer.Option(None, "--seeds", help="Seeds per scenario × planner (default: a budget that finishes in < 10 min on 2 cores)."),
+    seeds: Optional[int] = typer.Option(None, "--seeds", min=1, help="Seeds per scenario × planner (default: a budget that finishes in < 10 min on 2 cores)."),
     out: Path = typer.Option(Path("reproduction"), "--out", "-o", help="Directory for results.sqlite, REPRODUCTION.md and figures."),
     workers: Optional[int] = typer.Option(None, "--workers", "-j", min=1, help="Local worker processes (default: all cores)."),
     dask: Optional[str] = typer.Option(None, "--dask", help="Run on Dask: 'local' or tcp://host:8786."),
@@ -92,6 +96,7 @@ def reproduce_cmd(
     from vulturenav.bench.executors import make_executor
     from vulturenav.bench.reproduce import reproduce
 
+    check_folder(out, "--out")
     with reported():
         path = reproduce(out, seeds=seeds, executor=make_executor(workers, dask), console=console)
     console.print(f"wrote {path}", highlight=False)

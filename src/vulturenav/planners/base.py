@@ -22,9 +22,9 @@ class PlannerOptionError(ValueError):
 
 
 class PlannerOptions(BaseModel):
-    """Base of every planner's options: frozen, strict about unknown keys."""
+    """Base of every planner's options: frozen, strict about unknown keys, finite numbers only."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)
 
 
 class Planner:
