@@ -140,15 +140,32 @@ def segments_intersect(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def self_crossing(points: np.ndarray) -> tuple[int, int] | None:
-    """The first pair (i, j) of non-adjacent edges of the closed polygon that meet, None if none."""
+    """The first pair (i, j), i < j, of non-adjacent edges of the closed polygon that meet, None if none.
+
+    O(n log n) for a simple polygon (GEOS's validity check); otherwise an STR tree of the edges is
+    queried in growing chunks of edges, in order, for the later edges that touch them (GEOS
+    ``intersects``). The brute-force O(n^2) version is the oracle in tests/oracles.py.
+    """
+    import shapely
+
     p = np.asarray(points, dtype=float).reshape(-1, 2)
     m = len(p)
-    edges = polygon_edges(p)
-    hits = segments_intersect(edges, edges)
-    i, j = np.triu_indices(m, k=1)
-    keep = ~((j == i + 1) | ((i == 0) & (j == m - 1)))  # adjacent edges share a vertex
-    crossing = np.flatnonzero(hits[i[keep], j[keep]])
-    return (int(i[keep][crossing[0]]), int(j[keep][crossing[0]])) if crossing.size else None
+    if m < 4:
+        return None  # every two edges of a triangle are adjacent
+    if shapely.is_valid(shapely.Polygon(p)):
+        return None
+    lines = shapely.linestrings(polygon_edges(p).reshape(-1, 2, 2))
+    tree = shapely.STRtree(lines)
+    first, size = 0, 8
+    while first < m:  # growing chunks: the cost stays near that of the first crossing, however many there are
+        i, j = tree.query(lines[first : first + size], predicate="intersects")
+        i = i + first
+        keep = (j > i + 1) & ~((i == 0) & (j == m - 1))  # later, not adjacent
+        if keep.any():
+            k = np.lexsort((j[keep], i[keep]))[0]
+            return int(i[keep][k]), int(j[keep][k])
+        first, size = first + size, min(2 * size, 1024)
+    return None
 
 
 def polygon_is_simple(points: np.ndarray) -> bool:

@@ -7,6 +7,8 @@ from typing import Any, Iterable
 
 import yaml
 
+from vulturenav import safe_yaml
+
 
 class OptionsError(ValueError):
     """A ``--set`` item or a config file that cannot be read as options."""
@@ -35,7 +37,7 @@ def load_config(path: str | Path) -> tuple[str | None, dict[str, Any]]:
     """
     p = Path(path)
     try:
-        data = yaml.safe_load(p.read_text())
+        data = safe_yaml.load(p.read_text())
     except FileNotFoundError:
         raise OptionsError(f"{p}: no such file") from None
     except yaml.YAMLError as exc:

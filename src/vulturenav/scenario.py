@@ -29,6 +29,7 @@ import json
 import math
 import os
 import re
+import reprlib
 import typing
 from importlib import resources
 from pathlib import Path
@@ -37,12 +38,31 @@ from typing import Annotated, Any, Literal, Union
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
+from vulturenav import safe_yaml
+
 Point = tuple[float, float]
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegativeFloat = Annotated[float, Field(ge=0)]
 Box = tuple[float, float, float, float]
 
 _SUFFIXES = (".yaml", ".yml", ".json")
+
+# ---------------------------------------------------------------------------------------- limits
+# Upper limits on what one file may ask for, generous for real use (docs/scenarios.md, "Limits",
+# says why each is where it is). Beyond them a file is refused in one line instead of running for
+# minutes or exhausting memory. The YAML limits (nesting, aliases, integer digits) are in safe_yaml.py.
+MAX_FILE_BYTES = 2_000_000
+MAX_NAME_CHARS = 200
+MAX_DESCRIPTION_CHARS = 10_000
+MAX_STEPS = 1_000_000
+MAX_BEAMS = 10_000
+MAX_OBSTACLES = 10_000  # entries of ``obstacles``
+MAX_POLYGON_POINTS = 10_000  # vertices of one polygon
+MAX_EDGES = 100_000  # polygon edges (4 per wall) of the whole scenario
+MAX_WAYPOINTS = 10_000  # points of one waypoints motion
+MAX_RANDOM_CIRCLES = 10_000  # discs of all random_circles entries together
+_LENGTH_LIMITS = {MAX_NAME_CHARS, MAX_DESCRIPTION_CHARS, MAX_OBSTACLES, MAX_POLYGON_POINTS, MAX_WAYPOINTS}
+RANDOM_CIRCLE_GAP = 1.0  # m: a random disc keeps this much more than the robot's radius + tolerance from start and target
 
 
 # ---------------------------------------------------------------------------------------- errors
@@ -106,7 +126,7 @@ class WaypointsMotion(_Model):
     """Moves along ``points`` at ``speed``; back to the first point when ``loop``, else stops at the last."""
 
     type: Literal["waypoints"]
-    points: Annotated[list[Point], Field(min_length=1)]
+    points: Annotated[list[Point], Field(min_length=1, max_length=MAX_WAYPOINTS)]
     speed: PositiveFloat
     loop: bool = True
 
@@ -175,7 +195,7 @@ class PolygonObstacle(_Model):
     """A static simple polygon (convex or not), vertices in order."""
 
     type: Literal["polygon"]
-    points: Annotated[list[Point], Field(min_length=3)]
+    points: Annotated[list[Point], Field(min_length=3, max_length=MAX_POLYGON_POINTS)]
 
     @field_validator("points")
     @classmethod
@@ -205,7 +225,7 @@ class RandomCircles(_Model):
     """``count`` discs with radii drawn in ``radius`` inside ``region``, moving at a speed drawn in ``speed``."""
 
     type: Literal["random_circles"]
-    count: Annotated[int, Field(ge=0)]
+    count: Annotated[int, Field(ge=0, le=MAX_RANDOM_CIRCLES)]
     radius: tuple[float, float]
     region: Box
     speed: tuple[float, float] = (0.0, 0.0)
@@ -266,7 +286,7 @@ class WorldSpec(_Model):
 
     bounds: Box
     dt: PositiveFloat = 1.0
-    max_steps: Annotated[int, Field(ge=1)] = 2000
+    max_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 2000
 
     @field_validator("bounds")
     @classmethod
@@ -289,7 +309,7 @@ class SensorConfig(_Model):
 
     range: PositiveFloat = 5.0
     fov_deg: Annotated[float, Field(gt=0, le=360)] = 360.0
-    beams: Annotated[int, Field(ge=1)] = 180
+    beams: Annotated[int, Field(ge=1, le=MAX_BEAMS)] = 180
     noise_std: NonNegativeFloat = 0.0
 
 
@@ -310,13 +330,13 @@ class TargetSpec(_Model):
 class Scenario(_Model):
     """A whole scenario file."""
 
-    name: str
-    description: str = ""
+    name: Annotated[str, Field(max_length=MAX_NAME_CHARS)]
+    description: Annotated[str, Field(max_length=MAX_DESCRIPTION_CHARS)] = ""
     world: WorldSpec
     robot: RobotSpec
     sensor: SensorConfig = SensorConfig()
     target: TargetSpec
-    obstacles: list[Obstacle] = []
+    obstacles: Annotated[list[Obstacle], Field(max_length=MAX_OBSTACLES)] = []
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -428,10 +448,53 @@ def scenario_issues(scenario: Scenario) -> list[tuple[tuple, str]]:
     target0 = initial_position(scenario.target.position, scenario.target.motion)
     issues += [(("target", "position"), s) for s in _disc_issues(target0, r, scenario, "the target")]
     issues += _target_path_issues(scenario)
+    issues += _size_issues(scenario)
     for i, ob in enumerate(scenario.obstacles):
-        if ob.type == "random_circles" and not _box_inside(ob.region, bounds):
+        if ob.type != "random_circles":
+            continue
+        if not _box_inside(ob.region, bounds):
             issues.append((("obstacles", i, "region"), f"{list(ob.region)} is not inside world.bounds {list(bounds)}"))
+        elif ob.count and random_circles_room(ob, scenario).is_empty:
+            issues.append((("obstacles", i, "region"), (
+                f"no room for a disc of radius {ob.radius[0]:g} in {list(ob.region)}: every centre there is within "
+                f"{ob.radius[0] + random_circles_keep_out(scenario):g} of the start or the target "
+                "(radius + robot.radius + 1 m + target.tolerance)"
+            )))
     return issues
+
+
+def _size_issues(scenario: Scenario) -> list[tuple[tuple, str]]:
+    """Limits on the whole scenario: random discs and polygon edges in all (docs/scenarios.md, "Limits")."""
+    discs = sum(ob.count for ob in scenario.obstacles if ob.type == "random_circles")
+    edges = sum(len(ob.points) if ob.type == "polygon" else 4 for ob in scenario.obstacles if ob.type in ("polygon", "wall"))
+    out = []
+    if discs > MAX_RANDOM_CIRCLES:
+        out.append((("obstacles",), f"the random_circles entries ask for {discs:,} discs in all; the limit is {MAX_RANDOM_CIRCLES:,}"))
+    if edges > MAX_EDGES:
+        out.append((("obstacles",), f"the polygons and walls have {edges:,} edges in all; the limit is {MAX_EDGES:,}"))
+    return out
+
+
+def random_circles_keep_out(scenario: Scenario) -> float:
+    """How much farther than its own radius a random disc's centre stays from the start and the target."""
+    return scenario.robot.radius + RANDOM_CIRCLE_GAP + scenario.target.tolerance
+
+
+def random_circles_room(entry: RandomCircles, scenario: Scenario, radius: float | None = None):
+    """Where a random disc of ``radius`` (default: the entry's smallest) may have its centre (a shapely geometry).
+
+    The region minus the discs around the start and the target's initial position that the world keeps
+    clear. The discs are polygons drawn *around* the true circles (edges tangent to them, plus a margin),
+    so every point of the result is strictly farther than required: a subset of the true room.
+    """
+    import shapely
+
+    keep = (entry.radius[0] if radius is None else radius) + random_circles_keep_out(scenario)
+    quad_segs = 16
+    outer = keep / math.cos(math.pi / (4 * quad_segs)) * (1 + 1e-9) + 1e-9  # circumscribes the circle of radius keep
+    target0 = initial_position(scenario.target.position, scenario.target.motion)
+    keep_out = shapely.buffer(shapely.points([scenario.robot.start, target0]), outer, quad_segs=quad_segs)
+    return shapely.box(*entry.region).difference(shapely.union_all(keep_out))
 
 
 # ---------------------------------------------------------------------------------------- pydantic errors → one line
@@ -493,9 +556,28 @@ def did_you_mean(word: str, choices) -> str:
     return " (expected one of: " + ", ".join(choices) + ")"
 
 
+class _ShortRepr(reprlib.Repr):
+    """reprlib's bounded repr (a few items, levels and characters), also for integers of any size."""
+
+    def __init__(self):
+        super().__init__()
+        self.maxlevel, self.maxlist, self.maxtuple, self.maxdict, self.maxset = 3, 4, 4, 4, 4
+        self.maxstring = self.maxother = 40
+        self.maxlong = 40
+
+    def repr_int(self, x, level):
+        """A long integer by its number of digits (repr() of one above 4300 digits raises)."""
+        if x.bit_length() > 128:
+            return f"<an integer of about {x.bit_length() * math.log10(2):.0f} digits>"
+        return repr(x)
+
+
+_REPR = _ShortRepr()
+
+
 def _short(value: Any) -> str:
-    """A short repr of a user's value for an error message."""
-    text = repr(value)
+    """A short repr of a user's value for an error message, at a cost bounded whatever the value's size."""
+    text = _REPR.repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
 
@@ -512,6 +594,12 @@ def _problem(err: dict) -> tuple[tuple, str]:
         return ("type",), f"unknown type {ctx.get('tag')!r}" + did_you_mean(ctx.get("tag"), tags)
     if kind == "union_tag_not_found":
         return ("type",), "required field is missing (it says which kind of entry this is)"
+    if kind in ("too_long", "string_too_long") and ctx.get("max_length") in _LENGTH_LIMITS:
+        unit = "characters" if isinstance(got, str) else "items"
+        return (), (
+            f"too long: at most {ctx['max_length']:,} {unit} (got {ctx.get('actual_length') or len(got):,}); "
+            "see Limits in docs/scenarios.md"
+        )
     if kind == "finite_number":
         return (), f"must be a finite number (got {_short(got)})"
     for key, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
@@ -556,36 +644,12 @@ def _translate(exc: ValidationError, data: Any, file: str) -> ScenarioError:
 
 
 # ---------------------------------------------------------------------------------------- loading
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """A safe loader that refuses a key given twice in one mapping."""
-
-
-def _construct_mapping(loader: yaml.SafeLoader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    """Build a mapping, raising a marked error at the second occurrence of a key."""
-    seen = set()
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise yaml.constructor.ConstructorError(
-                None, None, f"key {key!r} is given twice", key_node.start_mark
-            )
-        seen.add(key)
-    loader.flatten_mapping(node)
-    return dict(loader.construct_pairs(node, deep=deep))
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
 def _parse_text(text: str, file: str, as_json: bool) -> Any:
-    """The data of a YAML or JSON text; a syntax error becomes a ScenarioError with its line."""
+    """The data of a YAML or JSON text; a syntax error or a refused construct becomes a ScenarioError with its line."""
     if as_json:
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as e:
-            raise ScenarioError(file, f"line {e.lineno}, column {e.colno}", f"not valid JSON: {e.msg}") from None
+        return _parse_json(text, file)
     try:
-        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+        return safe_yaml.load(text)
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -595,6 +659,41 @@ def _parse_text(text: str, file: str, as_json: bool) -> Any:
         raise ScenarioError(file, where, f"not valid YAML: {what}") from None
     except yaml.YAMLError as e:
         raise ScenarioError(file, "", f"not valid YAML: {e}") from None
+
+
+def _unique_pairs(pairs: list) -> dict:
+    """A JSON object that names each key once."""
+    out = dict(pairs)
+    if len(out) < len(pairs):
+        seen = set()
+        key = next(k for k, _ in pairs if k in seen or seen.add(k))
+        raise ValueError(f"key {_short(key)} is given twice")
+    return out
+
+
+def _parse_json(text: str, file: str) -> Any:
+    """The data of a JSON text, with the YAML loader's limits on nesting (safe_yaml.MAX_DEPTH) and keys."""
+    try:
+        data = json.loads(text, object_pairs_hook=_unique_pairs)
+    except json.JSONDecodeError as e:
+        raise ScenarioError(file, f"line {e.lineno}, column {e.colno}", f"not valid JSON: {e.msg}") from None
+    except RecursionError:
+        raise ScenarioError(file, "", f"not valid JSON: nested more than {safe_yaml.MAX_DEPTH} levels deep") from None
+    except ValueError as e:  # a repeated key, an integer of more than 4300 digits
+        problem = str(e).splitlines()[0][:120]
+        if "integer string conversion" in problem:
+            problem = f"an integer with more than {safe_yaml.MAX_INT_DIGITS} digits"
+        raise ScenarioError(file, "", f"not valid JSON: {problem}") from None
+    stack = [(data, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > safe_yaml.MAX_DEPTH:
+            raise ScenarioError(file, "", f"not valid JSON: nested more than {safe_yaml.MAX_DEPTH} levels deep")
+        if isinstance(node, dict):
+            stack.extend((v, depth + 1) for v in node.values())
+        elif isinstance(node, list):
+            stack.extend((v, depth + 1) for v in node)
+    return data
 
 
 def scenario_from_dict(data: Any, file: str = "<dict>") -> Scenario:
@@ -636,11 +735,17 @@ def _looks_like_path(source: str) -> bool:
 def _load_file(path: Path, label: str) -> Scenario:
     """Read, parse and validate one file; a missing ``name`` defaults to the file's stem."""
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, "rb") as f:  # read at most the limit: /dev/zero or a huge file are refused, not read
+            raw = f.read(MAX_FILE_BYTES + 1)
+        if len(raw) > MAX_FILE_BYTES:
+            raise ScenarioError(label, "", f"the file is larger than the limit of {MAX_FILE_BYTES:,} bytes (see Limits in docs/scenarios.md)")
+        text = raw.decode("utf-8")
     except FileNotFoundError:
         raise ScenarioError(label, "", "file not found") from None
     except UnicodeDecodeError:
         raise ScenarioError(label, "", "not a text file (not UTF-8), so not YAML or JSON") from None
+    except IsADirectoryError:
+        raise ScenarioError(label, "", "is a folder, not a scenario file") from None
     except OSError as e:
         raise ScenarioError(label, "", f"cannot read the file ({e.strerror or e})") from None
     data = _parse_text(text, label, as_json=path.suffix.lower() == ".json")

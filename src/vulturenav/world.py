@@ -98,7 +98,7 @@ class World:
     def _build_obstacles(self) -> None:
         """Split the scenario's obstacles into static shapes and moving discs; draw random circles."""
         static_circles, polygons, moving = [], [], []
-        for ob in self.scenario.obstacles:
+        for index, ob in enumerate(self.scenario.obstacles):
             if ob.type == "circle":
                 item = (np.array(ob.center, dtype=float), float(ob.radius), ob.motion)
                 (static_circles.append((*ob.center, ob.radius)) if ob.motion.type == "static" else moving.append(item))
@@ -107,7 +107,7 @@ class World:
             elif ob.type == "wall":
                 polygons.append(geo.wall_polygon(ob.start, ob.end, ob.thickness))
             elif ob.type == "random_circles":
-                for c, rad, vel in self._draw_random_circles(ob):
+                for c, rad, vel in self._draw_random_circles(ob, index):
                     if np.any(vel):
                         moving.append((c, rad, sc.LinearMotion(type="linear", velocity=tuple(vel), bounce=True)))
                     else:
@@ -118,12 +118,18 @@ class World:
         self.polygons = polygons
         self.position = self._position  # fills the edge-distance cache
 
-    def _draw_random_circles(self, ob: sc.RandomCircles):
-        """Draw ``ob.count`` circles in the region, never on the start or the target (rejection)."""
+    def _draw_random_circles(self, ob: sc.RandomCircles, index: int):
+        """Draw ``ob.count`` circles in the region, never on the start or the target (rejection).
+
+        When 1000 draws of a disc all fall too close to the start or the target (the free part of
+        the region is a sliver), the disc gets the smallest radius and the centre of the free part
+        (``scenario.random_circles_room``) nearest to a uniform draw in the region.
+        """
         x0, y0, x1, y1 = ob.region
         start = np.array(self.scenario.robot.start, dtype=float)
-        target = np.array(self.scenario.target.position, dtype=float)
-        clear = self.radius + 1.0 + self.tolerance
+        target = np.array(sc.initial_position(self.scenario.target.position, self.scenario.target.motion), dtype=float)
+        clear = sc.random_circles_keep_out(self.scenario)
+        room = None
         out = []
         for _ in range(ob.count):
             for _attempt in range(1000):
@@ -131,12 +137,26 @@ class World:
                 c = self.rng.uniform((x0, y0), (x1, y1))
                 if np.hypot(*(c - start)) > rad + clear and np.hypot(*(c - target)) > rad + clear:
                     break
-            else:  # pragma: no cover - only on absurd regions
-                raise ValueError("random_circles: no room away from the start and the target")
+            else:
+                room = sc.random_circles_room(ob, self.scenario) if room is None else room
+                rad, c = ob.radius[0], self._nearest_in(room, self.rng.uniform((x0, y0), (x1, y1)), index)
             speed = self.rng.uniform(*ob.speed)
             ang = self.rng.uniform(-np.pi, np.pi)
             out.append((c, rad, speed * np.array([math.cos(ang), math.sin(ang)])))
         return out
+
+    def _nearest_in(self, room, point: np.ndarray, index: int) -> np.ndarray:
+        """The point of ``room`` (a shapely geometry) nearest to ``point``; a one-line error when it is empty."""
+        import shapely
+        from shapely.ops import nearest_points
+
+        if room.is_empty:  # only for a Scenario built without validation (model_construct)
+            raise sc.ScenarioError(
+                self.scenario.name, f"obstacles[{index}].region",
+                "no room for a random circle away from the start and the target",
+            )
+        nearest = nearest_points(room, shapely.Point(point))[0]
+        return np.array([nearest.x, nearest.y])
 
     # ----------------------------------------------------------------------------- queries
     @property

@@ -1,0 +1,194 @@
+"""YAML for untrusted files: a safe loader with limits, shared by scenario files and planner config files.
+
+``load(text)`` is ``yaml.safe_load`` plus what a hostile file needs (docs/scenarios.md, "Limits"):
+
+- a key given twice in one mapping is refused (PyYAML would silently keep the last one);
+- a key must be hashable (``? [a, b]`` or a mapping or set key is refused, not a TypeError);
+- nesting deeper than ``MAX_DEPTH`` is refused while composing (no RecursionError);
+- aliases may stand for at most ``MAX_ALIAS_NODES`` nodes in all (a "billion laughs" file of 500
+  bytes is refused at once: expanded sizes are counted, never expanded), and an alias inside the
+  node it names (a recursive structure) is refused;
+- a value that the constructor cannot build (an integer of more than 4300 digits, a date such as
+  ``2021-13-45``, bad base64) is refused with its line.
+
+Every refusal is a ``yaml.MarkedYAMLError`` (a ``yaml.YAMLError``) whose ``problem`` is one line and
+whose ``problem_mark`` is where it happened, so callers report it as they report a syntax error.
+The C parser of libyaml is used when PyYAML has it (about 3x faster); the composer, which enforces
+the limits, is always PyYAML's Python one.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import yaml
+from yaml.composer import Composer, ComposerError
+from yaml.constructor import ConstructorError, SafeConstructor
+from yaml.events import AliasEvent
+from yaml.resolver import Resolver
+
+MAX_DEPTH = 64  # a scenario file needs 7 levels (obstacles[i].motion.points[j][k])
+MAX_ALIAS_NODES = 100_000  # nodes that aliases may stand for, in all, in one document
+MAX_INT_DIGITS = 4300  # Python's own limit for int(str) (sys.get_int_max_str_digits())
+_MAX_INT_BITS = int(MAX_INT_DIGITS / 0.30103)  # bits of the largest integer of MAX_INT_DIGITS decimal digits
+
+if yaml.__with_libyaml__:
+    from yaml._yaml import CParser as _Parser
+else:  # pragma: no cover - PyYAML built without libyaml
+    from yaml.parser import Parser as _Parser
+    from yaml.reader import Reader
+    from yaml.scanner import Scanner
+
+
+class _LimitedComposer(Composer):
+    """PyYAML's composer with a depth limit, counted alias expansion and no recursive aliases."""
+
+    def __init__(self):
+        super().__init__()
+        self._depth = 0
+        self._alias_nodes = 0
+        self._sizes: dict[int, int] = {}  # id(node) -> expanded size, once the node is complete
+        self._nodes = 0
+
+    def compose_document(self):
+        """One document, with fresh counters."""
+        self._depth = self._alias_nodes = self._nodes = 0
+        self._sizes = {}
+        return super().compose_document()
+
+    def compose_node(self, parent, index):
+        """A node; an alias adds the expanded size of the node it names to the document's count."""
+        if self.check_event(AliasEvent):
+            event = self.peek_event()
+            node = self.anchors.get(event.anchor)
+            if node is not None:
+                size = self._sizes.get(id(node))
+                if size is None:
+                    raise ComposerError(
+                        None, None, f"alias *{event.anchor} is used inside the node it names (a recursive structure)",
+                        event.start_mark,
+                    )
+                self._alias_nodes += size
+                self._nodes += size
+                if self._alias_nodes > MAX_ALIAS_NODES:
+                    raise ComposerError(
+                        None, None,
+                        f"aliases stand for more than {MAX_ALIAS_NODES:,} nodes (an alias bomb?)", event.start_mark,
+                    )
+            return super().compose_node(parent, index)
+        self._depth += 1
+        if self._depth > MAX_DEPTH:
+            raise ComposerError(None, None, f"nested more than {MAX_DEPTH} levels deep", self.peek_event().start_mark)
+        before = self._nodes
+        self._nodes += 1
+        node = super().compose_node(parent, index)
+        self._depth -= 1
+        self._sizes[id(node)] = self._nodes - before
+        return node
+
+
+class _LimitedConstructor(SafeConstructor):
+    """The safe constructor; mappings refuse repeated and unhashable keys; failures carry their line."""
+
+    def construct_object(self, node, deep=False):
+        """Build one node; a ValueError, TypeError or OverflowError becomes a marked error."""
+        try:
+            return super().construct_object(node, deep=deep)
+        except yaml.YAMLError:
+            raise
+        except (ValueError, TypeError, OverflowError) as exc:
+            raise ConstructorError(None, None, f"cannot read this {_kind(node)}: {_first_line(exc)}", node.start_mark) from None
+
+    def construct_yaml_int(self, node):
+        """An int, refusing more digits than Python converts (before trying)."""
+        if len(str(node.value)) > MAX_INT_DIGITS:
+            raise ConstructorError(
+                None, None, f"an integer with more than {MAX_INT_DIGITS} digits", node.start_mark
+            )
+        value = super().construct_yaml_int(node)
+        if abs(value).bit_length() > _MAX_INT_BITS:  # 0x... and 0b... literals are not limited by Python
+            raise ConstructorError(None, None, f"an integer with more than {MAX_INT_DIGITS} digits", node.start_mark)
+        return value
+
+    def construct_unique_mapping(self, node, deep=False):
+        """A mapping whose keys are hashable and given once each (merged ``<<`` keys may be overridden)."""
+        if not isinstance(node, yaml.MappingNode):
+            raise ConstructorError(None, None, f"expected a mapping, but found {node.id}", node.start_mark)
+        seen = set()
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=deep)
+            try:
+                hash(key)
+            except TypeError:
+                raise ConstructorError(
+                    None, None, f"a key must be a plain value, not a {type(key).__name__}", key_node.start_mark
+                ) from None
+            if key in seen:
+                raise ConstructorError(None, None, f"key {_short_key(key)} is given twice", key_node.start_mark)
+            seen.add(key)
+        self.flatten_mapping(node)
+        return {self.construct_object(k, deep=deep): self.construct_object(v, deep=deep) for k, v in node.value}
+
+
+def _construct_mapping(constructor: _LimitedConstructor, node) -> Any:
+    """The constructor of plain mappings (a generator, so that recursive data stays possible)."""
+    data: dict = {}
+    yield data
+    data.update(constructor.construct_unique_mapping(node))
+
+
+_LimitedConstructor.add_constructor("tag:yaml.org,2002:int", _LimitedConstructor.construct_yaml_int)
+_LimitedConstructor.add_constructor("tag:yaml.org,2002:map", _construct_mapping)
+
+
+def _kind(node) -> str:
+    """'value', 'list' or 'mapping' for a node."""
+    return {"scalar": "value", "sequence": "list"}.get(node.id, node.id)
+
+
+def _first_line(exc: BaseException) -> str:
+    """The first line of an exception's text, at most 120 characters."""
+    text = (str(exc).splitlines() or [type(exc).__name__])[0]
+    return text if len(text) <= 120 else text[:117] + "..."
+
+
+def _short_key(key: Any) -> str:
+    """A key for a message, at most 60 characters."""
+    text = repr(key) if not isinstance(key, int) or key.bit_length() < 200 else "(a long integer)"
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+if yaml.__with_libyaml__:
+
+    class SafeLimitedLoader(_LimitedComposer, _Parser, _LimitedConstructor, Resolver):
+        """The loader: libyaml's parser, the limited composer and constructor, the standard resolver."""
+
+        def __init__(self, stream):
+            _Parser.__init__(self, stream)
+            _LimitedComposer.__init__(self)
+            _LimitedConstructor.__init__(self)
+            Resolver.__init__(self)
+
+else:  # pragma: no cover - PyYAML built without libyaml
+
+    class SafeLimitedLoader(Reader, Scanner, _Parser, _LimitedComposer, _LimitedConstructor, Resolver):
+        """The loader: PyYAML's pure-Python parser, the limited composer and constructor, the resolver."""
+
+        def __init__(self, stream):
+            Reader.__init__(self, stream)
+            Scanner.__init__(self)
+            _Parser.__init__(self)
+            _LimitedComposer.__init__(self)
+            _LimitedConstructor.__init__(self)
+            Resolver.__init__(self)
+
+
+def load(text: str) -> Any:
+    """The data of one YAML document, refusing what a hostile file could do (module docstring)."""
+    loader = SafeLimitedLoader(text)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
