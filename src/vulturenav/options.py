@@ -7,6 +7,8 @@ from typing import Any, Iterable
 
 import yaml
 
+from vulturenav import safe_yaml
+
 
 class OptionsError(ValueError):
     """A ``--set`` item or a config file that cannot be read as options."""
@@ -45,7 +47,7 @@ def load_config(path: str | Path) -> tuple[str | None, dict[str, Any]]:
     if p.is_dir():
         raise OptionsError(f"{p}: is a folder, not a config file")
     try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8"))
+        data = safe_yaml.load(p.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise OptionsError(f"{p}: no such file") from None
     except UnicodeDecodeError as exc:
