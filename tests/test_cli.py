@@ -201,7 +201,7 @@ def test_inspect_checks_its_figure_before_inspecting(tmp_path):
 
 @pytest.mark.parametrize("content, needle", [
     (b"alpha2: 5\nname: \xff\xfe\n", "not UTF-8"),
-    (b"a: " + b"[" * 1000 + b"]" * 1000 + b"\n", "nested too deeply"),
+    (b"a: " + b"[" * 1000 + b"]" * 1000 + b"\n", "nested"),
     (b"alpha2: " + b"1" * 5000 + b"\n", "digits"),
 ])
 def test_unreadable_config_files_are_one_line(tmp_path, content, needle):

@@ -57,7 +57,8 @@ def load_config(path: str | Path) -> tuple[str | None, dict[str, Any]]:
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark is not None else ""
-        raise OptionsError(f"{p}: not valid YAML{where}") from None
+        problem = getattr(exc, "problem", None)
+        raise OptionsError(f"{p}: not valid YAML{where}" + (f": {problem}" if problem else "")) from None
     except RecursionError:
         raise OptionsError(f"{p}: nested too deeply to be a config file") from None
     except ValueError as exc:  # a value YAML cannot build, e.g. an integer of more than 4300 digits
