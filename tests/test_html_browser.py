@@ -115,16 +115,89 @@ def test_replay_shows_metrics_and_plays(browser, replay_page):
     speed = browser.find_element(By.ID, "speed")
     speed.find_element(By.CSS_SELECTOR, "option[value='16']").click()
     browser.find_element(By.ID, "play").click()
-    canvas = browser.find_element(By.ID, "scene")
-    import time
-
-    deadline = time.monotonic() + 20
-    while canvas.get_attribute("data-frame") == "0" and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert int(canvas.get_attribute("data-frame")) > 0, "Play did not advance the replay"
+    assert _wait_for_frame_past_zero(browser) > 0, "Play did not advance the replay"
     browser.find_element(By.ID, "play").click()  # pause
     assert browser.find_element(By.ID, "play").text == "Play"
     assert not _severe_logs(browser)
+
+
+# issue 13's reproductions, each payload setting a window flag if it ever runs
+INJECTIONS = {
+    "placeholder": ("x __DATA__ $data $title", "<img src=x onerror=alert(window.__injected=1)>"),
+    "comment": ("<!--<script>", "<!--<script>"),
+    "script-end": ("</script><script>window.__injected=2</script>",
+                   "</script><script>window.__injected=3;alert(3)</script><!--"),
+    "line-separators": ("a\u2028b\u2029c", "d\u2028e\u2029f');window.__injected=4;('"),
+}
+
+
+def _no_alert(driver) -> bool:
+    from selenium.common.exceptions import NoAlertPresentException
+
+    try:
+        driver.switch_to.alert
+    except NoAlertPresentException:
+        return True
+    return False
+
+
+def _wait_for_frame_past_zero(driver, seconds: float = 20.0) -> int:
+    import time
+
+    canvas = driver.find_element(By.ID, "scene")
+    deadline = time.monotonic() + seconds
+    while canvas.get_attribute("data-frame") == "0" and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return int(canvas.get_attribute("data-frame"))
+
+
+@pytest.mark.parametrize("case", sorted(INJECTIONS))
+def test_hostile_scenario_text_runs_no_script_and_the_replay_still_plays(browser, replay_page, tmp_path, case):
+    """A name or description made of markup shows as text: no injected script runs, the page plays."""
+    path, ep = replay_page
+    name, description = INJECTIONS[case]
+    evil = load_scenario("paper-dynamic-obstacles").model_copy(update={"name": name, "description": description})
+    page = write_html_replay(ep, evil, tmp_path / "evil.html")
+    browser.get(page.as_uri())
+    assert browser.title == f"{name} · {ep.planner} · seed {ep.seed}"
+    assert browser.execute_script("return document.getElementById('title').textContent") == browser.title
+    subtitle = browser.execute_script("return document.getElementById('subtitle').textContent")
+    assert subtitle.startswith(description + " — outcome: " + ep.outcome)
+    assert browser.execute_script("return document.querySelectorAll('img').length") == 0
+    assert browser.execute_script("return window.vulturenavReplay.frames") == ep.steps + 1
+    browser.find_element(By.ID, "speed").find_element(By.CSS_SELECTOR, "option[value='16']").click()
+    browser.find_element(By.ID, "play").click()
+    assert _wait_for_frame_past_zero(browser) > 0, "Play did not advance the replay"
+    assert _no_alert(browser), "an injected alert() ran"
+    assert browser.execute_script("return typeof window.__injected") == "undefined"
+    assert not _severe_logs(browser)
+
+
+def test_the_injection_check_detects_a_naively_filled_page(browser, replay_page, tmp_path):
+    """Control: the old fill (title replaced first, then the data, JSON as is) lets the payload run."""
+    import html
+    import json
+
+    from vulturenav.viz.html import replay_data
+    from vulturenav.viz.templates import REPLAY_TEMPLATE
+
+    path, ep = replay_page
+    name, description = INJECTIONS["placeholder"]
+    evil = load_scenario("paper-dynamic-obstacles").model_copy(update={"name": name, "description": description})
+    naive = (REPLAY_TEMPLATE.template.replace("$title", html.escape(f"{name} · {ep.planner}"))
+             .replace("$data", json.dumps(replay_data(ep, evil))))
+    page = tmp_path / "naive.html"
+    page.write_text(naive, encoding="utf-8")
+    browser.get(page.as_uri())
+    import time
+
+    deadline = time.monotonic() + 10
+    while _no_alert(browser) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _no_alert(browser), "the payload did not run on the naive page: the check above would prove nothing"
+    browser.switch_to.alert.dismiss()
+    assert browser.execute_script("return window.__injected") == 1
+    assert any("Failed to load resource" in m for m in _severe_logs(browser))  # the live <img>; log drained
 
 
 def _has_colour(img: np.ndarray, rgb, tol: int = 40) -> bool:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import json
 import re
 
@@ -133,13 +134,30 @@ def test_html_is_self_contained_with_the_episode_data(dyn, tmp_path):
         assert tag in text
 
 
-def test_html_escapes_script_breaking_text(dyn):
-    """A scenario description containing '</script>' cannot end the data block early."""
+HOSTILE_TEXT = {  # issue 13's reproductions: names and descriptions that once broke or took over the page
+    "placeholder": ("x __DATA__ $data $title ${body}", "<img src=x onerror=alert(1)>"),
+    "comment": ("<!--", "<!--<script>"),
+    "script-end": ("</script><script>alert(2)</script>", "a </SCRIPT><script>alert(3)</script> map"),
+    "line-separators": ("u\u2028v\u2029w", "p\u2028q\u2029r & s > t"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(HOSTILE_TEXT))
+def test_html_keeps_hostile_names_and_descriptions_inert(dyn, case):
+    """One pass, escaped title, inert JSON: the page's own two script blocks only, the text read back intact."""
     scen, ep = dyn
-    evil = scen.model_copy(update={"description": "a </script><script>alert(1)</script> map"})
+    name, description = HOSTILE_TEXT[case]
+    evil = scen.model_copy(update={"name": name, "description": description})
     text = render_html_replay(ep, evil)
-    assert text.count("</script>") == 2  # the data block's and the code block's own
-    assert replay_data(ep, evil)["meta"]["description"].startswith("a </script>")
+    assert text.lower().count("<script") == 2 and text.lower().count("</script") == 2
+    assert "<img" not in text and "<!--" not in text
+    blob = re.search(r'<script id="episode-data" type="application/json">(.*?)</script>', text, re.S).group(1)
+    assert not any(c in blob for c in "<>&\u2028\u2029")
+    data = json.loads(blob)
+    assert data == json.loads(json.dumps(replay_data(ep, evil)))  # the same data, every character intact
+    assert data["meta"]["scenario"] == name and data["meta"]["description"] == description
+    title = html.escape(f"{name} · {ep.planner} · seed {ep.seed}")
+    assert text.count(f"<title>{title}</title>") == 1 and text.count(f'<h1 id="title">{title}</h1>') == 1
 
 
 def test_inspect_captures_the_optimisation(dyn, tmp_path):
@@ -175,7 +193,7 @@ def test_inspect_user_errors(dyn):
 
 
 def test_html_report_inlines_figures_and_formats_tables(tmp_path):
-    """PNG as a data URI, SVG as markup (no DOCTYPE), None as n/a, no external resources."""
+    """Figures as data-URI images (SVG too: its scripts cannot run), None as n/a, no external resources."""
     import matplotlib.pyplot as plt
 
     from vulturenav.viz.html import write_html_report
@@ -188,7 +206,7 @@ def test_html_report_inlines_figures_and_formats_tables(tmp_path):
     rows = [{"planner": "avoa", "x": np.float64(1.5), "n": 3, "ok": True, "err": None}]
     page = write_html_report(tmp_path / "r.html", "T <1>", "intro & more", [("Summary", rows)],
                              [tmp_path / "a.png", tmp_path / "b.svg"]).read_text(encoding="utf-8")
-    assert "data:image/png;base64," in page and "<svg" in page and "<!DOCTYPE svg" not in page
+    assert "data:image/png;base64," in page and "data:image/svg+xml;base64," in page and "<svg" not in page
     assert "T &lt;1&gt;" in page and "intro &amp; more" in page
     assert ">n/a<" in page and ">1.5<" in page and ">True<" in page
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", page)

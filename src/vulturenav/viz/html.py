@@ -70,13 +70,23 @@ def _normalised_costs(costs: np.ndarray) -> list:
     return np.round(out, 3).tolist()
 
 
+# Characters that may end, or change the parsing of, a <script> element's text, written as JSON \u
+# escapes: '<' (``</script>``, ``<!--``), '>' and '&' (``-->``, entities in XHTML), and U+2028/U+2029
+# (line terminators in older JavaScript). JSON.parse reads the escapes back as the same characters.
+_SCRIPT_UNSAFE = {ord(c): f"\\u{ord(c):04x}" for c in "<>&\u2028\u2029"}
+
+
+def json_for_script(data: Any) -> str:
+    """``data`` as JSON text that is inert inside ``<script type="application/json">`` (no ``<``, ``>``, ``&``)."""
+    return json.dumps(data, separators=(",", ":"), ensure_ascii=False, allow_nan=False).translate(_SCRIPT_UNSAFE)
+
+
 def render_html_replay(episode: Episode, scenario) -> str:
-    """The replay page as one HTML string."""
+    """The replay page as one HTML string: the title escaped for HTML, the data as inert JSON."""
     data = replay_data(episode, scenario)
     title = f"{data['meta']['scenario']} · {episode.planner} · seed {episode.seed}"
-    payload = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
-    return (REPLAY_TEMPLATE.replace("__TITLE__", _html.escape(title))
-            .replace("__DATA__", payload))
+    # one pass (string.Template): a value is never searched for placeholders again
+    return REPLAY_TEMPLATE.substitute(title=_html.escape(title), data=json_for_script(data))
 
 
 def write_html_replay(episode: Episode, scenario, path) -> Path:
@@ -91,8 +101,8 @@ def write_html_report(path, title: str, intro: str = "", tables=(), figures=()) 
     """Write one self-contained report page: sortable tables and inline figures; return its path.
 
     ``tables`` is a sequence of ``(heading, rows)`` with ``rows`` a list of dicts (columns in
-    first-seen key order); ``figures`` a sequence of image files (PNG/JPEG inlined as data URIs,
-    SVG inlined as markup), each captioned by its file name.
+    first-seen key order); ``figures`` a sequence of image files (PNG/JPEG/GIF/SVG inlined as
+    ``<img>`` data URIs), each captioned by its file name. Text is HTML-escaped.
     """
     from vulturenav.viz.templates import REPORT_TEMPLATE
 
@@ -104,7 +114,7 @@ def write_html_report(path, title: str, intro: str = "", tables=(), figures=()) 
     if figures:
         parts.append("<h2>Figures</h2>")
         parts.extend(_figure_html(f) for f in figures)
-    page = REPORT_TEMPLATE.replace("__TITLE__", _html.escape(title)).replace("__BODY__", "\n".join(parts))
+    page = REPORT_TEMPLATE.substitute(title=_html.escape(title), body="\n".join(parts))
     path = Path(path)
     path.write_text(page, encoding="utf-8")
     return path
@@ -139,16 +149,13 @@ def _table_html(rows: list[dict]) -> str:
 
 
 def _figure_html(path: Path) -> str:
-    """An inline figure: PNG/JPEG as a data URI, SVG as markup."""
+    """An inline figure as an ``<img>`` with a data URI (an SVG's scripts never run inside an image)."""
     import base64
 
     cap = f"<figcaption>{_html.escape(path.name)}</figcaption>"
     suffix = path.suffix.lower()
-    if suffix == ".svg":
-        svg = path.read_text(encoding="utf-8")
-        svg = svg[svg.find("<svg"):] if "<svg" in svg else svg
-        return f"<figure>{svg}{cap}</figure>"
-    mime = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg", ".gif": "image/gif"}.get(suffix)
+    mime = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg", ".gif": "image/gif",
+            ".svg": "image/svg+xml"}.get(suffix)
     if mime is None:
         raise ValueError(f"{path}: cannot inline a figure of type '{path.suffix}' (PNG, JPEG, GIF or SVG)")
     data = base64.b64encode(path.read_bytes()).decode("ascii")

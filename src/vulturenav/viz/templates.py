@@ -1,11 +1,18 @@
-"""The HTML/JS templates of the replay page (kept as Python strings: no package data to ship)."""
+"""The HTML/JS templates of the replay and report pages (Python strings: no package data to ship).
 
-REPLAY_TEMPLATE = r"""<!DOCTYPE html>
+They are ``string.Template``s filled in one pass (``substitute``) by ``viz.html``: ``$title`` (HTML-escaped
+text), ``$data`` (JSON made inert inside a script element), ``$body`` (markup built from escaped parts).
+A literal dollar sign in the page must be written ``$$``.
+"""
+
+from string import Template
+
+REPLAY_TEMPLATE = Template(r"""<!DOCTYPE html>
 <html lang="en">
 <head>
 <meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
-<title>__TITLE__</title>
+<title>$title</title>
 <style>
   body { font: 14px/1.4 system-ui, -apple-system, "Segoe UI", sans-serif; margin: 16px; color: #222; background: #fafafa; }
   h1 { font-size: 18px; margin: 0 0 4px; }
@@ -26,7 +33,7 @@ REPLAY_TEMPLATE = r"""<!DOCTYPE html>
 </style>
 </head>
 <body>
-<h1 id="title">__TITLE__</h1>
+<h1 id="title">$title</h1>
 <p class="sub" id="subtitle"></p>
 <div class="wrap">
   <div>
@@ -62,7 +69,7 @@ REPLAY_TEMPLATE = r"""<!DOCTYPE html>
     </div>
   </div>
 </div>
-<script id="episode-data" type="application/json">__DATA__</script>
+<script id="episode-data" type="application/json">$data</script>
 <script>
 "use strict";
 (function () {
@@ -249,14 +256,14 @@ REPLAY_TEMPLATE = r"""<!DOCTYPE html>
 </script>
 </body>
 </html>
-"""
+""")
 
-REPORT_TEMPLATE = r"""<!DOCTYPE html>
+REPORT_TEMPLATE = Template(r"""<!DOCTYPE html>
 <html lang="en">
 <head>
 <meta charset="utf-8">
 <meta name="viewport" content="width=device-width, initial-scale=1">
-<title>__TITLE__</title>
+<title>$title</title>
 <style>
   body { font: 14px/1.45 system-ui, -apple-system, "Segoe UI", sans-serif; margin: 20px auto; max-width: 1200px; color: #222; padding: 0 16px; }
   h1 { font-size: 20px; } h2 { font-size: 16px; margin-top: 28px; }
@@ -273,8 +280,8 @@ REPORT_TEMPLATE = r"""<!DOCTYPE html>
 </style>
 </head>
 <body>
-<h1>__TITLE__</h1>
-__BODY__
+<h1>$title</h1>
+$body
 <script>
 "use strict";
 // click a column header to sort the table by it (numbers numerically, n/a last)
@@ -299,4 +306,4 @@ document.querySelectorAll("table.sortable").forEach(function (table) {
 </script>
 </body>
 </html>
-"""
+""")
