@@ -40,3 +40,21 @@ def ray_range(origin, angle: float, max_range: float, shapes) -> float:
         if not x.is_empty:
             best = min(best, o.distance(x))
     return best
+
+
+def step_is_contact_free(p0, p1, radius: float, static=(), movers=()) -> bool:
+    """Whether a disc moving linearly p0 → p1 over one step keeps clear of every obstacle (shapely).
+
+    ``static`` are shapely geometries; ``movers`` are ``(c0, c1, R)``: discs of radius R moving
+    linearly c0 → c1 over the same step. Against a mover the relative motion is the segment
+    (p0 - c0) → (p1 - c1), so contact is that segment coming within radius + R of the origin.
+    """
+    path = LineString([p0, p1]) if tuple(p0) != tuple(p1) else Point(p0)
+    if any(path.distance(shape) <= radius for shape in static):
+        return False
+    for c0, c1, rad in movers:
+        q0, q1 = (p0[0] - c0[0], p0[1] - c0[1]), (p1[0] - c1[0], p1[1] - c1[1])
+        rel = LineString([q0, q1]) if q0 != q1 else Point(q0)
+        if rel.distance(Point(0.0, 0.0)) <= radius + rad:
+            return False
+    return True

@@ -88,6 +88,7 @@ def test_rewards_progress_time_and_collision():
         _, r, term, trunc, info = env.step(np.array([0.0]))
         total, steps = total + r, steps + 1
     assert term and info["outcome"] == "collision" and "moving obstacle" in info["detail"]
+    assert info["collision"].kind == "moving" and info["collision"].avoidable in (True, False)
     assert r < -9.0
     with pytest.raises(RuntimeError, match="reset"):
         env.step(np.array([0.0]))
@@ -159,3 +160,54 @@ def test_turn_rate_limit_bounds_the_action():
     h0 = env.world.heading
     obs, *_ = env.step(np.array([2.0]))
     assert env.world.heading == pytest.approx(h0 + 0.5) and obs[182] == pytest.approx(0.5)
+
+
+BAD_ACTIONS = [  # (speed_control, action, what the message must name)
+    (False, None, "None"), (False, [None], "finite"), (False, np.array([np.nan]), "finite"),
+    (False, [np.inf], "finite"), (False, [], r"shape \(1,\)"), (False, [0.1, 0.2, 0.3], r"shape \(1,\)"),
+    (False, [[0.1]], r"shape \(1,\)"), (False, 0.1, r"shape \(1,\)"), (False, "left", "numbers"),
+    (False, [1 + 2j], "numbers"), (True, np.array([0.1, np.nan]), "finite"), (True, [0.1, None], "finite"),
+    (True, [0.1], r"shape \(2,\)"), (True, [[0.1, 1.0]], r"shape \(2,\)"),
+]
+
+
+@pytest.mark.parametrize("speed_control, action, message", BAD_ACTIONS)
+def test_a_bad_action_is_one_value_error_and_leaves_the_episode_as_it_was(speed_control, action, message):
+    """NaN, None, wrong shapes are refused at step() (issue 13), before the world moves."""
+    env = UnknownNavEnv("paper-dynamic-obstacles", speed_control=speed_control)
+    env.reset(seed=0)
+    before = (env.world.step_count, env.world.position.copy(), env.world.heading)
+    with pytest.raises(ValueError, match=message) as err:
+        env.step(action)
+    assert "action" in str(err.value) and "\n" not in str(err.value)
+    assert before[0] == env.world.step_count and np.array_equal(before[1], env.world.position)
+    assert before[2] == env.world.heading
+    obs, *_ = env.step(np.array([0.0, 1.0]) if speed_control else np.array([0.0]))  # the episode goes on
+    assert env.observation_space.contains(obs)
+
+
+@pytest.mark.parametrize("field, value", [("max_steps", -1), ("max_steps", 0), ("max_steps", 2.5),
+                                          ("max_steps", True), ("render_width", 0), ("time_penalty", float("nan")),
+                                          ("reach_bonus", "10")])
+def test_bad_constructor_arguments_are_one_value_error_naming_them(field, value):
+    with pytest.raises(ValueError, match=f"^{field} must be"):
+        UnknownNavEnv("paper-map3", **{field: value})
+
+
+def test_observations_stay_inside_the_observation_space_under_random_actions():
+    """Random (in-space and clipped out-of-space) actions over whole episodes: every observation is in the space."""
+    for speed_control in (False, True):
+        env = _make(scenario="paper-dynamic-obstacles", speed_control=speed_control)  # with the passive checker
+        rng = np.random.default_rng(1)
+        env.action_space.seed(1)
+        for episode in range(3):
+            obs, _ = env.reset(seed=episode)
+            done = False
+            while not done:
+                assert env.observation_space.contains(obs)
+                action = env.action_space.sample() * rng.choice([1.0, 3.0])  # x3: beyond the bounds, clipped
+                obs, reward, term, trunc, info = env.step(action)
+                assert np.isfinite(reward)
+                done = term or trunc
+            assert env.observation_space.contains(obs)
+        env.close()

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from oracles import step_is_contact_free
 from shapely.geometry import LineString, Point, Polygon
 
 from vulturenav import geometry as geo
@@ -12,7 +13,8 @@ from vulturenav.planners import make_planner
 from vulturenav.planners.base import Planner
 from vulturenav.scenario import Scenario
 from vulturenav.sim import simulate
-from vulturenav.world import World
+from vulturenav.metrics import episode_metrics
+from vulturenav.world import CONTROL_FAN, World
 
 
 def scene(**parts) -> Scenario:
@@ -170,3 +172,125 @@ def test_clearance_is_true_surface_distance():
     s = scene(obstacles=[{"type": "circle", "center": [5, 0], "radius": 1.0}], target={"position": [0, 10]})
     ep = simulate(s, make_planner("straight"), 0)
     assert ep.clearance[0] == pytest.approx(5 - 1 - 0.5)
+
+
+# ------------------------------------------------------------------ positions recorded at an event
+
+
+def _linear(center, velocity, radius=1.0):
+    return {"type": "circle", "center": list(center), "radius": radius,
+            "motion": {"type": "linear", "velocity": list(velocity), "bounce": False}}
+
+
+def test_moving_obstacles_are_recorded_where_they_are_at_a_mid_step_collision():
+    """The last recorded centres are those at the contact instant (linear motion: c0 + v·t), discs touching."""
+    hit, far = _linear([5, -6], [0, 12]), _linear([30, 10], [-0.7, 0.3], radius=0.5)
+    ep = simulate(scene(robot={"speed": 10.0}, obstacles=[hit, far]), FixedHeading(0.0), 0)
+    assert ep.outcome == "collision" and ep.steps == 1 and 0 < ep.times[-1] < 1
+    t = ep.times[-1]
+    truth = np.array([[5, -6 + 12 * t], [30 - 0.7 * t, 10 + 0.3 * t]])
+    np.testing.assert_allclose(ep.obstacles[-1], truth, atol=1e-12)
+    assert np.abs(ep.obstacles[-1] - [[5, 6], [29.3, 10.3]]).max() > 1.0  # not the end of the full step
+    robot = Point(ep.trajectory[-1]).buffer(0.5, quad_segs=256)
+    disc = Point(ep.obstacles[-1][0]).buffer(1.0, quad_segs=256)
+    assert robot.distance(disc) < 1e-4 and robot.intersection(disc).area < 1e-6  # touching: contact, no overlap
+
+
+def test_moving_obstacles_are_recorded_where_they_are_when_the_target_is_reached_mid_step():
+    ep = simulate(scene(target={"position": [4.5, 0]}, obstacles=[_linear([0, 10], [0.4, -0.3])]),
+                  make_planner("straight"), 0)
+    assert ep.outcome == "reached" and ep.times[-1] == pytest.approx(4.5)  # lands on the target mid-step 5
+    np.testing.assert_allclose(ep.obstacles[-1], [[0.4 * 4.5, 10 - 0.3 * 4.5]], atol=1e-12)
+
+
+# ------------------------------------------------------------------ collisions classified
+
+
+def _oracle_avoidable(p0, heading0, lim, speed, dt, radius, static=(), movers=(), n=CONTROL_FAN) -> bool:
+    """Some command of the control set (stop, or n headings within ±lim at full speed) is contact-free (shapely)."""
+    ends = [tuple(p0)] + [(p0[0] + speed * dt * math.cos(h), p0[1] + speed * dt * math.sin(h))
+                          for h in heading0 + np.linspace(-lim, lim, n)]
+    return any(step_is_contact_free(tuple(p0), e, radius, static, movers) for e in ends)
+
+
+def test_driving_into_a_wall_is_an_at_fault_collision_with_that_wall():
+    """straight into a wall: the wall (index 2) is named, static, speed 0; stopping was clear, so at fault."""
+    wall = {"type": "wall", "from": [10.25, -5], "to": [10.25, 5], "thickness": 0.5}
+    others = [{"type": "circle", "center": [5, 8], "radius": 1.0}, {"type": "polygon", "points": [[3, -9], [6, -9], [5, -6]]}]
+    s = scene(obstacles=[*others, wall])
+    ep = simulate(s, make_planner("straight"), 0)
+    (c,) = ep.collisions
+    assert (c.kind, c.obstacle, c.type, c.speed, c.step) == ("static", 2, "wall", 0.0, ep.steps)
+    assert c.avoidable and c.t == pytest.approx(ep.times[-1])
+    assert "static obstacle 2 (wall)" in ep.events[-1] and "at fault" in ep.events[-1]
+    shapes = [Polygon(geo.wall_polygon((10.25, -5), (10.25, 5), 0.5)), Point(5, 8).buffer(1.0), Polygon(others[1]["points"])]
+    assert _oracle_avoidable(ep.trajectory[-2], ep.poses[-2, 2], math.pi, 1.0, 1.0, 0.5, static=shapes)
+    assert episode_metrics(ep)["collisions_at_fault"] == 1 and episode_metrics(ep)["collision_kind"] == "static"
+
+
+def test_hit_from_behind_by_a_disc_it_cannot_escape_is_not_at_fault():
+    """A disc at 10 m/s from behind: no heading at any speed, nor stopping, keeps the robot clear."""
+    chaser = _linear([-4, 0], [10, 0])
+    s = scene(obstacles=[{"type": "circle", "center": [30, 12], "radius": 1.0}, chaser])
+    ep = simulate(s, make_planner("straight"), 0)
+    (c,) = ep.collisions
+    assert (c.kind, c.obstacle, c.type, c.step, c.avoidable) == ("moving", 1, "circle", 1, False)
+    assert c.speed == pytest.approx(10.0)
+    assert "moving obstacle 1 (circle, 10.00 m/s), not avoidable" in ep.events[-1]
+    assert episode_metrics(ep)["collisions_at_fault"] == 0 and episode_metrics(ep)["collision_kind"] == "moving"
+    movers = [((-4, 0), (6, 0), 1.0)]
+    for v in (0.25, 0.5, 0.75, 1.0):  # a superset of the control set: finer fan, intermediate speeds
+        assert not _oracle_avoidable((0.0, 0.0), 0.0, math.pi, v, 1.0, 0.5, movers=movers, n=721)
+
+
+def test_the_turn_rate_limit_decides_whether_a_head_on_disc_could_be_dodged():
+    """Head-on at 10 m/s: a 90° swerve at 3 m/s escapes, ±0.1 rad of turn does not."""
+    s = dict(robot={"speed": 3.0, "heading": 0.0}, obstacles=[_linear([8, 0], [-10, 0])])
+    free = simulate(scene(**s), FixedHeading(0.0), 0)
+    s["robot"]["max_turn_rate"] = 0.1
+    limited = simulate(scene(**s), FixedHeading(0.0), 0)
+    assert free.collisions[0].avoidable and not limited.collisions[0].avoidable
+    movers = [((8, 0), (-2, 0), 1.0)]
+    assert _oracle_avoidable((0.0, 0.0), 0.0, math.pi, 3.0, 1.0, 0.5, movers=movers, n=721)
+    assert not _oracle_avoidable((0.0, 0.0), 0.0, 0.1, 3.0, 1.0, 0.5, movers=movers, n=721)
+
+
+def test_leaving_the_bounds_names_the_side_and_is_at_fault():
+    ep = simulate(scene(), FixedHeading(math.pi / 2), 0)
+    (c,) = ep.collisions
+    assert (c.kind, c.obstacle, c.type, c.avoidable) == ("bounds", None, "y_max", True)
+
+
+def _crowd(seed: int, n: int = 8):
+    """n discs in straight-line motion (no bounce) across the robot's way, drawn from ``seed``."""
+    rng = np.random.default_rng(seed)
+    discs = []
+    for _ in range(n):
+        c, rad = rng.uniform((5, -8), (40, 8)), rng.uniform(0.5, 1.5)
+        speed, ang = rng.uniform(0.5, 4.0), rng.uniform(-np.pi, np.pi)
+        discs.append((c, speed * np.array([math.cos(ang), math.sin(ang)]), rad))
+    return scene(obstacles=[_linear(c, v, r) for c, v, r in discs]), discs
+
+
+def test_collision_verdicts_agree_with_shapely_over_random_crowds():
+    """The named disc touches the robot at the contact instant; 'avoidable' matches the oracle's verdict."""
+    verdicts = []
+    for seed in range(40):
+        s, discs = _crowd(seed)
+        ep = simulate(s, make_planner("straight"), 0)
+        if ep.outcome != "collision":
+            assert ep.collisions == () and episode_metrics(ep)["collisions_at_fault"] == 0
+            continue
+        (c,) = ep.collisions
+        assert c.kind == "moving"
+        t0, t1 = ep.times[-2], ep.times[-1]
+        at_contact = np.array([c0 + v * t1 for c0, v, _ in discs])
+        np.testing.assert_allclose(ep.obstacles[-1], at_contact, atol=1e-9)
+        c0, v, rad = discs[c.obstacle]
+        assert Point(ep.trajectory[-1]).distance(Point(at_contact[c.obstacle])) == pytest.approx(0.5 + rad, abs=1e-9)
+        assert c.speed == pytest.approx(np.hypot(*v))
+        movers = [(tuple(c0 + v * t0), tuple(c0 + v * (t0 + 1.0)), r) for c0, v, r in discs]
+        expect = _oracle_avoidable(ep.trajectory[-2], ep.poses[-2, 2], math.pi, 1.0, 1.0, 0.5, movers=movers)
+        assert c.avoidable == expect, seed
+        verdicts.append(c.avoidable)
+    assert True in verdicts and False in verdicts  # both kinds of verdict were exercised

@@ -1,4 +1,4 @@
-"""The plain records that flow through an episode: Task, Observation, Command, Episode.
+"""The plain records that flow through an episode: Task, Observation, Command, Collision, Episode.
 
 The planner sees a :class:`Task` once (what a robot may know before it starts: its own
 body, its sensor, the world's bounds) and then one :class:`Observation` per step. It never
@@ -8,7 +8,7 @@ sees the world's obstacle list: the environment is unknown to it, as in the seed
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from typing import Any, Mapping
 
 import numpy as np
@@ -84,6 +84,34 @@ class Command:
     info: Mapping[str, Any] | None = field(default=None, compare=False)  # diagnostics, e.g. candidates
 
 
+COLLISION_KINDS = ("static", "moving", "bounds")
+
+
+@dataclass(frozen=True)
+class Collision:
+    """What the robot touched, and whether a command of its control set avoided it (the world's verdict).
+
+    ``avoidable`` (at fault): from the pose at the start of the step in which contact happened, some
+    heading of a fan (within the turn-rate limit) at full speed, or stopping, would have had no
+    contact over that step given the obstacles' true motion. See docs/simulation.md.
+    """
+
+    step: int  # the step during which contact happened (1 = the first step), as in the event text
+    t: float  # time of contact (s)
+    kind: str  # one of COLLISION_KINDS
+    obstacle: int | None  # index in scenario.obstacles (None for the bounds)
+    type: str  # the obstacle's type ('circle', 'polygon', 'wall', 'random_circles'); for the bounds the side
+    speed: float  # the obstacle's speed over the step (m/s; 0 for static obstacles and the bounds)
+    avoidable: bool  # True = at fault: some command of the control set had no contact over that step
+
+    def describe(self) -> str:
+        """One line, e.g. 'moving obstacle 2 (circle, 1.50 m/s), not avoidable'."""
+        what = "world bounds" if self.kind == "bounds" else f"{self.kind} obstacle {self.obstacle}"
+        speed = f", {self.speed:.2f} m/s" if self.kind == "moving" else ""
+        fault = "avoidable (at fault)" if self.avoidable else "not avoidable"
+        return f"{what} ({self.type}{speed}), {fault}"
+
+
 @dataclass(frozen=True)
 class Episode:
     """The record of one run: per-step arrays and the outcome.
@@ -108,6 +136,7 @@ class Episode:
     planner_ms: np.ndarray  # (n,)
     wall_time_s: float
     events: tuple[str, ...] = ()
+    collisions: tuple[Collision, ...] = ()  # one per collision event (an episode ends at its first)
     infos: tuple[Mapping[str, Any] | None, ...] = field(default=(), compare=False, repr=False)
 
     @property
@@ -135,6 +164,7 @@ class Episode:
             for key in ("planner_ms_mean", "planner_ms_p95", "wall_time_s"):
                 out.pop(key, None)
         out["events"] = list(self.events)
+        out["collisions"] = [asdict(c) for c in self.collisions]
         out["trajectory"] = self.trajectory.tolist()
         return out
 

@@ -7,7 +7,8 @@ imports the module itself. Needs the optional extra: ``pip install "vulturenav[g
 Observation (float32): the lidar ranges (beams,), the target vector in the robot frame (2,: ahead,
 left), and the previous command (heading change in rad, speed fraction). Action (float64): the
 heading change (rad) relative to the current heading, and with ``speed_control=True`` also a speed
-fraction in [0, 1]. Reward: progress towards the target (m) minus ``time_penalty`` per step, plus
+fraction in [0, 1]; an action of another shape, or with a NaN, an infinity or None in it, is a
+ValueError naming the problem (finite values beyond the bounds are clipped to them). Reward: progress towards the target (m) minus ``time_penalty`` per step, plus
 ``reach_bonus`` on reaching and minus ``collision_penalty`` on a collision. Episodes end on reaching
 or colliding (terminated) or after the scenario's ``max_steps`` (truncated). See docs/gym.md.
 """
@@ -38,13 +39,21 @@ class UnknownNavEnv(gymnasium.Env):
                  collision_penalty: float = 10.0, reach_bonus: float = 10.0, render_width: int = 480):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None (got {render_mode!r})")
+        if max_steps is not None:
+            max_steps = _positive_int("max_steps", max_steps)
+        render_width = _positive_int("render_width", render_width)
+        for name, value in (("time_penalty", time_penalty), ("collision_penalty", collision_penalty),
+                            ("reach_bonus", reach_bonus)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number (got {value!r})")
         self.scenario = scenario if isinstance(scenario, sc.Scenario) else sc.load_scenario(scenario)
         self.render_mode = render_mode
         self.speed_control = bool(speed_control)
-        self.time_penalty, self.collision_penalty, self.reach_bonus = time_penalty, collision_penalty, reach_bonus
-        self.render_width = int(render_width)
+        self.time_penalty = float(time_penalty)
+        self.collision_penalty, self.reach_bonus = float(collision_penalty), float(reach_bonus)
+        self.render_width = render_width
         probe = World(self.scenario, 0)
-        self.max_steps = probe.max_steps if max_steps is None else int(max_steps)
+        self.max_steps = probe.max_steps if max_steps is None else max_steps
         self.metadata = {**self.metadata, "render_fps": max(1, round(1.0 / probe.dt))}
         self.max_delta = math.pi if probe.max_turn_rate is None else min(math.pi, probe.max_turn_rate * probe.dt)
         x0, y0, x1, y1 = probe.bounds
@@ -74,7 +83,7 @@ class UnknownNavEnv(gymnasium.Env):
         self._dist = self._distance()
         self._done = False
         self._path = [self.world.position.copy()]
-        self._history = {"targets": [self.world.target_position.copy()], "movers": [self.world.movers.positions()]}
+        self._history = {"targets": [self.world.target_position.copy()], "movers": [self.world.moving_positions()]}
         self.observation = self.world.observe()
         return self._obs(), self._info(None)
 
@@ -84,7 +93,7 @@ class UnknownNavEnv(gymnasium.Env):
             raise RuntimeError("step() called before reset()")
         if self._done:
             raise RuntimeError("step() called after the episode ended; call reset()")
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        a = self._check_action(action)
         delta = float(np.clip(a[0], -self.max_delta, self.max_delta))
         frac = float(np.clip(a[1], 0.0, 1.0)) if self.speed_control else 1.0
         w = self.world
@@ -106,11 +115,13 @@ class UnknownNavEnv(gymnasium.Env):
             self._done = True
         self._path.append(w.position.copy())
         self._history["targets"].append(w.target_position.copy())
-        self._history["movers"].append(w.movers.positions())
+        self._history["movers"].append(w.moving_positions())
         self.observation = w.observe()
         info = self._info(outcome or ("timeout" if truncated else None))
         if event is not None and event.detail:
             info["detail"] = event.detail
+        if event is not None and event.collision is not None:
+            info["collision"] = event.collision  # what was hit, and whether it was avoidable
         return self._obs(), float(reward), terminated, truncated, info
 
     def render(self):
@@ -127,7 +138,7 @@ class UnknownNavEnv(gymnasium.Env):
         movers = np.array(self._history["movers"][lo:], dtype=float).reshape(len(self._path) - lo, -1, 2)
         frame = Frame(index=w.step_count, t=w.t, pose=np.array([*w.position, w.heading]),
                       path=np.array(self._path), target=w.target_position,
-                      target_trail=np.array(self._history["targets"][lo:]), obstacles=w.movers.positions(),
+                      target_trail=np.array(self._history["targets"][lo:]), obstacles=w.moving_positions(),
                       obstacle_trails=movers.transpose(1, 0, 2), hits=self.observation.points,
                       candidates=None, costs=None, chosen=None, mode="")
         self._renderer.draw(frame)
@@ -140,6 +151,22 @@ class UnknownNavEnv(gymnasium.Env):
             self._renderer = None
 
     # ------------------------------------------------------------------ helpers
+    def _check_action(self, action) -> np.ndarray:
+        """The action as a float64 array of the action space's shape; ValueError naming what is wrong."""
+        shape = self.action_space.shape
+        what = "[heading change (rad), speed fraction]" if self.speed_control else "[heading change (rad)]"
+        if action is None:
+            raise ValueError(f"action is None; expected an array of shape {shape}: {what}")
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be numbers of shape {shape}: {what} (got {action!r})") from None
+        if a.shape != shape:
+            raise ValueError(f"action must have shape {shape}: {what} (got shape {a.shape}: {action!r})")
+        if not np.isfinite(a).all():  # None inside an array becomes NaN
+            raise ValueError(f"action must be finite: {what} (got {action!r})")
+        return a
+
     def heading_change(self, heading: float) -> float:
         """The action that turns the robot to the world ``heading`` (e.g. a planner's Command.heading)."""
         return float(wrap_angle(heading - self.world.heading))
@@ -162,6 +189,13 @@ class UnknownNavEnv(gymnasium.Env):
         if outcome is not None:
             info["outcome"] = outcome
         return info
+
+
+def _positive_int(name: str, value) -> int:
+    """``value`` as an int >= 1; ValueError naming ``name`` otherwise (bools and fractions refused)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ValueError(f"{name} must be a whole number >= 1 (got {value!r})")
+    return int(value)
 
 
 def register() -> None:

@@ -1,4 +1,4 @@
-"""Metrics of an Episode: outcome, path length, clearance, turning, timing."""
+"""Metrics of an Episode: outcome, what was hit and whether avoidably, path length, clearance, turning, timing."""
 
 from __future__ import annotations
 
@@ -9,7 +9,8 @@ import numpy as np
 from vulturenav.core import Episode
 
 METRIC_NAMES = (
-    "outcome", "success", "steps", "sim_time", "path_length", "min_clearance", "mean_clearance",
+    "outcome", "success", "collision_kind", "collisions_at_fault", "steps", "sim_time", "path_length",
+    "min_clearance", "mean_clearance",
     "total_turning", "max_turn", "planner_ms_mean", "planner_ms_p95", "wall_time_s",
 )
 
@@ -36,6 +37,8 @@ def episode_metrics(ep: Episode) -> dict[str, Any]:
     return {
         "outcome": ep.outcome,
         "success": ep.success,
+        "collision_kind": ep.collisions[-1].kind if ep.collisions else None,  # static, moving, bounds
+        "collisions_at_fault": sum(c.avoidable for c in ep.collisions),  # avoidable ones (docs/simulation.md)
         "steps": ep.steps,
         "sim_time": float(ep.times[-1]),
         "path_length": path_length(ep.trajectory),

@@ -31,10 +31,10 @@ def simulate(
     times = [world.t]
     poses = [(world.position[0], world.position[1], world.heading)]
     targets = [world.target_position.copy()]
-    movers = [world.movers.positions()]
+    movers = [world.moving_positions()]
     shapes = world.shapes()
     clearance = [world.clearance(shapes)]
-    commands, planner_ms, infos, events = [], [], [], []
+    commands, planner_ms, infos, events, collisions = [], [], [], [], []
     outcome = "timeout"
     wall0 = time.perf_counter()
     if np.hypot(*(world.position - world.target_position)) <= world.tolerance:
@@ -56,12 +56,14 @@ def simulate(
         times.append(world.t)
         poses.append((world.position[0], world.position[1], world.heading))
         targets.append(world.target_position.copy())
-        movers.append(world.movers.positions())
+        movers.append(world.moving_positions())  # at the event's instant if the step ended early
         clearance.append(world.clearance(shapes))
         if event is not None:
             outcome = event.kind
             what = f" with the {event.detail}" if event.detail else ""
             events.append(f"step {world.step_count}: {event.kind}{what}")
+            if event.collision is not None:
+                collisions.append(event.collision)
     if outcome == "timeout" and np.hypot(*(world.position - world.target_position)) <= world.tolerance:
         outcome = "reached"  # ended within tolerance, its closest approach still ahead
     wall = time.perf_counter() - wall0
@@ -78,5 +80,6 @@ def simulate(
         planner_ms=np.array(planner_ms, dtype=float),
         wall_time_s=wall,
         events=tuple(events),
+        collisions=tuple(collisions),
         infos=tuple(infos),
     )

@@ -1,8 +1,9 @@
 """The world of one episode: obstacles and target in motion, the robot's kinematics, events.
 
-``World.build(scenario, seed)`` draws the random parts from the seed; ``world.observe()`` gives
+``World(scenario, seed)`` draws the random parts from the seed; ``world.observe()`` gives
 the planner its Observation; ``world.advance(command)`` moves the robot by the seed paper's
-Eqs. 1–2, moves obstacles and target, and checks contact continuously over the step.
+Eqs. 1–2, moves obstacles and target, and checks contact continuously over the step. A collision
+is classified here, where the truth is known: what was hit, and whether it was avoidable.
 """
 
 from __future__ import annotations
@@ -14,9 +15,12 @@ import numpy as np
 
 from vulturenav import geometry as geo
 from vulturenav import scenario as sc
-from vulturenav.core import Command, Observation, SensorSpec, Task
+from vulturenav.core import Collision, Command, Observation, SensorSpec, Task
 from vulturenav.motion import MOVING_KINDS, build_group
 from vulturenav.sensor import Lidar
+
+
+CONTROL_FAN = 73  # headings of the control set that judges a collision avoidable (5° apart over a full turn)
 
 
 def wrap_angle(a):
@@ -31,6 +35,7 @@ class StepEvent:
     kind: str
     fraction: float
     detail: str = ""
+    collision: Collision | None = None  # set for a collision: what was hit, and whether it was avoidable
 
 
 class _Movers:
@@ -98,7 +103,9 @@ class World:
     def _build_obstacles(self) -> None:
         """Split the scenario's obstacles into static shapes and moving discs; draw random circles."""
         static_circles, polygons, moving = [], [], []
-        for ob in self.scenario.obstacles:
+        sources = ([], [], [])  # index in scenario.obstacles of each static circle, polygon and mover
+        for i, ob in enumerate(self.scenario.obstacles):
+            counts = len(static_circles), len(polygons), len(moving)
             if ob.type == "circle":
                 item = (np.array(ob.center, dtype=float), float(ob.radius), ob.motion)
                 (static_circles.append((*ob.center, ob.radius)) if ob.motion.type == "static" else moving.append(item))
@@ -112,6 +119,9 @@ class World:
                         moving.append((c, rad, sc.LinearMotion(type="linear", velocity=tuple(vel), bounce=True)))
                     else:
                         static_circles.append((c[0], c[1], rad))
+            for src, parts, n in zip(sources, (static_circles, polygons, moving), counts):
+                src.extend([i] * (len(parts) - n))
+        self._circle_source, self._polygon_source, self._mover_source = (np.array(s, dtype=int) for s in sources)
         self.static = geo.Shapes.from_parts(static_circles, polygons)
         self.movers = _Movers(moving, self.bounds, self.rng)
         self._moving = np.column_stack((self.movers.positions(), self.movers.radius))
@@ -167,6 +177,10 @@ class World:
         """Moving obstacles as rows (x, y, r) at the current time."""
         return self._moving
 
+    def moving_positions(self) -> np.ndarray:
+        """Centres (k, 2) of the moving obstacles now: at the event's instant once a step ended early."""
+        return self._moving[:, :2].copy()
+
     def shapes(self) -> geo.Shapes:
         """Every obstacle at the current time."""
         if not len(self.movers.radius):
@@ -217,14 +231,13 @@ class World:
         moving1 = self._moving
         g1 = self.target_position
 
-        s_reach = _reach_fraction(p0, p1, g0, g1, self.tolerance)
-        s_hit, detail = self._contact(p0, p1, moving0, moving1)
+        frac, kind, hit = self._step_outcome(p0, p1, moving0, moving1, g0, g1)
         event = None
-        frac = 1.0
-        if s_reach <= s_hit and s_reach <= 1.0:
-            frac, event = s_reach, StepEvent("reached", s_reach)
-        elif s_hit <= 1.0:
-            frac, event = s_hit, StepEvent("collision", s_hit, detail)
+        if kind == "collision":
+            collision = self._collision(hit, frac, p0, p1, moving0, moving1, g0, g1)
+            event = StepEvent(kind, frac, collision.describe(), collision)
+        elif kind == "reached":
+            event = StepEvent(kind, frac)
         self.position = p0 + frac * (p1 - p0)
         if event is not None:  # the episode ends mid-step: freeze everything at that instant
             self._moving = moving0 + frac * (moving1 - moving0)
@@ -234,8 +247,72 @@ class World:
         self.step_count += 1
         return event
 
+    def _step_outcome(self, p0, p1, moving0, moving1, g0, g1) -> tuple[float, str | None, str]:
+        """(fraction done, 'reached' / 'collision' / None, what was hit) of the robot's step p0 → p1.
+
+        The obstacles move moving0 → moving1 and the target g0 → g1 over the step; whichever
+        event comes first ends it (reaching wins a tie).
+        """
+        s_reach = _reach_fraction(p0, p1, g0, g1, self.tolerance)
+        s_hit, hit = self._contact(p0, p1, moving0, moving1)
+        if s_reach <= s_hit and s_reach <= 1.0:
+            return s_reach, "reached", ""
+        if s_hit <= 1.0:
+            return s_hit, "collision", hit
+        return 1.0, None, ""
+
+    def _collision(self, kind, frac, p0, p1, moving0, moving1, g0, g1) -> Collision:
+        """Classify the contact at ``frac`` of the step p0 → p1: the obstacle hit, its speed, avoidable or not."""
+        contact = p0 + frac * (p1 - p0)
+        index, speed = None, 0.0
+        if kind == "static":
+            index = self._static_obstacle_at(contact)
+        elif kind == "moving":  # the disc whose surface is nearest at the instant of contact
+            at = moving0 + frac * (moving1 - moving0)
+            j = int(np.argmin(np.hypot(*(at[:, :2] - contact).T) - at[:, 2]))
+            index, speed = int(self._mover_source[j]), float(np.hypot(*(moving1[j, :2] - moving0[j, :2]))) / self.dt
+        what = self.scenario.obstacles[index].type if index is not None else self._bounds_side(contact)
+        return Collision(step=self.step_count + 1, t=self.t + frac * self.dt, kind=kind, obstacle=index,
+                         type=what, speed=speed, avoidable=self._avoidable(p0, moving0, moving1, g0, g1))
+
+    def _static_obstacle_at(self, point) -> int:
+        """Index in scenario.obstacles of the static obstacle whose surface is nearest to ``point``."""
+        best, index = np.inf, -1
+        circles = self.static.circles
+        if len(circles):
+            gap = np.hypot(circles[:, 0] - point[0], circles[:, 1] - point[1]) - circles[:, 2]
+            j = int(np.argmin(gap))
+            best, index = gap[j], int(self._circle_source[j])
+        if self.static.n_polygons:
+            dist = self.static.edge_distance(point)
+            j = int(np.argmin(dist))
+            if dist[j] < best:
+                index = int(self._polygon_source[self.static.owner[j]])
+        return index
+
+    def _bounds_side(self, point) -> str:
+        """The side of the world's bounds ('x_min', 'y_min', 'x_max', 'y_max') nearest to the robot's disc."""
+        x0, y0, x1, y1 = self.bounds
+        r = self.radius
+        slack = {"x_min": point[0] - r - x0, "y_min": point[1] - r - y0,
+                 "x_max": x1 - r - point[0], "y_max": y1 - r - point[1]}
+        return min(slack, key=slack.get)
+
+    def _avoidable(self, p0, moving0, moving1, g0, g1) -> bool:
+        """Whether stopping, or a heading of the fan at full speed, has no contact over the step from p0.
+
+        The fan spans the headings the robot can take in one step (all of them, or ± max_turn_rate·dt),
+        ``CONTROL_FAN`` of them evenly; the obstacles and target move as they truly do. Reaching the
+        target before any contact also avoids the collision.
+        """
+        lim = math.pi if self.max_turn_rate is None else min(math.pi, self.max_turn_rate * self.dt)
+        headings = self.heading + np.linspace(-lim, lim, CONTROL_FAN)
+        reach = self.speed * self.dt
+        ends = [p0, *(p0 + reach * np.array([math.cos(h), math.sin(h)]) for h in headings)]  # Eqs. 1–2
+        return any(self._step_outcome(p0, p1, moving0, moving1, g0, g1)[1] != "collision" for p1 in ends)
+
     def _contact(self, p0, p1, moving0, moving1) -> tuple[float, str]:
-        """First contact fraction over the step with static shapes, moving discs and the bounds."""
+        """First contact fraction over the step with static shapes, moving discs and the bounds, and its kind."""
         s_static = geo.swept_disc_contact(p0, p1, self.radius, self.static, edge_dist0=self._edge_dist)
         s_moving = np.inf
         if len(moving0):
@@ -244,8 +321,7 @@ class World:
         s = min(s_static, s_moving, s_bounds)
         if s == np.inf:
             return s, ""
-        kind = "static obstacle" if s == s_static else ("moving obstacle" if s == s_moving else "world bounds")
-        return s, kind
+        return s, ("static" if s == s_static else ("moving" if s == s_moving else "bounds"))
 
 
 def _reach_fraction(p0, p1, g0, g1, tol: float) -> float:
