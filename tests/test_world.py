@@ -255,6 +255,21 @@ def test_the_turn_rate_limit_decides_whether_a_head_on_disc_could_be_dodged():
     assert not _oracle_avoidable((0.0, 0.0), 0.0, 0.1, 3.0, 1.0, 0.5, movers=movers, n=721)
 
 
+@pytest.mark.parametrize("hit, kind", [
+    ({"type": "circle", "center": [9, 0.3], "radius": 1.0}, "circle"),
+    ({"type": "random_circles", "count": 1, "region": [9, -0.01, 9.01, 0.01], "radius": [1.0, 1.01],
+      "speed": [0.0, 0.0]}, "random_circles"),
+    ({"type": "polygon", "points": [[9, -1], [11, -1], [10, 1]]}, "polygon"),
+])
+def test_a_static_collision_names_the_obstacle_touched(hit, kind):
+    """Whatever else is around, the entry touched is named (its index in the scenario's list)."""
+    around = [{"type": "circle", "center": [20, 6], "radius": 1.0}, {"type": "polygon", "points": [[3, -9], [6, -9], [5, -6]]}]
+    ep = simulate(scene(obstacles=[*around, hit, {"type": "circle", "center": [30, 0], "radius": 1.0}]),
+                  make_planner("straight"), 0)
+    (c,) = ep.collisions
+    assert (c.kind, c.obstacle, c.type, c.speed, c.avoidable) == ("static", 2, kind, 0.0, True)
+
+
 def test_leaving_the_bounds_names_the_side_and_is_at_fault():
     ep = simulate(scene(), FixedHeading(math.pi / 2), 0)
     (c,) = ep.collisions

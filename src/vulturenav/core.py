@@ -106,7 +106,8 @@ class Collision:
 
     def describe(self) -> str:
         """One line, e.g. 'moving obstacle 2 (circle, 1.50 m/s), not avoidable'."""
-        what = "world bounds" if self.kind == "bounds" else f"{self.kind} obstacle {self.obstacle}"
+        what = "world bounds" if self.kind == "bounds" else f"{self.kind} obstacle"
+        what += f" {self.obstacle}" if self.obstacle is not None else ""
         speed = f", {self.speed:.2f} m/s" if self.kind == "moving" else ""
         fault = "avoidable (at fault)" if self.avoidable else "not avoidable"
         return f"{what} ({self.type}{speed}), {fault}"

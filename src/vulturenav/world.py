@@ -20,9 +20,6 @@ from vulturenav.motion import MOVING_KINDS, build_group
 from vulturenav.sensor import Lidar
 
 
-CONTROL_FAN = 73  # headings of the control set that judges a collision avoidable (5° apart over a full turn)
-
-
 def wrap_angle(a):
     """Wrap angles to [-π, π)."""
     return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
@@ -69,6 +66,9 @@ class _Movers:
             g.advance(dt, rng)
 
 
+CONTROL_FAN = 73  # headings of the control set that judges a collision avoidable (5° apart over a full turn)
+
+
 class World:
     """Obstacles, target and robot of one episode, with their own random generators."""
 
@@ -104,7 +104,7 @@ class World:
         """Split the scenario's obstacles into static shapes and moving discs; draw random circles."""
         static_circles, polygons, moving = [], [], []
         sources = ([], [], [])  # index in scenario.obstacles of each static circle, polygon and mover
-        for i, ob in enumerate(self.scenario.obstacles):
+        for index, ob in enumerate(self.scenario.obstacles):
             counts = len(static_circles), len(polygons), len(moving)
             if ob.type == "circle":
                 item = (np.array(ob.center, dtype=float), float(ob.radius), ob.motion)
@@ -120,7 +120,7 @@ class World:
                     else:
                         static_circles.append((c[0], c[1], rad))
             for src, parts, n in zip(sources, (static_circles, polygons, moving), counts):
-                src.extend([i] * (len(parts) - n))
+                src.extend([index] * (len(parts) - n))
         self._circle_source, self._polygon_source, self._mover_source = (np.array(s, dtype=int) for s in sources)
         self.static = geo.Shapes.from_parts(static_circles, polygons)
         self.movers = _Movers(moving, self.bounds, self.rng)
@@ -271,13 +271,16 @@ class World:
             at = moving0 + frac * (moving1 - moving0)
             j = int(np.argmin(np.hypot(*(at[:, :2] - contact).T) - at[:, 2]))
             index, speed = int(self._mover_source[j]), float(np.hypot(*(moving1[j, :2] - moving0[j, :2]))) / self.dt
-        what = self.scenario.obstacles[index].type if index is not None else self._bounds_side(contact)
+        if index is not None:
+            what = self.scenario.obstacles[index].type
+        else:
+            what = self._bounds_side(contact) if kind == "bounds" else "unknown"
         return Collision(step=self.step_count + 1, t=self.t + frac * self.dt, kind=kind, obstacle=index,
                          type=what, speed=speed, avoidable=self._avoidable(p0, moving0, moving1, g0, g1))
 
-    def _static_obstacle_at(self, point) -> int:
-        """Index in scenario.obstacles of the static obstacle whose surface is nearest to ``point``."""
-        best, index = np.inf, -1
+    def _static_obstacle_at(self, point) -> int | None:
+        """Index in scenario.obstacles of the static circle or polygon the robot at ``point`` touches (None if none)."""
+        best, index = np.inf, None
         circles = self.static.circles
         if len(circles):
             gap = np.hypot(circles[:, 0] - point[0], circles[:, 1] - point[1]) - circles[:, 2]
@@ -287,8 +290,8 @@ class World:
             dist = self.static.edge_distance(point)
             j = int(np.argmin(dist))
             if dist[j] < best:
-                index = int(self._polygon_source[self.static.owner[j]])
-        return index
+                best, index = dist[j], int(self._polygon_source[self.static.owner[j]])
+        return index if best <= self.radius + 1e-6 else None  # a kind of static shape not listed here
 
     def _bounds_side(self, point) -> str:
         """The side of the world's bounds ('x_min', 'y_min', 'x_max', 'y_max') nearest to the robot's disc."""
