@@ -276,7 +276,8 @@ class World:
         else:
             what = self._bounds_side(contact) if kind == "bounds" else "unknown"
         return Collision(step=self.step_count + 1, t=self.t + frac * self.dt, kind=kind, obstacle=index,
-                         type=what, speed=speed, avoidable=self._avoidable(p0, moving0, moving1, g0, g1))
+                         type=what, speed=speed,  # touching at the step's start (frac 0): nothing could help
+                         avoidable=bool(frac > 0 and self._avoidable(p0, moving0, moving1, g0, g1)))
 
     def _static_obstacle_at(self, point) -> int | None:
         """Index in scenario.obstacles of the static circle or polygon the robot at ``point`` touches (None if none)."""
