@@ -4,7 +4,7 @@ A Scenario is pure, frozen data. ``World.build(scenario, seed)`` (world.py) turn
 moving things; random parts (``random_circles``, ``random_walk``) are drawn from the seed there.
 
 CONTRACT (other modules rely on these names; see docs/scenarios.md):
-  Scenario.name, .description, .world, .robot, .sensor, .target, .obstacles
+  Scenario.name, .description, .tags, .world, .robot, .sensor, .target, .obstacles
   WorldSpec.bounds (xmin, ymin, xmax, ymax), .dt, .max_steps
   RobotSpec.start (x, y), .heading (rad | None = face the target), .radius, .speed, .max_turn_rate (rad/s | None)
   SensorConfig.range, .fov_deg, .beams, .noise_std
@@ -41,6 +41,8 @@ Point = tuple[float, float]
 PositiveFloat = Annotated[float, Field(gt=0)]
 NonNegativeFloat = Annotated[float, Field(ge=0)]
 Box = tuple[float, float, float, float]
+#: A scenario tag (a family, a folder): letters, digits, '_', '.', '-', at most 40 characters; at most 16 tags.
+Tag = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$")]
 
 _SUFFIXES = (".yaml", ".yml", ".json")
 
@@ -312,6 +314,7 @@ class Scenario(_Model):
 
     name: str
     description: str = ""
+    tags: Annotated[tuple[Tag, ...], Field(max_length=16)] = ()  # labels for grouping in reports
     world: WorldSpec
     robot: RobotSpec
     sensor: SensorConfig = SensorConfig()
