@@ -1,20 +1,24 @@
 """Executors: run cells serially, in local processes, or on a Dask cluster; results come back to the caller.
 
-Workers only compute: :func:`run_cell` returns a row (a dict), and the parent process that
-iterates over ``executor.run(cells)`` is the only one that writes to the result store. Every
-executor yields rows as episodes finish, in any order, keeping only a bounded number in flight.
+Workers only compute: :func:`run_cell` returns a row (a dict), :func:`reference_task` a reference
+length, and the parent process that iterates over ``executor.run(cells)`` is the only one that
+writes to the result store. Every executor yields rows as episodes finish, in any order, keeping
+only a bounded number in flight, and takes cells from its iterable only as a slot frees up (so a
+sweep claims a cell in the store just before it is submitted).
 """
 
 from __future__ import annotations
 
 import functools
 import hashlib
+import itertools
+import math
 import os
 import platform
 import signal
 import time
 import traceback
-from collections import deque
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Iterator
 
@@ -22,7 +26,8 @@ from vulturenav import __version__
 from vulturenav.metrics import METRIC_NAMES
 
 #: Row fields that describe the run (machine, timings, code), not the episode: left out when comparing runs.
-TIMING_FIELDS = ("planner_ms_mean", "planner_ms_p95", "wall_time_s", "finished_at", "host", "worker", "code_hash")
+TIMING_FIELDS = ("planner_ms_mean", "planner_ms_p95", "wall_time_s", "finished_at", "host", "worker", "code_hash",
+                 "sweep", "recorded_at")
 
 
 @functools.lru_cache(maxsize=1)
@@ -62,6 +67,18 @@ def run_cell(cell: dict) -> dict:
     return row
 
 
+def reference_task(task: dict) -> dict:
+    """Compute one static map's reference length in a worker: ``{map_key, length}`` (None: unreachable)."""
+    from vulturenav.reference import reference_length
+    from vulturenav.scenario import load_scenario
+
+    try:
+        length = reference_length(load_scenario(task["scenario_spec"]), task["seed"])
+    except Exception as exc:  # a geometry failure must not stop the sweep: the episodes get no reference
+        return {"map_key": task["map_key"], "length": None, "error": f"{type(exc).__name__}: {exc}"}
+    return {"map_key": task["map_key"], "length": length if math.isfinite(length) else None, "error": None}
+
+
 class ExecutorError(ValueError):
     """An executor cannot start (Dask missing, scheduler unreachable): one line."""
 
@@ -69,6 +86,9 @@ class ExecutorError(ValueError):
 def _ignore_sigint() -> None:
     """Worker initializer: let the parent alone handle Ctrl-C, so it can close the store cleanly."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+_END = object()
 
 
 class SerialExecutor:
@@ -114,25 +134,63 @@ class ProcessExecutor:
         """Yield rows as episodes finish, with at most 2 × workers cells submitted at a time."""
         from concurrent.futures import FIRST_COMPLETED, wait
 
-        todo, pending = deque(cells), set()
-        while todo or pending:
-            while todo and len(pending) < 2 * self.workers:
-                pending.add(self._pool.submit(fn, todo.popleft()))
+        todo, pending = iter(cells), set()
+        more = True
+        while more or pending:
+            while more and len(pending) < 2 * self.workers:
+                cell = next(todo, _END)
+                more = cell is not _END
+                if more:
+                    pending.add(self._pool.submit(fn, cell))
+            if not pending:
+                break
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
                 yield fut.result()
 
 
+@dataclass(frozen=True)
+class TLSFiles:
+    """Certificates for a ``tls://`` Dask scheduler: the CA that signed the cluster's, and this client's."""
+
+    ca: str | None = None
+    cert: str | None = None
+    key: str | None = None
+
+    def __bool__(self) -> bool:
+        return any((self.ca, self.cert, self.key))
+
+    def security(self):
+        """A ``distributed.security.Security`` requiring encryption (missing files: dask's tls config)."""
+        from distributed.security import Security
+
+        for flag, value in (("--tls-ca", self.ca), ("--tls-cert", self.cert), ("--tls-key", self.key)):
+            if value is not None and not Path(value).is_file():
+                raise ExecutorError(f"{flag} {value}: no such file")
+        if self.key and not self.cert:
+            raise ExecutorError("--tls-key: needs --tls-cert (the client certificate it belongs to)")
+        kw = {k: v for k, v in (("tls_ca_file", self.ca), ("tls_client_cert", self.cert),
+                                ("tls_client_key", self.key)) if v}
+        return Security(require_encryption=True, **kw)
+
+
 class DaskExecutor:
-    """Run cells on Dask: ``'local'`` starts a LocalCluster, ``'tcp://host:8786'`` joins a scheduler."""
+    """Run cells on Dask: ``'local'`` starts a LocalCluster, ``'tcp://host:8786'`` or ``'tls://...'`` joins one.
+
+    ``tls`` (certificate files) or a ``tls://`` address makes the client speak TLS through
+    ``distributed.security.Security``; without files, dask's ``distributed.comm.tls`` config applies.
+    """
 
     name = "dask"
 
     def __init__(self, address: str = "local", workers: int | None = None, processes: bool = True,
-                 timeout: float = 20.0):
+                 timeout: float = 20.0, tls: TLSFiles | None = None):
         self.address, self.processes, self.timeout = address, processes, timeout
         self.workers = workers
+        self.tls = tls or TLSFiles()
         self._client = self._cluster = None
+        if self.tls and not str(address).startswith("tls://"):
+            raise ExecutorError(f"--dask {address}: --tls-ca/--tls-cert/--tls-key need a tls:// scheduler address")
 
     def __enter__(self):
         try:
@@ -145,9 +203,10 @@ class DaskExecutor:
                                          dashboard_address=None)
             self._client = Client(self._cluster)
         else:
+            kw = {"security": self.tls.security()} if self.address.startswith("tls://") else {}
             try:
-                self._client = Client(self.address, timeout=self.timeout)
-            except (OSError, TimeoutError, ValueError) as exc:
+                self._client = Client(self.address, timeout=self.timeout, **kw)
+            except (OSError, TimeoutError, ValueError, TypeError) as exc:
                 raise ExecutorError(f"--dask {self.address}: cannot reach the scheduler ({' '.join(str(exc).split())})") from None
         self.workers = len(self._client.scheduler_info().get("workers", {})) or self.workers or 1
         return self
@@ -161,24 +220,27 @@ class DaskExecutor:
         """Yield rows as episodes finish, keeping about 2 × workers tasks on the cluster."""
         from distributed import as_completed
 
-        todo = deque(cells)
+        todo = iter(cells)
         window = max(2, 2 * int(self.workers or 1))
-        first = [self._client.submit(fn, todo.popleft(), pure=False) for _ in range(min(window, len(todo)))]
+        first = [self._client.submit(fn, c, pure=False) for c in itertools.islice(todo, window)]
         if not first:
             return
         queue = as_completed(first)
         for fut in queue:
             row = fut.result()
             fut.release()
-            if todo:
-                queue.add(self._client.submit(fn, todo.popleft(), pure=False))
+            cell = next(todo, _END)
+            if cell is not _END:
+                queue.add(self._client.submit(fn, cell, pure=False))
             yield row
 
 
-def make_executor(workers: int | None = None, dask: str | None = None):
+def make_executor(workers: int | None = None, dask: str | None = None, tls: TLSFiles | None = None):
     """Serial for ``workers=1``, Dask when ``dask`` is an address or 'local', else local processes."""
+    if tls and not dask:
+        raise ExecutorError("--tls-ca/--tls-cert/--tls-key: only with --dask tls://host:port")
     if dask:
-        return DaskExecutor(dask, workers)
+        return DaskExecutor(dask, workers, tls=tls)
     if workers == 1:
         return SerialExecutor()
     return ProcessExecutor(workers)

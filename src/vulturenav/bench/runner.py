@@ -1,14 +1,25 @@
-"""Run a suite into a result store: skip what is done, record each episode as it finishes, show progress."""
+"""Run a suite into a result store: skip what is done, share the work with concurrent sweeps, show progress.
+
+A sweep first computes the reference lengths its static maps still lack (on the executor, in
+parallel, cached in the store per static map), then runs its episodes. Before a cell is submitted
+the sweep *claims* it in the store (``Store.claim``: an atomic insert with a lease); a cell another
+sweep has claimed or recorded meanwhile is left to that sweep, so two ``bench`` processes on one
+store share the cells and run none twice. A crashed sweep's claims are void once its process is
+gone (same host) or its lease has expired (``lease`` seconds after its last finished episode).
+"""
 
 from __future__ import annotations
 
-import math
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from vulturenav.bench.executors import SerialExecutor
-from vulturenav.bench.store import Store
+from vulturenav.bench.executors import SerialExecutor, reference_task
+from vulturenav.bench.store import Store, new_owner
 from vulturenav.bench.suite import Suite
+from vulturenav.bench.summary import navigation_score
+
+LEASE_S = 600.0  # a claim's lease, renewed whenever one of the sweep's episodes finishes
 
 
 class SweepError(ValueError):
@@ -24,40 +35,54 @@ class SweepResult:
     skipped: int = 0
     stale: int = 0  # skipped episodes that another version of the code produced
     errors: int = 0
+    shared: int = 0  # cells left to another sweep running on the same store at the same time
+    references: int = 0  # reference lengths computed (not found in the store's cache)
     interrupted: bool = False
 
 
 class _References:
-    """Reference lengths of a suite's static scenarios, per seed where random circles make the map."""
+    """Reference lengths of a suite's static maps (per seed where random circles make the map), cached in the store."""
 
-    def __init__(self, cells: list[dict]):
+    def __init__(self, cells: list[dict], store: Store):
         from vulturenav.scenario import load_scenario
 
         self.scenarios = {c["scenario_hash"]: load_scenario(c["scenario_spec"]) for c in cells}
-        self.memo: dict[tuple[str, int | None], float | None] = {}
+        self.cache = store.references()
 
-    def __call__(self, scenario_hash: str, seed: int = 0) -> float | None:
-        """The reference length (None for dynamic scenarios or when unreachable)."""
-        from vulturenav.reference import reference_length
+    def key(self, cell: dict) -> str | None:
+        """The static map key of a cell's episode (None for a dynamic scenario: no reference)."""
+        from vulturenav.reference import static_map_key
 
-        scen = self.scenarios[scenario_hash]
-        key = (scenario_hash, seed if scen.random_obstacles else None)
-        if key not in self.memo:
-            length = reference_length(scen, seed) if scen.is_static else math.inf
-            self.memo[key] = length if math.isfinite(length) else None
-        return self.memo[key]
+        scen = self.scenarios[cell["scenario_hash"]]
+        return static_map_key(scen, cell["seed"]) if scen.is_static else None
+
+    def tasks(self, cells: list[dict]) -> list[dict]:
+        """One task per static map of ``cells`` whose reference is not cached yet."""
+        out = {}
+        for c in cells:
+            k = self.key(c)
+            if k is not None and k not in self.cache and k not in out:
+                out[k] = {"map_key": k, "scenario_spec": c["scenario_spec"], "seed": c["seed"]}
+        return list(out.values())
+
+    def length(self, cell: dict) -> float | None:
+        """The cell's reference length (None: dynamic scenario or unreachable target)."""
+        k = self.key(cell)
+        return None if k is None else self.cache.get(k)
 
 
 def plan_cells(cells: list[dict], store: Store, resume: bool = False, overwrite: bool = False,
                retry_errors: bool = False, same_code: bool = False) -> tuple[list[dict], int, int]:
     """The cells still to run, how many are skipped as recorded, and how many of those by other code.
 
-    ``same_code`` re-runs the recorded cells that another version of the code produced.
+    ``same_code`` re-runs the recorded cells that another version of the code produced. Cells
+    recorded by a sweep that is still running are left in the list: claiming skips them.
     """
     from vulturenav.bench.executors import code_hash
 
     done = store.statuses()
-    have = [c for c in cells if c["cell_id"] in done]
+    live = store.live_sweeps()
+    have = [c for c in cells if c["cell_id"] in done and done[c["cell_id"]][2] not in live]
     if have and not (resume or overwrite):
         raise SweepError(f"{store.path}: {len(have)} of these {len(cells)} episodes are already recorded; "
                          "pass --resume to skip them or --overwrite to run them again")
@@ -72,47 +97,82 @@ def plan_cells(cells: list[dict], store: Store, resume: bool = False, overwrite:
 
 def run_suite(suite: Suite, db: str | Path, executor=None, *, resume: bool = False, overwrite: bool = False,
               retry_errors: bool = False, same_code: bool = False, progress: bool = False,
-              console=None) -> SweepResult:
+              console=None, lease: float = LEASE_S) -> SweepResult:
     """Run every cell of ``suite`` not yet in ``db`` on ``executor``; each row is committed as it arrives."""
     executor = executor or SerialExecutor()
-    with Store.create(db) as store:
-        store.configure_writer()
-        cells = suite.cells()
-        todo, skipped, stale = plan_cells(cells, store, resume, overwrite, retry_errors, same_code)
-        result = SweepResult(total=len(cells), skipped=skipped, stale=stale)
-        refs = _References(cells)
-        for c in {c["scenario_hash"]: c for c in cells}.values():
-            per_seed = bool(refs.scenarios[c["scenario_hash"]].random_obstacles)
-            store.add_scenario(c["scenario_hash"], c["scenario"], c["scenario_spec"],
-                               None if per_seed else refs(c["scenario_hash"]))
-        if not todo:
-            return result
-        bar = None
-        try:
-            with executor:  # started first, so that the bar knows the number of workers
-                bar = _Progress(console, len(todo), executor) if progress else None
-                for row in executor.run(todo):
-                    ref = refs(row["scenario_hash"], row["seed"])
-                    row["reference_length"] = ref
-                    ok = row["status"] == "ok" and ref and row["path_length"] is not None
-                    row["path_ratio"] = row["path_length"] / ref if ok else None
-                    store.put(row)
-                    result.ran += 1
-                    result.errors += row["status"] == "error"
-                    if bar is not None:
-                        bar.advance(row)
-        except KeyboardInterrupt:
-            result.interrupted = True
-        finally:
-            if bar is not None:
-                bar.stop()
+    owner, since = new_owner(), time.time()
+    bar = _Progress(console, executor) if progress else None  # from the start: references can take minutes
+    try:
+        with Store.create(db) as store:
+            store.configure_writer()
+            cells = suite.cells()
+            todo, skipped, stale = plan_cells(cells, store, resume, overwrite, retry_errors, same_code)
+            result = SweepResult(total=len(cells), skipped=skipped, stale=stale)
+            if todo:
+                _sweep(store, todo, executor, result, bar, owner, since, lease)
+    finally:
+        if bar is not None:
+            bar.stop()
     return result
 
 
-class _Progress:
-    """A rich progress bar with ETA and running counts of outcomes."""
+def _sweep(store: Store, todo: list[dict], executor, result: SweepResult, bar, owner: str, since: float,
+           lease: float) -> None:
+    """Compute the missing references, record the scenarios, then claim and run the cells of ``todo``."""
+    refs = _References(todo, store)
+    tasks = refs.tasks(todo)
+    try:
+        with executor:
+            if bar is not None:
+                bar.started(executor, len(tasks), len(todo))
+            for ref in executor.run(tasks, fn=reference_task):
+                refs.cache[ref["map_key"]] = ref["length"]
+                if ref["error"] is None:
+                    store.put_reference(ref["map_key"], ref["length"])
+                result.references += 1
+                if bar is not None:
+                    bar.reference_done()
+            for c in {c["scenario_hash"]: c for c in todo}.values():
+                per_seed = bool(refs.scenarios[c["scenario_hash"]].random_obstacles)
+                store.add_scenario(c["scenario_hash"], c["scenario"], c["scenario_spec"],
+                                   None if per_seed else refs.length(c))
+            by_id = {c["cell_id"]: c for c in todo}
 
-    def __init__(self, console, total: int, executor):
+            def claimed():
+                for c in todo:
+                    if store.claim(c["cell_id"], owner, lease, since):
+                        yield c
+                    else:
+                        result.shared += 1
+                        if bar is not None:
+                            bar.advance(None)
+
+            for row in executor.run(claimed()):
+                cell = by_id[row["cell_id"]]
+                ref = refs.length(cell)
+                ok = row["status"] == "ok" and ref and row["path_length"] is not None
+                row["reference_length"] = ref
+                row["path_ratio"] = row["path_length"] / ref if ok else None
+                speed = cell["scenario_spec"]["robot"]["speed"]
+                row["score"] = (navigation_score(row["success"], ref, speed, row["sim_time"])
+                                if row["status"] == "ok" else None)
+                row.update(groups=cell.get("groups") or [], sweep=owner)
+                store.put(row)
+                store.renew(owner, lease)
+                result.ran += 1
+                result.errors += row["status"] == "error"
+                if bar is not None:
+                    bar.advance(row)
+    except KeyboardInterrupt:
+        result.interrupted = True
+    finally:
+        store.release(owner)
+
+
+class _Progress:
+    """Rich progress bars (references, then episodes) with ETA and running counts of outcomes."""
+
+    def __init__(self, console, executor):
         from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn, \
             TimeRemainingColumn
 
@@ -120,11 +180,22 @@ class _Progress:
         self.bar = Progress(TextColumn("[bold]{task.description}"), BarColumn(), MofNCompleteColumn(),
                             TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
                             TextColumn("{task.fields[counts]}"), console=console, transient=False)
-        self.task = self.bar.add_task(f"{executor.name} ×{executor.workers}", total=total, counts="")
+        self.refs = self.bar.add_task(f"starting {executor.name}", total=None, counts="")
+        self.task = None
         self.bar.start()
 
-    def advance(self, row: dict) -> None:
-        key = row["outcome"] if row["status"] == "ok" else "error"
+    def started(self, executor, n_refs: int, n_cells: int) -> None:
+        """The executor is up: show the reference and episode tasks."""
+        self.bar.update(self.refs, description=f"references ×{executor.workers}", total=n_refs,
+                        completed=0, counts="" if n_refs else "all cached")
+        self.task = self.bar.add_task(f"{executor.name} ×{executor.workers}", total=n_cells, counts="")
+
+    def reference_done(self) -> None:
+        self.bar.update(self.refs, advance=1)
+
+    def advance(self, row: dict | None) -> None:
+        """One cell done (``None``: left to a concurrent sweep)."""
+        key = "other sweep" if row is None else row["outcome"] if row["status"] == "ok" else "error"
         self.counts[key] = self.counts.get(key, 0) + 1
         text = " ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
         self.bar.update(self.task, advance=1, counts=text)

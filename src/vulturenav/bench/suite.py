@@ -3,7 +3,11 @@
 A suite file (YAML)::
 
     name: my-campaign
-    scenarios: [paper-map3, traps/u-trap.yaml]      # built-in names or files (relative to the suite file)
+    scenarios: [paper-map3, traps/u-trap.yaml, scenes, "clutter/*.yaml"]
+                                                    # built-in names, files, folders (their *.yaml, *.yml,
+                                                    # *.json, sorted) or globs, relative to the suite file
+    group_by: tag                                   # optional: pool the report by the scenarios' tags
+                                                    # (default) or by the folder each scenario came from
     planners:
       - avoa                                        # a name: the planner with its default options
       - {name: avoa, label: avoa-a5, options: {alpha2: 5}}
@@ -20,6 +24,7 @@ planner generators from it, so every planner meets the same obstacle motion for 
 from __future__ import annotations
 
 import dataclasses
+import glob
 import hashlib
 import importlib
 import json
@@ -74,6 +79,8 @@ class Suite:
     max_steps: int | None = None
     imports: tuple[str, ...] = ()
     strict: bool = True  # False: a planner that cannot be built is run anyway and recorded as errors
+    group_by: str = "tag"  # "tag": a scenario's tags are its groups; "folder": the folder it was listed from
+    folders: tuple[str, ...] = ()  # per scenario: the folder (as the suite spells it) it came from, or ""
 
     def cells(self) -> list[dict]:
         """Every episode of the suite as a JSON-ready dict (what a worker needs to run it)."""
@@ -86,9 +93,11 @@ class Suite:
                 raise SuiteError(f"planners '{twin}' and '{p.label or p.name}' have the same configuration")
             configs[p.label or p.name] = config
         out = []
-        for scen in self.scenarios:
+        for i, scen in enumerate(self.scenarios):
             spec = scenario_to_dict(scen)
-            scen_hash = digest(spec)
+            scen_hash = digest({k: v for k, v in spec.items() if k != "tags"})  # tags do not change an episode
+            folder = self.folders[i] if i < len(self.folders) else ""
+            groups = list(scen.tags) if self.group_by == "tag" else [folder] if folder else []
             for p in self.planners:
                 config = configs[p.label or p.name]
                 config_hash = digest(config)
@@ -99,6 +108,7 @@ class Suite:
                         "scenario_spec": spec, "planner": p.label or p.name, "planner_name": p.name,
                         "options": dict(p.options), "config": config, "config_hash": config_hash,
                         "seed": int(seed), "max_steps": self.max_steps, "imports": list(self.imports),
+                        "groups": groups,
                     })
         return out
 
@@ -147,10 +157,14 @@ def paper_suite(seeds: int | list[int] = 10, planners=None, scenarios=None, max_
 
 
 def make_suite(name: str, scenarios, planners, seeds, max_steps: int | None = None, imports=(),
-               base: Path | None = None) -> Suite:
-    """A suite from lists of scenario references and planner entries (names or dicts)."""
+               base: Path | None = None, group_by: str = "tag") -> Suite:
+    """A suite from lists of scenario references (names, files, folders, globs) and planner entries."""
     import_modules(imports)
-    scens = tuple(_load_scenario(s, base) for s in scenarios)
+    if group_by not in GROUP_BY:
+        raise SuiteError(f"group_by: must be one of {', '.join(GROUP_BY)} (got {group_by!r})")
+    expanded = [item for ref in scenarios for item in expand_scenarios(ref, base)]
+    scens = tuple(_load_scenario(ref, base) for ref, _ in expanded)
+    folders = tuple(folder for _, folder in expanded)
     specs = tuple(_planner_spec(p, i) for i, p in enumerate(planners))
     labels = [p.label or p.name for p in specs]
     dup = next((l for l in labels if labels.count(l) > 1), None)
@@ -164,7 +178,47 @@ def make_suite(name: str, scenarios, planners, seeds, max_steps: int | None = No
         raise SuiteError("a suite needs at least one scenario and one planner")
     if max_steps is not None and int(max_steps) < 1:
         raise SuiteError(f"max_steps: must be >= 1 (got {max_steps})")
-    return Suite(name, scens, specs, seed_list(seeds), None if max_steps is None else int(max_steps), tuple(imports))
+    return Suite(name, scens, specs, seed_list(seeds), None if max_steps is None else int(max_steps), tuple(imports),
+                 group_by=group_by, folders=folders)
+
+
+GROUP_BY = ("tag", "folder")
+_GLOB_CHARS = set("*?[")
+_SCENE_SUFFIXES = (".yaml", ".yml", ".json")
+
+
+def expand_scenarios(ref, base: Path | None) -> list[tuple[Any, str]]:
+    """A suite's scenario entry as (reference, folder) pairs: a folder or a glob gives its files, sorted.
+
+    Paths are relative to ``base`` (the suite file's folder); messages spell the entry as the user did.
+    """
+    from vulturenav.scenario import builtin_names
+
+    if not isinstance(ref, str) or ref in builtin_names():
+        return [(ref, "")]
+    root = Path(ref) if base is None or Path(ref).is_absolute() else base / ref
+    if _GLOB_CHARS & set(ref):
+        files = sorted(Path(p) for p in glob.glob(str(root)) if Path(p).is_file())
+        if not files:
+            raise SuiteError(f"scenarios: '{ref}' matches no file")
+        return [(str(f), _folder_of(ref, base, f)) for f in files]
+    if root.is_dir():
+        files = sorted(f for f in root.iterdir() if f.suffix.lower() in _SCENE_SUFFIXES and f.is_file())
+        if not files:
+            raise SuiteError(f"scenarios: the folder '{ref}' has no .yaml, .yml or .json file")
+        return [(str(f), ref.rstrip("/") or ref) for f in files]
+    if not root.exists() and ("/" in ref or Path(ref).suffix.lower() in _SCENE_SUFFIXES):
+        raise SuiteError(f"scenarios: '{ref}': no such built-in scenario, file or folder")
+    return [(ref, _folder_of(ref, base, root) if root.exists() else "")]
+
+
+def _folder_of(ref: str, base: Path | None, file: Path) -> str:
+    """The folder of a listed file as the suite would spell it (relative to the suite file's folder)."""
+    try:
+        rel = file.parent.relative_to(base) if base is not None else file.parent
+    except ValueError:
+        rel = file.parent
+    return "" if str(rel) == "." else rel.as_posix()
 
 
 def _load_scenario(ref, base: Path | None) -> Scenario:
@@ -172,7 +226,7 @@ def _load_scenario(ref, base: Path | None) -> Scenario:
 
     if isinstance(ref, str) and base is not None and ref not in builtin_names() and not Path(ref).is_absolute():
         candidate = base / ref
-        ref = str(candidate) if candidate.exists() else ref
+        ref = str(candidate) if candidate.is_file() else ref
     try:
         return load_scenario(ref)
     except ScenarioError as exc:
@@ -206,7 +260,7 @@ def load_suite(source: str | Path, seeds: int | list[int] | None = None, max_ste
         raise SuiteError(f"{path}: cannot read the suite ({' '.join(str(exc).split())})") from None
     if not isinstance(data, dict):
         raise SuiteError(f"{path}: a suite file must be a mapping with scenarios, planners and seeds")
-    unknown = set(data) - {"name", "scenarios", "planners", "seeds", "max_steps", "imports"}
+    unknown = set(data) - {"name", "scenarios", "planners", "seeds", "max_steps", "imports", "group_by"}
     if unknown:
         raise SuiteError(f"{path}: unknown key '{sorted(unknown)[0]}'")
     for key in ("scenarios", "planners"):
@@ -216,7 +270,8 @@ def load_suite(source: str | Path, seeds: int | list[int] | None = None, max_ste
         return make_suite(str(data.get("name") or path.stem), data["scenarios"], data["planners"],
                           seeds if seeds is not None else data.get("seeds", DEFAULT_SEEDS),
                           max_steps if max_steps is not None else data.get("max_steps"),
-                          tuple(data.get("imports") or ()), base=path.parent)
+                          tuple(data.get("imports") or ()), base=path.parent,
+                          group_by=data.get("group_by", "tag"))
     except SuiteError as exc:
         raise SuiteError(f"{path}: {exc}") from None
 
@@ -228,8 +283,10 @@ def select(suite: Suite, planners=(), scenarios=()) -> Suite:
         missing = [w for w in wanted if w not in have]
         if missing:
             raise SuiteError(f"--{what} {missing[0]}: not in suite '{suite.name}' (it has {', '.join(have)})")
+    keep = [i for i, s in enumerate(suite.scenarios) if not scenarios or s.name in scenarios]
     return dataclasses.replace(
         suite,
         planners=tuple(p for p in suite.planners if not planners or (p.label or p.name) in planners),
-        scenarios=tuple(s for s in suite.scenarios if not scenarios or s.name in scenarios),
+        scenarios=tuple(suite.scenarios[i] for i in keep),
+        folders=tuple(suite.folders[i] for i in keep if i < len(suite.folders)),
     )
