@@ -38,15 +38,19 @@ def bench_cmd(
     planner: List[str] = typer.Option([], "--planner", "-p", help="Only these planners of the suite (repeatable or comma-separated)."),
     scenario: List[str] = typer.Option([], "--scenario", help="Only these scenarios of the suite (repeatable or comma-separated)."),
     max_steps: Optional[int] = typer.Option(None, "--max-steps", help="Override every scenario's step budget."),
+    tls_ca: Optional[str] = typer.Option(None, "--tls-ca", help="With --dask tls://...: the CA certificate (PEM) that signed the cluster's."),
+    tls_cert: Optional[str] = typer.Option(None, "--tls-cert", help="With --dask tls://...: this client's certificate (PEM)."),
+    tls_key: Optional[str] = typer.Option(None, "--tls-key", help="With --dask tls://...: this client's private key (PEM)."),
 ) -> None:
     """Run a benchmark suite (planners × scenarios × seeds) into a resumable SQLite store."""
-    from vulturenav.bench.executors import make_executor
+    from vulturenav.bench.executors import TLSFiles, make_executor
     from vulturenav.bench.runner import run_suite
     from vulturenav.bench.suite import load_suite, select
 
     try:
         s = select(load_suite(suite, seeds, max_steps), _split(planner), _split(scenario))
-        result = run_suite(s, db, make_executor(workers, dask), resume=resume, overwrite=overwrite,
+        executor = make_executor(workers, dask, TLSFiles(tls_ca, tls_cert, tls_key))
+        result = run_suite(s, db, executor, resume=resume, overwrite=overwrite,
                            retry_errors=retry_errors, progress=True, console=console)
     except _bench_errors() as exc:
         _fail(str(exc))
@@ -60,6 +64,8 @@ def _print_sweep(result, db: Path, cell_ids: set[str]) -> None:
     from vulturenav.bench.summary import summarize
 
     note = " (interrupted: rerun with --resume to finish)" if result.interrupted else ""
+    if result.shared:
+        note += f"; {result.shared} left to another sweep running on this store"
     if result.stale:
         note += f"; note: {result.stale} of the skipped episodes were run by another version of the code"
     console.print(f"{db}: ran {result.ran}, skipped {result.skipped} already recorded, "

@@ -1,8 +1,14 @@
-"""Figures of a result store: bar charts with 95 % CIs, and path overlays per scenario (paper Figs. 6–12)."""
+"""Figures of a result store: bar charts with 95 % CIs, and path overlays per scenario (paper Figs. 6–12).
+
+File names are derived from scenario names by :func:`safe_stem` (a slug, plus a short hash when
+the slug differs from the name), so no name can write outside the report folder.
+"""
 
 from __future__ import annotations
 
+import hashlib
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +17,25 @@ OVERLAY_PLANNERS = ("avoa", "apso", "fuzzy-wdo")
 BAR_METRICS = (("success_rate", None, "success rate"), ("path_length_mean", "path_length_ci95", "path length"),
                ("path_ratio_mean", "path_ratio_ci95", "path length / shortest path"),
                ("planner_ms_mean", None, "planner ms per step"))
+
+
+def safe_stem(name: str) -> str:
+    """A file-name stem for any text: the name itself when it is a plain slug, else slug + 8 hex of its hash."""
+    slug = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-.")[:48] or "unnamed"
+    return slug if slug == name else f"{slug}-{hashlib.sha256(name.encode()).hexdigest()[:8]}"
+
+
+def _inside(out: Path, file_name: str) -> Path:
+    """``out / file_name``, refusing a result outside ``out`` (a bug guard: names come from safe_stem)."""
+    path = out / file_name
+    if path.resolve().parent != out.resolve():
+        raise ValueError(f"{file_name!r}: would be written outside {out}")
+    return path
+
+
+def _label(text: str) -> str:
+    """Text for a matplotlib label: '$' escaped, so a name is never parsed as mathtext."""
+    return str(text).replace("$", r"\$")
 
 
 def _plt():
@@ -40,14 +65,14 @@ def bar_charts(summary: list[dict], out: Path) -> list[Path]:
             x = np.arange(len(scenarios)) + (j - (len(planners) - 1) / 2) * width
             y = [np.nan if v is None else v for v in vals]
             e = [0 if v is None else v for v in errs]
-            ax.bar(x, y, width, yerr=e if ci_key else None, capsize=2, label=p)
+            ax.bar(x, y, width, yerr=e if ci_key else None, capsize=2, label=_label(p))
         ax.set_xticks(np.arange(len(scenarios)))
-        ax.set_xticklabels([s.replace("paper-", "") for s in scenarios], rotation=20, fontsize=8)
+        ax.set_xticklabels([_label(s.replace("paper-", "")) for s in scenarios], rotation=20, fontsize=8)
         ax.set_ylabel(label)
         ax.set_title(f"{label} per scenario" + (" (95 % CI)" if ci_key else ""))
         ax.legend(fontsize=7, ncol=min(5, len(planners)))
         fig.tight_layout()
-        path = out / f"bars_{key.replace('_mean', '')}.png"
+        path = _inside(out, f"bars_{key.replace('_mean', '')}.png")
         fig.savefig(path, dpi=110)
         plt.close(fig)
         files.append(path)
@@ -100,7 +125,7 @@ def path_overlays(rows: list[dict], specs: dict, out: Path, planners=OVERLAY_PLA
             episodes.append(ep)
         if not episodes:
             continue
-        fig = plot_episodes(episodes, scenario, None, title=f"{scen_name}, seed {seed}")
+        fig = plot_episodes(episodes, scenario, None, title=_label(f"{scen_name}, seed {seed}"))
         ax = fig.axes[0]
         if scenario.is_static:
             ref = reference_path(scenario, seed)
@@ -108,7 +133,7 @@ def path_overlays(rows: list[dict], specs: dict, out: Path, planners=OVERLAY_PLA
                 ax.plot(ref.points[:, 0], ref.points[:, 1], "--", color="0.35", lw=1.0,
                         label=f"shortest path ({ref.length:.1f})")
                 ax.legend(loc="best", fontsize=8)
-        path = out / f"paths_{scen_name}.png"
+        path = _inside(out, f"paths_{safe_stem(scen_name)}.png")
         fig.savefig(path, dpi=110)
         plt.close(fig)
         files.append(path)

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from vulturenav.bench.store import Store
-from vulturenav.bench.summary import paired_tests, summarize
+from vulturenav.bench.summary import paired_tests, summarize, summarize_groups
 
 
 class ReportError(ValueError):
@@ -21,6 +21,42 @@ def fmt(x, digits: int = 3, pct: bool = False) -> str:
     return f"{100 * x:.0f} %" if pct else f"{x:.{digits}f}"
 
 
+def md_text(text) -> str:
+    """Text for a Markdown table cell: '|', '<', '>', '&' and newlines cannot break the table or add markup."""
+    import html
+
+    return html.escape(" ".join(str(text).split())).replace("|", "&#124;")
+
+
+def _interval(mean, lo, hi, digits: int = 2, pct: bool = False) -> str:
+    """'mean [lo, hi]' (no interval when there is none, never a false '± 0')."""
+    if mean is None:
+        return "–"
+    if lo is None or hi is None:
+        return fmt(mean, digits, pct)
+    if pct:
+        return f"{100 * mean:.0f} % [{100 * lo:.0f}, {100 * hi:.0f}]"
+    return f"{mean:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def groups_markdown(groups: list[dict]) -> str:
+    """The pooled per group × planner table in Markdown (95 % intervals over scenes)."""
+    head = ("| group | planner | scenes | n | reached [95 % CI] | collisions: at fault / not / unknown | timeout "
+            "| gave up | path ratio [95 % CI] | sim time s [95 % CI] | score [95 % CI] | errors |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for g in groups:
+        lines.append(
+            f"| {md_text(g['group'])} | {md_text(g['planner'])} | {g['scenes']} | {g['episodes']} "
+            f"| {_interval(g['success_rate'], g['success_rate_lo'], g['success_rate_hi'], pct=True)} "
+            f"| {g['collisions_at_fault']} / {g['collisions_not_at_fault']} / {g['collisions_fault_unknown']} "
+            f"| {fmt(g['timeout_rate'], pct=True)} | {fmt(g['gave_up_rate'], pct=True)} "
+            f"| {_interval(g['path_ratio_mean'], g['path_ratio_lo'], g['path_ratio_hi'], 3)} "
+            f"| {_interval(g['sim_time_mean'], g['sim_time_lo'], g['sim_time_hi'], 1)} "
+            f"| {_interval(g['score_mean'], g['score_lo'], g['score_hi'], 3)} | {g['errors']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def _length_cell(rec: dict) -> str:
     if rec["path_length_mean"] is None:
         return "–"
@@ -31,13 +67,14 @@ def _length_cell(rec: dict) -> str:
 def summary_markdown(summary: list[dict]) -> str:
     """The per scenario × planner table in Markdown."""
     head = ("| scenario | planner | n | reached | collision | timeout | gave up | path length mean ± std (95 % CI) "
-            "| path ratio | sim time s | planner ms mean / p95 | min clearance | turning rad | errors |")
+            "| path ratio | score | sim time s | planner ms mean / p95 | min clearance | turning rad | errors |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in summary:
         lines.append(
-            f"| {r['scenario']} | {r['planner']} | {r['episodes']} | {fmt(r['success_rate'], pct=True)} "
+            f"| {md_text(r['scenario'])} | {md_text(r['planner'])} | {r['episodes']} | {fmt(r['success_rate'], pct=True)} "
             f"| {fmt(r['collision_rate'], pct=True)} | {fmt(r['timeout_rate'], pct=True)} "
             f"| {fmt(r['gave_up_rate'], pct=True)} | {_length_cell(r)} | {fmt(r['path_ratio_mean'])} "
+            f"| {fmt(r['score_mean'])} "
             f"| {fmt(r['sim_time_mean'], 1)} | {fmt(r['planner_ms_mean'], 2)} / {fmt(r['planner_ms_p95'], 2)} "
             f"| {fmt(r['min_clearance_mean'], 2)} | {fmt(r['total_turning_mean'], 2)} | {r['errors']} |"
         )
@@ -53,7 +90,7 @@ def paired_markdown(tests: list[dict]) -> str:
     for t in tests:
         better = "–" if t["baseline_better"] is None else f"{t['baseline_better']}/{t['pairs']}"
         p = "–" if t["p_value"] is None else f"{t['p_value']:.3g}"
-        lines.append(f"| {t['scenario']} | {t['other']} | {t['pairs']} | {fmt(t['median_diff'])} "
+        lines.append(f"| {md_text(t['scenario'])} | {md_text(t['other'])} | {t['pairs']} | {fmt(t['median_diff'])} "
                      f"| {fmt(t['statistic'], 1)} | {p} | {fmt(t['effect_size'], 2)} | {better} |")
     return "\n".join(lines) + "\n"
 
@@ -66,14 +103,16 @@ def _write_csv(path: Path, records: list[dict]) -> None:
             w.writerows(records)
 
 
-def _html_page(out: Path, db, rows: list[dict], summary: list[dict], tests: list[dict], figures) -> Path:
+def _html_page(out: Path, db, rows: list[dict], summary: list[dict], groups: list[dict], tests: list[dict],
+               figures) -> Path:
     """report.html: the same tables, sortable, with the figures inlined (one self-contained file)."""
     from vulturenav.viz.html import write_html_report
 
     intro = (f"{len(rows)} episodes from {db}. Path length, path ratio, sim time and turning over the episodes "
              "that reached the target; rates, clearance and timings over all episodes that ran.")
     return write_html_report(out / "report.html", f"vulturenav report: {Path(db).name}", intro,
-                             [("Per scenario and planner", summary), ("Paired tests (Wilcoxon signed-rank)", tests)],
+                             [("Per group and planner (pooled; 95 % intervals over scenes)", groups),
+                              ("Per scenario and planner", summary), ("Paired tests (Wilcoxon signed-rank)", tests)],
                              figures)
 
 
@@ -89,12 +128,16 @@ def load_results(db: str | Path, cell_ids=None) -> tuple[Store, list[dict]]:
 
 def write_report(db: str | Path, out: str | Path, baseline: str = "avoa", figures: bool = True,
                  cell_ids=None) -> list[Path]:
-    """Write summary.{md,csv,json}, paired.csv and (optionally) figures into ``out``; return the files."""
+    """Write summary.{md,csv,json}, groups.csv, paired.csv and (optionally) figures into ``out``; return the files."""
     store, rows = load_results(db, cell_ids)
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     try:
-        summary, tests = summarize(rows), paired_tests(rows, baseline)
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        store.close()
+        raise ReportError(f"--out {out}: cannot make the folder ({exc.strerror or exc})") from None
+    try:
+        summary, tests, groups = summarize(rows), paired_tests(rows, baseline), summarize_groups(rows)
         n_err = sum(r["status"] == "error" for r in rows)
         codes = len({r["code_hash"] for r in rows})
         mixed = f" **Mixed results: {codes} versions of the code produced these rows.**" if codes > 1 else ""
@@ -105,6 +148,15 @@ def write_report(db: str | Path, out: str | Path, baseline: str = "avoa", figure
               "Path length, path ratio (path length / shortest path in the known static map), sim time and "
               "turning are over the episodes that reached the target; rates, clearance and planner time over "
               "all episodes that ran. The 95 % CI is the t interval's half-width.\n",
+              "\n## Groups: pooled over scenes\n",
+              "Each group (`all`, and every tag or folder the suite grouped by) pools its scenes. Rates are "
+              "means over scenes with a Wilson 95 % interval counting scenes as trials; path ratio, sim time "
+              "(over episodes that reached the target) and the navigation score (over all episodes) are pooled "
+              "means with a 95 % bootstrap interval resampling scenes, so one-seed suites get honest intervals; "
+              "a group of one scene has none. Score: success · OT / clip(AT, 2·OT, 8·OT) (BARN challenge), "
+              "OT = reference length / robot speed, AT = travel time; static scenarios only.\n",
+              groups_markdown(groups),
+              "\n## Per scenario and planner\n",
               summary_markdown(summary),
               f"\n## Paired comparison: {baseline} against the others (Wilcoxon signed-rank, path length)\n",
               "Over the seeds on which both reached the target. Effect size: matched-pairs rank-biserial "
@@ -112,18 +164,21 @@ def write_report(db: str | Path, out: str | Path, baseline: str = "avoa", figure
               paired_markdown(tests)]
         if errors:
             md.append("\n## Errors\n")
-            md.extend(f"- {p}: {e}\n" for p, e in errors[:20])
-        files = [out / "summary.md", out / "summary.csv", out / "summary.json", out / "paired.csv"]
+            md.extend(f"- {md_text(p)}: {md_text(e)}\n" for p, e in errors[:20])
+        files = [out / "summary.md", out / "summary.csv", out / "summary.json", out / "paired.csv",
+                 out / "groups.csv"]
         files[0].write_text("\n".join(md), encoding="utf-8")
         _write_csv(files[1], summary)
-        files[2].write_text(json.dumps({"summary": summary, "paired": tests}, indent=2), encoding="utf-8")
+        files[2].write_text(json.dumps({"summary": summary, "groups": groups, "paired": tests}, indent=2),
+                            encoding="utf-8")
         _write_csv(files[3], tests)
+        _write_csv(files[4], groups)
         if figures:
             from vulturenav.bench.figures import bar_charts, path_overlays
 
             files += bar_charts(summary, out)
             files += path_overlays(rows, store.scenario_specs(), out)
-        files.append(_html_page(out, db, rows, summary, tests, [f for f in files if f.suffix == ".png"]))
+        files.append(_html_page(out, db, rows, summary, groups, tests, [f for f in files if f.suffix == ".png"]))
     finally:
         store.close()
     return files
