@@ -264,3 +264,105 @@ def test_an_unreachable_dask_scheduler_is_one_clear_error(tmp_path):
 
     with pytest.raises(ExecutorError, match="cannot reach the scheduler"):
         run_suite(tiny_suite(), tmp_path / "d.sqlite", DaskExecutor("tcp://127.0.0.1:1", timeout=1))
+
+
+# ------------------------------------------------------------------------------------------- folders, groups, score
+def _scene(tmp_path, rel: str, name: str, tags=()) -> None:
+    import json
+
+    from vulturenav.scenario import dump_scenario, load_scenario, scenario_to_dict
+
+    scen = load_scenario("paper-map3").model_copy(update={"name": name, "tags": tuple(tags)})
+    path = tmp_path / rel
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(scenario_to_dict(scen)) if path.suffix == ".json" else dump_scenario(scen))
+
+
+def test_suites_accept_folders_and_globs_relative_to_the_file(tmp_path):
+    _scene(tmp_path, "scenes/b.yaml", "b", ["dense"])
+    _scene(tmp_path, "scenes/a.yaml", "a", ["open"])
+    _scene(tmp_path, "scenes/c.json", "c")
+    (tmp_path / "scenes" / "notes.txt").write_text("not a scene")
+    suite = tmp_path / "s.yaml"
+    for entry, names in (("scenes", "abc"), ("scenes/", "abc"), ('"scenes/*.yaml"', "ab"), ('"scenes/[bc].*"', "bc")):
+        suite.write_text(f"scenarios: [{entry}]\nplanners: [straight]\nseeds: 1\n")
+        assert "".join(s.name for s in load_suite(suite).scenarios) == names, entry
+    for entry, message in (("nosuch/", "'nosuch/': no such built-in scenario, file or folder"),
+                           ('"scenes/*.yml"', "'scenes/\\*.yml' matches no file"),
+                           ("empty", "the folder 'empty' has no .yaml")):
+        (tmp_path / "empty").mkdir(exist_ok=True)
+        suite.write_text(f"scenarios: [{entry}]\nplanners: [straight]\n")
+        with pytest.raises(SuiteError, match=message):
+            load_suite(suite)
+    suite.write_text("scenarios: [scenes]\nplanners: [straight]\nseeds: 1\ngroup_by: folder\n")
+    assert {tuple(c["groups"]) for c in load_suite(suite).cells()} == {("scenes",)}
+    suite.write_text("scenarios: [scenes]\nplanners: [straight]\nseeds: 1\n")
+    assert [c["groups"] for c in load_suite(suite).cells()] == [["open"], ["dense"], []]
+    suite.write_text("scenarios: [scenes]\nplanners: [straight]\ngroup_by: colour\n")
+    with pytest.raises(SuiteError, match="group_by: must be one of tag, folder"):
+        load_suite(suite)
+
+
+def test_tags_do_not_change_the_cells():
+    from vulturenav.scenario import load_scenario
+
+    plain = load_scenario("paper-map3")
+    tagged = plain.model_copy(update={"tags": ("family-x",)})
+    a = make_suite("t", [plain], ["straight"], 1).cells()[0]
+    b = make_suite("t", [tagged], ["straight"], 1).cells()[0]
+    assert a["cell_id"] == b["cell_id"] and b["groups"] == ["family-x"] and a["groups"] == []
+
+
+def test_navigation_score_is_the_barn_formula():
+    from vulturenav.bench.summary import navigation_score
+
+    # OT = 10 / 2 = 5 s: AT below 2·OT counts as 2·OT, above 8·OT as 8·OT
+    assert navigation_score(True, 10.0, 2.0, 6.0) == pytest.approx(5 / 10)
+    assert navigation_score(True, 10.0, 2.0, 20.0) == pytest.approx(5 / 20)
+    assert navigation_score(True, 10.0, 2.0, 400.0) == pytest.approx(5 / 40)
+    assert navigation_score(False, 10.0, 2.0, 6.0) == 0.0
+    assert navigation_score(True, None, 2.0, 6.0) is None
+
+
+def test_group_rows_have_intervals_over_scenes_not_seeds():
+    from vulturenav.bench.summary import summarize_groups, wilson
+
+    def row(scene, seed, outcome, score, groups=("g",)):
+        return {"scenario": scene, "planner": "p", "seed": seed, "status": "ok", "outcome": outcome,
+                "score": score, "path_ratio": 1.2 if outcome == "reached" else None, "sim_time": 10.0,
+                "groups": list(groups), "collisions_at_fault": 1 if outcome == "collision" else None}
+
+    rows = [row(f"s{i}", 0, o, sc) for i, (o, sc) in enumerate(
+        [("reached", 0.4), ("reached", 0.3), ("collision", 0.0), ("reached", 0.5)])]
+    rows.append(row("lonely", 0, "reached", 0.5, groups=("h",)))
+    recs = {r["group"]: r for r in summarize_groups(rows)}
+    g = recs["g"]
+    assert (g["scenes"], g["episodes"], g["success_rate"]) == (4, 4, 0.75)
+    assert (g["success_rate_lo"], g["success_rate_hi"]) == pytest.approx(wilson(3, 4))
+    assert g["collisions_at_fault"] == 1 and g["collisions_fault_unknown"] == 0
+    assert g["score_mean"] == pytest.approx(0.3) and g["score_lo"] < 0.3 < g["score_hi"]
+    h = recs["h"]  # one scene: a mean without an interval, never ± 0
+    assert h["score_mean"] == 0.5 and h["score_lo"] is None and h["success_rate_hi"] == 1.0 > h["success_rate_lo"]
+    assert recs["all"]["scenes"] == 5
+    seeds = [row("one", s, "reached", 0.5) for s in range(10)]  # ten seeds of one scene: still one scene
+    assert summarize_groups(seeds)[0]["score_lo"] is None
+
+
+def test_report_has_group_rows_and_scores(tmp_path):
+    from vulturenav.bench.summary import navigation_score
+
+    _scene(tmp_path, "scenes/a.yaml", "a", ["fam1"])
+    _scene(tmp_path, "scenes/b.yaml", "b", ["fam1"])
+    suite = tmp_path / "s.yaml"
+    suite.write_text("scenarios: [scenes, paper-dynamic-obstacles]\nplanners: [straight, apf]\nseeds: 1\nmax_steps: 60\n")
+    db = tmp_path / "g.sqlite"
+    run_suite(load_suite(suite), db)
+    rows = Store.open(db).rows()
+    for r in rows:
+        expect = navigation_score(r["success"], r["reference_length"], 1.0, r["sim_time"])
+        assert r["score"] == (None if expect is None else pytest.approx(expect))
+    assert {r["score"] is None for r in rows if r["scenario"] == "paper-dynamic-obstacles"} == {True}
+    write_report(db, tmp_path / "rep", baseline="straight", figures=False)
+    text = (tmp_path / "rep" / "groups.csv").read_text()
+    assert "fam1,apf,2,2" in text and "all,straight,3,3" in text
+    assert "## Groups" in (tmp_path / "rep" / "summary.md").read_text()

@@ -137,8 +137,7 @@ class Gated(StraightPlanner):
 '''
 
 
-@pytest.mark.parametrize("resume", [False, True], ids=["plain", "resume"])
-def test_two_concurrent_sweeps_share_the_cells_and_run_none_twice(tmp_path, resume):
+def test_two_concurrent_sweeps_share_the_cells_and_run_none_twice(tmp_path):
     (tmp_path / "gated_plugin.py").write_text(GATED)
     suite = tmp_path / "suite.yaml"
     suite.write_text(textwrap.dedent("""\
@@ -154,9 +153,8 @@ def test_two_concurrent_sweeps_share_the_cells_and_run_none_twice(tmp_path, resu
     db = tmp_path / "shared.sqlite"
     Store.create(db).close()  # both find the file (creating it concurrently is SQLite's business, not ours)
     cmd = [sys.executable, "-m", "vulturenav", "bench", "--suite", str(suite), "--db", str(db), "-j", "1"]
-    cmd += ["--resume"] if resume else []
-    procs = [subprocess.Popen(cmd, env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-             for _ in range(2)]
+    procs = [subprocess.Popen(c, env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for c in (cmd, cmd + ["--resume"])]  # one without --resume, one with
     deadline = time.monotonic() + 120
     owners = 0
     while owners < 2 and time.monotonic() < deadline and all(p.poll() is None for p in procs):
