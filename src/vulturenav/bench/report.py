@@ -60,6 +60,8 @@ def groups_markdown(groups: list[dict]) -> str:
 def _length_cell(rec: dict) -> str:
     if rec["path_length_mean"] is None:
         return "–"
+    if rec["path_length_std"] is None:  # one episode: no spread to show (not a false ± 0)
+        return f"{rec['path_length_mean']:.2f}"
     ci = "" if rec["path_length_ci95"] is None else f" (±{rec['path_length_ci95']:.2f})"
     return f"{rec['path_length_mean']:.2f} ± {rec['path_length_std']:.2f}{ci}"
 

@@ -46,6 +46,8 @@ def _stats(summary: list[dict]) -> dict[tuple[str, str], dict]:
 def _len(rec: dict | None) -> str:
     if not rec or rec["path_length_mean"] is None:
         return "– (never reached)" if rec else "–"
+    if rec["path_length_std"] is None:  # reached once: no spread
+        return f"{rec['path_length_mean']:.2f}"
     return f"{rec['path_length_mean']:.2f} ± {rec['path_length_std']:.2f}"
 
 

@@ -60,13 +60,13 @@ def scene_bootstrap(per_scene: list[list[float]], resamples: int = BOOTSTRAP, se
 
 
 def mean_std_ci(values) -> dict:
-    """Mean, sample std and the half-width of the 95 % t confidence interval (None when empty)."""
+    """Mean, sample std and the half-width of the 95 % t confidence interval (std and CI None below 2 values)."""
     from scipy import stats
 
     x = np.asarray([v for v in values if v is not None], dtype=float)
     if len(x) == 0:
         return {"mean": None, "std": None, "ci95": None, "n": 0}
-    std = float(x.std(ddof=1)) if len(x) > 1 else 0.0
+    std = float(x.std(ddof=1)) if len(x) > 1 else None
     half = float(stats.t.ppf(0.975, len(x) - 1) * std / math.sqrt(len(x))) if len(x) > 1 else None
     return {"mean": float(x.mean()), "std": std, "ci95": half, "n": int(len(x))}
 
