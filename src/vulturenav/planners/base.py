@@ -71,6 +71,8 @@ def parse_options(planner: str, model: type[PlannerOptions], options: Mapping[st
         raise PlannerOptionError(f"planner '{planner}': option '{where}': {err['msg']}") from None
 
 
+# Filled as planner modules are imported; the built-ins always are: importing this module first runs
+# vulturenav/planners/__init__.py, which imports every built-in planner.
 _REGISTRY: dict[str, Callable[..., Planner]] = {}
 _DESCRIPTIONS: dict[str, str] = {}
 
@@ -94,20 +96,14 @@ def register(name: str, factory: Callable[..., Planner] | None = None, descripti
 
 def available() -> list[tuple[str, str]]:
     """The registered planners as (name, one-line description), sorted by name."""
-    _load_builtin_planners()
     return sorted(_DESCRIPTIONS.items())
 
 
 def make_planner(name: str, options: Mapping[str, Any] | None = None) -> Planner:
     """Build the planner registered as ``name`` with ``options``; PlannerOptionError if unknown."""
-    _load_builtin_planners()
     if name not in _REGISTRY:
         hint = difflib.get_close_matches(name, list(_REGISTRY), n=1)
         extra = f" (did you mean '{hint[0]}'?)" if hint else ""
         raise PlannerOptionError(f"unknown planner '{name}'{extra}; known: {', '.join(sorted(_REGISTRY))}")
     return _REGISTRY[name](**dict(options or {}))
 
-
-def _load_builtin_planners() -> None:
-    """Import the built-in planner modules so that they register themselves."""
-    import vulturenav.planners  # noqa: F401  (its __init__ imports every built-in planner)
