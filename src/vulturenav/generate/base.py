@@ -1,0 +1,93 @@
+"""What every generated family shares: the robot and sensor parameters, rounding, and scenario sections."""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+Positive = Annotated[float, Field(gt=0)]
+NonNegative = Annotated[float, Field(ge=0)]
+DECIMALS = 4  # coordinates are written to 0.1 mm, so a file is exactly what was validated
+
+
+class Params(BaseModel):
+    """Robot, sensor and step budget of every family (the set-up of issue 12)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    robot_radius: Positive = 0.2
+    speed: Positive = 0.5
+    dt: Positive = 0.1
+    sensor_range: Positive = 5.0
+    beams: Annotated[int, Field(ge=1)] = 720
+    noise_std: NonNegative = 0.0
+    tolerance: Positive = 0.25  # target reached within this distance of the robot's centre
+    steps_factor: Annotated[float, Field(ge=1)] = 4.0  # max_steps = steps_factor x reference length / (speed dt)
+    min_steps: Annotated[int, Field(ge=1)] = 600
+
+
+def rnd(x: float) -> float:
+    """A coordinate rounded to DECIMALS places, as a plain float."""
+    return round(float(x), DECIMALS) + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+def pt(x: float, y: float) -> list[float]:
+    """A point as a rounded [x, y] list."""
+    return [rnd(x), rnd(y)]
+
+
+def box(xmin: float, ymin: float, xmax: float, ymax: float) -> list[float]:
+    """World bounds as a rounded list."""
+    return [rnd(xmin), rnd(ymin), rnd(xmax), rnd(ymax)]
+
+
+def steps_for(p: Params, length: float) -> int:
+    """The step budget for a route of ``length`` metres."""
+    return max(p.min_steps, math.ceil(p.steps_factor * length / (p.speed * p.dt)))
+
+
+def sections(p: Params, bounds, start, goal, length: float | None = None) -> dict:
+    """The world, robot, sensor and target sections of a scenario (heading None = face the target)."""
+    length = math.dist(start, goal) if length is None else length
+    return {
+        "world": {"bounds": box(*bounds), "dt": p.dt, "max_steps": steps_for(p, length)},
+        "robot": {"start": pt(*start), "radius": p.robot_radius, "speed": p.speed},
+        "sensor": {"range": p.sensor_range, "fov_deg": 360.0, "beams": p.beams, "noise_std": p.noise_std},
+        "target": {"position": pt(*goal), "tolerance": p.tolerance},
+    }
+
+
+def circle(x: float, y: float, r: float, motion: dict | None = None) -> dict:
+    """A circle obstacle entry."""
+    out = {"type": "circle", "center": pt(x, y), "radius": rnd(r)}
+    if motion is not None:
+        out["motion"] = motion
+    return out
+
+
+def wall(a, b, thickness: float) -> dict:
+    """A wall obstacle entry from ``a`` to ``b``."""
+    return {"type": "wall", "from": pt(*a), "to": pt(*b), "thickness": rnd(thickness)}
+
+
+class Rejected(Exception):
+    """A draw that misses its family's own constraints: the generator moves on to the next sub-seed."""
+
+
+Range = tuple[float, float]
+
+
+def check_range(v: Range) -> Range:
+    """A (lo, hi) pair with 0 <= lo <= hi."""
+    lo, hi = v
+    if not 0 <= lo <= hi:
+        raise ValueError(f"must be [lo, hi] with 0 <= lo <= hi (got [{lo}, {hi}])")
+    return v
+
+
+def uniform_int(rng: np.random.Generator, pair) -> int:
+    """An integer uniform in [lo, hi] (both included)."""
+    return int(rng.integers(int(pair[0]), int(pair[1]) + 1))
