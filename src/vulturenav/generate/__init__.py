@@ -127,9 +127,9 @@ def scene(family: str, seed: int, index: int, p: Params) -> dict:
                         "loosen the parameters")
 
 
-def generate(family: str, n: int, seed: int = 0, **params: Any) -> list[dict]:
-    """``n`` validated scenes of ``family`` as scenario dicts; the same arguments give the same scenes."""
-    p = family_params(family, params)
+def generate(family: str, n: int, seed: int = 0, params: dict | None = None, **more: Any) -> list[dict]:
+    """``n`` validated scenes of ``family`` as scenario dicts (parameters in ``params`` or as keywords)."""
+    p = family_params(family, {**(params or {}), **more})
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise GenerateError(f"--n: must be an integer >= 1 (got {n!r})")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:

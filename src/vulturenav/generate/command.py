@@ -23,7 +23,7 @@ def generate_command(
     from vulturenav.options import OptionsError, parse_set_items
 
     try:
-        scenes = generate(family, n, seed, **parse_set_items(set_))
+        scenes = generate(family, n, seed, parse_set_items(set_))
         paths = write(scenes, out)
     except (GenerateError, OptionsError) as exc:
         typer.echo(f"error: {exc}", err=True)

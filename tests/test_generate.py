@@ -1,0 +1,194 @@
+"""Generated scene families: the same seed gives the same files, every scene is valid, parameters are honoured."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+import typer
+from shapely.geometry import LineString, Point, box
+from shapely.ops import unary_union
+from typer.testing import CliRunner
+
+from oracles import obstacle_shape, static_shapes
+from vulturenav.generate import FAMILIES, GenerateError, families_suite, generate, reference, write
+from vulturenav.generate.command import generate_command
+from vulturenav.generate.crowd import fold
+from vulturenav.generate.maze import backtracker, wilson
+from vulturenav.motion import LinearGroup
+from vulturenav.scenario import Scenario, load_scenario
+
+SMALL = {  # small scenes keep the reference paths cheap
+    "clutter": {"width": 6.0, "height": 4.0},
+    "utrap": {},
+    "maze": {"width": 5.0, "height": 4.0},
+    "crowd": {},
+    "chase": {"width": 8.0, "height": 6.0},
+}
+
+
+@pytest.fixture(scope="module")
+def scenes():
+    """Three small scenes of every family, seed 3."""
+    return {fam: generate(fam, 3, 3, SMALL[fam]) for fam in FAMILIES}
+
+
+def test_the_same_seed_writes_the_same_files_byte_for_byte(tmp_path, scenes):
+    for fam in ("clutter", "maze", "crowd"):
+        a = write(scenes[fam], tmp_path / "a")
+        b = write(generate(fam, 3, 3, SMALL[fam]), tmp_path / "b")
+        assert [p.name for p in a] == [p.name for p in b]
+        assert all(p.read_bytes() == q.read_bytes() for p, q in zip(a, b))
+        other = generate(fam, 1, 4, SMALL[fam])[0]
+        assert other["obstacles"] != scenes[fam][0]["obstacles"]
+
+
+def test_scene_i_does_not_depend_on_how_many_are_asked_for(scenes):
+    assert generate("maze", 1, 3, SMALL["maze"]) == scenes["maze"][:1]
+
+
+def test_every_file_loads_and_carries_its_family(tmp_path, scenes):
+    for fam, group in scenes.items():
+        for path in write(group, tmp_path / fam):
+            scen = load_scenario(path)
+            assert fam in scen.name and fam in scen.description
+            if "tags" in Scenario.model_fields:
+                assert list(scen.tags) == [fam]
+
+
+def test_start_and_goal_are_free_and_the_skeleton_has_a_reference_path(scenes):
+    for fam, group in scenes.items():
+        for data in group:
+            scen = load_scenario(data)
+            r = scen.robot.radius
+            shapes = [obstacle_shape(o) for o in scen.obstacles]  # moving ones where they are at t = 0
+            for q in (scen.robot.start, scen.target.position):
+                disc = Point(q).buffer(r)
+                assert box(*scen.world.bounds).contains(disc)
+                assert not any(disc.intersects(s) for s in shapes), (fam, scen.name, q)
+            assert math.isfinite(reference(scen))
+            if scen.is_static:
+                assert math.isfinite(reference(data))
+
+
+def test_clutter_keeps_every_gap_at_least_the_promised_robot_diameters(scenes):
+    for data in scenes["clutter"]:
+        scen = load_scenario(data)
+        diameter = 2 * scen.robot.radius
+        discs = static_shapes(scen)
+        assert len(discs) > 10 and {o.radius for o in scen.static_obstacles} == {0.075}
+        narrowest = min(a.distance(b) for a, b in itertools.combinations(discs, 2))
+        to_edge = min(box(*scen.world.bounds).exterior.distance(d) for d in discs)
+        assert min(narrowest, to_edge) >= 1.1 * diameter - 2e-3  # the shapely discs are 256-gons
+
+
+def test_clutter_gap_parameter_is_honoured():
+    data = generate("clutter", 1, 0, {**SMALL["clutter"], "gap": 1.6, "cylinder_radius": 0.1})[0]
+    discs = static_shapes(load_scenario(data))
+    assert min(a.distance(b) for a, b in itertools.combinations(discs, 2)) >= 1.6 * 0.4 - 2e-3
+
+
+def test_utrap_is_deeper_than_the_sensor_and_opens_towards_the_robot(scenes):
+    for data in scenes["utrap"]:
+        scen = load_scenario(data)
+        arm_a, arm_b, back = scen.static_obstacles
+        depth = math.dist(arm_a.start, arm_a.end)
+        assert 1.5 * scen.sensor.range <= depth <= 3.0 * scen.sensor.range
+        u = unary_union([obstacle_shape(o) for o in (arm_a, arm_b, back)])
+        line = LineString([scen.robot.start, scen.target.position])
+        assert line.intersects(obstacle_shape(back))  # the straight way runs into the bottom of the U
+        assert not line.intersects(obstacle_shape(arm_a)) and not line.intersects(obstacle_shape(arm_b))
+        assert not u.convex_hull.contains(Point(scen.robot.start))  # the robot starts outside, before the mouth
+        assert reference(scen) > math.dist(scen.robot.start, scen.target.position) + 0.1  # the way round
+
+
+@pytest.mark.parametrize("carve", [backtracker, wilson])
+def test_maze_carvers_make_perfect_mazes(carve):
+    rows, cols = 5, 7
+    passages = carve(np.random.default_rng(1), rows, cols)
+    assert len(passages) == rows * cols - 1  # a spanning tree: connected with no loop
+    reached, todo = {(0, 0)}, [(0, 0)]
+    while todo:
+        cell = todo.pop()
+        for pair in passages:
+            if cell in pair:
+                (other,) = pair - {cell}
+                if other not in reached:
+                    reached.add(other)
+                    todo.append(other)
+    assert len(reached) == rows * cols
+
+
+def test_maze_uses_the_given_cell_sizes_and_corridors_of_cell_minus_thickness():
+    for cell in (0.8, 1.25):
+        data = generate("maze", 1, 0, {"width": 5.0, "height": 4.0, "cell_sizes": [cell], "thickness": 0.1})[0]
+        scen = load_scenario(data)
+        assert scen.robot.start == (cell / 2, cell / 2)
+        assert f"cells of {cell:g} m" in scen.description
+        walls = unary_union(static_shapes(scen))
+        assert walls.distance(Point(scen.robot.start)) == pytest.approx(cell / 2 - 0.05, abs=1e-6)
+
+
+def test_crowd_discs_cross_the_route_no_faster_than_one_and_a_half_robot_speeds(scenes):
+    for data in scenes["crowd"]:
+        scen = load_scenario(data)
+        movers = scen.moving_obstacles
+        assert 5 <= len(movers) <= 8 and not scen.static_obstacles
+        for o in movers:
+            speed = math.hypot(*o.motion.velocity) if o.motion.type == "linear" else o.motion.speed
+            assert o.motion.type in ("linear", "waypoints")
+            assert 0.3 * scen.robot.speed - 1e-3 <= speed <= 1.5 * scen.robot.speed + 1e-3
+            start = Point(scen.robot.start).buffer(scen.robot.radius)
+            assert start.distance(obstacle_shape(o)) > 1.5 - 1e-3
+
+
+def test_fold_gives_where_a_bouncing_disc_is():
+    lo, hi, dt = np.array([-1.0, -2.0]), np.array([3.0, 2.0]), 0.1
+    u0, v = np.array([7.3, -5.1]), np.array([0.9, -1.3])
+    (x, sx), (y, sy) = fold(u0[0], lo[0], hi[0]), fold(u0[1], lo[1], hi[1])
+    group = LinearGroup([[x, y]], [[v[0] * sx, v[1] * sy]], [0.0], [True], (*lo, *hi))
+    for _ in range(123):
+        group.advance(dt, np.random.default_rng(0))
+    u = u0 + v * 12.3
+    assert group.pos[0] == pytest.approx([fold(u[0], lo[0], hi[0])[0], fold(u[1], lo[1], hi[1])[0]], abs=1e-9)
+
+
+def test_chase_target_walks_clear_legs_slower_than_the_robot_and_stops(scenes):
+    for data in scenes["chase"]:
+        scen = load_scenario(data)
+        m = scen.target.motion
+        assert m.type == "waypoints" and not m.loop
+        assert 0.3 * scen.robot.speed - 1e-3 <= m.speed <= 0.6 * scen.robot.speed + 1e-3
+        route = LineString([scen.target.position, *m.points])
+        assert unary_union(static_shapes(scen)).distance(route) > scen.robot.radius
+
+
+def test_bad_requests_are_one_line_errors():
+    cases = [(("clutterr", 1), "did you mean 'clutter'"), (("maze", 1, 0, {"cell_size": [1]}), "cell_size: unknown parameter"),
+             (("clutter", 1, 0, {"width": 2}), "clutter: width:"), (("utrap", 0), "--n"),
+             (("crowd", 1, 0, {"speed_range": [2, 1]}), "speed_range")]
+    for args, text in cases:
+        with pytest.raises(GenerateError, match=text) as info:
+            generate(*args)
+        assert "\n" not in str(info.value)
+
+
+def test_command_writes_files_and_reports_bad_parameters_in_one_line(tmp_path):
+    app = typer.Typer()
+    app.command("generate")(generate_command)
+    runner = CliRunner()
+    res = runner.invoke(app, ["maze", "--n", "2", "--seed", "5", "--out", str(tmp_path), "--set", "width=4"])
+    assert res.exit_code == 0, res.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["maze-s5-000.yaml", "maze-s5-001.yaml"]
+    assert (tmp_path / "maze-s5-000.yaml").read_text() == write(generate("maze", 1, 5, {"width": 4}), tmp_path / "x")[0].read_text()
+    bad = runner.invoke(app, ["maze", "--out", str(tmp_path), "--set", "widht=4"])
+    assert bad.exit_code == 2 and "widht: unknown parameter (did you mean 'width'?)" in bad.output
+    assert "Traceback" not in bad.output
+
+
+def test_families_suite_holds_the_generated_scenes():
+    suite = families_suite(seeds=2, n=1, planners=["straight"], families=["utrap", "crowd"])
+    assert suite.name == "families" and [s.name for s in suite.scenarios] == ["utrap-s0-000", "crowd-s0-000"]
+    assert len(suite.cells()) == 4
