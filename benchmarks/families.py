@@ -1,0 +1,116 @@
+"""Planners on the generated scene families: success, collisions by kind, path ratio, planning time.
+
+    python benchmarks/families.py [--scenes 6] [--seeds 1] [--planners avoa,tangentbug,dwa,apf]
+                                  [--families clutter,utrap,maze,crowd,chase] [--gen-seed 0] [--workers 2]
+
+Generates ``--scenes`` scenes of each family (``vulturenav.generate``, generation seed ``--gen-seed``),
+runs every planner on each with episode seeds 0..``--seeds``-1 in parallel worker processes
+(``bench.executors.ProcessExecutor``), and prints one row per family x planner: episodes, success,
+collisions with static obstacles, other collisions (moving obstacles, world bounds), timeouts,
+gave_up, the path ratio (mean over successes of path length / reference length; static families
+only: the reference is the shortest path in the known map, ``vulturenav.generate.reference``) and
+the median over episodes of the median planning time per step (ms, wall clock, load-dependent).
+Issue 12's targets are printed beside it. Nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import statistics
+import sys
+import time
+from collections import defaultdict
+from datetime import datetime, timezone
+
+import numpy as np
+
+from vulturenav.bench.executors import ProcessExecutor, SerialExecutor
+from vulturenav.generate import FAMILIES, generate, reference
+
+PLANNERS = ("avoa", "tangentbug", "dwa", "apf")
+TARGETS = {  # issue 12: success, collisions, path ratio
+    "clutter": ">= 97 %, 0 static, <= 1.5", "utrap": "100 %, 0, <= 1.3", "maze": "100 %, 0, <= 1.5",
+    "crowd": ">= 98 %, 0 at-fault", "chase": "100 %, 0 at-fault",
+}
+STATIC = ("clutter", "utrap", "maze")
+
+
+def run_episode(cell: dict) -> dict:
+    """One episode of a cell: outcome, what was hit, path length, median planning time."""
+    from vulturenav.metrics import path_length
+    from vulturenav.planners import make_planner
+    from vulturenav.scenario import load_scenario
+    from vulturenav.sim import simulate
+
+    ep = simulate(load_scenario(cell["scene"]), make_planner(cell["planner"]), cell["seed"], record_infos=False)
+    hit = ""
+    if ep.outcome == "collision":
+        hit = "static" if "static obstacle" in ep.events[-1] else "other"
+    ms = float(np.median(ep.planner_ms)) if len(ep.planner_ms) else 0.0
+    return {"family": cell["family"], "planner": cell["planner"], "outcome": ep.outcome, "hit": hit,
+            "length": path_length(ep.trajectory), "reference": cell["reference"], "ms": ms, "steps": ep.steps}
+
+
+def table(rows: list[dict], families, planners) -> list[str]:
+    """The Markdown table of the results, one line per family x planner."""
+    out = ["| family | planner | episodes | success | static coll. | other coll. | timeouts | gave up | path ratio | median ms | target |",
+           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    groups = defaultdict(list)
+    for r in rows:
+        groups[r["family"], r["planner"]].append(r)
+    for fam in families:
+        for pl in planners:
+            g = groups.get((fam, pl), [])
+            if not g:
+                continue
+            count = lambda pred: sum(1 for r in g if pred(r))  # noqa: E731
+            ok = [r for r in g if r["outcome"] == "reached"]
+            ratios = [r["length"] / r["reference"] for r in ok if fam in STATIC and r["reference"]]
+            ratio = f"{statistics.fmean(ratios):.2f}" if ratios else "-"
+            out.append(
+                f"| {fam} | {pl} | {len(g)} | {100 * len(ok) / len(g):.0f} % | {count(lambda r: r['hit'] == 'static')} | "
+                f"{count(lambda r: r['hit'] == 'other')} | {count(lambda r: r['outcome'] == 'timeout')} | "
+                f"{count(lambda r: r['outcome'] == 'gave_up')} | {ratio} | {statistics.median(r['ms'] for r in g):.2f} | "
+                f"{TARGETS[fam] if pl == planners[0] else ''} |")
+    return out
+
+
+def main(argv=None) -> int:
+    """Generate, run in parallel, print the table."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scenes", type=int, default=6, help="scenes per family")
+    ap.add_argument("--seeds", type=int, default=1, help="episode seeds per scene and planner")
+    ap.add_argument("--planners", default=",".join(PLANNERS))
+    ap.add_argument("--families", default=",".join(FAMILIES))
+    ap.add_argument("--gen-seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args(argv)
+    families, planners = args.families.split(","), args.planners.split(",")
+    started, load0, t0 = datetime.now(timezone.utc), os.getloadavg(), time.perf_counter()
+    cells = []
+    for fam in families:
+        for scene in generate(fam, args.scenes, args.gen_seed):
+            length = reference(scene) if fam in STATIC else math.nan
+            cells += [{"family": fam, "scene": scene, "planner": pl, "seed": s, "reference": length}
+                      for pl in planners for s in range(args.seeds)]
+    t_gen = time.perf_counter() - t0
+    cells.sort(key=lambda c: -c["scene"]["world"]["max_steps"])  # long episodes first: better load balance
+    rows = []
+    with (SerialExecutor() if args.workers == 1 else ProcessExecutor(args.workers)) as ex:
+        for row in ex.run(cells, fn=run_episode):
+            rows.append(row)
+            print(f"\r{len(rows)}/{len(cells)} episodes", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    wall = time.perf_counter() - t0
+    print(f"generated scene families, {started:%Y-%m-%d %H:%M} UTC: {args.scenes} scenes per family (generation seed "
+          f"{args.gen_seed}, default parameters) x episode seeds 0..{args.seeds - 1}, {args.workers} workers; "
+          f"generation {t_gen:.0f} s, total {wall:.0f} s; load average {load0[0]:.1f} at the start, "
+          f"{os.getloadavg()[0]:.1f} at the end ({os.cpu_count()} cores)\n")
+    print("\n".join(table(rows, families, planners)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
