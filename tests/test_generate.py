@@ -192,3 +192,10 @@ def test_families_suite_holds_the_generated_scenes():
     suite = families_suite(seeds=2, n=1, planners=["straight"], families=["utrap", "crowd"])
     assert suite.name == "families" and [s.name for s in suite.scenarios] == ["utrap-s0-000", "crowd-s0-000"]
     assert len(suite.cells()) == 4
+
+
+def test_an_unwritable_out_folder_is_a_one_line_error(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    with pytest.raises(GenerateError, match="--out .*: cannot write there"):
+        write(generate("crowd", 1, 0), blocker)

@@ -142,15 +142,14 @@ def write(scenes: list[dict], out: str | Path) -> list[Path]:
     from vulturenav.scenario import dump_scenario, load_scenario
 
     folder = Path(out)
+    paths = [folder / f"{data['name']}.yaml" for data in scenes]
+    texts = [dump_scenario(load_scenario(data)) for data in scenes]
     try:
         folder.mkdir(parents=True, exist_ok=True)
+        for path, text in zip(paths, texts):
+            path.write_text(text, encoding="utf-8")
     except OSError as exc:
-        raise GenerateError(f"--out {folder}: cannot create the folder ({exc.strerror})") from None
-    paths = []
-    for data in scenes:
-        path = folder / f"{data['name']}.yaml"
-        path.write_text(dump_scenario(load_scenario(data)), encoding="utf-8")
-        paths.append(path)
+        raise GenerateError(f"--out {folder}: cannot write there ({exc.strerror or exc})") from None
     return paths
 
 
