@@ -21,7 +21,7 @@ from vulturenav.motion import LinearGroup
 from vulturenav.scenario import Scenario, load_scenario
 
 SMALL = {  # small scenes keep the reference paths cheap
-    "clutter": {"width": 6.0, "height": 4.0},
+    "clutter": {"width": 6.0, "height": 4.0, "density": 1.0},  # packed thickets: the tightest gaps
     "utrap": {},
     "maze": {"width": 5.0, "height": 4.0},
     "crowd": {},

@@ -25,8 +25,8 @@ class Params(BaseModel):
     beams: Annotated[int, Field(ge=1)] = 720
     noise_std: NonNegative = 0.0
     tolerance: Positive = 0.25  # target reached within this distance of the robot's centre
-    steps_factor: Annotated[float, Field(ge=1)] = 4.0  # max_steps = steps_factor x reference length / (speed dt)
-    min_steps: Annotated[int, Field(ge=1)] = 600
+    steps_factor: Annotated[float, Field(ge=1)] = 8.0  # max_steps = steps_factor x reference length / (speed dt)
+    min_steps: Annotated[int, Field(ge=1)] = 1000
 
 
 def rnd(x: float) -> float:

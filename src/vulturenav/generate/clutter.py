@@ -29,8 +29,8 @@ class ClutterParams(Params):
     height: Annotated[float, Field(ge=3)] = 6.0
     cylinder_radius: Positive = 0.075
     gap: Annotated[float, Field(ge=1.0)] = 1.1  # narrowest gap between cylinders, in robot diameters
-    density: Fraction = 1.0
-    open_density: Fraction = 0.2
+    density: Fraction = 0.7
+    open_density: Fraction = 0.15
     ca_cell: Positive = 1.0
     ca_fill: Fraction = 0.55
     ca_steps: Annotated[int, Field(ge=0)] = 3
