@@ -251,11 +251,15 @@ def load_suite(source: str | Path, seeds: int | list[int] | None = None, max_ste
     """The named suite ``paper`` or a suite YAML file; ``seeds``/``max_steps`` override the file's."""
     if str(source) == "paper":
         return paper_suite(seeds or DEFAULT_SEEDS, max_steps=max_steps)
+    if str(source) == "families":  # generated scenes of every family (vulturenav.generate)
+        from vulturenav.generate import families_suite
+
+        return families_suite(**({"seeds": seeds} if seeds else {}), max_steps=max_steps)
     path = Path(source)
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
-        raise SuiteError(f"{path}: no such suite file (and not the named suite 'paper')") from None
+        raise SuiteError(f"{path}: no such suite file (and not a named suite: paper, families)") from None
     except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
         raise SuiteError(f"{path}: cannot read the suite ({' '.join(str(exc).split())})") from None
     if not isinstance(data, dict):

@@ -17,6 +17,7 @@ from rich.table import Table
 
 from vulturenav import __version__
 from vulturenav.cli import bench, viz
+from vulturenav.generate.command import generate_command
 from vulturenav.cli._common import (
     FIGURE_SUFFIXES,
     MAX_STEPS_LIMIT,
@@ -163,6 +164,7 @@ COMMANDS = {  # name -> function, in the order of `vulturenav --help`; a new com
     "report": bench.report_cmd,
     "reproduce": bench.reproduce_cmd,
     "inspect": viz.inspect_cmd,
+    "generate": generate_command,
 }
 for _name, _command in COMMANDS.items():
     app.command(_name)(_command)

@@ -11,7 +11,7 @@ from vulturenav.cli._common import MAX_STEPS_LIMIT, check_folder, console, fail,
 
 
 def bench_cmd(
-    suite: str = typer.Option("paper", "--suite", help="The named suite 'paper' or a suite YAML file."),
+    suite: str = typer.Option("paper", "--suite", help="A named suite (paper, families) or a suite YAML file."),
     seeds: Optional[int] = typer.Option(None, "--seeds", min=1, help="Run seeds 0..N-1 (default: the suite's; paper: 10)."),
     db: Path = typer.Option(Path("results.sqlite"), "--db", help="The SQLite result store (created if missing)."),
     workers: Optional[int] = typer.Option(None, "--workers", "-j", min=1, help="Local worker processes (default: all cores; 1 = serial)."),
