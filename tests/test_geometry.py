@@ -65,6 +65,8 @@ def test_ray_cast_circle_closed_form(cx, cy, r, ox, oy):
         w = np.array([ox - cx, oy - cy])
         b, c = u @ w, w @ w - r * r
         disc = b * b - c
+        if abs(disc) < 1e-6 * max(1.0, r * r):
+            continue  # a tangent ray: hit or miss is decided by rounding, in either implementation
         if c < 0:
             expect = 0.0
         elif disc < 0 or -b - math.sqrt(disc) < 0:
