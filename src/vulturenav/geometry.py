@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -24,6 +25,7 @@ class Shapes:
     owner: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))  # polygon id per edge
     n_polygons: int = 0
     _edges: tuple | None = field(default=None, compare=False, repr=False)  # (ax, ay, ex, ey, ee) per edge
+    grid: Any = field(default=None, compare=False, repr=False)  # a gridmap.OccupancyGrid of square cells, or None
 
     def __post_init__(self):
         if self._edges is None and len(self.segments):
@@ -32,18 +34,18 @@ class Shapes:
             object.__setattr__(self, "_edges", (s[:, 0], s[:, 1], ex, ey, np.maximum(ex * ex + ey * ey, _EPS)))
 
     @classmethod
-    def from_parts(cls, circles=(), polygons=()) -> "Shapes":
-        """Build from a sequence of (x, y, r) circles and of (m, 2) vertex arrays (closed implicitly)."""
+    def from_parts(cls, circles=(), polygons=(), grid=None) -> "Shapes":
+        """Build from (x, y, r) circles, (m, 2) vertex arrays (closed implicitly) and an optional occupancy grid."""
         circ = np.asarray(circles, dtype=float).reshape(-1, 3)
         edges = [polygon_edges(np.asarray(p, dtype=float)) for p in polygons]
         segs = np.concatenate(edges) if edges else np.zeros((0, 4))
         owner = np.concatenate([np.full(len(e), i) for i, e in enumerate(edges)]) if edges else np.zeros(0, int)
-        return cls(circ, segs, owner.astype(int), len(edges))
+        return cls(circ, segs, owner.astype(int), len(edges), grid=grid)
 
     def with_circles(self, circles: np.ndarray) -> "Shapes":
         """The same polygons with another set of circles."""
         circles = np.asarray(circles, dtype=float).reshape(-1, 3)
-        return Shapes(circles, self.segments, self.owner, self.n_polygons, self._edges)
+        return Shapes(circles, self.segments, self.owner, self.n_polygons, self._edges, self.grid)
 
     def edge_distance(self, point) -> np.ndarray:
         """Distance (s,) from one point to each polygon edge (the per-step query, on cached edge data)."""
@@ -175,6 +177,8 @@ def distance_to_shapes(points: np.ndarray, shapes: Shapes) -> np.ndarray:
         d = np.minimum.reduceat(point_segment_distance(p, shapes.segments), starts, axis=1)  # per polygon
         inside = points_in_polygons(p, shapes.segments, owner, shapes.n_polygons)[:, owner[starts]]
         best = np.minimum(best, np.where(inside, -d, d).min(axis=1))
+    if shapes.grid is not None:  # occupied cells as squares (gridmap.py)
+        best = np.minimum(best, shapes.grid.signed_distance(p))
     return best
 
 
@@ -215,6 +219,8 @@ def ray_cast(origin: np.ndarray, angles: np.ndarray, max_range: float, shapes: S
             lam = (ax * uy - ay * ux) / denom
             ok = (t >= 0) & (lam >= 0) & (lam <= 1) & ~parallel
             best = np.minimum(best, np.where(ok, t, np.inf).min(axis=1))
+    if shapes.grid is not None:  # an exact traversal of the occupied cells (gridmap.py)
+        best = np.minimum(best, shapes.grid.ray_cast(origin, angles, max_range))
     return best
 
 
@@ -248,6 +254,8 @@ def swept_disc_contact(
         best = swept_circles_contact(p0, d, radius, shapes.circles, circles_end)
     if len(shapes.segments) and best > 0:
         best = min(best, _swept_segments(p0, d, radius, shapes, edge_dist0))
+    if shapes.grid is not None and best > 0:  # the disc against each occupied square (gridmap.py)
+        best = min(best, shapes.grid.swept_contact(p0, p1, radius))
     return best
 
 
@@ -272,6 +280,8 @@ def surface_distance(point: np.ndarray, shapes: Shapes, edge_dist: np.ndarray | 
         best = float((np.hypot(point[0] - c[:, 0], point[1] - c[:, 1]) - c[:, 2]).min())
     if len(shapes.segments):
         best = min(best, float((shapes.edge_distance(point) if edge_dist is None else edge_dist).min()))
+    if shapes.grid is not None:
+        best = min(best, shapes.grid.clearance(point))
     return best
 
 

@@ -109,6 +109,11 @@ def _compute(scenario: sc.Scenario, seed: int, quad_segs: int) -> ReferencePath:
 
     start, goal = tuple(map(float, scenario.robot.start)), tuple(map(float, scenario.target.position))
     unreachable = ReferencePath(math.inf, np.zeros((0, 2)))
+    if any(o.type == "occupancy_grid" for o in scenario.obstacles):  # A* on the grid (gridmap.py)
+        from vulturenav.gridmap import grid_reference
+
+        points = grid_reference(scenario, seed)
+        return unreachable if points is None else ReferencePath(float(np.hypot(*np.diff(points, axis=0).T).sum()), points)
     free = free_space(scenario, seed, quad_segs)
     parts = list(getattr(free, "geoms", [free]))
     home = next((p for p in parts if p.covers(Point(start))), None)

@@ -9,13 +9,14 @@ CONTRACT (other modules rely on these names; see docs/scenarios.md):
   RobotSpec.start (x, y), .heading (rad | None = face the target), .radius, .speed, .max_turn_rate (rad/s | None)
   SensorConfig.range, .fov_deg, .beams, .noise_std
   TargetSpec.position, .tolerance, .motion
-  obstacles: list of CircleObstacle | PolygonObstacle | WallObstacle | RandomCircles (field ``type``)
+  obstacles: list of CircleObstacle | PolygonObstacle | WallObstacle | RandomCircles | OccupancyGridObstacle (``type``)
   motions (field ``type``): StaticMotion | LinearMotion | WaypointsMotion | CircleMotion | RandomWalkMotion
   load_scenario(path_or_name) -> Scenario, raising ScenarioError (one line: file, field path, problem)
   builtin_scenarios() -> list[(name, description)]
   also: scenario_from_dict, dump_scenario / scenario_to_dict (round trip, ``from``/``to`` on walls),
   Scenario.static_obstacles / .moving_obstacles / .random_obstacles, obstacle_moves(entry),
-  initial_position(position, motion), scenario_issues(scenario), builtin_names()
+  initial_position(position, motion), scenario_issues(scenario), builtin_names(),
+  scenario_from_map(path, start, goal, **fields) (a Scenario on a map_server YAML or MovingAI .map)
 
 Validation happens in the models themselves (field constraints, then whole-scenario checks in
 ``Scenario``'s after-validator), so ``Scenario.model_validate(d)`` checks as much as a file load;
@@ -226,8 +227,31 @@ class RandomCircles(_Model):
         return _check_box(v)
 
 
+class OccupancyGridObstacle(_Model):
+    """Static occupied cells (squares) of a ROS map_server YAML (+ PGM/PNG) or a MovingAI .map (gridmap.py)."""
+
+    type: Literal["occupancy_grid"]
+    file: str  # relative to the scenario file
+    resolution: PositiveFloat | None = None  # .map only: the cell size (default 1 m)
+    origin: Point | None = None  # .map only: the lower-left corner of the grid (default (0, 0))
+    unknown: Literal["occupied", "free"] = "occupied"  # how cells of unknown occupancy count
+
+    @model_validator(mode="after")
+    def _readable(self):
+        from vulturenav import gridmap
+
+        for key in ("resolution", "origin"):
+            if getattr(self, key) is not None and not gridmap.is_movingai(self.file):
+                raise _FieldError((key,), "only for a MovingAI .map file (a map_server YAML gives its own)")
+        try:
+            gridmap.load_obstacle(self)
+        except gridmap.GridFileError as e:
+            raise _FieldError(("file",), str(e)) from None
+        return self
+
+
 Obstacle = Annotated[
-    Union[CircleObstacle, PolygonObstacle, WallObstacle, RandomCircles],
+    Union[CircleObstacle, PolygonObstacle, WallObstacle, RandomCircles, OccupancyGridObstacle],
     Field(discriminator="type"),
 ]
 
@@ -373,6 +397,10 @@ def _shape_clearance(p: Point, obstacle: Any) -> float:
 
     if obstacle.type == "circle":
         return math.dist(p, initial_position(obstacle.center, obstacle.motion)) - obstacle.radius
+    if obstacle.type == "occupancy_grid":  # the nearest occupied square (gridmap.py)
+        from vulturenav.gridmap import load_obstacle
+
+        return float(load_obstacle(obstacle).signed_distance([p])[0])
     if obstacle.type == "polygon":
         poly = np.asarray(obstacle.points, dtype=float)
     else:
@@ -428,6 +456,10 @@ def scenario_issues(scenario: Scenario) -> list[tuple[tuple, str]]:
     target0 = initial_position(scenario.target.position, scenario.target.motion)
     issues += [(("target", "position"), s) for s in _disc_issues(target0, r, scenario, "the target")]
     issues += _target_path_issues(scenario)
+    if any(ob.type == "occupancy_grid" for ob in scenario.obstacles):
+        from vulturenav.gridmap import grid_issues
+
+        issues += grid_issues(scenario)
     for i, ob in enumerate(scenario.obstacles):
         if ob.type == "random_circles" and not _box_inside(ob.region, bounds):
             issues.append((("obstacles", i, "region"), f"{list(ob.region)} is not inside world.bounds {list(bounds)}"))
@@ -644,9 +676,32 @@ def _load_file(path: Path, label: str) -> Scenario:
     except OSError as e:
         raise ScenarioError(label, "", f"cannot read the file ({e.strerror or e})") from None
     data = _parse_text(text, label, as_json=path.suffix.lower() == ".json")
+    data = _grid_files_beside(data, path.parent)
     if isinstance(data, dict) and "name" not in data:
         data = {"name": path.stem, **data}
     return scenario_from_dict(data, label)
+
+
+def _grid_files_beside(data: Any, folder: Path) -> Any:
+    """Make each occupancy_grid entry's relative ``file`` relative to the scenario file's folder."""
+    obstacles = data.get("obstacles") if isinstance(data, dict) else None
+    if not isinstance(obstacles, list):
+        return data
+    fixed = [{**ob, "file": str(folder / ob["file"])}
+             if isinstance(ob, dict) and ob.get("type") == "occupancy_grid" and isinstance(ob.get("file"), str)
+             and not Path(ob["file"]).is_absolute() else ob for ob in obstacles]
+    return {**data, "obstacles": fixed}
+
+
+def scenario_from_map(path: str | os.PathLike, start: Point, goal: Point, **fields: Any) -> Scenario:
+    """A Scenario on a map_server YAML or MovingAI .map: bounds = the grid, scenario defaults, ``fields`` merged in."""
+    from vulturenav.gridmap import GridFileError, scenario_dict_from_map
+
+    try:
+        data = scenario_dict_from_map(path, start, goal, **fields)
+    except GridFileError as e:
+        raise ScenarioError(e.file, e.field, e.problem) from None
+    return scenario_from_dict(data, str(path))
 
 
 def load_scenario(source: str | os.PathLike | dict | Scenario) -> Scenario:

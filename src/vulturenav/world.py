@@ -97,7 +97,7 @@ class World:
     # ----------------------------------------------------------------------------- building
     def _build_obstacles(self) -> None:
         """Split the scenario's obstacles into static shapes and moving discs; draw random circles."""
-        static_circles, polygons, moving = [], [], []
+        static_circles, polygons, moving, grid = [], [], [], None
         for ob in self.scenario.obstacles:
             if ob.type == "circle":
                 item = (np.array(ob.center, dtype=float), float(ob.radius), ob.motion)
@@ -106,13 +106,17 @@ class World:
                 polygons.append(np.array(ob.points, dtype=float))
             elif ob.type == "wall":
                 polygons.append(geo.wall_polygon(ob.start, ob.end, ob.thickness))
+            elif ob.type == "occupancy_grid":  # at most one per scenario (validated); loaded once, cached
+                from vulturenav.gridmap import load_obstacle
+
+                grid = load_obstacle(ob)
             elif ob.type == "random_circles":
                 for c, rad, vel in self._draw_random_circles(ob):
                     if np.any(vel):
                         moving.append((c, rad, sc.LinearMotion(type="linear", velocity=tuple(vel), bounce=True)))
                     else:
                         static_circles.append((c[0], c[1], rad))
-        self.static = geo.Shapes.from_parts(static_circles, polygons)
+        self.static = geo.Shapes.from_parts(static_circles, polygons, grid)
         self.movers = _Movers(moving, self.bounds, self.rng)
         self._moving = np.column_stack((self.movers.positions(), self.movers.radius))
         self.polygons = polygons

@@ -51,6 +51,7 @@ def replay_data(episode: Episode, scenario) -> dict[str, Any]:
         "bounds": list(world.bounds),
         "polygons": [_r(p) for p in world.polygons],
         "circles": _r(np.asarray(world.static.circles).reshape(-1, 3)),
+        "grid": _grid_image(world),
         "radius": world.radius, "tolerance": world.tolerance,
         "sensor": {"range": world.sensor_spec.range, "fov_deg": world.sensor_spec.fov_deg},
         "t": _r(episode.times), "pose": _r(episode.poses, 4), "target": _r(episode.targets),
@@ -58,6 +59,19 @@ def replay_data(episode: Episode, scenario) -> dict[str, Any]:
         "hits": hits, "cand": cands, "cost": costs, "chosen": chosen, "mode": modes,
         "metrics": metrics, "events": list(episode.events),
     }
+
+
+def _grid_image(world: World) -> dict | None:
+    """An occupancy grid as a PNG data URI and its extent (xmin, ymin, xmax, ymax), None without one."""
+    import base64
+
+    from vulturenav.gridmap import grid_png
+
+    grid = world.static.grid
+    if grid is None:
+        return None
+    return {"png": "data:image/png;base64," + base64.b64encode(grid_png(grid)).decode("ascii"),
+            "extent": list(grid.extent)}
 
 
 def _normalised_costs(costs: np.ndarray) -> list:

@@ -9,18 +9,25 @@ import matplotlib
 matplotlib.use("Agg")  # figures are written to files; no screen needed
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
 from vulturenav.core import Episode  # noqa: E402
 from vulturenav.world import World  # noqa: E402
 
+_GRID_CMAP = ListedColormap([(0, 0, 0, 0), (0.55, 0.55, 0.55, 1)])  # free cells transparent, occupied grey
 _COLOURS = ("tab:blue", "tab:red", "tab:green", "tab:purple", "tab:orange", "tab:brown", "tab:pink")
 
 
 def draw_static_map(ax, world: World) -> None:
-    """Draw the bounds, the polygons and walls, and the static circles of ``world``."""
+    """Draw the bounds, an occupancy grid (one image), the polygons and walls, and the static circles of ``world``."""
     x0, y0, x1, y1 = world.bounds
     ax.add_patch(plt.Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, lw=1.0, ec="0.3"))
+    grid = world.static.grid
+    if grid is not None:
+        gx0, gy0, gx1, gy1 = grid.extent
+        ax.imshow(grid.occupied, origin="lower", extent=(gx0, gx1, gy0, gy1), cmap=_GRID_CMAP, vmin=0, vmax=1,
+                  interpolation="nearest", zorder=1)
     for poly in world.polygons:
         ax.add_patch(Polygon(poly, closed=True, fc="0.55", ec="0.2", lw=0.8))
     for cx, cy, r in world.static.circles:

@@ -78,6 +78,8 @@ REPLAY_TEMPLATE = r"""<!DOCTYPE html>
   const [bx0, by0, bx1, by1] = D.bounds;
   const TRAIL = 20;
   let frame = 0, playing = false, timer = null, lastTick = 0, acc = 0;
+  let gridImg = null;                          // an occupancy grid, drawn as one image
+  if (D.grid) { gridImg = new Image(); gridImg.onload = () => draw(); gridImg.src = D.grid.png; }
 
   // canvas size follows the map's aspect ratio
   const aspect = Math.min(1.4, Math.max(0.35, (by1 - by0) / (bx1 - bx0)));
@@ -132,6 +134,10 @@ REPLAY_TEMPLATE = r"""<!DOCTYPE html>
     ctx.fillStyle = "#ffffff"; ctx.fillRect(0, 0, canvas.width, canvas.height);
     ctx.strokeStyle = "#4d4d4d"; ctx.lineWidth = 1;
     ctx.strokeRect(v.X(bx0), v.Y(by1), (bx1 - bx0) * v.s, (by1 - by0) * v.s);
+    if (gridImg && gridImg.complete && gridImg.naturalWidth) {
+      const g = D.grid.extent; ctx.imageSmoothingEnabled = false;
+      ctx.drawImage(gridImg, v.X(g[0]), v.Y(g[3]), (g[2] - g[0]) * v.s, (g[3] - g[1]) * v.s);
+    }
     for (const poly of D.polygons) {            // static polygons and walls
       ctx.beginPath(); ctx.moveTo(v.X(poly[0][0]), v.Y(poly[0][1]));
       for (let k = 1; k < poly.length; k++) ctx.lineTo(v.X(poly[k][0]), v.Y(poly[k][1]));

@@ -1,0 +1,8 @@
+# ROS map_server map, drawn by scripts/make_office_floor.py
+image: office-floor.pgm
+resolution: 0.05
+origin: [0.0, 0.0, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
+mode: trinary
