@@ -20,8 +20,8 @@ WALL = 0.2
 OUT = Path(__file__).resolve().parents[1] / "src" / "vulturenav" / "scenarios" / "maps"
 
 
-def main() -> None:
-    """Draw the floor and write the PGM image and its map_server YAML."""
+def main(out: Path = OUT) -> None:
+    """Draw the floor and write the PGM image and its map_server YAML into ``out``."""
     rows, cols = round(HEIGHT / RES), round(WIDTH / RES)
     img = np.full((rows, cols), UNKNOWN, dtype=np.uint8)
     ys, xs = (np.arange(rows)[::-1] + 0.5) * RES, (np.arange(cols) + 0.5) * RES  # image row 0 is the top
@@ -55,9 +55,9 @@ def main() -> None:
         fill(x, y, x + 1.6, y + 0.8)
     disc(19.0, 15.5, 1.2)  # a round meeting table
     fill(23.5, 13.0, 24.3, 18.0)  # a partition screen in the north-east room
-    OUT.mkdir(parents=True, exist_ok=True)
-    (OUT / "office-floor.pgm").write_bytes(f"P5\n{cols} {rows}\n255\n".encode() + img.tobytes())
-    (OUT / "office-floor.yaml").write_text(
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "office-floor.pgm").write_bytes(f"P5\n{cols} {rows}\n255\n".encode() + img.tobytes())
+    (out / "office-floor.yaml").write_text(
         "# ROS map_server map, drawn by scripts/make_office_floor.py\n"
         "image: office-floor.pgm\nresolution: 0.05\norigin: [0.0, 0.0, 0.0]\nnegate: 0\n"
         "occupied_thresh: 0.65\nfree_thresh: 0.196\nmode: trinary\n", encoding="utf-8")

@@ -21,6 +21,11 @@ def obstacle_shape(ob):
     if ob.type == "wall":
         line = LineString([ob.start, ob.end])
         return line.buffer(ob.thickness / 2, cap_style="flat") if ob.thickness > 0 else line
+    if ob.type == "occupancy_grid":  # the cells as read by the loader (tested on its own), as squares
+        from vulturenav.gridmap import load_obstacle
+
+        g = load_obstacle(ob)
+        return grid_cells_shape(g.occupied, g.resolution, g.origin)
     raise ValueError(f"no shapely oracle for obstacle type {ob.type!r}")
 
 
@@ -40,3 +45,15 @@ def ray_range(origin, angle: float, max_range: float, shapes) -> float:
         if not x.is_empty:
             best = min(best, o.distance(x))
     return best
+
+
+def grid_cells_shape(occupied, resolution: float, origin):
+    """Occupied cells ``occupied[row, col]`` (row 0 at the bottom) as one shapely geometry: a union of squares."""
+    import numpy as np
+    import shapely
+    from shapely.geometry import box
+
+    x0, y0 = origin
+    cells = np.argwhere(np.asarray(occupied, dtype=bool))
+    return shapely.union_all([box(x0 + j * resolution, y0 + i * resolution, x0 + (j + 1) * resolution,
+                                  y0 + (i + 1) * resolution) for i, j in cells])

@@ -11,8 +11,8 @@ Kernels (numba, compiled on first use and cached on disk):
     once the ring is farther than the best distance so far (exact);
   * swept-disc contact: the first time a disc moving along a segment touches an occupied square
     (the square grown by r is two rectangles and four corner discs);
-  * the reference path: 8-connected A* on cell centres with exact step lengths, then string pulling
-    by line of sight (docs/scenarios.md, "Occupancy grids", says how far from the optimum it is).
+  * the reference path: Lazy Theta* (any-angle A*) on cell centres with exact lengths, then string
+    pulling by line of sight (docs/scenarios.md, "Occupancy grids", says how far from the optimum it is).
 
 Images are read with Pillow (a matplotlib dependency). Loaded grids are cached per file version.
 """
@@ -104,13 +104,13 @@ class OccupancyGrid:
                                 self.origin[1] + (np.asarray(rows) + 0.5) * self.resolution))
 
     def blocked_for(self, radius: float) -> np.ndarray:
-        """Cells whose centre lies within ``radius`` of an occupied square (exact: a dilation by a disc)."""
+        """Cells some point of which lies closer than ``radius`` to an occupied square (a dilation, exact)."""
         from scipy.ndimage import binary_dilation
 
-        k = int(math.ceil(radius / self.resolution + 0.5))
+        k = int(math.ceil(radius / self.resolution + 1.0))
         d = np.arange(-k, k + 1)
-        gap = np.maximum(np.abs(d) - 0.5, 0.0) * self.resolution
-        footprint = np.hypot(gap[:, None], gap[None, :]) <= radius
+        gap = np.maximum(np.abs(d) - 1.0, 0.0) * self.resolution  # between the squares of two cells, per axis
+        footprint = np.hypot(gap[:, None], gap[None, :]) < radius
         return binary_dilation(self.occupied, structure=footprint)
 
 
@@ -293,44 +293,87 @@ def _swept_contact(occ, res, ox, oy, px, py, dx, dy, r):  # pragma: no cover - c
 
 
 @numba.njit(cache=True, nogil=True)
-def _astar(blocked, si, sj, gi, gj):  # pragma: no cover - compiled
-    """8-connected A* on free cells (no corner cutting), steps of 1 and √2 cells; parent per cell (-1 = none)."""
+def _line_of_sight(blocked, ax, ay, bx, by):  # pragma: no cover - compiled
+    """Whether the segment a→b (in cell units) crosses only unblocked cells of the grid (a DDA walk)."""
+    rows, cols = blocked.shape
+    i, j = int(math.floor(ay)), int(math.floor(ax))
+    gi, gj = int(math.floor(by)), int(math.floor(bx))
+    dx, dy = bx - ax, by - ay
+    if dx > 0.0:
+        sj, tdx, tmx = 1, 1.0 / dx, (j + 1 - ax) / dx
+    elif dx < 0.0:
+        sj, tdx, tmx = -1, -1.0 / dx, (j - ax) / dx
+    else:
+        sj, tdx, tmx = 0, math.inf, math.inf
+    if dy > 0.0:
+        si, tdy, tmy = 1, 1.0 / dy, (i + 1 - ay) / dy
+    elif dy < 0.0:
+        si, tdy, tmy = -1, -1.0 / dy, (i - ay) / dy
+    else:
+        si, tdy, tmy = 0, math.inf, math.inf
+    while True:
+        if i < 0 or i >= rows or j < 0 or j >= cols or blocked[i, j]:
+            return False
+        if (i == gi and j == gj) or min(tmx, tmy) > 1.0:
+            return True
+        if tmx < tmy:
+            tmx, j = tmx + tdx, j + sj
+        else:
+            tmy, i = tmy + tdy, i + si
+
+
+@numba.njit(cache=True, nogil=True)
+def _theta_star(blocked, si, sj, gi, gj):  # pragma: no cover - compiled
+    """Lazy Theta* (Nash, Koenig & Tovey 2010) over cell centres, 8-connected, no corner cutting.
+
+    Like A* with exact step lengths, but a cell may take its parent's parent when that one is in
+    line of sight, so paths run at any angle. Returns the parent of each cell (-1 = not reached).
+    """
     rows, cols = blocked.shape
     n = rows * cols
     g = np.full(n, np.inf)
     parent = np.full(n, -1, dtype=np.int64)
     closed = np.zeros(n, dtype=np.bool_)
     start, goal = si * cols + sj, gi * cols + gj
-    g[start] = 0.0
-    r2 = math.sqrt(2.0)
-    heap = [(0.0, start)]
+    g[start], parent[start] = 0.0, start
+    heap = [(math.hypot(gi - si, gj - sj), start)]
     while len(heap):
         _, u = heapq.heappop(heap)
         if closed[u]:
             continue
+        ui, uj = u // cols, u % cols
+        p = parent[u]
+        if p != u and not _line_of_sight(blocked, p % cols + 0.5, p // cols + 0.5, uj + 0.5, ui + 0.5):
+            g[u] = math.inf  # no sight of the parent's parent: the best expanded neighbour instead
+            for di in (-1, 0, 1):
+                for dj in (-1, 0, 1):
+                    vi, vj = ui + di, uj + dj
+                    if (di == 0 and dj == 0) or vi < 0 or vi >= rows or vj < 0 or vj >= cols:
+                        continue
+                    if not closed[vi * cols + vj] or (di != 0 and dj != 0 and (blocked[ui, vj] or blocked[vi, uj])):
+                        continue
+                    cand = g[vi * cols + vj] + math.hypot(di, dj)
+                    if cand < g[u]:
+                        g[u], parent[u] = cand, vi * cols + vj
         closed[u] = True
         if u == goal:
             break
-        ui, uj = u // cols, u % cols
+        p = parent[u]
+        pi, pj = p // cols, p % cols
         for di in (-1, 0, 1):
             for dj in (-1, 0, 1):
-                if di == 0 and dj == 0:
-                    continue
                 vi, vj = ui + di, uj + dj
-                if vi < 0 or vi >= rows or vj < 0 or vj >= cols or blocked[vi, vj]:
+                if (di == 0 and dj == 0) or vi < 0 or vi >= rows or vj < 0 or vj >= cols or blocked[vi, vj]:
                     continue
                 if di != 0 and dj != 0 and (blocked[ui, vj] or blocked[vi, uj]):
                     continue  # no corner cutting
                 v = vi * cols + vj
                 if closed[v]:
                     continue
-                nd = g[u] + (r2 if di != 0 and dj != 0 else 1.0)
+                nd = g[p] + math.hypot(vi - pi, vj - pj)  # through the parent, checked when v is expanded
                 if nd < g[v]:
-                    g[v] = nd
-                    parent[v] = u
-                    ai, aj = abs(vi - gi), abs(vj - gj)
-                    h = max(ai, aj) + (r2 - 1.0) * min(ai, aj)  # octile distance: consistent
-                    heapq.heappush(heap, (nd + h, v))
+                    g[v], parent[v] = nd, p
+                    heapq.heappush(heap, (nd + math.hypot(gi - vi, gj - vj), v))
     return parent
 
 
@@ -425,9 +468,9 @@ def _classify_map_server(f: dict, grey: np.ndarray, alpha, unknown_occupied: boo
     """map_server's rule per pixel: occupied, free, or unknown (then as ``unknown_occupied``)."""
     if f["mode"] == "raw":  # the value is the occupancy 0..100 itself; anything above 100 is unknown
         value = grey
-        occ = value > 100.0 * f["occupied_thresh"]
+        occ = (value > 100.0 * f["occupied_thresh"]) & (value <= 100.0)
         free = value < 100.0 * f["free_thresh"]
-        unknown = value > 100.0
+        unknown = ~(occ | free)
     else:  # trinary and scale: p = (255 - shade) / 255, or shade / 255 when negate
         p = grey / 255.0 if f["negate"] else (255.0 - grey) / 255.0
         occ, free = p > f["occupied_thresh"], p < f["free_thresh"]
@@ -524,18 +567,51 @@ def load_obstacle(ob) -> OccupancyGrid:
 
 
 # ---------------------------------------------------------------------------------------------- reference path
-def _line_of_sight(blocked: np.ndarray, a, b) -> bool:
-    """Whether the segment a→b (in cell units) crosses only unblocked cells."""
-    length = math.hypot(b[0] - a[0], b[1] - a[1])
-    if length == 0.0:
-        return True
-    out = np.empty(1)
-    _cast_rays(blocked, 1.0, 0.0, 0.0, a[0], a[1], np.array([math.atan2(b[1] - a[1], b[0] - a[0])]), length, out)
-    return out[0] >= length
+CORNER_OFFSET = 1e-6  # visibility nodes sit this far (in cells) off a blocked corner, inside the free cell
+MAX_CORNERS = 4000  # beyond this many corners the O(n²) visibility graph gives way to Lazy Theta*
+
+
+@numba.njit(cache=True, nogil=True)
+def _visible_pairs(blocked, nodes):  # pragma: no cover - compiled
+    """The pairs (i < j) of nodes (n, 2) (cell units) in line of sight of each other."""
+    ii, jj = [], []
+    for a in range(nodes.shape[0]):
+        for b in range(a + 1, nodes.shape[0]):
+            if _line_of_sight(blocked, nodes[a, 0], nodes[a, 1], nodes[b, 0], nodes[b, 1]):
+                ii.append(a)
+                jj.append(b)
+    return np.array(ii, dtype=np.int64), np.array(jj, dtype=np.int64)
+
+
+def _corners(blocked: np.ndarray) -> np.ndarray:
+    """Convex corners of the blocked cells (x, y in cell units), each nudged into the free cell facing it.
+
+    A grid vertex is a convex corner when exactly one of its four cells is blocked, or two diagonal
+    ones are (then it is a corner for both free cells); a shortest path bends only there.
+    """
+    pad = np.pad(blocked, 1, constant_values=True)  # outside the grid counts as blocked
+    q = (pad[:-1, :-1], pad[:-1, 1:], pad[1:, :-1], pad[1:, 1:])  # quadrants around vertex (i, j): SW SE NW NE
+    count = sum(c.astype(np.int8) for c in q)
+    out = []
+    for k, (dx, dy) in enumerate(((-1, -1), (1, -1), (-1, 1), (1, 1))):  # a free quadrant facing a blocked one
+        opposite = q[3 - k]
+        sides = q[k ^ 1] | q[k ^ 2]
+        mask = ~q[k] & opposite & ~sides & ((count == 1) | (count == 2))
+        i, j = np.nonzero(mask)
+        out.append(np.column_stack((j + dx * CORNER_OFFSET, i + dy * CORNER_OFFSET)))
+    return np.concatenate(out)
 
 
 def grid_shortest_path(grid: OccupancyGrid, blocked: np.ndarray, start, goal) -> np.ndarray | None:
-    """Shortest path (m, 2) from start to goal through unblocked cells: A*, then string pulling; None if none."""
+    """Shortest path (m, 2) from start to goal through the unblocked cells, None if none.
+
+    A visibility graph of the start, the goal and the blocked region's convex corners, searched by
+    Dijkstra: exact within the union of unblocked cells (up to CORNER_OFFSET). Above MAX_CORNERS
+    corners, Lazy Theta* (any-angle A*) instead, which is not always the shortest.
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
     si, sj = grid.cell_of(start)
     gi, gj = grid.cell_of(goal)
     rows, cols = blocked.shape
@@ -543,34 +619,48 @@ def grid_shortest_path(grid: OccupancyGrid, blocked: np.ndarray, start, goal) ->
         return None
     blocked = blocked.copy()
     blocked[si, sj] = blocked[gi, gj] = False  # the start and the target are validated clear of obstacles
-    parent = _astar(blocked, si, sj, gi, gj)
-    goal_id = gi * cols + gj
-    if goal_id != si * cols + sj and parent[goal_id] < 0:
+    x0, y0 = grid.origin
+    ends = (np.array([start, goal], dtype=float) - (x0, y0)) / grid.resolution  # in cell units
+    corners = _corners(blocked)
+    if _line_of_sight(blocked, *ends[0], *ends[1]):
+        nodes, route = ends, [0, 1]
+    elif len(corners) <= MAX_CORNERS:
+        nodes = np.vstack((ends, corners))
+        i, j = _visible_pairs(blocked, nodes)
+        w = np.hypot(*(nodes[i] - nodes[j]).T)
+        graph = coo_matrix((w, (i, j)), shape=(len(nodes), len(nodes))).tocsr()
+        dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
+        if not np.isfinite(dist[1]):
+            return None
+        route = [1]
+        while route[-1] != 0:
+            route.append(int(pred[route[-1]]))
+        route = route[::-1]
+    else:
+        return _theta_star_path(blocked, si, sj, gi, gj, ends, grid)
+    return nodes[route] * grid.resolution + np.array([x0, y0])
+
+
+def _theta_star_path(blocked, si, sj, gi, gj, ends, grid) -> np.ndarray | None:
+    """The Lazy Theta* path between two cells, its ends moved to the true start and goal."""
+    cols = blocked.shape[1]
+    parent = _theta_star(blocked, si, sj, gi, gj)
+    ids = [gi * cols + gj]
+    if parent[ids[0]] < 0:
         return None
-    ids = [goal_id]
     while ids[-1] != si * cols + sj:
         ids.append(int(parent[ids[-1]]))
     ids = np.array(ids[::-1])
-    cells = np.column_stack(((ids % cols) + 0.5, (ids // cols) + 0.5))  # (x, y) in cell units
-    x0, y0 = grid.origin
-    pts = np.vstack(([(start[0] - x0) / grid.resolution, (start[1] - y0) / grid.resolution], cells[1:-1],
-                     [(goal[0] - x0) / grid.resolution, (goal[1] - y0) / grid.resolution]))
-    keep, anchor = [pts[0]], 0
-    k = 1
-    while k < len(pts):  # string pulling: the farthest point still in sight of the anchor
-        if k + 1 < len(pts) and _line_of_sight(blocked, pts[anchor], pts[k + 1]):
-            k += 1
-            continue
-        keep.append(pts[k])
-        anchor, k = k, k + 1
-    return np.asarray(keep) * grid.resolution + np.array([x0, y0])
+    pts = np.vstack((ends[:1], np.column_stack(((ids % cols) + 0.5, (ids // cols) + 0.5))[1:-1], ends[1:]))
+    return pts * grid.resolution + np.array(grid.origin)
 
 
 def grid_reference(scenario, seed: int = 0) -> np.ndarray | None:
     """The reference path's corners (m, 2) on a scenario's grid, None when the target cannot be reached.
 
-    A cell is free for the robot's centre when its centre is farther than the robot's radius from
-    every occupied square, from the other static obstacles and from the world bounds.
+    A cell is free for the robot's centre when all of it is at least the robot's radius from every
+    occupied square (other static obstacles: its centre at least radius + half its diagonal) and
+    inside the bounds shrunk by the radius; the path runs through free cells only, so it is feasible.
     """
     from vulturenav import geometry as geo
     from vulturenav.world import World
@@ -582,13 +672,14 @@ def grid_reference(scenario, seed: int = 0) -> np.ndarray | None:
     xs = grid.origin[0] + (np.arange(cols) + 0.5) * grid.resolution
     ys = grid.origin[1] + (np.arange(rows) + 0.5) * grid.resolution
     bx0, by0, bx1, by1 = world.bounds
-    blocked |= ((xs < bx0 + r) | (xs > bx1 - r))[None, :] | ((ys < by0 + r) | (ys > by1 - r))[:, None]
+    h = grid.resolution / 2  # whole cells: the robot's centre may be anywhere in a free cell
+    blocked |= ((xs - h < bx0 + r) | (xs + h > bx1 - r))[None, :] | ((ys - h < by0 + r) | (ys + h > by1 - r))[:, None]
     others = geo.Shapes.from_parts(world.static.circles, world.polygons)
     if len(others.circles) or others.n_polygons:
         free = np.flatnonzero(~blocked.ravel())
         for chunk in np.array_split(free, max(1, len(free) // 20000)):
             d = geo.distance_to_shapes(grid.cell_centres(chunk // cols, chunk % cols), others)
-            blocked.flat[chunk[d <= r]] = True
+            blocked.flat[chunk[d < r + h * math.sqrt(2.0)]] = True
     return grid_shortest_path(grid, blocked, scenario.robot.start, scenario.target.position)
 
 
