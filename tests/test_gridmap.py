@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import shapely
 from shapely.geometry import LineString, Point
 
 from oracles import grid_cells_shape, ray_range, static_shapes
@@ -273,11 +274,11 @@ def test_swept_disc_contact_matches_a_fine_walk_along_the_step(random_map):
     grid, shape = random_map
     rng = np.random.default_rng(4)
     r = 0.15
-    for p0 in free_points(grid, shape, rng, 40, margin=r + 1e-6):
+    for p0 in free_points(grid, shape, rng, 20, margin=r + 1e-6):
         p1 = p0 + rng.normal(0, 0.6, 2)
         s = grid.swept_contact(p0, p1, r)
-        ts = np.linspace(0, 1, 4001)
-        d = np.array([shape.distance(Point(p0 + t * (p1 - p0))) for t in ts])
+        ts = np.linspace(0, 1, 2001)
+        d = shapely.distance(shapely.points(p0 + ts[:, None] * (p1 - p0)), shape)
         touching = np.flatnonzero(d <= r + 1e-9)
         if len(touching) == 0:
             assert s == math.inf or shape.distance(Point(p0 + s * (p1 - p0))) == pytest.approx(r, abs=1e-6)

@@ -167,7 +167,7 @@ def _cast_rays(occ, res, ox, oy, px, py, angles, max_range, out):  # pragma: no 
                     break
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@numba.njit(cache=True, nogil=True)
 def _box_distance(px, py, x0, y0, x1, y1):  # pragma: no cover - compiled
     """Distance from a point to an axis-aligned box (0 inside)."""
     ddx = max(x0 - px, 0.0, px - x1)
@@ -224,7 +224,7 @@ def _signed_distances(occ, res, ox, oy, points, out):  # pragma: no cover - comp
             out[n] = _distance_to(occ, res, ox, oy, px, py, True)
 
 
-@numba.njit(cache=True, nogil=True, inline="always")
+@numba.njit(cache=True, nogil=True)
 def _slab_entry(px, py, dx, dy, x0, y0, x1, y1):  # pragma: no cover - compiled
     """First s >= 0 at which p + s·d is inside the box, inf if never (the slab test)."""
     t0, t1 = 0.0, math.inf
@@ -572,34 +572,40 @@ MAX_CORNERS = 4000  # beyond this many corners the O(n²) visibility graph gives
 
 
 @numba.njit(cache=True, nogil=True)
-def _visible_pairs(blocked, nodes):  # pragma: no cover - compiled
-    """The pairs (i < j) of nodes (n, 2) (cell units) in line of sight of each other."""
+def _visible_pairs(blocked, nodes, kind):  # pragma: no cover - compiled
+    """The pairs (i < j) of nodes (n, 2) (cell units) in line of sight, tangent at both corners.
+
+    ``kind`` is +1 at a corner whose blocked cell lies south-west or north-east of it, -1 for
+    south-east or north-west, 0 for the start and the goal: a shortest path through a corner
+    leaves it along a line that keeps the corner's blocked cell on one side (ux·uy·kind <= 0).
+    """
     ii, jj = [], []
     for a in range(nodes.shape[0]):
         for b in range(a + 1, nodes.shape[0]):
+            uxy = (nodes[b, 0] - nodes[a, 0]) * (nodes[b, 1] - nodes[a, 1])
+            if uxy * kind[a] > 1e-9 or uxy * kind[b] > 1e-9:
+                continue
             if _line_of_sight(blocked, nodes[a, 0], nodes[a, 1], nodes[b, 0], nodes[b, 1]):
                 ii.append(a)
                 jj.append(b)
     return np.array(ii, dtype=np.int64), np.array(jj, dtype=np.int64)
 
 
-def _corners(blocked: np.ndarray) -> np.ndarray:
-    """Convex corners of the blocked cells (x, y in cell units), each nudged into the free cell facing it.
+def _corners(blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Convex corners of the blocked cells (x, y in cell units) nudged into the free cell facing them, and their kind.
 
-    A grid vertex is a convex corner when exactly one of its four cells is blocked, or two diagonal
-    ones are (then it is a corner for both free cells); a shortest path bends only there.
+    A grid vertex is a convex corner when exactly one of its four cells is blocked; a shortest path
+    through the free cells bends only there. The kind is +1 when the blocked cell lies south-west
+    or north-east of the vertex, -1 otherwise (see ``_visible_pairs``).
     """
     pad = np.pad(blocked, 1, constant_values=True)  # outside the grid counts as blocked
     q = (pad[:-1, :-1], pad[:-1, 1:], pad[1:, :-1], pad[1:, 1:])  # quadrants around vertex (i, j): SW SE NW NE
-    count = sum(c.astype(np.int8) for c in q)
-    out = []
+    out, kinds = [], []
     for k, (dx, dy) in enumerate(((-1, -1), (1, -1), (-1, 1), (1, 1))):  # a free quadrant facing a blocked one
-        opposite = q[3 - k]
-        sides = q[k ^ 1] | q[k ^ 2]
-        mask = ~q[k] & opposite & ~sides & ((count == 1) | (count == 2))
-        i, j = np.nonzero(mask)
+        i, j = np.nonzero(~q[k] & q[3 - k] & ~q[k ^ 1] & ~q[k ^ 2])
         out.append(np.column_stack((j + dx * CORNER_OFFSET, i + dy * CORNER_OFFSET)))
-    return np.concatenate(out)
+        kinds.append(np.full(len(i), dx * dy, dtype=np.int64))
+    return np.concatenate(out), np.concatenate(kinds)
 
 
 def grid_shortest_path(grid: OccupancyGrid, blocked: np.ndarray, start, goal) -> np.ndarray | None:
@@ -621,12 +627,12 @@ def grid_shortest_path(grid: OccupancyGrid, blocked: np.ndarray, start, goal) ->
     blocked[si, sj] = blocked[gi, gj] = False  # the start and the target are validated clear of obstacles
     x0, y0 = grid.origin
     ends = (np.array([start, goal], dtype=float) - (x0, y0)) / grid.resolution  # in cell units
-    corners = _corners(blocked)
+    corners, kinds = _corners(blocked)
     if _line_of_sight(blocked, *ends[0], *ends[1]):
         nodes, route = ends, [0, 1]
     elif len(corners) <= MAX_CORNERS:
         nodes = np.vstack((ends, corners))
-        i, j = _visible_pairs(blocked, nodes)
+        i, j = _visible_pairs(blocked, nodes, np.concatenate(([0, 0], kinds)))
         w = np.hypot(*(nodes[i] - nodes[j]).T)
         graph = coo_matrix((w, (i, j)), shape=(len(nodes), len(nodes))).tocsr()
         dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
