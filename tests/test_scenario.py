@@ -108,7 +108,7 @@ def test_unknown_builtin_name_suggests_the_closest():
     with pytest.raises(ScenarioError) as info:
         load_scenario("paper-mapp2")
     assert str(info.value) == "paper-mapp2: no such built-in scenario or file (did you mean 'paper-map2'?)"
-    with pytest.raises(ScenarioError, match=r"expected one of: paper-dynamic-obstacles, "):
+    with pytest.raises(ScenarioError, match=r"expected one of: (\S+, )*paper-dynamic-obstacles, "):
         load_scenario("zzz")
 
 
@@ -263,7 +263,7 @@ def test_builtin_round_trips_through_dump(name):
 # ---------------------------------------------------------------------------------------- built-ins
 def test_the_seven_builtins_are_listed_with_one_line_descriptions():
     listed = builtin_scenarios()
-    assert [n for n, _ in listed] == sorted(PAPER)
+    assert [n for n, _ in listed if n.startswith("paper-")] == sorted(PAPER)  # and office-floor (test_gridmap.py)
     for name, desc in listed:
         assert desc and "\n" not in desc and load_scenario(name).description == desc
 

@@ -116,6 +116,16 @@ class OccupancyGrid:
 
 # ---------------------------------------------------------------------------------------------- kernels
 @numba.njit(cache=True, nogil=True)
+def _dda_axis(g, d, cell):  # pragma: no cover - compiled
+    """One axis of the cell walk from coordinate ``g`` (in cell ``cell``) along ``d``: step, t per cell, t to the next line."""
+    if d > 0.0:
+        return 1, 1.0 / d, (cell + 1 - g) / d
+    if d < 0.0:
+        return -1, -1.0 / d, (cell - g) / d
+    return 0, math.inf, math.inf
+
+
+@numba.njit(cache=True, nogil=True)
 def _cast_rays(occ, res, ox, oy, px, py, angles, max_range, out):  # pragma: no cover - compiled
     """Amanatides-Woo traversal of each ray over the grid; writes the range of each ray to ``out``."""
     rows, cols = occ.shape
@@ -140,18 +150,9 @@ def _cast_rays(occ, res, ox, oy, px, py, angles, max_range, out):  # pragma: no 
         x, y = gx + t0 * dx, gy + t0 * dy
         j = min(max(int(math.floor(x)), 0), cols - 1)
         i = min(max(int(math.floor(y)), 0), rows - 1)
-        if dx > 0.0:
-            sj, tdx, tmx = 1, 1.0 / dx, t0 + (j + 1 - x) / dx
-        elif dx < 0.0:
-            sj, tdx, tmx = -1, -1.0 / dx, t0 + (j - x) / dx
-        else:
-            sj, tdx, tmx = 0, math.inf, math.inf
-        if dy > 0.0:
-            si, tdy, tmy = 1, 1.0 / dy, t0 + (i + 1 - y) / dy
-        elif dy < 0.0:
-            si, tdy, tmy = -1, -1.0 / dy, t0 + (i - y) / dy
-        else:
-            si, tdy, tmy = 0, math.inf, math.inf
+        sj, tdx, tmx = _dda_axis(x, dx, j)
+        si, tdy, tmy = _dda_axis(y, dy, i)
+        tmx, tmy = tmx + t0, tmy + t0
         t = t0
         while t < t1:
             if occ[i, j]:
@@ -298,19 +299,8 @@ def _line_of_sight(blocked, ax, ay, bx, by):  # pragma: no cover - compiled
     rows, cols = blocked.shape
     i, j = int(math.floor(ay)), int(math.floor(ax))
     gi, gj = int(math.floor(by)), int(math.floor(bx))
-    dx, dy = bx - ax, by - ay
-    if dx > 0.0:
-        sj, tdx, tmx = 1, 1.0 / dx, (j + 1 - ax) / dx
-    elif dx < 0.0:
-        sj, tdx, tmx = -1, -1.0 / dx, (j - ax) / dx
-    else:
-        sj, tdx, tmx = 0, math.inf, math.inf
-    if dy > 0.0:
-        si, tdy, tmy = 1, 1.0 / dy, (i + 1 - ay) / dy
-    elif dy < 0.0:
-        si, tdy, tmy = -1, -1.0 / dy, (i - ay) / dy
-    else:
-        si, tdy, tmy = 0, math.inf, math.inf
+    sj, tdx, tmx = _dda_axis(ax, bx - ax, j)
+    si, tdy, tmy = _dda_axis(ay, by - ay, i)
     while True:
         if i < 0 or i >= rows or j < 0 or j >= cols or blocked[i, j]:
             return False

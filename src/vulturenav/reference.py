@@ -7,7 +7,8 @@ straight edges and round corners, grown circles are round: every arc is replaced
 the true optimum only on the arcs it wraps, by at most 1/cos(π/(4·quad_segs)) − 1 (0.05 % at
 the default 16 segments per quarter circle). The visibility graph joins the start, the target
 and the reflex corners of the free space; networkx finds the shortest route. Results are cached
-per static map (bounds, radius, start, target, static obstacles).
+per static map (bounds, radius, start, target, static obstacles). A scenario with an occupancy
+grid is searched on its cells instead (gridmap.grid_reference; docs/scenarios.md says how close).
 """
 
 from __future__ import annotations
