@@ -162,6 +162,13 @@ def test_bad_map_server_inputs_are_one_line_naming_the_file_and_field(tmp_path, 
     assert "\n" not in text and text.startswith(f"{scen}: {field}: ") and needle in text, text
 
 
+def test_an_image_that_is_not_an_image_is_one_line(tmp_path):
+    write_map_yaml(tmp_path, image_of(np.zeros((30, 30), bool)))
+    (tmp_path / "map.pgm").write_bytes(b"P5 this is not a picture")
+    with pytest.raises(ScenarioError, match=r"obstacles\[0\]\.file: .*map\.yaml: image: cannot read map\.pgm as an image"):
+        load_scenario(write_scenario(tmp_path, {"type": "occupancy_grid", "file": "map.yaml"}))
+
+
 @pytest.mark.parametrize("rows, needle", [
     (["...", "..x", "..."], "line 6: unknown terrain 'x' at column 3"),
     (["...", "..", "..."], "line 6: a row of 2 characters, but width is 3"),
@@ -409,6 +416,14 @@ def test_plots_and_the_html_replay_draw_the_grid_as_one_image(small_map, tmp_pat
     ax = fig.axes[0]
     assert len(ax.images) == 1 and ax.images[0].get_array().shape == (80, 120)
     assert len(ax.patches) < 20  # no patch per cell
+    from vulturenav.viz.animate import SceneRenderer
+
+    renderer = SceneRenderer(World(scen, 0))
+    assert len(renderer.ax.images) == 1
+    import matplotlib.pyplot as plt
+
+    plt.close(renderer.fig)
+    plt.close(fig)
     grid = replay_data(ep, scen)["grid"]
     assert grid["extent"] == [0.0, 0.0, 6.0, 4.0]
     png = Image.open(io.BytesIO(base64.b64decode(grid["png"].split(",", 1)[1])))
