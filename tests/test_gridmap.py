@@ -378,6 +378,12 @@ def small_map(tmp_path):
     return write_map_yaml(tmp_path, image_of(occ), res=0.05)
 
 
+def test_a_map_file_given_as_a_scenario_says_how_to_run_it(small_map, tmp_path):
+    for path in (small_map, write_movingai(tmp_path / "m.map", ["..", ".."])):
+        with pytest.raises(ScenarioError, match=r"an occupancy-grid map, not a scenario: run it with --start X,Y"):
+            load_scenario(path)
+
+
 def test_scenario_from_map_uses_the_grid_extent_and_scenario_defaults(small_map):
     scen = scenario_from_map(small_map, (0.5, 2.0), (5.5, 2.0), robot={"radius": 0.3}, world={"max_steps": 50})
     assert scen.world.bounds == (0.0, 0.0, 6.0, 4.0) and scen.robot.radius == 0.3 and scen.world.max_steps == 50

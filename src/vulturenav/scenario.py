@@ -675,7 +675,11 @@ def _load_file(path: Path, label: str) -> Scenario:
         raise ScenarioError(label, "", "not a text file (not UTF-8), so not YAML or JSON") from None
     except OSError as e:
         raise ScenarioError(label, "", f"cannot read the file ({e.strerror or e})") from None
-    data = _parse_text(text, label, as_json=path.suffix.lower() == ".json")
+    is_map = path.suffix.lower() == ".map"  # a MovingAI grid, or (below) a map_server YAML: not scenarios
+    data = None if is_map else _parse_text(text, label, as_json=path.suffix.lower() == ".json")
+    if is_map or (isinstance(data, dict) and "image" in data and "world" not in data):
+        raise ScenarioError(label, "", "an occupancy-grid map, not a scenario: run it with --start X,Y --goal X,Y "
+                            "(scenario_from_map), or name it in an occupancy_grid obstacle")
     data = _grid_files_beside(data, path.parent)
     if isinstance(data, dict) and "name" not in data:
         data = {"name": path.stem, **data}
