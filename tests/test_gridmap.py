@@ -402,6 +402,8 @@ def test_every_planner_runs_unchanged_on_a_grid_map(small_map):
     outcomes = {}
     for name, _ in available():
         planner = make_planner(name, {"iterations": 5} if name in ("avoa", "apso", "pso", "gwo", "wdo") else None)
+        if not type(planner).__module__.startswith("vulturenav."):
+            continue  # a planner another test registered
         ep = simulate(scen, planner, seed=0, max_steps=15)
         assert ep.steps >= 1 and np.isfinite(ep.clearance).all()
         outcomes[name] = ep.outcome

@@ -11,8 +11,9 @@ Kernels (numba, compiled on first use and cached on disk):
     once the ring is farther than the best distance so far (exact);
   * swept-disc contact: the first time a disc moving along a segment touches an occupied square
     (the square grown by r is two rectangles and four corner discs);
-  * the reference path: Lazy Theta* (any-angle A*) on cell centres with exact lengths, then string
-    pulling by line of sight (docs/scenarios.md, "Occupancy grids", says how far from the optimum it is).
+  * the reference path: a visibility graph over the convex corners of the cells blocked for the
+    robot's disc (lines of sight by the same cell walk), Lazy Theta* when there are very many
+    corners (docs/scenarios.md, "The reference path on a grid", says how far from the optimum).
 
 Images are read with Pillow (a matplotlib dependency). Loaded grids are cached per file version.
 """
