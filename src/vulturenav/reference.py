@@ -7,7 +7,8 @@ straight edges and round corners, grown circles are round: every arc is replaced
 the true optimum only on the arcs it wraps, by at most 1/cos(π/(4·quad_segs)) − 1 (0.05 % at
 the default 16 segments per quarter circle). The visibility graph joins the start, the target
 and the reflex corners of the free space; networkx finds the shortest route. Results are cached
-per static map (bounds, radius, start, target, static obstacles).
+per static map (bounds, radius, start, target, static obstacles). A scenario with an occupancy
+grid is searched on its cells instead (gridmap.grid_reference; docs/scenarios.md says how close).
 """
 
 from __future__ import annotations
@@ -109,6 +110,11 @@ def _compute(scenario: sc.Scenario, seed: int, quad_segs: int) -> ReferencePath:
 
     start, goal = tuple(map(float, scenario.robot.start)), tuple(map(float, scenario.target.position))
     unreachable = ReferencePath(math.inf, np.zeros((0, 2)))
+    if any(o.type == "occupancy_grid" for o in scenario.obstacles):  # A* on the grid (gridmap.py)
+        from vulturenav.gridmap import grid_reference
+
+        points = grid_reference(scenario, seed)
+        return unreachable if points is None else ReferencePath(float(np.hypot(*np.diff(points, axis=0).T).sum()), points)
     free = free_space(scenario, seed, quad_segs)
     parts = list(getattr(free, "geoms", [free]))
     home = next((p for p in parts if p.covers(Point(start))), None)

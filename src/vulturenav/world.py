@@ -98,7 +98,7 @@ class World:
     # ----------------------------------------------------------------------------- building
     def _build_obstacles(self) -> None:
         """Split the scenario's obstacles into static shapes and moving discs; draw random circles."""
-        static_circles, polygons, moving = [], [], []
+        static_circles, polygons, moving, grid = [], [], [], None
         sources = ([], [], [])  # index in scenario.obstacles of each static circle, polygon and mover
         for index, ob in enumerate(self.scenario.obstacles):
             counts = len(static_circles), len(polygons), len(moving)
@@ -109,6 +109,10 @@ class World:
                 polygons.append(np.array(ob.points, dtype=float))
             elif ob.type == "wall":
                 polygons.append(geo.wall_polygon(ob.start, ob.end, ob.thickness))
+            elif ob.type == "occupancy_grid":  # at most one per scenario (validated); loaded once, cached
+                from vulturenav.gridmap import load_obstacle
+
+                grid = load_obstacle(ob)
             elif ob.type == "random_circles":
                 for c, rad, vel in self._draw_random_circles(ob, index):
                     if np.any(vel):
@@ -118,7 +122,7 @@ class World:
             for src, parts, n in zip(sources, (static_circles, polygons, moving), counts):
                 src.extend([index] * (len(parts) - n))
         self._circle_source, self._polygon_source, self._mover_source = (np.array(s, dtype=int) for s in sources)
-        self.static = geo.Shapes.from_parts(static_circles, polygons)
+        self.static = geo.Shapes.from_parts(static_circles, polygons, grid)
         self.movers = _Movers(moving, self.bounds, self.rng)
         self._moving = np.column_stack((self.movers.positions(), self.movers.radius))
         self.polygons = polygons
@@ -308,6 +312,10 @@ class World:
             j = int(np.argmin(dist))
             if dist[j] < best:
                 best, index = dist[j], int(self._polygon_source[self.static.owner[j]])
+        if self.static.grid is not None:
+            gap = float(self.static.grid.signed_distance(point)[0])
+            if gap < best:
+                best, index = gap, next(i for i, ob in enumerate(self.scenario.obstacles) if ob.type == "occupancy_grid")
         return index if best <= self.radius + 1e-6 else None  # a kind of static shape not listed here
 
     def _bounds_side(self, point) -> str:
