@@ -251,3 +251,23 @@ def test_sweep_outputs_are_checked_before_anything_runs(tmp_path):
     assert_one_line_error(run("reproduce", "--out", str(a_file)), "--out", "not a folder")
     assert_one_line_error(run("report", str(tmp_path / "r.sqlite"), "--out", str(a_file / "sub")), "--out", "not a folder")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]
+
+
+def test_run_takes_an_occupancy_grid_map_with_start_and_goal(tmp_path):
+    rows = ["." * 40] * 20
+    rows[10] = "." * 18 + "@" * 4 + "." * 18  # a block between start and goal
+    (tmp_path / "room.map").write_text("type octile\nheight 20\nwidth 40\nmap\n" + "\n".join(rows) + "\n")
+    res = run("run", str(tmp_path / "room.map"), "--start", "1,5", "--goal", "3,5", "--planner", "straight",
+              "--max-steps", "50")
+    assert res.exit_code == 0, res.output
+    assert "reached" in res.output
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--start", "1,5"], "--start and --goal go together"),
+    (["--start", "1;5", "--goal", "3,5"], "--start '1;5'"),
+    (["--start", "inf,5", "--goal", "3,5"], "--start 'inf,5'"),
+])
+def test_bad_start_or_goal_of_a_map_is_one_line(tmp_path, args, needle):
+    (tmp_path / "room.map").write_text("type octile\nheight 2\nwidth 2\nmap\n..\n..\n")
+    assert_one_line_error(run("run", str(tmp_path / "room.map"), *args), needle)

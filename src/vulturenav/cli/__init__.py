@@ -26,6 +26,7 @@ from vulturenav.cli._common import (
     check_output,
     console,
     fail,
+    parse_point,
     reported,
     writing,
 )
@@ -75,7 +76,10 @@ def planners_cmd() -> None:
 
 
 def run_cmd(
-    scenario: str = typer.Argument(..., help="A built-in scenario name (see `vulturenav scenarios`) or a YAML/JSON file."),
+    scenario: str = typer.Argument(..., help="A built-in scenario name (see `vulturenav scenarios`), a YAML/JSON "
+                                   "scenario file, or with --start/--goal an occupancy-grid map (map_server YAML, MovingAI .map)."),
+    start: Optional[str] = typer.Option(None, "--start", help="With a map file: the robot's start X,Y (m)."),
+    goal: Optional[str] = typer.Option(None, "--goal", help="With a map file: the target X,Y (m)."),
     planner: Optional[str] = typer.Option(None, "--planner", "-p", help="Planner name (see `vulturenav planners`); default avoa."),
     seed: int = typer.Option(0, "--seed", "-s", min=0, help="Episode seed (>= 0): the same seed gives the same episode."),
     set_: List[str] = typer.Option([], "--set", help="Planner option KEY=VALUE (repeatable), e.g. --set alpha2=5."),
@@ -90,14 +94,17 @@ def run_cmd(
     html: Optional[Path] = typer.Option(None, "--html", help="Write a self-contained HTML replay (plays offline in a browser)."),
 ) -> None:
     """Run one episode and print a short summary (every input and output is checked first)."""
-    from vulturenav.scenario import load_scenario
+    from vulturenav.scenario import load_scenario, scenario_from_map
     from vulturenav.sim import simulate
 
+    start_xy, goal_xy = parse_point(start, "--start"), parse_point(goal, "--goal")
+    if (start_xy is None) != (goal_xy is None):
+        fail("--start and --goal go together: give both to run on a map file, or neither for a scenario")
     for path, option, suffixes in ((plot, "--plot", FIGURE_SUFFIXES), (json_out, "--json", None),
                                    (animate, "--animate", None), (html, "--html", None)):
         check_output(path, option, suffixes)
     with reported():
-        scen = load_scenario(scenario)
+        scen = load_scenario(scenario) if start_xy is None else scenario_from_map(scenario, start_xy, goal_xy)
         plan = build_planner(planner, set_, config)
         if animate is not None:
             from vulturenav.viz.animate import check_animation

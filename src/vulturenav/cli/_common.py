@@ -7,6 +7,7 @@ run), 130 interrupted. Anything else is a bug and keeps its traceback.
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import re
 from pathlib import Path
@@ -152,3 +153,17 @@ def safe_file_name(text: str) -> str:
 def split_list(values: list[str]) -> list[str]:
     """Repeatable options that also take comma-separated values: ``-p a,b -p c`` -> [a, b, c]."""
     return [v for item in values for v in item.split(",") if v]
+
+
+def parse_point(text: str | None, option: str) -> tuple[float, float] | None:
+    """``"x,y"`` as two finite floats (None stays None); a malformed point is one line and exit 2."""
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        x, y = (float(v) for v in parts) if len(parts) == 2 else (math.nan, math.nan)
+    except ValueError:
+        x = y = math.nan
+    if not (math.isfinite(x) and math.isfinite(y)):
+        fail(f"{option} {text!r}: expected two finite numbers X,Y, e.g. {option} 1.5,2")
+    return x, y
