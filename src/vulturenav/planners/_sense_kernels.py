@@ -47,7 +47,7 @@ def _cell(x, x0, inv, lo, hi):
 
 @_jit
 def track(points, beams, seam_close, gap, grid, hit, x0, y0, inv, hix, hiy, ny,
-          prev_c, prev_v, dt, gate, smoothing, speed_threshold, persistence):
+          prev_c, prev_v, dt, gate, smoothing, speed_threshold, persistence, associate):
     """Tracker.update for n > 0 points: (outcome, labels, centroids, velocity, moving, point_moving).
 
     ``seam_close``: the scan is a full circle, its first and last hits are on its first and last
@@ -110,7 +110,10 @@ def track(points, beams, seam_close, gap, grid, hit, x0, y0, inv, hix, hiy, ny,
         cent[c, 1] = cent[c, 1] / fc
     vel = np.zeros((k, 2))
     moving = np.zeros(k, dtype=np.bool_)
-    m = prev_c.shape[0]
+    m = prev_c.shape[0] if associate else 0
+    if not associate:  # the paper's test alone: not where hits were = moving
+        for c in range(k):
+            moving[c] = candidate[c]
     if m:
         for c in range(k):
             j = 0

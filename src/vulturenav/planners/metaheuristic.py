@@ -68,8 +68,11 @@ class MetaheuristicOptions(PlannerOptions):
     clearance_cap: float = Field(1.5, gt=0, description="dRO saturates here (m): farther points do not matter")
     safety_margin: float = Field(0.1, ge=0, description="clearance (m) kept beyond the robot's radius in the feasibility test")
     horizon: int = Field(2, ge=1, description="steps over which moving obstacles are checked for contact")
-    intercept: bool = Field(False, description="aim at the predicted interception point of a moving target")
-    escape: Literal["map", "none"] = Field("map", description="local-minimum escape: 'map' (free-space-assumption path) or 'none' (the paper's bare method)")
+    memory: bool = Field(True, description="layer: remember static points (grid with carving); off = the current scan's points only")
+    feasibility: bool = Field(True, description="layer: swept-step, bounds and moving-contact filter with the fallback fan and stop/turn")
+    tracking: bool = Field(True, description="layer: associate clusters, estimate velocities, predict moving points; off = the paper's static/moving test only")
+    intercept: bool = Field(False, description="layer: aim at the predicted interception point of a moving target")
+    escape: Literal["map", "none"] = Field("map", description="layer: local-minimum escape: 'map' (free-space-assumption path) or 'none'")
     stall_steps: int = Field(16, ge=1, description="steps without progress that count as trapped")
     stall_gain: float = Field(0.25, ge=0, description="progress (m) that resets the stall counter")
     leave_gain: float = Field(0.5, ge=0, description="leave escape when this much closer (m) than when trapped")
@@ -162,8 +165,9 @@ class MetaheuristicPlanner(Planner):
         self.tracker = Tracker(
             task.bounds, task.dt, gap=max(0.6, 4.0 * noise), history_cell=max(0.15, 1.5 * noise),
             gate=2.0 * task.speed * task.dt + 0.5, speed_threshold=0.25 * task.speed, pad=pad,
-            compiled=self.compiled)
+            compiled=self.compiled, associate=self.options.tracking)
         self.carve_margin = 0.2 + 3.0 * noise
+        self.keep_memory = self.options.memory or self.options.escape == "map"  # the escape plans on it
         self.full_circle = task.sensor.fov_deg >= 360.0
         # _sense's own array work in numba kernels too, the same bits (_sense_kernels.py)
         self._kernels_sense = sense_kernels() if self.compiled else None
@@ -203,7 +207,7 @@ class MetaheuristicPlanner(Planner):
                     return Command(heading=obs.heading, speed=0.0, give_up=True,
                                    info={"mode": "gave_up", "path": self.escape.guidance.path})
                 goal, mode = sub, "escape"
-        near_bounds = self._near_bounds(p)
+        near_bounds = o.feasibility and self._near_bounds(p)
         if not len(static_pts) and not len(mov_pts) and not near_bounds:
             d = goal - p
             info = {"mode": "straight", "goal": goal, "escape": mode == "escape"} if o.record else None
@@ -228,13 +232,22 @@ class MetaheuristicPlanner(Planner):
             moving = cl.point_moving
             any_moving = moving.any()
             self._seen = pts[~moving] if any_moving else pts
-            self.memory.add(self._seen, obs.step)
+            if self.keep_memory:
+                self.memory.add(self._seen, obs.step)
         else:
             self._seen = np.zeros((0, 2))
             self.tracker.update(np.zeros((0, 2)), beams, len(obs.angles), self.full_circle)
-        mem, cells = self.memory.query(p, self.reach, obs.step)
+        mem, cells = self.memory.query(p, self.reach, obs.step) if self.keep_memory else (self._seen, None)
         self._rel = None
-        if len(mem) and kern is not None:  # carve and keep as below, in one compiled call
+        if not self.options.memory:  # the cost sees this scan's static points only (the memory serves the escape)
+            mem, cells = self._seen, None
+            if len(mem):
+                rel = mem - p
+                rho2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
+                keep = rho2 < self.reach * self.reach
+                mem, rel, rho2 = mem[keep], rel[keep], rho2[keep]
+                self._rel = (mem, rel, rho2)
+        elif len(mem) and kern is not None:  # carve and keep as below, in one compiled call
             rel = mem - p
             cut_cells, mem, rel, rho2 = kern.carve_keep(
                 mem, cells, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1], obs.ranges,
@@ -253,7 +266,7 @@ class MetaheuristicPlanner(Planner):
             self._rel = (mem, rel, dist * dist)  # reused by _context for these very points
         mpts = pts[moving] if any_moving else np.zeros((0, 2))
         mvel = cl.velocity[cl.labels[moving]] if any_moving else np.zeros((0, 2))
-        if not self.full_circle:
+        if not self.full_circle and self.options.tracking:
             mpts, mvel = self._coast(obs, mpts, mvel)
         if len(mpts):
             d = mpts - p
@@ -325,14 +338,15 @@ class MetaheuristicPlanner(Planner):
         a1sq = o.alpha1 * o.alpha1
         r_last = a1sq * (float(g @ g) + s * s)
         ctx.mov, ctx.horizon = None, float(o.horizon)
+        near2 = (s + self.r_eff) ** 2 if o.feasibility else 0.0  # no swept-step test without the layer
         if self.compiled:  # the same arrays, bit for bit, in one compiled call (_cost_kernel.py)
             ctx.B, ctx.R, ctx.K, rows, mn = self._kernels_cost.context_arrays(
-                d, rho2, mov_pts, mov_vel, p, g, self.task.dt, s, (s + self.r_eff) ** 2, a1sq,
+                d, rho2, mov_pts, mov_vel, p, g, self.task.dt, s, near2, a1sq,
                 self.r_eff * self.r_eff, r_last)
-            if len(mov_pts):
+            if len(mov_pts) and o.feasibility:
                 ctx.mov = rows
         else:
-            mn = self._numpy_context_arrays(ctx, d, rho2, mov_pts, mov_vel, p, g, a1sq, r_last)
+            mn = self._numpy_context_arrays(ctx, d, rho2, mov_pts, mov_vel, p, g, a1sq, r_last, near2)
         ctx.m, ctx.mn, ctx.s = len(ctx.R) - 1, mn, s
         ctx.r = self.r
         ctx.lo2, ctx.hi2 = (self.r + 1e-3) ** 2, (self.r + o.clearance_cap) ** 2
@@ -345,10 +359,10 @@ class MetaheuristicPlanner(Planner):
         ctx.log = [] if o.record else None
         return ctx
 
-    def _numpy_context_arrays(self, ctx, d, rho2, mov_pts, mov_vel, p, g, a1sq, r_last) -> int:
+    def _numpy_context_arrays(self, ctx, d, rho2, mov_pts, mov_vel, p, g, a1sq, r_last, near2) -> int:
         """ctx.B, ctx.R, ctx.K and the moving points' rows with numpy; returns mn (see _context)."""
         s = self.step_len
-        near = rho2 < (s + self.r_eff) ** 2
+        near = rho2 < near2
         mn = int(np.count_nonzero(near))
         if 0 < mn < len(d):
             order = np.argsort(~near, kind="stable")
@@ -372,7 +386,7 @@ class MetaheuristicPlanner(Planner):
         tangent = np.sqrt(rho2[:mn] - thr)
         kappa = np.where(tangent <= s, tangent, (rho2[:mn] + s * s - thr) / (2.0 * s))
         ctx.K = (2.0 * s) * kappa
-        if len(mov_pts):
+        if len(mov_pts) and self.options.feasibility:
             rel = mov_pts - p
             rows = np.empty((5, len(rel)))  # relative x, y, per-step vx, vy, contact threshold
             rows[:2] = rel.T
@@ -569,27 +583,76 @@ def _resolve_optimizer(planner: str, method: str):
                              f"known: {', '.join(optim.methods())}")
 
 
-_VARIANTS = {
-    "avoa": "seed paper: Eq. 5 heading optimised by AVOA (Abdollahzadeh et al. 2021) each step",
-    "apso": "Eq. 5 heading optimised by adaptive PSO (the seed paper's comparison [14])",
-    "pso": "Eq. 5 heading optimised by particle swarm optimisation",
-    "gwo": "Eq. 5 heading optimised by the grey wolf optimizer",
-    "wdo": "Eq. 5 heading optimised by wind driven optimization",
-    "grid": "Eq. 5 heading by exhaustive sampling at the same number of evaluations (reference)",
-}
+@register("avoa")
+class AVOAPlanner(MetaheuristicPlanner):
+    """Eq. 5 heading optimised by AVOA (Abdollahzadeh et al. 2021) each step, with our layers (seed paper)."""
+
+    name = "avoa"
+    method = "avoa"
+    description = "seed paper's Eq. 5 heading by AVOA each step, with our layers (memory, feasibility, tracking, escape)"
 
 
-def _make_variant(method: str, description: str) -> type[MetaheuristicPlanner]:
-    """A registered subclass of MetaheuristicPlanner using optimizer ``method``."""
-    cls = type(f"{method.upper()}Planner", (MetaheuristicPlanner,),
-               {"name": method, "method": method, "description": description,
-                "__doc__": description[0].upper() + description[1:] + "."})
-    return register(method)(cls)
+@register("apso")
+class APSOPlanner(MetaheuristicPlanner):
+    """Eq. 5 heading optimised by adaptive PSO (the seed paper's comparison [14])."""
+
+    name = "apso"
+    method = "apso"
+    description = "Eq. 5 heading optimised by adaptive PSO (the seed paper's comparison [14])"
 
 
-AVOAPlanner = _make_variant("avoa", _VARIANTS["avoa"])
-APSOPlanner = _make_variant("apso", _VARIANTS["apso"])
-PSOPlanner = _make_variant("pso", _VARIANTS["pso"])
-GWOPlanner = _make_variant("gwo", _VARIANTS["gwo"])
-WDOPlanner = _make_variant("wdo", _VARIANTS["wdo"])
-GridPlanner = _make_variant("grid", _VARIANTS["grid"])
+@register("pso")
+class PSOPlanner(MetaheuristicPlanner):
+    """Eq. 5 heading optimised by particle swarm optimisation."""
+
+    name = "pso"
+    method = "pso"
+    description = "Eq. 5 heading optimised by particle swarm optimisation"
+
+
+@register("gwo")
+class GWOPlanner(MetaheuristicPlanner):
+    """Eq. 5 heading optimised by the grey wolf optimizer."""
+
+    name = "gwo"
+    method = "gwo"
+    description = "Eq. 5 heading optimised by the grey wolf optimizer"
+
+
+@register("wdo")
+class WDOPlanner(MetaheuristicPlanner):
+    """Eq. 5 heading optimised by wind driven optimization."""
+
+    name = "wdo"
+    method = "wdo"
+    description = "Eq. 5 heading optimised by wind driven optimization"
+
+
+@register("grid")
+class GridPlanner(MetaheuristicPlanner):
+    """Eq. 5 heading by exhaustive sampling at the same number of evaluations (reference)."""
+
+    name = "grid"
+    method = "grid"
+    description = "Eq. 5 heading by exhaustive sampling at the same number of evaluations (reference)"
+
+
+class PaperOptions(MetaheuristicOptions):
+    """``avoa``'s options with every layer the seed paper does not describe off and Table 1's preset."""
+
+    preset: Literal["default", "paper"] = Field("paper", description="'paper' = Table 1: 10 agents, 10 iterations, θ in [-5, 5] rad")
+    memory: bool = Field(False, description="layer (not in the paper): remember static points")
+    feasibility: bool = Field(False, description="layer (not in the paper): swept-step, bounds and moving-contact filter")
+    tracking: bool = Field(False, description="layer (not in the paper): cluster association, velocities, prediction")
+    intercept: bool = Field(False, description="layer (not in the paper): aim at a moving target's interception point")
+    escape: Literal["map", "none"] = Field("none", description="layer (not in the paper): local-minimum escape")
+
+
+@register("avoa-paper")
+class AVOAPaperPlanner(MetaheuristicPlanner):
+    """The seed paper's method as published (Sec. 4, Fig. 5, Table 1): ``avoa`` with every layer off."""
+
+    name = "avoa-paper"
+    method = "avoa"
+    description = "seed paper's method as published (Sec. 4, Fig. 5, Table 1): avoa with every added layer off"
+    Options = PaperOptions

@@ -106,12 +106,14 @@ class Tracker:
 
     def __init__(self, bounds, dt: float, gap: float, history_cell: float, gate: float,
                  speed_threshold: float, persistence: float = 0.5, smoothing: float = 0.5, pad: float = 6.0,
-                 compiled: bool = False):
+                 compiled: bool = False, associate: bool = True):
         self.dt, self.gap, self.gate = float(dt), float(gap), float(gate)
         self.speed_threshold, self.persistence, self.smoothing = speed_threshold, persistence, smoothing
         self.history = HitHistory(bounds, history_cell, pad)
         self.prev_c = np.zeros((0, 2))
         self.prev_v = np.zeros((0, 2))
+        # associate=False: the paper's test alone, a cluster not where hits were is moving, velocity unknown (0)
+        self.associate = bool(associate)
         # update() runs as one numba kernel when compiled, with the same results (_sense_kernels.py)
         self._kernels = sense_kernels() if compiled else None
 
@@ -135,6 +137,8 @@ class Tracker:
         cent, _ = cluster_stats(points, labels, k)
         vel = np.zeros((k, 2))
         moving = np.zeros(k, dtype=bool)
+        if not self.associate:
+            return Clusters(labels, cent, vel, candidate, candidate[labels])
         if len(self.prev_c):
             d = np.hypot(cent[:, None, 0] - self.prev_c[None, :, 0], cent[:, None, 1] - self.prev_c[None, :, 1])
             j = d.argmin(axis=1)
@@ -158,8 +162,9 @@ class Tracker:
                           and math.dist(points[0], points[-1]) <= self.gap)
         outcome, labels, cent, vel, moving, point_moving = K.track(
             points, beam_index, seam_close, self.gap, h.grid, h.hit, h.x0, h.y0, h.inv, h.nx - 2, h.ny - 2, h.ny,
-            self.prev_c, self.prev_v, self.dt, self.gate, self.smoothing, self.speed_threshold, self.persistence)
-        if outcome == K.TRACKED:
+            self.prev_c, self.prev_v, self.dt, self.gate, self.smoothing, self.speed_threshold, self.persistence,
+            self.associate)
+        if outcome == K.TRACKED and self.associate:
             self.prev_c, self.prev_v = cent, vel
         else:
             self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))

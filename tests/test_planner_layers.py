@@ -1,0 +1,60 @@
+"""The seed paper's method as published (``avoa-paper``) and our additions as layers of ``avoa``."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vulturenav.planners import available, make_planner
+from vulturenav.sim import simulate
+
+PAPER_LAYERS_OFF = {"memory": False, "feasibility": False, "tracking": False, "intercept": False,
+                    "escape": "none", "preset": "paper"}
+
+
+def test_avoa_paper_is_registered_and_its_options_are_avoas_with_every_layer_off():
+    assert "avoa-paper" in dict(available())
+    paper = make_planner("avoa-paper").config()
+    avoa = make_planner("avoa", PAPER_LAYERS_OFF).config()
+    assert {**paper, "planner": "avoa"} == avoa
+
+
+@pytest.mark.parametrize("scene", ("paper-map2", "paper-dynamic-obstacles"))
+def test_avoa_paper_and_avoa_with_every_layer_off_give_identical_episodes(scene):
+    a = simulate(scene, make_planner("avoa-paper"), seed=3, max_steps=150)
+    b = simulate(scene, make_planner("avoa", PAPER_LAYERS_OFF), seed=3, max_steps=150)
+    assert a.outcome == b.outcome
+    np.testing.assert_array_equal(a.trajectory, b.trajectory)
+    np.testing.assert_array_equal(a.poses, b.poses)
+    np.testing.assert_array_equal(a.commands, b.commands)
+
+
+def test_avoa_paper_reaches_the_target_on_map1():
+    assert simulate("paper-map1", make_planner("avoa-paper"), seed=0).outcome == "reached"
+
+
+@pytest.mark.parametrize("layer", ("memory", "feasibility", "tracking", "escape"))
+def test_each_layer_switches_off_on_its_own(layer):
+    off = {layer: "none" if layer == "escape" else False}
+    pl = make_planner("avoa", off)
+    cfg = pl.config()
+    for other in ("memory", "feasibility", "tracking"):
+        assert cfg[other] is (other != layer)
+    assert cfg["escape"] == ("none" if layer == "escape" else "map")
+    ep = simulate("paper-map2", pl, seed=0, max_steps=60)
+    assert len(ep.trajectory) > 1
+
+
+def test_without_feasibility_no_heading_is_penalised_and_no_fallback_runs():
+    ep = simulate("paper-map3", make_planner("avoa", {"feasibility": False}), seed=0, max_steps=120)
+    modes = {i["mode"] for i in ep.infos if i}
+    assert not any("fan" in m or m in ("stop", "turn") for m in modes), modes
+    for info in ep.infos:
+        if info and "costs" in info:
+            assert info["costs"].max() < 1e5
+
+
+def test_without_tracking_moving_points_are_not_predicted():
+    pl = make_planner("avoa", {"tracking": False})
+    simulate("paper-dynamic-obstacles", pl, seed=0, max_steps=80)
+    assert not pl.tracker.associate and len(pl.tracker.prev_c) == 0
