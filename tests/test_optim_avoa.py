@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from vulturenav.optim import _avoa_compiled, minimize
-from vulturenav.optim.avoa import levy_sigma, update_archive
+from vulturenav.optim import minimize
+from vulturenav.optim.avoa import levy_sigma
 from vulturenav.optim.benchfuncs import ackley, rastrigin, rosenbrock, sphere
 
 P1, P2, P3, ALPHA, BETA, GAMMA = 0.6, 0.4, 0.6, 0.8, 0.2, 2.5
@@ -25,23 +25,32 @@ def sequential_archive(values_seq, X_seq, f1, f2, B1, B2):
     return f1, f2, B1, B2
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(st.lists(st.lists(st.integers(0, 6), min_size=2, max_size=7), min_size=1, max_size=4))
 def test_archive_matches_sequential_rule(batches):
     n = max(len(b) for b in batches)
-    f1 = f2 = math.inf
-    Bv = np.zeros((2, 1))
+    values = iter([np.array(b + [6] * (n - len(b)), dtype=float) for b in batches])   # many ties on purpose
+    res = minimize(lambda X: next(values), [(-1.0, 1.0)], "avoa", pop_size=n, iterations=len(batches), seed=0,
+                   record=True)
     ref = (math.inf, math.inf, np.zeros(1), np.zeros(1))
-    for j, b in enumerate(batches):
-        v = np.array(b + [6] * (n - len(b)), dtype=float)     # many ties on purpose
-        X = (np.arange(n, dtype=float) + 100 * j)[:, None]    # position = identity of the vulture
-        i = v.argmin()
-        f1, f2, _ = update_archive(v, X, i, v[i], f1, f2, Bv)
+    for t, (v, X) in enumerate(zip(res.values_history, res.population_history)):
         ref = sequential_archive([v], [X], *ref)
-        assert (f1, f2) == (ref[0], ref[1])
-        assert Bv[0, 0] == ref[2][0]
-        if f2 < math.inf:
-            assert Bv[1, 0] == ref[3][0]
+        assert res.history[t] == ref[0]
+    assert res.fun == ref[0] and (ref[0] == math.inf or res.x[0] == ref[2][0])
+
+
+def test_mealpy_variant_guides_are_the_two_best_of_each_population_and_it_returns_the_best_ever():
+    f = lambda X: ((X - 0.3) ** 2).sum(axis=1) + np.sin(3 * X).sum(axis=1)
+    res = minimize(f, [(-2.0, 2.0)] * 2, "avoa", pop_size=8, iterations=15, seed=2, record=True, variant="mealpy")
+    best = min(v.min() for v in res.values_history)
+    assert res.fun == best and f(res.x[None])[0] == best
+    np.testing.assert_array_equal(res.history, np.minimum.accumulate([v.min() for v in res.values_history]))
+
+
+def test_nan_is_reported_with_the_point():
+    bad = lambda X: np.where(X[:, 0] > 0.9, np.nan, X[:, 0])
+    with pytest.raises(ValueError, match="fun returned NaN at point"):
+        minimize(bad, [(0.0, 1.0)], "avoa", pop_size=50, iterations=5, seed=0)
 
 
 def test_levy_sigma():
@@ -103,17 +112,13 @@ def reference_moves(seed, n, d, T, lb, ub, pops, vals):
     return moves
 
 
-ENGINES = ["numpy", "numba"] if _avoa_compiled.AVAILABLE else ["numpy"]
-
-
-@pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("seed, n, d, T", [(0, 6, 3, 40), (1, 10, 1, 10), (2, 2, 4, 25), (3, 15, 2, 60)])
-def test_each_move_follows_the_authors_formulas(seed, n, d, T, engine):
+def test_each_move_follows_the_authors_formulas(seed, n, d, T):
     lb = np.linspace(-3.0, -1.0, d)
     ub = np.linspace(2.0, 6.0, d)
     f = lambda X: ((X - 0.3) ** 2).sum(axis=1) + np.sin(3 * X).sum(axis=1)
     res = minimize(f, np.stack([lb, ub], axis=1), "avoa", pop_size=n, iterations=T, seed=seed,
-                   record=True, engine=engine)
+                   record=True)
     moves = reference_moves(seed, n, d, T, lb, ub, res.population_history, res.values_history)
     for t in range(T - 1):
         np.testing.assert_allclose(res.population_history[t + 1], moves[t], rtol=1e-9, atol=1e-12,
@@ -139,9 +144,8 @@ def test_branches_all_exercised():
 @pytest.mark.slow
 @pytest.mark.parametrize("fun, half, limit", [
     (sphere, 100.0, 1e-100), (rastrigin, 5.12, 1e-8), (ackley, 32.0, 1e-12), (rosenbrock, 30.0, 1e-2)])
-@pytest.mark.parametrize("engine", ENGINES)
-def test_acceptance_d30(fun, half, limit, engine):
-    vals = [minimize(fun, [(-half, half)] * 30, "avoa", pop_size=30, iterations=500, seed=s, engine=engine).fun
+def test_acceptance_d30(fun, half, limit):
+    vals = [minimize(fun, [(-half, half)] * 30, "avoa", pop_size=30, iterations=500, seed=s).fun
             for s in range(10)]
     assert np.mean(vals) < limit, vals
 

@@ -10,7 +10,7 @@ from shapely.geometry import LineString, Point, Polygon
 
 from oracles import static_shapes
 from vulturenav.planners import make_planner
-from vulturenav.planners.escape import MapGuidance, ProgressMonitor, _dilate, _disc, _grid_graph, _pool
+from vulturenav.planners.metaheuristic.escape import MapGuidance, ProgressMonitor, _dilate, _disc, _grid_graph, _pool
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 

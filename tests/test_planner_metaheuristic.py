@@ -14,7 +14,7 @@ from shapely.geometry import LineString, MultiPoint, Point, Polygon
 from vulturenav.core import Observation, SensorSpec, Task
 from vulturenav.planners import PlannerOptionError, available, make_planner
 from vulturenav.planners.metaheuristic import PENALTY, MetaheuristicPlanner
-from vulturenav.planners.tracking import Tracker, cluster_scan
+from vulturenav.planners.metaheuristic.sensing import Percept, Tracker, cluster_scan
 
 VARIANTS = ("avoa", "apso", "pso", "gwo", "wdo", "grid")
 
@@ -53,6 +53,15 @@ def with_step(obs: Observation, step: int, position=None, heading=None) -> Obser
     return Observation(step=step, t=step * 0.5, position=obs.position if position is None else np.asarray(position, float),
                        heading=obs.heading if heading is None else heading, angles=obs.angles,
                        ranges=obs.ranges, hit=obs.hit, target=obs.target)
+
+
+def percept(p, static, moving=None, velocity=None) -> Percept:
+    """A sensing result holding the given static (and moving) points."""
+    static = np.asarray(static, float).reshape(-1, 2)
+    rel = static - p
+    none = np.zeros((0, 2))
+    return Percept(static, rel, (rel * rel).sum(axis=1), none if moving is None else moving,
+                   none if velocity is None else velocity, static)
 
 
 # ----------------------------------------------------------------------------- registry and options
@@ -108,13 +117,12 @@ def test_population_cost_matches_eq5_and_the_swept_feasibility_oracle(seed):
     pts = p + rng.uniform(-2.5, 2.5, (60, 2))
     pts = pts[np.hypot(*(pts - p).T) > 0.7]  # the robot stands clear
     obs = Observation(0, 0.0, p, 0.4, np.zeros(1), np.zeros(1), np.zeros(1, bool), task.target)
-    ctx = pl._context(obs, p, task.target, pts, np.zeros((0, 2)), np.zeros((0, 2)), False)
-    fun = pl._cost_function(ctx)
+    fun = pl.cost_function(obs, task.target, percept(p, pts), False)
     offsets = np.concatenate((np.linspace(-math.pi, math.pi, 73), rng.uniform(-math.pi, math.pi, 60)))[:, None]
     costs = fun(offsets)
     o = pl.options
     for x, c in zip(offsets[:, 0], costs):
-        theta = x + ctx.base
+        theta = x + fun.context.search_origin
         ref, ok = _eq5_oracle(theta, p, task.target, 0.4, pts, 0.5, o.safety_margin,
                               (o.alpha1, o.alpha2, o.alpha3), o.clearance_cap, 0.5)
         assert (c >= PENALTY) == (not ok)
@@ -127,9 +135,8 @@ def test_bounds_make_a_heading_infeasible():
     pl.reset(task)
     p = np.array([-0.3, 5.0])  # 0.7 m from the left bound
     obs = Observation(0, 0.0, p, 0.0, np.zeros(1), np.zeros(1), np.zeros(1, bool), task.target)
-    ctx = pl._context(obs, p, task.target, np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)), True)
-    fun = pl._cost_function(ctx)
-    theta = np.array([[math.pi - ctx.base], [0.0 - ctx.base]])
+    fun = pl.cost_function(obs, task.target, percept(p, np.zeros((0, 2))), True)
+    theta = np.array([[math.pi - fun.context.search_origin], [0.0 - fun.context.search_origin]])
     c = fun(theta)
     assert c[0] >= PENALTY and c[1] < PENALTY
 
@@ -265,8 +272,7 @@ def test_a_point_already_within_the_margin_allows_moving_away_but_not_closer():
     p = np.zeros(2)
     pts = np.array([[0.55, 0.0]])  # inside r + margin (0.6), e.g. a noisy hit: the robot has not touched it
     obs = Observation(0, 0.0, p, 0.0, np.zeros(1), np.zeros(1), np.zeros(1, bool), task.target)
-    ctx = pl._context(obs, p, task.target, pts, np.zeros((0, 2)), np.zeros((0, 2)), False)
-    fun = pl._cost_function(ctx)
-    headings = np.array([[math.pi], [math.pi / 2], [0.0], [0.3]]) - ctx.base  # away, sideways, into, towards
+    fun = pl.cost_function(obs, task.target, percept(p, pts), False)
+    headings = np.array([[math.pi], [math.pi / 2], [0.0], [0.3]]) - fun.context.search_origin  # away, sideways, into, towards
     c = fun(headings)
     assert c[0] < PENALTY and c[1] < PENALTY and c[2] >= PENALTY and c[3] >= PENALTY

@@ -1,4 +1,8 @@
-"""numba kernels of the compiled AVOA engine (imported only when it runs; see _avoa_compiled)."""
+"""AVOA's moves compiled with numba: branch codes, folded coefficients, one iteration's archive update and moves.
+
+The driver is :func:`vulturenav.optim.avoa.avoa`; a compiled objective may run its own loop over
+:func:`step` (the planner's Eq. 5 does: planners/metaheuristic/cost.py).
+"""
 
 from __future__ import annotations
 
@@ -82,25 +86,46 @@ def fold(U, F, code, step, rho, phi, lb, ub, p_best1, tables, CO, G, DL, bits):
 
 @_jit
 def step(X, v, Bv, state, j, code, CO, G, DL, bits, lb, ub, tiny, move, Y):
-    """Update the two-best archive from ``v`` (the authors' rule), then move every vulture into Y.
+    """Update the two guides from ``v``, then move every vulture into Y (Eqs. 7-21).
 
-    Returns False, having changed nothing, when ``v`` holds a NaN."""
+    ``state``: (f1, f2, mealpy flag, best-ever value); ``Bv`` rows: guide 1, guide 2, best ever.
+    The authors' rule (flag 0) keeps a two-best archive; mealpy's (flag 1) takes the two best of
+    the current population and tracks the best ever apart. Returns False, having changed nothing,
+    when ``v`` holds a NaN."""
     n, d = X.shape
     for k in range(n):
         if v[k] != v[k]:
             return False
     f1 = state[0]
     f2 = state[1]
-    for k in range(n):                            # the authors' loop over vultures, literally
-        vk = v[k]
-        if vk < f1:
-            f1 = vk
+    if state[2] != 0.0:                           # mealpy: the current population's two best
+        i0 = 0
+        for k in range(1, n):
+            if v[k] < v[i0]:
+                i0 = k
+        i1 = 1 if i0 == 0 else 0
+        for k in range(n):
+            if k != i0 and v[k] < v[i1]:
+                i1 = k
+        for c in range(d):
+            Bv[0, c] = X[i0, c]
+            Bv[1, c] = X[i1, c]
+        if v[i0] < state[3]:
+            state[3] = v[i0]
             for c in range(d):
-                Bv[0, c] = X[k, c]
-        if vk > f1 and vk < f2:
-            f2 = vk
-            for c in range(d):
-                Bv[1, c] = X[k, c]
+                Bv[2, c] = X[i0, c]
+        f1, f2 = state[3], v[i1]
+    else:
+        for k in range(n):                        # the authors' loop over vultures, literally
+            vk = v[k]
+            if vk < f1:
+                f1 = vk
+                for c in range(d):
+                    Bv[0, c] = X[k, c]
+            if vk > f1 and vk < f2:
+                f2 = vk
+                for c in range(d):
+                    Bv[1, c] = X[k, c]
     state[0] = f1
     state[1] = f2
     if not move:

@@ -1,0 +1,164 @@
+"""The seed paper's Eq. 5, for a whole population of candidate headings in one compiled call.
+
+    cost(θ) = α1·dRG(p') + α2 / dRO(p') + α3·|wrap(θ − θ_ref)|            (Eq. 5)
+
+at p' = p + V·dt·(cos θ, sin θ) (Eqs. 1-2): dRG (Eq. 3) the distance from p' to the goal, dRO
+(Eq. 4) the clearance from the robot's surface at p' to the nearest obstacle point, clamped to
+[0.001, clearance_cap]. With the layer ``feasibility`` an infeasible heading costs ``PENALTY`` more
+(feasibility.py). A change to one term of Eq. 5 is made in :func:`eq5` alone.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+from vulturenav.optim.avoa_kernels import step as avoa_step
+from vulturenav.planners.metaheuristic.feasibility import PENALTY, Feasibility, infeasible
+
+_TWO_PI = 2.0 * math.pi
+_jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+
+
+class Eq5Context(NamedTuple):
+    """One step's Eq. 5, as the kernel reads it.
+
+    For a candidate's unit heading u, ``columns_sq[j] − u · columns[:, j]`` is ``|q_j − p'|²`` for
+    every obstacle point q_j (the static points within one step first, then the other static
+    points, then the moving points predicted one step ahead) and, in the last column, α1²·dRG².
+    """
+
+    columns: np.ndarray  # (2, m + 1): 2·s·(q − p) per point; last 2·s·α1²·(goal − p)
+    columns_sq: np.ndarray  # (m + 1,): |q − p|² + s²; last α1²·(|goal − p|² + s²)
+    n_obstacles: int  # m
+    search_origin: float  # the optimised variable x is the heading θ = x + search_origin
+    heading_ref: float  # θ_ref − π: Eq. 5's |wrap(θ − θ_ref)| = |(θ − heading_ref) mod 2π − π|
+    robot_radius: float
+    clearance_floor_sq: float  # (r + 0.001)²: dRO ≥ 0.001
+    clearance_cap_sq: float  # (r + clearance_cap)²: dRO ≤ clearance_cap
+    alpha2: float
+    alpha3: float
+    no_obstacle_term: float  # α2 / clearance_cap, the dRO term with no point in reach
+
+
+@_jit
+def columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s, a1sq):
+    """Eq5Context's (columns, columns_sq): static offsets ``d`` (those with rho2 < near_sq first, in order),
+    moving points predicted one step ahead, the goal offset ``g`` scaled by α1²."""
+    nd = d.shape[0]
+    k = mov_pts.shape[0]
+    cols = nd + k + 1
+    B = np.empty((2, cols))
+    R = np.empty(cols)
+    s2 = 2.0 * s
+    ss = s * s
+    mn = 0
+    for i in range(nd):
+        if rho2[i] < near_sq:
+            mn += 1
+    j_near, j_far = 0, mn
+    for i in range(nd):
+        if rho2[i] < near_sq:
+            j = j_near
+            j_near += 1
+        else:
+            j = j_far
+            j_far += 1
+        B[0, j] = s2 * d[i, 0]
+        B[1, j] = s2 * d[i, 1]
+        R[j] = rho2[i] + ss
+    for i in range(k):
+        qx = (mov_pts[i, 0] - p[0]) + mov_vel[i, 0] * dt
+        qy = (mov_pts[i, 1] - p[1]) + mov_vel[i, 1] * dt
+        B[0, nd + i] = s2 * qx
+        B[1, nd + i] = s2 * qy
+        R[nd + i] = (qx * qx + qy * qy) + ss
+    B[0, cols - 1] = s2 * (a1sq * g[0])
+    B[1, cols - 1] = s2 * (a1sq * g[1])
+    R[cols - 1] = a1sq * ((g[0] * g[0] + g[1] * g[1]) + ss)
+    return B, R
+
+
+@_jit
+def eq5(u0, u1, th, c):
+    """Eq. 5 of one heading th with unit vector (u0, u1)."""
+    m = c.n_obstacles
+    e = c.columns_sq[m] - (u0 * c.columns[0, m] + u1 * c.columns[1, m])
+    cost = math.sqrt(max(e, 0.0))  # α1·dRG (Eq. 3)
+    if m > 0:
+        cmin = math.inf
+        for q in range(m):
+            cmin = min(cmin, c.columns_sq[q] - (u0 * c.columns[0, q] + u1 * c.columns[1, q]))
+        clear = min(max(cmin, c.clearance_floor_sq), c.clearance_cap_sq)
+        clear = math.sqrt(clear) - c.robot_radius  # dRO (Eq. 4), saturated
+        cost += c.alpha2 / clear
+    else:
+        cost += c.no_obstacle_term
+    turn = (th - c.heading_ref) % _TWO_PI - math.pi
+    cost += c.alpha3 * abs(turn)  # Eq. 5
+    return cost
+
+
+@_jit
+def population_cost(X, c, f, th_out, cost_out):
+    """Costs of the candidates X[:, 0] (offsets from c.search_origin) into cost_out, their headings into th_out."""
+    for i in range(X.shape[0]):
+        th = X[i, 0] + c.search_origin
+        u0 = math.cos(th)  # Eqs. 1-2: p' = p + V·dt·u
+        u1 = math.sin(th)
+        cost = eq5(u0, u1, th, c)
+        if f.enabled and infeasible(u0, u1, f):
+            cost += PENALTY
+        th_out[i] = th
+        cost_out[i] = cost
+
+
+@_jit
+def avoa_on_eq5(pops, guides, state, code, CO, G, DL, bits, lb, ub, tiny, history, th_log, cost_log, c, f):
+    """Every AVOA iteration on this cost in one call: pops[t] is evaluated into cost_log[t], moved into pops[t+1].
+
+    Returns the first iteration whose costs hold a NaN, else -1.
+    """
+    T = pops.shape[0]
+    for t in range(T):
+        population_cost(pops[t], c, f, th_log[t], cost_log[t])
+        move = t != T - 1
+        Y = pops[t + 1] if move else pops[t]
+        if not avoa_step(pops[t], cost_log[t], guides, state, t, code, CO, G, DL, bits, lb, ub, tiny, move, Y):
+            return t
+        history[t] = state[0]
+    return -1
+
+
+class PopulationCost:
+    """``fun(X) -> costs`` of a population for ``vulturenav.optim.minimize``; logs (headings, costs) if asked.
+
+    Its ``avoa_fused`` hook lets AVOA run every iteration, cost included, in one compiled call.
+    """
+
+    def __init__(self, context: Eq5Context, feasible: Feasibility, log: list | None):
+        self.context, self.feasibility, self.log = context, feasible, log
+
+    def __call__(self, X: np.ndarray) -> np.ndarray:
+        n = X.shape[0]
+        th, cost = np.empty(n), np.empty(n)
+        population_cost(X, self.context, self.feasibility, th, cost)
+        if self.log is not None:
+            self.log.append((th, cost))
+        return cost
+
+    def avoa_fused(self, X0, guides, state, code, CO, G, DL, bits, lb, ub, tiny, history):
+        """All of AVOA's iterations from population X0 (see vulturenav.optim.avoa)."""
+        T = history.shape[0]
+        n, d = X0.shape
+        pops = np.empty((T, n, d))
+        pops[0] = X0
+        th, cost = np.empty((T, n)), np.empty((T, n))
+        bad = avoa_on_eq5(pops, guides, state, code, CO, G, DL, bits, lb, ub, tiny, history, th, cost,
+                          self.context, self.feasibility)
+        if self.log is not None:
+            self.log.append((th.ravel(), cost.ravel()))
+        return bad, pops, cost

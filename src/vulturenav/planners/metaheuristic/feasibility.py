@@ -1,0 +1,158 @@
+"""Layer ``feasibility`` (ours, not the seed paper's): which headings a step may take, and the fallback.
+
+A heading is infeasible when its swept step (the segment p -> p' grown by r + safety_margin)
+touches a static point within one step, when the step relative to a moving point over ``horizon``
+steps comes within r + margin of it, or when p' leaves the bounds shrunk by r + margin. A point
+already closer than r + margin forbids only the steps that bring it closer still. Infeasible
+headings get ``PENALTY`` added to their Eq. 5 cost; when the optimizer found none feasible,
+:func:`fallback` searches a dense fan, turns in place or stops.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+PENALTY = 1.0e6  # added to the cost of an infeasible heading (Eq. 5 + constraint)
+FAN = 144  # headings of the fallback fan
+
+_jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+
+
+class Feasibility(NamedTuple):
+    """One step's feasibility test, as the cost kernel reads it.
+
+    ``near_columns[:, j] = 2·s·(q_j − p)`` for the static points within one step (the cost's first
+    columns); the step comes within r + margin of q_j iff ``u · near_columns[:, j] > near_thresholds[j]``.
+    """
+
+    enabled: bool  # the layer is on
+    near_columns: np.ndarray  # (2, mn)
+    near_thresholds: np.ndarray  # (mn,)
+    moving_x: np.ndarray  # (k,) moving points' offsets from the robot
+    moving_y: np.ndarray
+    moving_dx: np.ndarray  # (k,) their motion per step
+    moving_dy: np.ndarray
+    moving_contact_sq: np.ndarray  # (k,) squared contact distance
+    horizon: float  # steps over which moving points are checked
+    step: float  # m: V·dt
+    x: float  # the robot's position
+    y: float
+    check_bounds: bool  # the bounds are within a step
+    x_lo: float  # the bounds shrunk by r + margin
+    y_lo: float
+    x_hi: float
+    y_hi: float
+
+
+@_jit
+def swept_thresholds(d, rho2, near_sq, s, r_eff2):
+    """The thresholds 2·s·κ of the static points within one step (rho2 < near_sq), in their order.
+
+    The distance from q to the step p -> p' grows with the angle δ between heading and bearing, so
+    the step comes within √thr of q iff q·u exceeds κ = the tangent length √(ρ² − thr) when the
+    tangent point lies on the step, else (ρ² + s² − thr) / 2s (the end disc). thr = min(r_eff², ρ²)
+    (a point already within the margin forbids only coming closer).
+    """
+    mn = 0
+    for i in range(d.shape[0]):
+        if rho2[i] < near_sq:
+            mn += 1
+    K = np.empty(mn)
+    j = 0
+    for i in range(d.shape[0]):
+        if rho2[i] < near_sq:
+            thr = min(r_eff2, rho2[i] * (1.0 - 1e-9))
+            tangent = math.sqrt(rho2[i] - thr)
+            kappa = tangent if tangent <= s else (rho2[i] + s * s - thr) / (2.0 * s)
+            K[j] = (2.0 * s) * kappa
+            j += 1
+    return K
+
+
+@_jit
+def infeasible(u0, u1, f):
+    """Whether the step along (u0, u1) is infeasible (see the module docstring)."""
+    for q in range(f.near_thresholds.shape[0]):  # swept step against the near static points
+        if u0 * f.near_columns[0, q] + u1 * f.near_columns[1, q] > f.near_thresholds[q]:
+            return True
+    h, s = f.horizon, f.step
+    for k in range(f.moving_x.shape[0]):  # relative motion over the horizon against each moving point
+        wx = h * (s * u0 - f.moving_dx[k])
+        wy = h * (s * u1 - f.moving_dy[k])
+        ww = wx * wx + wy * wy + 1e-12
+        t = min(max((f.moving_x[k] * wx + f.moving_y[k] * wy) / ww, 0.0), 1.0)
+        dx = f.moving_x[k] - t * wx
+        dy = f.moving_y[k] - t * wy
+        if dx * dx + dy * dy < f.moving_contact_sq[k]:
+            return True
+    if f.check_bounds:  # the step's end (hence, the box being convex, the step) leaves the shrunk bounds
+        x = f.x + s * u0
+        y = f.y + s * u1
+        if x < f.x_lo or x > f.x_hi or y < f.y_lo or y > f.y_hi:
+            return True
+    return False
+
+
+_EMPTY = np.zeros(0)
+_EMPTY2 = np.zeros((2, 0))
+
+
+def feasibility(enabled: bool, columns: np.ndarray, offsets: np.ndarray, dist_sq: np.ndarray,
+                moving: np.ndarray, moving_velocity: np.ndarray, position: np.ndarray, dt: float, step: float,
+                r_eff: float, horizon: int, bounds) -> Feasibility:
+    """This step's :class:`Feasibility` (``columns``: the cost's, near static points first)."""
+    x, y = float(position[0]), float(position[1])
+    if not enabled:
+        return Feasibility(False, _EMPTY2, _EMPTY, _EMPTY, _EMPTY, _EMPTY, _EMPTY, _EMPTY, 0.0, step, x, y,
+                           False, 0.0, 0.0, 0.0, 0.0)
+    r_eff2 = r_eff * r_eff
+    K = swept_thresholds(offsets, dist_sq, near_sq(step, r_eff), step, r_eff2)
+    rel = moving - position
+    dx, dy = moving_velocity[:, 0] * dt, moving_velocity[:, 1] * dt
+    contact = np.minimum(r_eff2, (rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]) * (1.0 - 1e-9))
+    check = bounds is not None
+    xmin, ymin, xmax, ymax = bounds if check else (0.0, 0.0, 0.0, 0.0)
+    return Feasibility(True, np.ascontiguousarray(columns[:, :len(K)]), K, np.ascontiguousarray(rel[:, 0]), np.ascontiguousarray(rel[:, 1]),
+                       dx, dy, contact, float(horizon), step, x, y, check,
+                       xmin + r_eff, ymin + r_eff, xmax - r_eff, ymax - r_eff)
+
+
+def near_sq(step: float, r_eff: float) -> float:
+    """Squared distance within which a static point can touch this step's swept disc."""
+    return (step + r_eff) ** 2
+
+
+def near_bounds(position: np.ndarray, bounds, step: float, r_eff: float) -> bool:
+    """True when a step could reach the world's bounds."""
+    xmin, ymin, xmax, ymax = bounds
+    m = step + r_eff
+    p = position
+    return p[0] - xmin < m or xmax - p[0] < m or p[1] - ymin < m or ymax - p[1] < m
+
+
+def fallback(fun, origin: float, turn_limit: float | None, mode: str):
+    """No feasible heading among the optimizer's candidates: a dense fan, else turn in place, else stop.
+
+    Returns (heading, cost, speed or None, mode).
+    """
+    lim = math.pi if turn_limit is None else turn_limit
+    fan = np.linspace(-lim, lim, FAN, endpoint=turn_limit is not None)[:, None]
+    costs = fun(fan)
+    i = int(costs.argmin())
+    heading, best, speed = float(fan[i, 0]) + origin, float(costs[i]), None
+    mode = mode + "+fan"
+    if best >= PENALTY and turn_limit is not None:
+        # nothing feasible within this step's turn: turn in place towards the best feasible heading of the
+        # whole circle (the world limits the turn rate, so it takes a few steps)
+        fan = np.linspace(-math.pi, math.pi, FAN, endpoint=False)[:, None]
+        costs = fun(fan)
+        i = int(costs.argmin())
+        if costs[i] < PENALTY:
+            heading, best, speed, mode = float(fan[i, 0]) + origin, float(costs[i]), 0.0, "turn"
+    if best >= PENALTY:
+        speed, mode = 0.0, "stop"
+    return heading, best, speed, mode

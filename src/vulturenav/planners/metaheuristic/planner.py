@@ -1,0 +1,287 @@
+"""The seed paper's online planner: one heading per step by minimising Eq. 5 with a metaheuristic.
+
+Abed, M. S., Lutfy, O. F., Al-Doori, Q. F. (2022). Online path planning of mobile robots based on
+African Vultures Optimization Algorithm in unknown environments. Journal Européen des Systèmes
+Automatisés 55(3). https://doi.org/10.18280/jesa.550313
+
+One step, forward through the package (paper Sec. 4, Fig. 5):
+
+1. sense (sensing.py): lidar hits -> clusters -> static/moving; layers ``memory`` and ``tracking``;
+2. decide: nothing in reach -> head straight for the goal; layer ``escape`` (escape.py) may replace
+   the goal by a sub-goal or give up; layer ``intercept`` aims at a moving target's interception point;
+3. optimise: Eq. 5 (cost.py) over the heading with the configured optimizer (AVOA by default),
+   infeasible headings penalised by the layer ``feasibility`` (feasibility.py), which also falls back
+   to a dense fan, a turn in place or a stop;
+4. command: the heading (and speed) with what was evaluated in ``Command.info``.
+
+``avoa-paper`` (variants.py) is this planner with every layer off and Table 1's preset.
+Departures from the paper and every reading of an ambiguity are listed in docs/planner.md.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+from typing import Any, ClassVar, Literal
+
+import numpy as np
+from pydantic import Field
+
+from vulturenav.core import Command, Observation, Task
+from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions
+from vulturenav.planners.metaheuristic import feasibility as feas
+from vulturenav.planners.metaheuristic.cost import Eq5Context, PopulationCost, columns
+from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, ProgressMonitor
+from vulturenav.planners.metaheuristic.feasibility import PENALTY
+from vulturenav.planners.metaheuristic.sensing import Percept, Sensing
+
+_TWO_PI = 2.0 * math.pi
+_PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
+    "default": (10, 10, (-math.pi, math.pi), "target"),
+    "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
+}
+LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
+
+
+_TWO_PI = 2.0 * math.pi
+_PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
+    "default": (10, 10, (-math.pi, math.pi), "target"),
+    "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
+}
+
+
+class MetaheuristicOptions(PlannerOptions):
+    """Options of the metaheuristic planners (avoa, apso, pso, gwo, wdo, grid)."""
+
+    preset: Literal["default", "paper"] = Field("default", description="'paper' = Table 1: 10 agents, 10 iterations, θ in [-5, 5] rad")
+    optimizer: str | None = Field(None, description="vulturenav.optim method name; None = the planner's own")
+    optimizer_options: dict[str, Any] = Field(default_factory=dict, description="extra options for the optimizer")
+    pop_size: int | None = Field(None, ge=2, description="search agents (None = preset)")
+    iterations: int | None = Field(None, ge=1, description="optimizer iterations (None = preset)")
+    search_bounds: tuple[float, float] | None = Field(None, description="bounds of the search variable (rad; None = preset)")
+    search_frame: Literal["target", "world"] | None = Field(None, description="variable = offset from the goal bearing, or the world heading (None = preset)")
+    alpha1: float = Field(1.0, ge=0, description="Eq. 5 weight of dRG (distance to the goal)")
+    alpha2: float = Field(2.0, ge=0, description="Eq. 5 weight of 1/dRO (inverse clearance)")
+    alpha3: float = Field(0.06, ge=0, description="Eq. 5 weight of the heading term")
+    heading_term: Literal["turn", "bearing"] = Field("turn", description="α3 term: |θ - current heading| or |θ - goal bearing| (Eq. 6)")
+    clearance_cap: float = Field(1.5, gt=0, description="dRO saturates here (m): farther points do not matter")
+    safety_margin: float = Field(0.1, ge=0, description="clearance (m) kept beyond the robot's radius in the feasibility test")
+    horizon: int = Field(2, ge=1, description="steps over which moving obstacles are checked for contact")
+    memory: bool = Field(True, description="layer: remember static points (grid with carving); off = the current scan's points only")
+    feasibility: bool = Field(True, description="layer: swept-step, bounds and moving-contact filter with the fallback fan and stop/turn")
+    tracking: bool = Field(True, description="layer: associate clusters, estimate velocities, predict moving points; off = the paper's static/moving test only")
+    intercept: bool = Field(False, description="layer: aim at the predicted interception point of a moving target")
+    escape: Literal["map", "none"] = Field("map", description="layer: local-minimum escape: 'map' (free-space-assumption path) or 'none'")
+    stall_steps: int = Field(16, ge=1, description="steps without progress that count as trapped")
+    stall_gain: float = Field(0.25, ge=0, description="progress (m) that resets the stall counter")
+    leave_gain: float = Field(0.5, ge=0, description="leave escape when this much closer (m) than when trapped")
+    escape_alpha2: float = Field(0.1, ge=0, description="α2 while escaping: the path leads, feasibility keeps the robot safe (narrow doors)")
+    lookahead: float = Field(2.0, gt=0, description="distance (m) of the escape sub-goal along the path")
+    replan_every: int = Field(20, ge=1, description="while escaping, replan at least this often (steps) when the map changed")
+    plan_cell: float = Field(0.4, gt=0, description="cell (m) of the escape's path grid")
+    memory_cell: float = Field(0.2, gt=0, description="cell (m) of the static-point memory")
+    record: bool = Field(True, description="put the evaluated candidates and costs in Command.info")
+
+
+class MetaheuristicPlanner(Planner):
+    """The seed paper's planner: Eq. 5 minimised over the heading by a metaheuristic, each step.
+
+    After ``reset``, ``self.minimizer`` is the function each optimising step calls, with the
+    signature of ``vulturenav.optim.minimize``; replace it to plug in another optimizer library or to
+    watch every step's optimisation (``vulturenav inspect`` and ``benchmarks/planners.py`` do).
+    """
+
+    name: ClassVar[str] = "metaheuristic"
+    method: ClassVar[str] = "avoa"
+    description: ClassVar[str] = "Eq. 5 heading optimisation (seed paper)"
+    Options = MetaheuristicOptions
+
+    # ------------------------------------------------------------------ episode
+    def reset(self, task: Task, rng: np.random.Generator | None = None) -> None:
+        """Start an episode: fresh memory, tracker, escape state."""
+        super().reset(task, rng)
+        warm_up()  # compile (or load) the kernels here, never inside a timed plan()
+        o = self.options
+        pop, its, bounds, frame = _PRESETS[o.preset]
+        self.pop_size = o.pop_size or pop
+        self.iterations = o.iterations or its
+        lo, hi = o.search_bounds or bounds
+        if not hi > lo:
+            raise PlannerOptionError(f"planner '{self.name}': option 'search_bounds': need lo < hi, got ({lo}, {hi})")
+        self.search_bounds = [(float(lo), float(hi))]
+        self.frame = o.search_frame or frame
+        lim = None if task.max_turn_rate is None else task.max_turn_rate * task.dt
+        self.turn_limit = lim if lim is not None and lim < math.pi else None  # search the reachable headings only
+        self.method_name = o.optimizer or self.method
+        self.minimizer = _resolve_optimizer(self.name, self.method_name)
+        self.optimizer_options = dict(o.optimizer_options)
+        self.step_len = task.speed * task.dt
+        self.r = task.robot_radius
+        self.r_eff = task.robot_radius + o.safety_margin
+        self.reach = self.step_len + self.r_eff + o.clearance_cap  # points beyond cannot change the cost
+        self.sensing = Sensing(task, o.memory_cell, memory=o.memory, tracking=o.tracking,
+                               keep_memory=o.memory or o.escape == "map", reach=self.reach, horizon=o.horizon)
+        self.memory, self.tracker = self.sensing.memory, self.sensing.tracker
+        self._build_escape(task)
+        self._seen = np.zeros((0, 2))
+        self.prev_target = np.asarray(task.target, dtype=float).copy()
+        self.target_vel = np.zeros(2)
+
+    def _build_escape(self, task: Task) -> None:
+        """The progress monitor and the map-based escape (None with escape='none')."""
+        o = self.options
+        self.escape = None
+        if o.escape == "map":
+            guidance = MapGuidance(task.bounds, self.memory.cell, (self.memory.x0, self.memory.y0),
+                                   o.plan_cell, task.robot_radius)
+            monitor = ProgressMonitor(o.stall_steps, o.stall_gain)
+            self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every)
+            self.escape.reset(float(np.hypot(*(task.target - task.start))))
+
+    # ------------------------------------------------------------------ one step
+    def plan(self, observation: Observation) -> Command:
+        """Sense, decide (straight, escape, give up), optimise Eq. 5, command."""
+        if self.task is None:
+            raise RuntimeError("plan() called before reset()")
+        obs, o = observation, self.options
+        p = obs.position
+        percept = self.sensing.sense(obs)  # 1. sense
+        self._seen = percept.seen_static
+        target = obs.target  # 2. decide
+        shift = math.hypot(target[0] - self.prev_target[0], target[1] - self.prev_target[1])
+        self.target_vel = 0.5 * self.target_vel + 0.5 * (target - self.prev_target) / self.task.dt
+        self.prev_target = target.copy()
+        goal = self._intercept(p, target) if o.intercept else target
+        mode = "optimize"
+        if self.escape is not None:
+            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift)
+            if self.escape.active:
+                sub = self.escape.goal(lambda: self.memory.occupied(obs.step), self.memory.version,
+                                       obs.step, p, target, self._seen)
+                if sub is None:
+                    return Command(heading=obs.heading, speed=0.0, give_up=True,
+                                   info={"mode": "gave_up", "path": self.escape.guidance.path})
+                goal, mode = sub, "escape"
+        near_bounds = o.feasibility and feas.near_bounds(p, self.task.bounds, self.step_len, self.r_eff)
+        if not len(percept.static) and not len(percept.moving) and not near_bounds:
+            d = goal - p
+            info = {"mode": "straight", "goal": goal, "escape": mode == "escape"} if o.record else None
+            return Command(heading=math.atan2(d[1], d[0]), info=info)
+        return self._optimize(obs, goal, percept, near_bounds, mode)  # 3. optimise, 4. command
+
+    def _intercept(self, p: np.ndarray, target: np.ndarray) -> np.ndarray:
+        """The predicted interception point of a target moving at its estimated velocity."""
+        d = target - p
+        v = self.target_vel
+        V = self.task.speed
+        a = float(v @ v) - V * V
+        b = 2.0 * float(d @ v)
+        c = float(d @ d)
+        if abs(a) < 1e-9:
+            tau = -c / b if b < 0 else math.inf
+        else:
+            disc = b * b - 4 * a * c
+            if disc < 0:
+                return target
+            roots = np.array([(-b - math.sqrt(disc)) / (2 * a), (-b + math.sqrt(disc)) / (2 * a)])
+            roots = roots[roots > 0]
+            tau = float(roots.min()) if len(roots) else math.inf
+        if not math.isfinite(tau):
+            return target
+        tau = min(tau, 2.0 * math.sqrt(c) / V)
+        return target + v * tau
+
+    # ------------------------------------------------------------------ path calculation phase
+    def cost_function(self, obs: Observation, goal: np.ndarray, percept: Percept, near_bounds: bool,
+                      escaping: bool = False) -> PopulationCost:
+        """This step's population cost: Eq. 5 (cost.py) plus the feasibility penalty (feasibility.py)."""
+        o, p, s = self.options, obs.position, self.step_len
+        g = goal - p
+        a1sq = o.alpha1 * o.alpha1
+        near_sq = feas.near_sq(s, self.r_eff) if o.feasibility else 0.0  # near static points first
+        B, R = columns(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
+                       percept.moving_velocity, p, g, self.task.dt, s, a1sq)
+        gb = math.atan2(g[1], g[0])
+        cap_sq = (self.r + o.clearance_cap) ** 2
+        alpha2 = o.escape_alpha2 if escaping else o.alpha2
+        ctx = Eq5Context(
+            columns=B, columns_sq=R, n_obstacles=len(R) - 1,
+            search_origin=obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0),
+            heading_ref=(obs.heading if o.heading_term == "turn" else gb) - math.pi,
+            robot_radius=self.r, clearance_floor_sq=(self.r + 1e-3) ** 2, clearance_cap_sq=cap_sq,
+            alpha2=alpha2, alpha3=o.alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - self.r))
+        f = feas.feasibility(o.feasibility, B, percept.static_offsets, percept.static_dist_sq, percept.moving,
+                             percept.moving_velocity, p, self.task.dt, s, self.r_eff, o.horizon,
+                             self.task.bounds if near_bounds else None)
+        return PopulationCost(ctx, f, [] if o.record else None)
+
+    def _optimize(self, obs, goal, percept: Percept, near_bounds: bool, mode: str) -> Command:
+        """Minimise Eq. 5 over the heading; with the feasibility layer, fall back if nothing feasible was found."""
+        fun = self.cost_function(obs, goal, percept, near_bounds, mode == "escape")
+        origin = fun.context.search_origin
+        bounds = self.search_bounds if self.turn_limit is None else [(-self.turn_limit, self.turn_limit)]
+        res = self.minimizer(fun, bounds, self.method_name, pop_size=self.pop_size,
+                             iterations=self.iterations, seed=self.rng, **self.optimizer_options)
+        heading, best, speed = float(res.x[0]) + origin, float(res.fun), None
+        if best >= PENALTY:  # only the feasibility layer adds the penalty
+            heading, best, speed, mode = feas.fallback(fun, origin, self.turn_limit, mode)
+        heading = float((heading + math.pi) % _TWO_PI - math.pi)
+        info = None
+        if fun.log is not None:  # candidates as world headings (not wrapped), their costs, the choice
+            path = self.escape.guidance.path if mode.startswith("escape") else None
+            info = {"mode": mode, "goal": goal, "path": path,
+                    "candidates": np.concatenate([c[0] for c in fun.log]),
+                    "costs": np.concatenate([c[1] for c in fun.log]),
+                    "heading": heading, "cost": best}
+        return Command(heading=heading, speed=speed, info=info)
+
+
+_WARM = False
+_WARM_SCENARIO = {  # a wall beside the path, a crossing disc, the bounds a step away: every kernel runs
+    "name": "warm-up", "world": {"bounds": [-1, -1, 6, 4], "dt": 0.5, "max_steps": 12},
+    "robot": {"start": [0, 0], "radius": 0.5, "speed": 1.0},
+    "sensor": {"range": 3.0, "fov_deg": 360, "beams": 36},
+    "target": {"position": [5, 3], "tolerance": 0.5},
+    "obstacles": [{"type": "wall", "from": [2, -1], "to": [2, 1.5], "thickness": 0.2},
+                  {"type": "circle", "center": [4, 0], "radius": 0.3,
+                   "motion": {"type": "linear", "velocity": [0.0, 0.6], "bounce": True}}],
+}
+
+
+def warm_up() -> None:
+    """Compile the planner's numba kernels (once per install, cached on disk) or load them (once per process).
+
+    Says so on stderr when no compiled cache exists yet (the first run after install).
+    """
+    global _WARM
+    if _WARM:
+        return
+    _WARM = True
+    from vulturenav.planners.metaheuristic import cost, feasibility, sensing
+    from vulturenav.optim import avoa_kernels
+
+    if not all(_has_numba_cache(m) for m in (sensing, cost, feasibility, avoa_kernels)):
+        print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
+              file=sys.stderr, flush=True)
+    from vulturenav.scenario import Scenario
+    from vulturenav.sim import simulate
+
+    planner = MetaheuristicPlanner()
+    simulate(Scenario.model_validate(_WARM_SCENARIO), planner, seed=0)
+
+
+def _has_numba_cache(module) -> bool:
+    """Whether numba's on-disk cache holds index files for ``module``'s kernels."""
+    path = Path(module.__file__)
+    return any((path.parent / "__pycache__").glob(f"{path.stem}.*.nbi"))
+
+
+def _resolve_optimizer(planner: str, method: str):
+    """The minimize function to call for ``method``; a clear error if it is not registered."""
+    from vulturenav import optim
+
+    if method in optim.methods():
+        return optim.minimize
+    raise PlannerOptionError(f"planner '{planner}': option 'optimizer': unknown method '{method}'; "
+                             f"known: {', '.join(optim.methods())}")

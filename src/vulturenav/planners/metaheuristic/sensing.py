@@ -1,0 +1,539 @@
+"""The sensing phase: scan -> clusters -> static/moving -> static memory (with carving) -> tracker.
+
+The seed paper (Abed, Lutfy & Al-Doori 2022, Sec. 3.2): the robot "estimates the direction of
+the moving obstacle ... If the position of the obstacle does not change, the obstacle is static.
+Otherwise, the obstacle is dynamic." Here that test is made per cluster of lidar hits:
+
+* clusters are runs of consecutive hit beams whose hit points lie within ``gap`` of each other;
+* a cluster is *persistent* when most of its points fall where something was hit in an earlier
+  step (a coarse, dilated grid of past hits): a static surface stays where it was, whatever the
+  viewpoint. That is the paper's test, and all ``avoa-paper`` uses: a cluster that is not
+  persistent is moving.
+* layer ``tracking`` (ours): clusters are associated with the previous step's by nearest centroid
+  inside a gate, their velocity is the smoothed centroid displacement per step, and a cluster is
+  moving only when it was associated, is not persistent and is faster than a threshold; moving
+  points are then predicted at their velocity (and coasted when they leave a limited view).
+* layer ``memory`` (ours): static points go into :class:`StaticMemory`, a bounded grid; cells the
+  current scan sees through are carved (forgotten).
+
+Every hot loop is one numba kernel in this module (compiled once, cached on disk).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+MAX_CELLS = 4_000_000
+COAST_STEPS = 8  # steps a moving point that left a limited view is carried forward
+_TWO_PI = 2.0 * math.pi
+
+_jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+
+
+# ----------------------------------------------------------------------------- scan -> points
+@_jit
+def hit_points(hit, angles, ranges, px, py):
+    """The hit beams' indices and world points p + r (cos a, sin a)."""
+    n = 0
+    for i in range(hit.shape[0]):
+        if hit[i]:
+            n += 1
+    beams = np.empty(n, dtype=np.intp)
+    pts = np.empty((n, 2))
+    j = 0
+    for i in range(hit.shape[0]):
+        if hit[i]:
+            beams[j] = i
+            pts[j, 0] = px + ranges[i] * np.cos(angles[i])
+            pts[j, 1] = py + ranges[i] * np.sin(angles[i])
+            j += 1
+    return beams, pts
+
+
+@_jit
+def _cell(x, x0, inv, lo, hi):
+    """One grid coordinate: int((x - x0) * inv) clipped to [lo, hi]."""
+    return min(max(np.intp((x - x0) * inv), lo), hi)
+
+
+# ----------------------------------------------------------------------------- clusters
+@_jit
+def _cluster_labels(points, beams, seam_close, gap):
+    """Labels of hit points (in beam order) into clusters, and their number (see cluster_scan)."""
+    n = points.shape[0]
+    labels = np.empty(n, dtype=np.intp)
+    if n == 0:
+        return labels, 0
+    labels[0] = 0
+    for i in range(1, n):
+        brk = np.hypot(points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]) > gap
+        brk |= (beams[i] - beams[i - 1]) != 1
+        labels[i] = labels[i - 1] + (1 if brk else 0)
+    k = labels[n - 1] + 1
+    if seam_close and k > 1:  # the run crosses the scan's seam: its two ends are one cluster
+        for i in range(n):
+            if labels[i] == k - 1:
+                labels[i] = 0
+        k -= 1
+    return labels, k
+
+
+def _seam_close(points: np.ndarray, beams: np.ndarray, n_beams: int, gap: float, full_circle: bool) -> bool:
+    """Whether a full-circle scan's first and last hits (on its first and last beams) are one run."""
+    return bool(full_circle and len(points) and beams[0] == 0 and beams[-1] == n_beams - 1
+                and math.dist(points[0], points[-1]) <= gap)
+
+
+def cluster_scan(points: np.ndarray, beam_index: np.ndarray, n_beams: int, gap: float,
+                 full_circle: bool) -> tuple[np.ndarray, int]:
+    """Label hit points (in beam order) into clusters: (labels (n,), number of clusters)."""
+    labels, k = _cluster_labels(points, beam_index, _seam_close(points, beam_index, n_beams, gap, full_circle), gap)
+    return labels, int(k)
+
+
+class TrackerParams(NamedTuple):
+    """The tracker's thresholds, as the kernel reads them."""
+
+    gap: float  # m: consecutive hits farther apart start a new cluster
+    dt: float  # s: one step
+    gate: float  # m: a cluster is associated with a previous one whose centroid is this close
+    smoothing: float  # exponential smoothing factor of the velocity
+    speed_threshold: float  # m/s: an associated, non-persistent cluster faster than this is moving
+    persistence: float  # fraction of a cluster's points where hits were before that makes it static
+    associate: bool  # layer 'tracking'; False = the paper's test alone (not persistent = moving)
+
+
+class HitGrid(NamedTuple):
+    """Coarse grid of where anything was hit in earlier steps (flat, row-major ix * ny + iy)."""
+
+    dilated: np.ndarray  # bool: within one cell of an earlier hit
+    hit: np.ndarray  # bool: the cells hit themselves
+    x0: float
+    y0: float
+    inv_cell: float
+    ix_max: int  # cells are kept one away from the grid's edge
+    iy_max: int
+    ny: int
+
+
+ALL_SEEN, NO_CANDIDATE, TRACKED = 0, 1, 2  # track()'s outcomes
+
+
+@_jit
+def track(points, beams, seam_close, grid, par, prev_c, prev_v):
+    """One scan through the tracker: (outcome, labels, centroids, velocity, moving, point_moving).
+
+    Marks ``grid`` with this scan's hits (after looking every point up).
+    """
+    n = points.shape[0]
+    seen = np.empty(n, dtype=np.bool_)
+    flat = np.empty(n, dtype=np.intp)
+    all_seen = True
+    for i in range(n):
+        f = (_cell(points[i, 0], grid.x0, grid.inv_cell, 1, grid.ix_max) * grid.ny
+             + _cell(points[i, 1], grid.y0, grid.inv_cell, 1, grid.iy_max))
+        flat[i] = f
+        seen[i] = grid.dilated[f]
+        all_seen &= grid.dilated[f]
+    for i in range(n):
+        f = flat[i]
+        if not grid.hit[f]:
+            grid.hit[f] = True
+            for di in range(-1, 2):
+                for dj in range(-1, 2):
+                    grid.dilated[f + di * grid.ny + dj] = True
+    if all_seen:  # every hit is where hits were before: nothing can be moving
+        return (ALL_SEEN, np.zeros(n, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2)),
+                np.zeros(0, dtype=np.bool_), np.zeros(n, dtype=np.bool_))
+    labels, k = _cluster_labels(points, beams, seam_close, par.gap)
+    cnt = np.zeros(k, dtype=np.intp)
+    nseen = np.zeros(k)
+    for i in range(n):
+        cnt[labels[i]] += 1
+        nseen[labels[i]] += 1.0 if seen[i] else 0.0
+    candidate = np.empty(k, dtype=np.bool_)  # not persistent: the paper's "position changed"
+    any_candidate = False
+    for c in range(k):
+        candidate[c] = nseen[c] / cnt[c] < par.persistence
+        any_candidate |= candidate[c]
+    if not any_candidate:
+        return (NO_CANDIDATE, labels, np.zeros((0, 2)), np.zeros((k, 2)), np.zeros(k, dtype=np.bool_),
+                np.zeros(n, dtype=np.bool_))
+    cent = np.zeros((k, 2))
+    for i in range(n):
+        cent[labels[i], 0] += points[i, 0]
+        cent[labels[i], 1] += points[i, 1]
+    for c in range(k):
+        fc = float(cnt[c])
+        cent[c, 0] = cent[c, 0] / fc
+        cent[c, 1] = cent[c, 1] / fc
+    vel = np.zeros((k, 2))
+    moving = np.zeros(k, dtype=np.bool_)
+    m = prev_c.shape[0] if par.associate else 0
+    if not par.associate:
+        for c in range(k):
+            moving[c] = candidate[c]
+    if m:  # nearest previous centroid within the gate; smoothed displacement per step
+        for c in range(k):
+            j = 0
+            best = np.hypot(cent[c, 0] - prev_c[0, 0], cent[c, 1] - prev_c[0, 1])
+            if not np.isnan(best):
+                for q in range(1, m):
+                    d = np.hypot(cent[c, 0] - prev_c[q, 0], cent[c, 1] - prev_c[q, 1])
+                    if np.isnan(d):
+                        j, best = q, d
+                        break
+                    if d < best:
+                        j, best = q, d
+            if best <= par.gate:
+                rx = (cent[c, 0] - prev_c[j, 0]) / par.dt
+                ry = (cent[c, 1] - prev_c[j, 1]) / par.dt
+                pvx, pvy = prev_v[j, 0], prev_v[j, 1]
+                if pvx == 0.0 and pvy == 0.0:  # a new track starts from its first estimate
+                    vel[c, 0], vel[c, 1] = rx, ry
+                else:
+                    vel[c, 0] = par.smoothing * rx + (1 - par.smoothing) * pvx
+                    vel[c, 1] = par.smoothing * ry + (1 - par.smoothing) * pvy
+                moving[c] = candidate[c] and np.hypot(vel[c, 0], vel[c, 1]) > par.speed_threshold
+            if not candidate[c]:
+                vel[c, 0] = 0.0
+                vel[c, 1] = 0.0
+    point_moving = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        point_moving[i] = moving[labels[i]]
+    return TRACKED, labels, cent, vel, moving, point_moving
+
+
+@dataclass
+class Clusters:
+    """One scan's clusters: labels per hit point, centroids, velocities and the moving flag."""
+
+    labels: np.ndarray  # (n,)
+    centroids: np.ndarray  # (k, 2)
+    velocity: np.ndarray  # (k, 2)
+    moving: np.ndarray  # (k,) bool
+    point_moving: np.ndarray  # (n,) bool
+
+
+def _hit_grid(bounds, cell: float, pad: float) -> HitGrid:
+    """An empty grid of past hits over the bounds (at most 2000 cells a side)."""
+    xmin, ymin, xmax, ymax = (float(b) for b in bounds)
+    span = max(xmax - xmin, ymax - ymin) + 2 * pad
+    cell = max(float(cell), span / 2000.0)
+    inv = 1.0 / cell
+    nx = int(np.ceil((xmax - xmin + 2 * pad) * inv)) + 3
+    ny = int(np.ceil((ymax - ymin + 2 * pad) * inv)) + 3
+    return HitGrid(np.zeros(nx * ny, dtype=bool), np.zeros(nx * ny, dtype=bool), xmin - pad, ymin - pad, inv,
+                   nx - 2, ny - 2, ny)
+
+
+class Tracker:
+    """Clusters each scan, classifies clusters static or moving, and (layer ``tracking``) tracks them."""
+
+    def __init__(self, bounds, dt: float, gap: float, history_cell: float, gate: float,
+                 speed_threshold: float, persistence: float = 0.5, smoothing: float = 0.5, pad: float = 6.0,
+                 associate: bool = True):
+        self.params = TrackerParams(float(gap), float(dt), float(gate), float(smoothing), float(speed_threshold),
+                                    float(persistence), bool(associate))
+        self.grid = _hit_grid(bounds, history_cell, pad)
+        self.associate = bool(associate)
+        self.prev_c = np.zeros((0, 2))
+        self.prev_v = np.zeros((0, 2))
+
+    def update(self, points: np.ndarray, beam_index: np.ndarray, n_beams: int, full_circle: bool) -> Clusters:
+        """Process one scan's hit points (in beam order)."""
+        n = len(points)
+        if n == 0:
+            self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
+            z = np.zeros((0, 2))
+            return Clusters(np.zeros(0, np.intp), z, z, np.zeros(0, bool), np.zeros(0, bool))
+        seam = _seam_close(points, beam_index, n_beams, self.params.gap, full_circle)
+        outcome, labels, cent, vel, moving, point_moving = track(
+            points, beam_index, seam, self.grid, self.params, self.prev_c, self.prev_v)
+        if outcome == TRACKED and self.associate:
+            self.prev_c, self.prev_v = cent, vel
+        else:
+            self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
+        return Clusters(labels, cent, vel, moving, point_moving)
+
+
+# ----------------------------------------------------------------------------- static memory
+class MemoryGrid(NamedTuple):
+    """The memory's per-cell arrays (flat, index ix * ny + iy) and its geometry, as kernels read them."""
+
+    count: np.ndarray  # int32: steps in which the cell was hit
+    last: np.ndarray  # int32: the last such step
+    sum_x: np.ndarray  # sums of the hits' coordinates (mean = sum / count)
+    sum_y: np.ndarray
+    occupied: np.ndarray  # bool: count > 0
+    visited: np.ndarray  # bool scratch of memory_add, all False between calls
+    x0: float
+    y0: float
+    inv_cell: float
+    nx: int
+    ny: int
+
+
+@_jit
+def memory_add(g, points, step):
+    """Record static hit points at ``step`` (one count per cell and step); whether a cell became occupied.
+
+    A cell hit by several points adds one of them (the last).
+    """
+    n = points.shape[0]
+    flat = np.empty(n, dtype=np.intp)
+    new = False
+    for i in range(n):
+        f = _cell(points[i, 0], g.x0, g.inv_cell, 0, g.nx - 1) * g.ny + _cell(points[i, 1], g.y0, g.inv_cell, 0, g.ny - 1)
+        flat[i] = f
+        new |= not g.occupied[f]
+    for i in range(n - 1, -1, -1):
+        f = flat[i]
+        if not g.visited[f]:
+            g.visited[f] = True
+            g.occupied[f] = True
+            g.count[f] += 1
+            g.last[f] = step
+            g.sum_x[f] = g.sum_x[f] + points[i, 0]
+            g.sum_y[f] = g.sum_y[f] + points[i, 1]
+    for i in range(n):
+        g.visited[flat[i]] = False
+    return new
+
+
+@_jit
+def memory_query(g, x, y, radius, step, recent):
+    """The live cells' mean points in the square of half-side ``radius`` around (x, y), row-major order."""
+    i0 = min(max(np.intp((x - radius - g.x0) * g.inv_cell), 0), g.nx - 1)
+    i1 = min(max(np.intp((x + radius - g.x0) * g.inv_cell), 0), g.nx - 1)
+    j0 = min(max(np.intp((y - radius - g.y0) * g.inv_cell), 0), g.ny - 1)
+    j1 = min(max(np.intp((y + radius - g.y0) * g.inv_cell), 0), g.ny - 1)
+    k = np.empty((i1 - i0 + 1) * (j1 - j0 + 1), dtype=np.intp)
+    m = 0
+    oldest = step - recent
+    for i in range(i0, i1 + 1):
+        for j in range(j0, j1 + 1):
+            f = i * g.ny + j
+            if g.occupied[f] and (g.count[f] >= 2 or g.last[f] >= oldest):  # confirmed, or hit recently
+                k[m] = f
+                m += 1
+    pts = np.empty((m, 2))
+    for q in range(m):
+        pts[q, 0] = g.sum_x[k[q]] / g.count[k[q]]
+        pts[q, 1] = g.sum_y[k[q]] / g.count[k[q]]
+    return pts, k[:m].copy()
+
+
+class StaticMemory:
+    """Bounded memory of static obstacle points: a coarse occupancy grid over the world's bounds.
+
+    Each cell keeps how many steps hit it, when it was last hit and the mean of its hits, so a
+    query returns one accurate point per occupied cell. A cell hit in at least two steps is
+    *confirmed*; a cell hit once is kept for ``recent`` steps only (a moving obstacle seen once must
+    not leave a wall behind). The size is fixed by the bounds and the cell, never by time.
+    """
+
+    def __init__(self, bounds, cell: float, pad: float, recent: int = 3):
+        xmin, ymin, xmax, ymax = (float(b) for b in bounds)
+        span = max(xmax - xmin, ymax - ymin) + 2 * pad
+        cell = max(float(cell), span / np.sqrt(MAX_CELLS))
+        self.cell = cell
+        self.x0, self.y0 = xmin - pad, ymin - pad
+        self.nx = int(np.ceil((xmax - xmin + 2 * pad) / cell)) + 1
+        self.ny = int(np.ceil((ymax - ymin + 2 * pad) / cell)) + 1
+        n = self.nx * self.ny
+        self.grid = MemoryGrid(np.zeros(n, dtype=np.int32), np.full(n, -(10**6), dtype=np.int32), np.zeros(n),
+                               np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), self.x0, self.y0,
+                               1.0 / cell, self.nx, self.ny)
+        self.recent = int(recent)
+        self.version = 0  # bumped whenever a cell becomes occupied or is cleared
+
+    @property
+    def count(self) -> np.ndarray:
+        """Steps in which each cell (flat index) was hit."""
+        return self.grid.count
+
+    def add(self, points: np.ndarray, step: int) -> None:
+        """Record static hit points (n, 2) seen at ``step`` (call at most once per step)."""
+        if len(points) and memory_add(self.grid, points, step):
+            self.version += 1
+
+    def query(self, center: np.ndarray, radius: float, step: int) -> tuple[np.ndarray, np.ndarray]:
+        """Remembered points within the square around ``center``: (points (m, 2), flat cell indices)."""
+        return memory_query(self.grid, float(center[0]), float(center[1]), float(radius), step, self.recent)
+
+    def clear(self, k: np.ndarray) -> None:
+        """Forget the given cells (flat indices)."""
+        if len(k):
+            g = self.grid
+            g.count[k] = 0
+            g.occupied[k] = False
+            g.sum_x[k] = 0.0
+            g.sum_y[k] = 0.0
+            self.version += 1
+
+    def occupied(self, step: int) -> np.ndarray:
+        """The whole grid's live-occupancy mask (nx, ny), for the map-based escape."""
+        count = self.grid.count.reshape(self.nx, self.ny)
+        last = self.grid.last.reshape(self.nx, self.ny)
+        return (count >= 2) | ((count == 1) & (last >= step - self.recent))
+
+
+@_jit
+def carve_mask(d, bearing, a0, a_last, ranges, max_range, margin, full_circle):
+    """Which points (offsets ``d`` from the robot, bearings arctan2) the scan sees through; their distances.
+
+    A point is seen through when both neighbouring beams reach beyond it by ``margin``.
+    """
+    m = d.shape[0]
+    nb = ranges.shape[0]
+    dist = np.empty(m)
+    mask = np.empty(m, dtype=np.bool_)
+    scale = nb / (2 * np.pi)
+    step = (a_last - a0) / (nb - 1)
+    two_pi = 2 * np.pi
+    for i in range(m):
+        r = np.hypot(d[i, 0], d[i, 1])
+        dist[i] = r
+        t = r + margin
+        if full_circle:
+            k = bearing[i] - a0
+            k = k * scale
+            k0 = min(np.intp(k % nb), nb - 1)
+            k1 = k0 + 1 if k0 + 1 < nb else 0  # the beam after the last one is the first
+            mask[i] = ranges[k0] > t and ranges[k1] > t and r < max_range - margin
+        else:
+            k = ((bearing[i] - a0) % two_pi) / step
+            k0 = np.intp(k)
+            ok = k0 < nb - 1  # outside the field of view: nothing to say
+            k0 = min(k0, nb - 2)
+            mask[i] = ok and ranges[k0] > t and ranges[k0 + 1] > t and r < max_range - margin
+    return mask, dist
+
+
+def carve(points: np.ndarray, position: np.ndarray, angles: np.ndarray, ranges: np.ndarray,
+          max_range: float, margin: float, full_circle: bool):
+    """Which remembered points the scan sees through: (mask, offsets from the robot (m, 2), distances (m,))."""
+    d = points - position
+    mask, dist = carve_mask(d, np.arctan2(d[:, 1], d[:, 0]), angles[0], angles[-1], ranges, max_range, margin,
+                            full_circle)
+    return mask, d, dist
+
+
+@_jit
+def _carve_keep(points, cells, d, bearing, a0, a_last, ranges, max_range, margin, full_circle, reach):
+    """carve, then (carved cells, kept points, their offsets, squared distances): kept = not carved, < reach."""
+    cut, dist = carve_mask(d, bearing, a0, a_last, ranges, max_range, margin, full_circle)
+    m = points.shape[0]
+    n_cut = 0
+    n_keep = 0
+    for i in range(m):
+        if cut[i]:
+            n_cut += 1
+        elif dist[i] < reach:
+            n_keep += 1
+    cut_cells = np.empty(n_cut, dtype=cells.dtype)
+    kept = np.empty((n_keep, 2))
+    rel = np.empty((n_keep, 2))
+    rho2 = np.empty(n_keep)
+    a = b = 0
+    for i in range(m):
+        if cut[i]:
+            cut_cells[a] = cells[i]
+            a += 1
+        elif dist[i] < reach:
+            kept[b, 0], kept[b, 1] = points[i, 0], points[i, 1]
+            rel[b, 0], rel[b, 1] = d[i, 0], d[i, 1]
+            rho2[b] = dist[i] * dist[i]
+            b += 1
+    return cut_cells, kept, rel, rho2
+
+
+# ----------------------------------------------------------------------------- one step's percept
+class Percept(NamedTuple):
+    """What the sensing phase hands the cost: the obstacle points near enough to matter."""
+
+    static: np.ndarray  # (m, 2) static points within reach (remembered, or this scan's without memory)
+    static_offsets: np.ndarray  # (m, 2) static - position
+    static_dist_sq: np.ndarray  # (m,) |static - position|²
+    moving: np.ndarray  # (k, 2) moving points (sensed, or coasted out of view)
+    moving_velocity: np.ndarray  # (k, 2) their estimated velocity (zero without tracking)
+    seen_static: np.ndarray  # (j, 2) this scan's static points (the escape's blocking test)
+
+
+_NONE = np.zeros((0, 2))
+
+
+class Sensing:
+    """The planner's sensing phase with its layers ``memory`` and ``tracking`` (see the module docstring)."""
+
+    def __init__(self, task, memory_cell: float, memory: bool, tracking: bool, keep_memory: bool,
+                 reach: float, horizon: int):
+        noise, pad = task.sensor.noise_std, 1.0
+        self.task, self.reach, self.horizon = task, float(reach), int(horizon)
+        self.use_memory, self.tracking, self.keep_memory = memory, tracking, keep_memory
+        self.memory = StaticMemory(task.bounds, memory_cell, pad=pad)
+        self.tracker = Tracker(task.bounds, task.dt, gap=max(0.6, 4.0 * noise), history_cell=max(0.15, 1.5 * noise),
+                               gate=2.0 * task.speed * task.dt + 0.5, speed_threshold=0.25 * task.speed, pad=pad,
+                               associate=tracking)
+        self.carve_margin = 0.2 + 3.0 * noise
+        self.full_circle = task.sensor.fov_deg >= 360.0
+        self._coasting = (_NONE, _NONE, np.zeros(0, int))
+
+    def sense(self, obs) -> Percept:
+        """Cluster and classify the scan, update the memory; return the points that can change the cost."""
+        p = obs.position
+        beams, pts = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1])
+        cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle)
+        moving = cl.point_moving
+        any_moving = bool(moving.any())
+        seen = pts[~moving] if any_moving else pts
+        if self.keep_memory:
+            self.memory.add(seen, obs.step)
+        static, rel, rho2 = self._static_points(obs, seen)
+        mpts = pts[moving] if any_moving else _NONE
+        mvel = cl.velocity[cl.labels[moving]] if any_moving else _NONE
+        if self.tracking and not self.full_circle:
+            mpts, mvel = self._coast(obs, mpts, mvel)
+        if len(mpts):  # a moving point matters if it can come within reach during the horizon
+            d = mpts - p
+            span = self.reach + np.hypot(mvel[:, 0], mvel[:, 1]) * self.task.dt * self.horizon
+            keep = np.hypot(d[:, 0], d[:, 1]) < span
+            mpts, mvel = mpts[keep], mvel[keep]
+        return Percept(static, rel, rho2, mpts, mvel, seen)
+
+    def _static_points(self, obs, seen: np.ndarray):
+        """The static points within reach with their offsets and squared distances (memory carved first)."""
+        p = obs.position
+        if not self.use_memory:  # this scan's static points only
+            rel = seen - p
+            rho2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
+            keep = rho2 < self.reach * self.reach
+            return seen[keep], rel[keep], rho2[keep]
+        mem, cells = self.memory.query(p, self.reach, obs.step)
+        if not len(mem):
+            return mem, _NONE, np.zeros(0)
+        rel = mem - p
+        cut_cells, mem, rel, rho2 = _carve_keep(
+            mem, cells, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1], obs.ranges,
+            self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
+        self.memory.clear(cut_cells)
+        return mem, rel, rho2
+
+    def _coast(self, obs, mpts: np.ndarray, mvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Carry moving points that left a limited field of view forward at their velocity."""
+        prev, vel, age = self._coasting
+        if len(prev):
+            prev = prev + vel * self.task.dt
+            rel = np.arctan2(prev[:, 1] - obs.position[1], prev[:, 0] - obs.position[0]) - obs.heading
+            unseen = np.abs((rel + math.pi) % _TWO_PI - math.pi) > math.radians(self.task.sensor.fov_deg) / 2
+            keep = unseen & (age < COAST_STEPS)
+            prev, vel, age = prev[keep], vel[keep], age[keep] + 1
+        self._coasting = (np.concatenate((mpts, prev)), np.concatenate((mvel, vel)),
+                          np.concatenate((np.zeros(len(mpts), int), age)))
+        return self._coasting[0], self._coasting[1]

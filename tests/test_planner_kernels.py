@@ -1,0 +1,207 @@
+"""The planner's compiled kernels against the readable oracles of tests/oracles_planner.py.
+
+Hit points, the tracker, the static memory and carving (sensing.py), Eq. 5 with the feasibility
+test (cost.py, feasibility.py), and AVOA with a compiled objective against AVOA with a Python one.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from oracles_planner import MemoryOracle, TrackerOracle, carve_oracle, eq5_oracle
+from vulturenav.optim import minimize
+from vulturenav.planners import make_planner
+from vulturenav.planners.metaheuristic import PENALTY, MetaheuristicPlanner
+from vulturenav.planners.metaheuristic.sensing import Percept, StaticMemory, Tracker, carve, hit_points
+from vulturenav.scenario import load_scenario
+from vulturenav.sim import simulate
+from vulturenav.world import World
+
+
+def beam_angles(nb: int, heading: float, fov_deg: float) -> np.ndarray:
+    """World-frame beam angles as the lidar spreads them (a full circle, or the field of view)."""
+    if fov_deg >= 360.0:
+        return heading + np.arange(nb) * (2 * np.pi / nb)
+    half = np.radians(fov_deg) / 2
+    return heading + np.linspace(-half, half, nb)
+
+
+def random_scans(seed: int, nb: int, steps: int, noise: float, fov_deg: float):
+    """A few objects (runs of beams) drifting in range and bearing, plus stray hits; in beam order."""
+    rng = np.random.default_rng(seed)
+    n_obj = int(rng.integers(1, 6))
+    start = rng.integers(0, nb, n_obj)
+    width = rng.integers(1, 20, n_obj)
+    r0, dr = rng.uniform(1.0, 8.0, n_obj), rng.uniform(-0.6, 0.6, n_obj)
+    db = rng.integers(-3, 4, n_obj)
+    p, heading = rng.uniform(-5, 5, 2), float(rng.uniform(-np.pi, np.pi))
+    for t in range(steps):
+        hit = rng.random(nb) < 0.03
+        ranges = np.where(hit, rng.uniform(0.5, 9.0, nb), 10.0)
+        for o in range(n_obj):
+            idx = (start[o] + db[o] * t + np.arange(width[o])) % nb
+            hit[idx] = True
+            ranges[idx] = np.clip(r0[o] + dr[o] * t + rng.normal(0.0, noise + 1e-9, len(idx)), 0.3, 9.9)
+        angles = beam_angles(nb, heading, fov_deg)
+        beams = np.flatnonzero(hit)
+        a, r = angles[beams], ranges[beams]
+        pts = np.column_stack((p[0] + r * np.cos(a), p[1] + r * np.sin(a)))
+        yield p.copy(), angles, ranges, hit, beams, pts
+        p = p + rng.uniform(-0.3, 0.3, 2)
+        heading += float(rng.uniform(-0.2, 0.2))
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**31), nb=st.integers(1, 400), fov=st.sampled_from([360.0, 180.0]))
+def test_hit_points_are_the_beams_end_points(seed, nb, fov):
+    for p, angles, ranges, hit, beams, pts in random_scans(seed, nb, 2, 0.05, fov):
+        b, q = hit_points(hit, angles, ranges, p[0], p[1])
+        np.testing.assert_array_equal(b, beams)
+        np.testing.assert_allclose(q, pts, rtol=0, atol=1e-12)
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**31), nb=st.sampled_from([8, 90, 180, 360]), noise=st.sampled_from([0.0, 0.05, 0.3]),
+       full=st.booleans(), gate=st.sampled_from([0.5, 1.5, 5.0]), threshold=st.sampled_from([0.0, 0.25, 1.0]),
+       associate=st.booleans())
+def test_tracker_kernel_matches_the_oracle(seed, nb, noise, full, gate, threshold, associate):
+    kw = {"dt": 0.5, "gap": max(0.6, 4 * noise), "history_cell": max(0.15, 1.5 * noise), "gate": gate,
+          "speed_threshold": threshold, "pad": 1.0, "associate": associate}
+    oracle, tracker = TrackerOracle((-20, -20, 20, 20), **kw), Tracker((-20, -20, 20, 20), **kw)
+    for t, (_, _, _, _, beams, pts) in enumerate(random_scans(seed, nb, 10, noise, 360.0 if full else 180.0)):
+        if t % 5 == 4:  # an empty scan now and then
+            beams, pts = beams[:0], pts[:0]
+        labels, cent, vel, moving, point_moving = oracle.update(pts, beams, nb, full)
+        got = tracker.update(pts, beams, nb, full)
+        np.testing.assert_array_equal(got.labels, labels, err_msg=f"step {t}")
+        np.testing.assert_allclose(got.centroids, cent, atol=1e-9)
+        np.testing.assert_allclose(got.velocity, vel, atol=1e-9)
+        np.testing.assert_array_equal(got.moving, moving)
+        np.testing.assert_array_equal(got.point_moving, point_moving)
+
+
+def test_tracker_tells_moving_bodies_and_joins_a_cluster_across_the_seam():
+    tracker = Tracker((-30, -30, 30, 30), dt=0.5, gap=0.6, history_cell=0.15, gate=1.5, speed_threshold=0.25)
+    wall = np.column_stack((np.full(30, 4.0), np.linspace(-3, 3, 30)))
+    rng = np.random.default_rng(0)
+    y = 5.0
+    for k in range(8):
+        ang = rng.uniform(-0.3, 0.3) + np.linspace(2.2, 4.0, 12)
+        disc = np.array([-4.0 + 0.5 * k, 0.0]) + 0.8 * np.column_stack((np.cos(ang), np.sin(ang)))
+        y += 0.7 + 0.1 * (k % 3)  # a short segment moving along y: its velocity's x is exactly 0
+        seg = np.column_stack((np.full(5, -10.0), y + 0.1 * np.arange(5)))
+        pts = np.concatenate((np.sort(wall[rng.permutation(30)[:25]], axis=0), seg, disc))
+        beams = np.concatenate((np.arange(25), 60 + np.arange(5), 168 + np.arange(12)))
+        pts[-1] = pts[0] + 0.1  # the disc's last point next to the first: one cluster across the seam
+        b = tracker.update(pts, beams, 180, full_circle=True)
+    assert b.labels[0] == b.labels[-1] and b.point_moving[25:30].all() and b.point_moving[30:-1].all()
+    assert b.velocity[b.labels[25], 0] == 0.0
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**31), cell=st.sampled_from([0.05, 0.1, 0.3, 1.0]), recent=st.integers(0, 4),
+       n=st.integers(0, 120))
+def test_memory_kernels_match_the_oracle(seed, cell, recent, n):
+    rng = np.random.default_rng(seed)
+    bounds = (-10.0, -5.0, 10.0, 15.0)
+    oracle, memory = MemoryOracle(bounds, cell, pad=1.0, recent=recent), StaticMemory(bounds, cell, pad=1.0, recent=recent)
+    for step in range(6):
+        pts = rng.uniform(-12, 17, (int(rng.integers(0, n + 1)), 2))  # some beyond the bounds: clipped
+        pts[: len(pts) // 3] = np.round(pts[: len(pts) // 3], 1)  # several points per cell
+        oracle.add(pts, step)
+        memory.add(pts, step)
+        assert not memory.grid.visited.any()
+        for _ in range(3):
+            c, radius = rng.uniform(-12, 17, 2), float(rng.uniform(0.0, 8.0))
+            (p, k), (q, j) = oracle.query(c, radius, step), memory.query(c, radius, step)
+            np.testing.assert_array_equal(j, k)
+            np.testing.assert_allclose(q, p, rtol=1e-12)
+        if len(k):
+            cut = k[rng.random(len(k)) < 0.3]
+            oracle.clear(cut)
+            memory.clear(cut)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31), nb=st.integers(2, 400), fov=st.sampled_from([360.0, 270.0, 120.0]),
+       m=st.integers(0, 80), margin=st.sampled_from([0.0, 0.2, 0.35]))
+def test_carve_kernel_matches_the_oracle(seed, nb, fov, m, margin):
+    rng = np.random.default_rng(seed)
+    p, max_range = rng.uniform(-5, 5, 2), 10.0
+    angles = beam_angles(nb, float(rng.uniform(-4, 4)), fov)
+    ranges = np.where(rng.random(nb) < 0.5, max_range, rng.uniform(0.0, max_range, nb))
+    pts = p + rng.uniform(-11, 11, (m, 2))
+    full = fov >= 360.0
+    mask, rel, dist = carve(pts, p, angles, ranges, max_range, margin, full)
+    np.testing.assert_array_equal(mask, carve_oracle(pts, p, angles, ranges, max_range, margin, full))
+    np.testing.assert_allclose(dist, np.hypot(*(pts - p).T).reshape(-1), rtol=1e-12)
+
+
+def planner_at(preset: str = "default", **options) -> MetaheuristicPlanner:
+    """An avoa planner reset for paper-dynamic-obstacles."""
+    planner = make_planner("avoa", {"preset": preset, **options})
+    planner.reset(World(load_scenario("paper-dynamic-obstacles"), seed=0).task())
+    return planner
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_population_cost_matches_the_eq5_oracle(seed):
+    rng = np.random.default_rng(seed)
+    feasible = seed % 4 != 3
+    planner = planner_at(("default", "paper")[seed % 2], heading_term=("turn", "bearing")[seed // 2 % 2],
+                         feasibility=feasible)
+    xmin, ymin, xmax, ymax = planner.task.bounds
+    near_bounds = seed % 3 == 0
+    p = np.array([xmin + 0.8, rng.uniform(ymin + 1, ymax - 1)]) if near_bounds else rng.uniform(0, 20, 2)
+    static = p + rng.uniform(-2.5, 2.5, (int(rng.integers(0, 40)), 2))
+    moving = p + rng.uniform(-3, 3, (int(rng.integers(0, 4)), 2))
+    velocity = rng.uniform(-1, 1, (len(moving), 2))
+    goal = p + rng.uniform(-20, 20, 2)
+    heading = float(rng.uniform(-np.pi, np.pi))
+    obs = type("Obs", (), {"heading": heading, "position": p})()
+    rel = static - p
+    fun = planner.cost_function(obs, goal, Percept(static, rel, (rel * rel).sum(axis=1), moving, velocity, static),
+                                near_bounds)
+    o = planner.options
+    X = rng.uniform(-6, 6, (200, 1))
+    costs = fun(X)
+    ref_heading = heading if o.heading_term == "turn" else math.atan2(*(goal - p)[::-1])
+    for x, c in zip(X[:, 0], costs):
+        theta = x + fun.context.search_origin
+        ref, ok = eq5_oracle(theta, p, goal, ref_heading, static, moving, velocity, dt=planner.task.dt,
+                             step=planner.step_len, r=planner.r, margin=o.safety_margin,
+                             alpha=(o.alpha1, o.alpha2, o.alpha3), cap=o.clearance_cap, horizon=o.horizon,
+                             bounds=planner.task.bounds if near_bounds else None, feasibility=feasible)
+        assert (c >= PENALTY) == (not ok)
+        assert c - (0 if ok else PENALTY) == pytest.approx(ref, rel=1e-9, abs=1e-9)
+
+
+def test_avoa_on_the_compiled_cost_equals_avoa_on_the_same_cost_as_a_python_callable():
+    """The fused run (every iteration in one compiled call) is the iteration loop, to the bit."""
+    seen = 0
+
+    class Probe(MetaheuristicPlanner):
+        name = "avoa-probe"
+        method = "avoa"
+
+        def cost_function(self, *args, **kw):
+            nonlocal seen
+            fun = super().cost_function(*args, **kw)
+            a = minimize(fun, self.search_bounds, "avoa", pop_size=10, iterations=10, seed=7)
+            b = minimize(lambda X: fun(X), self.search_bounds, "avoa", pop_size=10, iterations=10, seed=7)
+            assert a.fun == b.fun and np.array_equal(a.history, b.history) and np.array_equal(a.x, b.x)
+            seen += 1
+            return fun
+
+    simulate(load_scenario("paper-dynamic-obstacles"), Probe(), seed=0)
+    assert seen > 10
+
+
+def test_the_first_plan_never_includes_compilation():
+    ep = simulate("paper-map2", make_planner("avoa"), seed=0, max_steps=40)
+    assert ep.planner_ms.max() < 200.0  # compiling takes seconds; loading the cache happens in reset()
