@@ -4,7 +4,7 @@
     paper's Eq. 5 (alpha1 dRG + alpha2 / dRO + alpha3 |theta - theta_goal|) over 360 obstacle points;
 (b) the standard problem: d = 30, pop 30, 500 iterations, sphere on [-100, 100]^30.
 Also the per-call overhead of minimize() for every method at the planner size with a trivial objective.
-AVOA runs with both engines when numba is installed (the ``fast`` extra): they give identical results.
+AVOA's moves are compiled with numba (a core dependency); the objective may be numpy or compiled code.
 
     python benchmarks/optimizers.py [--quick]
 
@@ -19,7 +19,9 @@ import time
 
 import numpy as np
 
-from vulturenav.optim import _avoa_compiled, methods, minimize
+import numba
+
+from vulturenav.optim import methods, minimize
 from vulturenav.optim.benchfuncs import sphere
 
 try:
@@ -27,9 +29,6 @@ try:
     from mealpy import FloatVar
 except ImportError:                                   # optional extra: pip install -e ".[mealpy]"
     _MEALPY_AVOA = None
-
-
-ENGINES = ("numpy", "numba") if _avoa_compiled.AVAILABLE else ("numpy",)   # numba: pip install ".[fast]"
 
 
 def eq5_cost_factory(seed: int = 0):
@@ -69,11 +68,7 @@ def eq5_cost_factory(seed: int = 0):
 
 
 def eq5_cost_compiled_factory(seed: int = 0):
-    """The same cost compiled with numba (None without numba): the objective a planner would use."""
-    if not _avoa_compiled.AVAILABLE:
-        return None
-    import numba
-
+    """The same cost compiled with numba: the kind of objective the planner uses."""
     rng = np.random.default_rng(seed)
     robot, goal, step = np.array([5.0, 5.0]), np.array([45.0, 45.0]), 0.5
     ang = np.linspace(0, 2 * np.pi, 360, endpoint=False)
@@ -151,7 +146,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer repeats")
     args = ap.parse_args()
     q = args.quick
-    print(f"load average: {os.getloadavg()[0]:.2f}   (cores: {os.cpu_count()})")
+    print(f"load average: {os.getloadavg()[0]:.2f}   (cores: {os.cpu_count()}, numba {numba.__version__})")
 
     # ---- per-call overhead, trivial objective, planner size ----
     rng = np.random.default_rng(0)
@@ -161,10 +156,6 @@ def main() -> None:
         t = median_time(lambda m=m: minimize(trivial, [(-5.0, 5.0)], m, pop_size=10, iterations=10, seed=rng),
                         300 if q else 3000)
         print(f"  {m:7s} {t * 1e6:8.1f} us")
-    for engine in ENGINES:
-        t = median_time(lambda e=engine: minimize(trivial, [(-5.0, 5.0)], pop_size=10, iterations=10, seed=rng,
-                                                  engine=e), 300 if q else 3000)
-        print(f"  avoa, engine {engine:5s}: {t * 1e6:8.1f} us")
     t_int = median_time(lambda: minimize(trivial, [(-5.0, 5.0)], pop_size=10, iterations=10, seed=1),
                         300 if q else 3000)
     print(f"  avoa with seed=int (creates a Generator per call): {t_int * 1e6:.1f} us")
@@ -172,39 +163,30 @@ def main() -> None:
     # ---- (a) planner-sized problem ----
     costs = {"numpy": eq5_cost_factory(), "compiled": eq5_cost_compiled_factory()}
     H = np.random.default_rng(1).uniform(-5, 5, (50, 1))
-    if costs["compiled"] is not None:
-        assert np.allclose(costs["compiled"](H), costs["numpy"](H), rtol=1e-12)   # the same objective
+    assert np.allclose(costs["compiled"](H), costs["numpy"](H), rtol=1e-12)   # the same objective
     print("\n(a) d=1, pop 10, 10 it, Eq. 5 cost over 360 points; mealpy timed in the same rounds "
           "(ratio = median over rounds of mealpy / ours)")
     for cost_name, cost in costs.items():
-        if cost is None:
-            continue
         t_cost = median_time(lambda c=cost: c(np.zeros((10, 1))), 1000)
         print(f"  cost written in {cost_name} (one call on 10 headings: {t_cost * 1e6:.1f} us):")
         th = mealpy_solver(cost, [-5.0], [5.0], 10, 10, 0) if _MEALPY_AVOA is not None else None
-        for engine in ENGINES:
-            ours = lambda e=engine, c=cost: minimize(c, [(-5.0, 5.0)], "avoa", pop_size=10, iterations=10,
-                                                     seed=rng, engine=e)
-            if th is None:
-                print(f"    vulturenav avoa, engine {engine:5s}: {median_time(ours, 2000) * 1e3:8.3f} ms")
-                continue
-            t_ours, t_theirs, ratio = paired_times(ours, th, 10 if q else 40)
-            print(f"    vulturenav avoa, engine {engine:5s}: {t_ours * 1e3:8.3f} ms   mealpy {t_theirs * 1e3:7.3f} ms"
-                  f"   ratio {ratio:5.1f}x")
+        ours = lambda c=cost: minimize(c, [(-5.0, 5.0)], "avoa", pop_size=10, iterations=10, seed=rng)
+        if th is None:
+            print(f"    vulturenav avoa: {median_time(ours, 2000) * 1e3:8.3f} ms")
+            continue
+        t_ours, t_theirs, ratio = paired_times(ours, th, 10 if q else 40)
+        print(f"    vulturenav avoa: {t_ours * 1e3:8.3f} ms   mealpy {t_theirs * 1e3:7.3f} ms   ratio {ratio:5.1f}x")
 
     # ---- (b) standard problem ----
     B = [(-100.0, 100.0)] * 30
     print("\n(b) d=30, pop 30, 500 it, sphere")
-    ours_b = {}
-    for engine in ENGINES:
-        ours_b[engine] = median_time(lambda e=engine: minimize(sphere, B, "avoa", pop_size=30, iterations=500,
-                                                               seed=rng, engine=e), 5 if q else 15, warmup=1)
-        print(f"  vulturenav avoa, engine {engine:5s}: {ours_b[engine] * 1e3:8.1f} ms")
+    ours_b = median_time(lambda: minimize(sphere, B, "avoa", pop_size=30, iterations=500, seed=rng),
+                         5 if q else 15, warmup=1)
+    print(f"  vulturenav avoa: {ours_b * 1e3:8.1f} ms")
     if _MEALPY_AVOA is not None:
         th = mealpy_solver(sphere, [-100.0] * 30, [100.0] * 30, 30, 500, 0)
         theirs_b = median_time(th, 3 if q else 5, warmup=1)
-        ratios = "   ".join(f"{e} {theirs_b / t:5.1f}x" for e, t in ours_b.items())
-        print(f"  mealpy AVOA                : {theirs_b * 1e3:8.1f} ms   ratio mealpy / ours: {ratios}")
+        print(f"  mealpy AVOA    : {theirs_b * 1e3:8.1f} ms   ratio mealpy / ours: {theirs_b / ours_b:5.1f}x")
     else:
         print("  (mealpy not installed: pip install -e \".[mealpy]\")")
     print(f"\nload average now: {os.getloadavg()[0]:.2f}")

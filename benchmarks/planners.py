@@ -2,7 +2,7 @@
 
     python benchmarks/planners.py [--seeds 5] [--mealpy-seeds 2]
 
-1. Every metaheuristic planner (avoa, apso, pso, gwo, wdo, grid) on paper-map3 and
+1. Every metaheuristic planner (avoa, avoa-paper, apso, pso, gwo, wdo, grid) on paper-map3 and
    paper-dynamic-obstacles: median and p95 of the time of ``plan()`` over all decisions, and over
    the decisions that ran the optimizer (the others head straight or give up).
 2. The ``avoa`` planner side by side with the same planner whose optimizer is mealpy's
@@ -23,14 +23,14 @@ import time
 
 import numpy as np
 
-from vulturenav.optim import _avoa_compiled, methods, register_method
+from vulturenav.optim import methods, register_method
 from vulturenav.optim.result import OptimizeResult
 from vulturenav.planners import make_planner
 from vulturenav.planners.base import Planner
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 
-PLANNERS = ("avoa", "apso", "pso", "gwo", "wdo", "grid")
+PLANNERS = ("avoa", "avoa-paper", "apso", "pso", "gwo", "wdo", "grid")
 SCENES = ("paper-map3", "paper-dynamic-obstacles")
 
 
@@ -72,12 +72,12 @@ class CpuTimed(Planner):
         return cmd
 
 
-def decision_times(planner: str, scene: str, seeds, engine: str = "auto", **options):
+def decision_times(planner: str, scene: str, seeds, **options):
     """Wall-clock and CPU times (ms) of every decision, and a mask of those that ran the optimizer."""
     scenario = load_scenario(scene)
     wall, cpu, opt, optimizer, escape = [], [], [], [], []
     for seed in seeds:
-        timed = CpuTimed(make_planner(planner, {"engine": engine, **options}))
+        timed = CpuTimed(make_planner(planner, options))
         ep = simulate(scenario, timed, seed=seed)
         wall.append(ep.planner_ms)
         cpu.append(np.array(timed.cpu_ms[: len(ep.planner_ms)]))
@@ -98,20 +98,19 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=5, help="episodes per planner and scene")
     ap.add_argument("--mealpy-seeds", type=int, default=2, help="episodes for the mealpy comparison")
-    ap.add_argument("--engine", choices=("auto", "numpy", "numba"), default="auto",
-                    help="the planners' engine option (auto = numba when installed)")
     args = ap.parse_args(argv)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, {platform.machine()}, "
           f"{os.cpu_count()} CPUs, load average {load:.1f} at start")
-    compiled = args.engine == "numba" or (args.engine == "auto" and _avoa_compiled.AVAILABLE)
-    print(f"engine: {'numba (compiled sensing, cost and AVOA)' if compiled else 'numpy'}")
+    import numba
+
+    print(f"numba {numba.__version__} (sensing, Eq. 5 and AVOA compiled; kernels warmed in reset(), not timed)")
     print("wall = time.perf_counter around plan() (as the simulator records it); cpu = thread CPU time")
     print(f"\nplan() time per decision, ms (median / p95), seeds 0-{args.seeds - 1}")
     print(f"{'planner':8} {'scene':24} {'wall, all':>17} {'cpu, all':>17} {'cpu, optimizer steps':>21} {'opt':>4}")
     for scene in SCENES:
         for planner in PLANNERS:
-            wall, cpu, opt = decision_times(planner, scene, range(args.seeds), args.engine)
+            wall, cpu, opt = decision_times(planner, scene, range(args.seeds))
             print(f"{planner:8} {scene:24} {stats(wall):>17} {stats(cpu):>17} {stats(cpu[opt]):>21} "
                   f"{opt.mean():4.0%}", flush=True)
 
@@ -129,7 +128,7 @@ def main(argv=None) -> int:
         parts = {"vulturenav": [], "mealpy": []}
         for seed in range(args.mealpy_seeds):  # interleaved, so that both see the same machine load
             for label, options in (("vulturenav", {}), ("mealpy", {"optimizer": "mealpy-avoa"})):
-                _, cpu, opt = decision_times("avoa", scene, [seed], args.engine, **options)
+                _, cpu, opt = decision_times("avoa", scene, [seed], **options)
                 parts[label].append((cpu, opt, decision_times.escape, decision_times.optimizer_ms))
         rows = {}
         for label, runs in parts.items():

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from vulturenav.bench import ablation
 from vulturenav.bench import paper_data as paper
 from vulturenav.bench.report import fmt, write_report
 from vulturenav.bench.runner import run_suite
@@ -21,19 +22,27 @@ def reproduce(out: str | Path = "reproduction", seeds: int | None = None, execut
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     suite = paper_suite(seeds or DEFAULT_SEEDS)
+    abl = ablation.ablation_suite(min(ablation.ABLATION_SEEDS, seeds or DEFAULT_SEEDS))
     db = out / "results.sqlite"
     t0 = time.perf_counter()
-    result = run_suite(suite, db, executor, resume=True, same_code=True, progress=console is not None,
-                       console=console)
+    ran = 0
+    for s in (suite, abl):
+        result = run_suite(s, db, executor, resume=True, same_code=True, progress=console is not None,
+                           console=console)
+        if result.interrupted:
+            raise KeyboardInterrupt
+        ran += result.ran
     sweep_s = time.perf_counter() - t0
-    if result.interrupted:
-        raise KeyboardInterrupt
     wanted = {c["cell_id"] for c in suite.cells()}
+    wanted_ablation = {c["cell_id"] for c in abl.cells()}
     with Store.open(db) as store:
-        rows = [r for r in store.rows() if r["cell_id"] in wanted]
+        stored = store.rows()
+    rows = [r for r in stored if r["cell_id"] in wanted]
+    ablation_rows = [r for r in stored if r["cell_id"] in wanted_ablation]
     write_report(db, out, baseline="avoa", cell_ids=wanted)
-    text = reproduction_markdown(rows, seeds=len(suite.seeds), sweep_s=sweep_s, ran=result.ran,
-                                 workers=getattr(executor, "workers", 1), executor=getattr(executor, "name", "serial"))
+    text = reproduction_markdown(rows, seeds=len(suite.seeds), sweep_s=sweep_s, ran=ran,
+                                 workers=getattr(executor, "workers", 1), executor=getattr(executor, "name", "serial"),
+                                 ablation_rows=ablation_rows, ablation_seeds=len(abl.seeds))
     path = out / "REPRODUCTION.md"
     path.write_text(text, encoding="utf-8")
     return path
@@ -145,7 +154,7 @@ def _map_verdict(by: dict, tests: dict, m: str) -> str:
     return f"- **{name}** (vs {other}): ours {ours}, {sig}; {claim}. {agree}."
 
 
-def verdict(by: dict, tests: list[dict]) -> list[str]:
+def verdict(by: dict, tests: list[dict], by_ablation: dict | None = None) -> list[str]:
     """Plain statements of what agrees with the paper and what does not, computed from our numbers."""
     t = {(x["scenario"], x["other"]): x for x in tests}
     out = [_map_verdict(by, t, m) for m in MAPS]
@@ -156,9 +165,14 @@ def verdict(by: dict, tests: list[dict]) -> list[str]:
                    f"{paper.ABSTRACT['vs_apso']} %, Table 3's mean: 0.48 %).")
     rates = {m: by.get((m, "avoa"), {}).get("success_rate") for m in MAPS}
     failed = [m.removeprefix("paper-") for m, r in rates.items() if r is not None and r < 1]
-    out.append("- **Reaching the goal.** The paper shows AVOA reaching the goal on every map: "
-               + (f"here AVOA failed on some seeds of {', '.join(failed)} (**disagrees**)." if failed
-                  else "so does ours, on every seed (**agrees**)."))
+    reach = ("- **Reaching the goal.** The paper shows AVOA reaching the goal on every map: "
+             + (f"here AVOA failed on some seeds of {', '.join(failed)} (**disagrees**)." if failed
+                else "so does our full planner, on every seed (**agrees**)."))
+    needs_escape = ablation.escape_dependence(by_ablation or {})
+    if needs_escape:
+        reach += (f" On {', '.join(needs_escape)} that depends on our escape layer: without it (`avoa-no-escape`, "
+                  "ablation below) the planner does not reach the target on every seed.")
+    out.append(reach)
     fw = [m.removeprefix("paper-") for m in MAPS if (by.get((m, "fuzzy-wdo")) or {}).get("success_rate") == 0]
     if fw:
         out.append(f"- **Fuzzy-WDO** never reaches the target on {', '.join(fw)}; the paper compares it on map 1 "
@@ -194,22 +208,43 @@ PAPER_ISSUES = """\
   in 8.4 and 3.6 s would need 3.6 and 10.5 units/s, and the target in Fig. 12 moves; these read like MATLAB
   tic/toc wall-clock seconds of the whole run. We report both our simulated time (at 1 m/s) and our
   wall-clock time per episode, and compare neither with the paper's number as if it were the same quantity.
-- **The maps themselves.** The paper gives no obstacle coordinates, so our maps are reconstructions from its
-  figures (docs/scenarios.md): absolute path lengths cannot match; the comparison is of rankings and ratios.
+- **The maps themselves.** The paper gives no obstacle coordinates and its figures are not in the text we have,
+  so our maps are reconstructed from the captions' start and goal and the map types the paper names
+  (docs/scenarios.md): absolute path lengths cannot match; the comparison is of rankings and ratios.
 """
 
 
-def reproduction_markdown(rows: list[dict], seeds: int, sweep_s: float, ran: int, workers: int, executor: str) -> str:
+def ablation_section(ablation_rows: list[dict], seeds: int) -> tuple[str, dict]:
+    """The ablation's table and the claims computed from it (and its summary by (scenario, label))."""
+    by = _stats(summarize(ablation_rows))
+    text = "\n".join([
+        "\n## Ablation: the paper's method, then one of our layers at a time, then ours\n",
+        f"Suite `ablation` (bench/ablation.py), seeds 0–{seeds - 1} (fewer than above, to keep `reproduce` fast). "
+        "`avoa-paper` is the method as published: Sec. 4, Fig. 5 and Table 1 (10 agents × 10 iterations, "
+        "θ in [−5, 5]) and nothing else; `paper+<layer>` adds one of our layers (docs/planner.md); "
+        "`avoa-no-escape` is the full planner without its escape; `avoa` the full planner (default preset). "
+        "Each cell: reached / collision / timeout (share of the seeds) / path ratio (mean over the reached).\n",
+        ablation.ablation_table(by),
+        "\n### Which of the paper's claims hold for the method as published\n",
+        "\n".join(ablation.claims(by)) + "\n",
+    ])
+    return text, by
+
+
+def reproduction_markdown(rows: list[dict], seeds: int, sweep_s: float, ran: int, workers: int, executor: str,
+                          ablation_rows: list[dict] | None = None, ablation_seeds: int = 0) -> str:
     """The whole REPRODUCTION.md."""
     summary = summarize(rows)
     by = _stats(summary)
+    abl_text, by_ablation = ablation_section(ablation_rows, ablation_seeds) if ablation_rows else ("", {})
     tests = paired_tests(rows, "avoa")
     errors = sorted({r["planner"] for r in rows if r["status"] == "error"})
     parts = [
         "# Reproduction of the seed paper's results\n",
         f"Paper: {paper.CITATION}.\n",
         f"Suite `paper`: {len({r['scenario'] for r in rows})} scenarios × {len({r['planner'] for r in rows})} "
-        f"planners × {seeds} seeds = {len(rows)} episodes; this run executed {ran} of them in {sweep_s:.0f} s "
+        f"planners × {seeds} seeds = {len(rows)} episodes, and suite `ablation`: "
+        f"{len(ablation_rows or [])} episodes; this run executed {ran} of them in {sweep_s:.0f} s "
         f"({executor}, {workers} workers; the rest were already in `results.sqlite`). "
         "Regenerate with `vulturenav reproduce --seeds N --out DIR`; the full per-planner tables are in "
         "[summary.md](summary.md).\n",
@@ -226,7 +261,8 @@ def reproduction_markdown(rows: list[dict], seeds: int, sweep_s: float, ran: int
               "r = matched-pairs rank-biserial correlation (> 0: AVOA shorter).\n",
               table3(by, tests),
               "\n## Dynamic obstacles (Fig. 11) and dynamic target (Fig. 12)\n", dynamic_table(by),
-              "\n## What agrees and what does not\n", "\n".join(verdict(by, tests)) + "\n",
+              "\n## What agrees and what does not\n", "\n".join(verdict(by, tests, by_ablation)) + "\n",
+              abl_text,
               "\n## The paper's own inconsistencies\n", PAPER_ISSUES,
               "\n## Figures\n",
               "Paths of AVOA, APSO and Fuzzy-WDO on one seed per map (cf. the paper's Figs. 6–12), with the "
