@@ -10,58 +10,57 @@ from vulturenav.planners.base import register
 from vulturenav.planners.metaheuristic.planner import MetaheuristicOptions, MetaheuristicPlanner
 
 
-@register("avoa")
+def variant(name: str):
+    """Register a MetaheuristicPlanner subclass under ``name``, its one mention; its docstring describes it."""
+
+    def deco(cls: type[MetaheuristicPlanner]) -> type[MetaheuristicPlanner]:
+        cls.name = name
+        cls.description = cls.__doc__.strip().split("\n")[0].rstrip(".")
+        return register(name)(cls)
+
+    return deco
+
+
+@variant("avoa")
 class AVOAPlanner(MetaheuristicPlanner):
-    """Eq. 5 heading optimised by AVOA (Abdollahzadeh et al. 2021) each step, with our layers (seed paper)."""
+    """Seed paper: Eq. 5 heading optimised by AVOA (Abdollahzadeh et al. 2021) each step, with our layers."""
 
-    name = "avoa"
     method = "avoa"
-    description = "seed paper's Eq. 5 heading by AVOA each step, with our layers (memory, feasibility, tracking, escape)"
 
 
-@register("apso")
+@variant("apso")
 class APSOPlanner(MetaheuristicPlanner):
     """Eq. 5 heading optimised by adaptive PSO (the seed paper's comparison [14])."""
 
-    name = "apso"
     method = "apso"
-    description = "Eq. 5 heading optimised by adaptive PSO (the seed paper's comparison [14])"
 
 
-@register("pso")
+@variant("pso")
 class PSOPlanner(MetaheuristicPlanner):
     """Eq. 5 heading optimised by particle swarm optimisation."""
 
-    name = "pso"
     method = "pso"
-    description = "Eq. 5 heading optimised by particle swarm optimisation"
 
 
-@register("gwo")
+@variant("gwo")
 class GWOPlanner(MetaheuristicPlanner):
     """Eq. 5 heading optimised by the grey wolf optimizer."""
 
-    name = "gwo"
     method = "gwo"
-    description = "Eq. 5 heading optimised by the grey wolf optimizer"
 
 
-@register("wdo")
+@variant("wdo")
 class WDOPlanner(MetaheuristicPlanner):
     """Eq. 5 heading optimised by wind driven optimization."""
 
-    name = "wdo"
     method = "wdo"
-    description = "Eq. 5 heading optimised by wind driven optimization"
 
 
-@register("grid")
+@variant("grid")
 class GridPlanner(MetaheuristicPlanner):
     """Eq. 5 heading by exhaustive sampling at the same number of evaluations (reference)."""
 
-    name = "grid"
     method = "grid"
-    description = "Eq. 5 heading by exhaustive sampling at the same number of evaluations (reference)"
 
 
 class PaperOptions(MetaheuristicOptions):
@@ -75,11 +74,9 @@ class PaperOptions(MetaheuristicOptions):
     escape: Literal["map", "none"] = Field("none", description="layer (not in the paper): local-minimum escape")
 
 
-@register("avoa-paper")
+@variant("avoa-paper")
 class AVOAPaperPlanner(MetaheuristicPlanner):
-    """The seed paper's method as published (Sec. 4, Fig. 5, Table 1): ``avoa`` with every layer off."""
+    """Seed paper's method as published (Sec. 4, Fig. 5, Table 1): avoa with every added layer off."""
 
-    name = "avoa-paper"
     method = "avoa"
-    description = "seed paper's method as published (Sec. 4, Fig. 5, Table 1): avoa with every added layer off"
     Options = PaperOptions
