@@ -3,7 +3,7 @@
 * ``avoa`` with its defaults succeeds on >= 29 of 30 seeds in every built-in scenario and never
   collides in the static ones;
 * with sensor noise_std = 0.05 * range the same holds on paper-map2 and paper-map3;
-* ``escape=none`` on paper-map3 (the paper's bare method) is recorded as it is: trapped in the U;
+* ``escape=none`` on paper-map3 (our planner without its escape layer) is recorded as it is: trapped in the U;
 * no metaheuristic planner collides with a static obstacle its sensor had seen a step earlier
   (checked with shapely against the scenario's true obstacles and the recorded scans).
 """
@@ -105,7 +105,7 @@ def test_success_criteria_hold_with_sensor_noise(name):
 
 
 def test_escape_none_on_map3_is_trapped_in_the_u():
-    """The paper's bare method (greedy Eq. 5, no escape) on the U trap: recorded as it is."""
+    """avoa without its escape layer (greedy Eq. 5 with memory and feasibility) on the U trap: recorded as it is."""
     scenario = load_scenario("paper-map3")
     episodes, _ = run("paper-map3", seeds=tuple(range(10)), escape="none")
     u_region = Polygon([(17, 27), (27, 37), (37, 27), (27, 17)])  # the U's square

@@ -261,20 +261,29 @@ def warm_up() -> None:
     from vulturenav.planners.metaheuristic import cost, feasibility, sensing
     from vulturenav.optim import avoa_kernels
 
-    if not all(_has_numba_cache(m) for m in (sensing, cost, feasibility, avoa_kernels)):
+    kernels = (sensing.track, cost.avoa_on_eq5, feasibility.swept_thresholds, avoa_kernels.step)
+    if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
               file=sys.stderr, flush=True)
     from vulturenav.scenario import Scenario
     from vulturenav.sim import simulate
 
-    planner = MetaheuristicPlanner()
-    simulate(Scenario.model_validate(_WARM_SCENARIO), planner, seed=0)
+    from vulturenav.optim import minimize
+
+    scenario = Scenario.model_validate(_WARM_SCENARIO)
+    simulate(scenario, MetaheuristicPlanner(), seed=0)  # AVOA fused with Eq. 5
+    simulate(scenario, MetaheuristicPlanner(optimizer="grid"), seed=0)  # the population cost called from Python
+    minimize(lambda X: X[:, 0] * X[:, 0], [(-1.0, 1.0)], "avoa", pop_size=4, iterations=2, seed=0)  # AVOA's moves
 
 
-def _has_numba_cache(module) -> bool:
-    """Whether numba's on-disk cache holds index files for ``module``'s kernels."""
-    path = Path(module.__file__)
-    return any((path.parent / "__pycache__").glob(f"{path.stem}.*.nbi"))
+def _has_numba_cache(kernel) -> bool:
+    """Whether numba's on-disk cache (wherever NUMBA_CACHE_DIR puts it) holds an index for ``kernel``."""
+    cache = getattr(kernel, "_cache", None)
+    where = getattr(cache, "cache_path", None)
+    if where is None:
+        return True  # cannot tell: say nothing
+    stem = Path(kernel.py_func.__code__.co_filename).stem
+    return any(Path(where).glob(f"{stem}.{kernel.py_func.__name__}-*.nbi"))
 
 
 def _resolve_optimizer(planner: str, method: str):
