@@ -58,3 +58,27 @@ def test_without_tracking_moving_points_are_not_predicted():
     pl = make_planner("avoa", {"tracking": False})
     simulate("paper-dynamic-obstacles", pl, seed=0, max_steps=80)
     assert not pl.tracker.associate and len(pl.tracker.prev_c) == 0
+
+
+def test_ablation_claims_follow_from_the_numbers():
+    from vulturenav.bench.ablation import LABELS, claims, escape_dependence
+    from vulturenav.bench.suite import PAPER_SCENARIOS
+
+    def rec(success, collision=0.0):
+        return {"success_rate": success, "collision_rate": collision, "timeout_rate": 1 - success - collision,
+                "path_ratio_mean": 1.0 if success else None}
+
+    by = {(s, label): rec(1.0) for s in PAPER_SCENARIOS for label in LABELS}
+    by[("paper-map3", "avoa-paper")] = rec(0.0)  # trapped
+    by[("paper-map3", "avoa-no-escape")] = rec(0.0)
+    for label in LABELS[1:6]:
+        by[("paper-map3", label)] = rec(1.0 if label == "paper+escape" else 0.0)
+    by[("paper-map5", "avoa-paper")] = rec(0.5, collision=0.5)
+    by[("paper-map5", "paper+escape")] = rec(0.5, collision=0.5)
+    text = claims(by)
+    assert "does not hold for the method as published** (fails on map3, map5)" in text[0]
+    assert "`paper+escape`" not in text[0] and "only with the escape layer (without it: fails on map3)" in text[0]
+    assert "fails on map5); one layer suffices: `paper+memory`, `paper+feasibility`" in text[1]
+    assert "(fails on map3, map5); no single layer suffices" in text[2]  # paper+escape still collides on map5
+    assert all("holds for the method as published" in t for t in text[3:])
+    assert escape_dependence(by) == ["map3"]
