@@ -30,7 +30,6 @@ from .result import OptimizeResult
 __all__ = ["avoa", "levy_sigma"]
 
 _TWO_PI = 2.0 * math.pi
-_TINY = np.finfo(float).tiny                                   # 2.2e-308
 _INF = math.inf
 
 
@@ -100,7 +99,8 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
     X = initial_population(rng, lb, ub, n, x0)
     guides = np.empty((3, d))                                          # guide 1, guide 2, best ever (mealpy)
     guides[:] = np.minimum(np.maximum(np.zeros(d), lb), ub)            # the code's origin, clipped into the box
-    state = np.array([_INF, _INF, 1.0 if variant == "mealpy" else 0.0, _INF])   # f1, f2, variant, best ever
+    archive = kernels.Archive(guides, np.full(3, _INF), variant == "mealpy")
+    box = kernels.Box(lb, ub)
     history = np.empty(T)
     pop_hist = [] if record else None
     val_hist = [] if record else None
@@ -127,8 +127,9 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
             r1, r2 = U[3], U[4]
             kernels.fold(U, F, code, step, np.hypot(r1, r2), np.arctan2(r2, r1), lb, ub, p_best1, _TABLES,
                          CO, G, DL, bits)
+            folded = kernels.Block(code, CO, G, DL, bits)
             if fused is not None and t1 == T:                          # the whole run in one compiled call
-                bad, pops, values = fused(X, guides, state, code, CO, G, DL, bits, lb, ub, _TINY, history)
+                bad, pops, values = fused(X, archive, folded, box, history)
                 if bad >= 0:
                     raise nan_error(values[bad], pops[bad])
                 break
@@ -140,13 +141,13 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
             val_hist.append(v.copy())
         move = t != last                                               # the last move is never evaluated
         Y = np.empty((n, d)) if move else X
-        if not kernels.step(X, v, guides, state, t - t0, code, CO, G, DL, bits, lb, ub, _TINY, move, Y):
+        if not kernels.step(X, v, archive, folded, t - t0, box, move, Y):
             raise nan_error(v, X)
-        history[t] = state[0]
+        history[t] = archive.values[0]
         X = Y
     best = 2 if variant == "mealpy" else 0
-    value = state[3] if variant == "mealpy" else state[0]
-    return OptimizeResult(guides[best].copy(), float(value), n * T, T, history, "avoa", pop_hist, val_hist)
+    return OptimizeResult(guides[best].copy(), float(archive.values[best]), n * T, T, history, "avoa", pop_hist,
+                          val_hist)
 
 
 def _options() -> dict:

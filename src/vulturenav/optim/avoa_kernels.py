@@ -7,12 +7,42 @@ The driver is :func:`vulturenav.optim.avoa.avoa`; a compiled objective may run i
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
+import numpy as np
 
-__all__ = ["codes", "fold", "step"]
+__all__ = ["Archive", "Block", "Box", "codes", "fold", "step"]
 
-# rows of the folded per-vulture coefficient array CO (see fold)
+
+class Archive(NamedTuple):
+    """The guides of AVOA (Eq. 7), updated in place by :func:`step`."""
+
+    guides: np.ndarray  # (3, d): guide 1, guide 2, the best point ever (mealpy variant)
+    values: np.ndarray  # (3,): their values f1, f2, best ever
+    mealpy: bool  # False: the authors' two-best archive; True: the two best of each population
+
+
+class Block(NamedTuple):
+    """The folded randomness of a block of iterations (see :func:`fold`)."""
+
+    code: np.ndarray  # (nb, n) int8: each vulture's branch, 0..5 (E1 E2 P3a P3b P2a P2b)
+    coeff: np.ndarray  # (6, nb, n): per-vulture alpha, c, kappa, phi, -F/2 and guide index (rows _A .. _IDX)
+    gain: np.ndarray  # (nb, n, d): G of |c R - x| (times the Levy step for P2b)
+    shift: np.ndarray  # (nb, n, d): the Eq. 12 term
+    bits: np.ndarray  # (nb,) int64: which branches occur in each iteration (bit = 1 << code)
+
+
+class Box(NamedTuple):
+    """The search box."""
+
+    lower: np.ndarray  # (d,)
+    upper: np.ndarray  # (d,)
+
+
+_TINY = np.finfo(np.float64).tiny  # guards Eq. 20's denominator: moves only an exact 0
+
+# rows of Block.coeff (see fold)
 _A, _C, _K, _PHI, _HF, _IDX = range(6)
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
@@ -85,20 +115,23 @@ def fold(U, F, code, step, rho, phi, lb, ub, p_best1, tables, CO, G, DL, bits):
 
 
 @_jit
-def step(X, v, Bv, state, j, code, CO, G, DL, bits, lb, ub, tiny, move, Y):
-    """Update the two guides from ``v``, then move every vulture into Y (Eqs. 7-21).
+def step(X, v, archive, block, j, box, move, Y):
+    """Update the guides from ``v``, then (if ``move``) move every vulture into Y with iteration j of ``block``.
 
-    ``state``: (f1, f2, mealpy flag, best-ever value); ``Bv`` rows: guide 1, guide 2, best ever.
-    The authors' rule (flag 0) keeps a two-best archive; mealpy's (flag 1) takes the two best of
-    the current population and tracks the best ever apart. Returns False, having changed nothing,
-    when ``v`` holds a NaN."""
+    The authors' rule keeps a two-best archive; mealpy's takes the two best of the current population
+    and tracks the best ever apart (Eqs. 7-21). Returns False, having changed nothing, when ``v``
+    holds a NaN."""
+    Bv, state = archive.guides, archive.values
+    code, CO, G, DL, bits = block.code, block.coeff, block.gain, block.shift, block.bits
+    lb, ub = box.lower, box.upper
+    tiny = _TINY
     n, d = X.shape
     for k in range(n):
         if v[k] != v[k]:
             return False
     f1 = state[0]
     f2 = state[1]
-    if state[2] != 0.0:                           # mealpy: the current population's two best
+    if archive.mealpy:                            # mealpy: the current population's two best
         i0 = 0
         for k in range(1, n):
             if v[k] < v[i0]:
@@ -110,11 +143,11 @@ def step(X, v, Bv, state, j, code, CO, G, DL, bits, lb, ub, tiny, move, Y):
         for c in range(d):
             Bv[0, c] = X[i0, c]
             Bv[1, c] = X[i1, c]
-        if v[i0] < state[3]:
-            state[3] = v[i0]
+        if v[i0] < state[2]:
+            state[2] = v[i0]
             for c in range(d):
                 Bv[2, c] = X[i0, c]
-        f1, f2 = state[3], v[i1]
+        f1, f2 = state[2], v[i1]
     else:
         for k in range(n):                        # the authors' loop over vultures, literally
             vk = v[k]

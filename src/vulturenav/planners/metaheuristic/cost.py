@@ -117,7 +117,7 @@ def population_cost(X, c, f, th_out, cost_out):
 
 
 @_jit
-def avoa_on_eq5(pops, guides, state, code, CO, G, DL, bits, lb, ub, tiny, history, th_log, cost_log, c, f):
+def avoa_on_eq5(pops, archive, block, box, history, th_log, cost_log, c, f):
     """Every AVOA iteration on this cost in one call: pops[t] is evaluated into cost_log[t], moved into pops[t+1].
 
     Returns the first iteration whose costs hold a NaN, else -1.
@@ -127,9 +127,9 @@ def avoa_on_eq5(pops, guides, state, code, CO, G, DL, bits, lb, ub, tiny, histor
         population_cost(pops[t], c, f, th_log[t], cost_log[t])
         move = t != T - 1
         Y = pops[t + 1] if move else pops[t]
-        if not avoa_step(pops[t], cost_log[t], guides, state, t, code, CO, G, DL, bits, lb, ub, tiny, move, Y):
+        if not avoa_step(pops[t], cost_log[t], archive, block, t, box, move, Y):
             return t
-        history[t] = state[0]
+        history[t] = archive.values[0]
     return -1
 
 
@@ -150,15 +150,14 @@ class PopulationCost:
             self.log.append((th, cost))
         return cost
 
-    def avoa_fused(self, X0, guides, state, code, CO, G, DL, bits, lb, ub, tiny, history):
-        """All of AVOA's iterations from population X0 (see vulturenav.optim.avoa)."""
+    def avoa_fused(self, X0, archive, block, box, history):
+        """All of AVOA's iterations from population X0 (records of vulturenav.optim.avoa_kernels)."""
         T = history.shape[0]
         n, d = X0.shape
         pops = np.empty((T, n, d))
         pops[0] = X0
         th, cost = np.empty((T, n)), np.empty((T, n))
-        bad = avoa_on_eq5(pops, guides, state, code, CO, G, DL, bits, lb, ub, tiny, history, th, cost,
-                          self.context, self.feasibility)
+        bad = avoa_on_eq5(pops, archive, block, box, history, th, cost, self.context, self.feasibility)
         if self.log is not None:
             self.log.append((th.ravel(), cost.ravel()))
         return bad, pops, cost
