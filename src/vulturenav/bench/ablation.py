@@ -14,10 +14,10 @@ as before; the statements of :func:`claims` are computed from the table's number
 from __future__ import annotations
 
 from vulturenav.bench.suite import PAPER_SCENARIOS, Suite, make_suite
+from vulturenav.planners.metaheuristic import LAYERS
 
 ABLATION_SEEDS = 4
-LAYER_OPTIONS = {"memory": {"memory": True}, "feasibility": {"feasibility": True}, "tracking": {"tracking": True},
-                 "intercept": {"intercept": True}, "escape": {"escape": "map"}}
+LAYER_OPTIONS = {layer: {layer: "map" if layer == "escape" else True} for layer in LAYERS}  # each layer on
 ROWS = (("avoa-paper", "avoa-paper", {}),
         *((f"paper+{layer}", "avoa-paper", opts) for layer, opts in LAYER_OPTIONS.items()),
         ("avoa-no-escape", "avoa", {"escape": "none"}),

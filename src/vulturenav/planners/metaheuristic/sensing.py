@@ -353,11 +353,6 @@ class StaticMemory:
         self.recent = int(recent)
         self.version = 0  # bumped whenever a cell becomes occupied or is cleared
 
-    @property
-    def count(self) -> np.ndarray:
-        """Steps in which each cell (flat index) was hit."""
-        return self.grid.count
-
     def add(self, points: np.ndarray, step: int) -> None:
         """Record static hit points (n, 2) seen at ``step`` (call at most once per step)."""
         if len(points) and memory_add(self.grid, points, step):
