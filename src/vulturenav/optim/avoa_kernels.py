@@ -1,14 +1,48 @@
-"""numba kernels of the compiled AVOA engine (imported only when it runs; see _avoa_compiled)."""
+"""AVOA's moves compiled with numba: branch codes, folded coefficients, one iteration's archive update and moves.
+
+The driver is :func:`vulturenav.optim.avoa.avoa`; a compiled objective may run its own loop over
+:func:`step` (the planner's Eq. 5 does: planners/metaheuristic/cost.py).
+"""
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
+import numpy as np
 
-__all__ = ["codes", "fold", "step"]
+__all__ = ["Archive", "Block", "Box", "codes", "fold", "step"]
 
-# rows of the folded per-vulture coefficient array CO (see fold)
+
+class Archive(NamedTuple):
+    """The guides of AVOA (Eq. 7), updated in place by :func:`step`."""
+
+    guides: np.ndarray  # (3, d): guide 1, guide 2, the best point ever (mealpy variant)
+    values: np.ndarray  # (3,): their values f1, f2, best ever
+    mealpy: bool  # False: the authors' two-best archive; True: the two best of each population
+
+
+class Block(NamedTuple):
+    """The folded randomness of a block of iterations (see :func:`fold`)."""
+
+    code: np.ndarray  # (nb, n) int8: each vulture's branch, 0..5 (E1 E2 P3a P3b P2a P2b)
+    coeff: np.ndarray  # (6, nb, n): per-vulture alpha, c, kappa, phi, -F/2 and guide index (rows _A .. _IDX)
+    gain: np.ndarray  # (nb, n, d): G of |c R - x| (times the Levy step for P2b)
+    shift: np.ndarray  # (nb, n, d): the Eq. 12 term
+    bits: np.ndarray  # (nb,) int64: which branches occur in each iteration (bit = 1 << code)
+
+
+class Box(NamedTuple):
+    """The search box."""
+
+    lower: np.ndarray  # (d,)
+    upper: np.ndarray  # (d,)
+
+
+_TINY = np.finfo(np.float64).tiny  # guards Eq. 20's denominator: moves only an exact 0
+
+# rows of Block.coeff (see fold)
 _A, _C, _K, _PHI, _HF, _IDX = range(6)
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
@@ -81,26 +115,50 @@ def fold(U, F, code, step, rho, phi, lb, ub, p_best1, tables, CO, G, DL, bits):
 
 
 @_jit
-def step(X, v, Bv, state, j, code, CO, G, DL, bits, lb, ub, tiny, move, Y):
-    """Update the two-best archive from ``v`` (the authors' rule), then move every vulture into Y.
+def step(X, v, archive, block, j, box, move, Y):
+    """Update the guides from ``v``, then (if ``move``) move every vulture into Y with iteration j of ``block``.
 
-    Returns False, having changed nothing, when ``v`` holds a NaN."""
+    The authors' rule keeps a two-best archive; mealpy's takes the two best of the current population
+    and tracks the best ever apart (Eqs. 7-21). Returns False, having changed nothing, when ``v``
+    holds a NaN."""
+    Bv, state = archive.guides, archive.values
+    code, CO, G, DL, bits = block.code, block.coeff, block.gain, block.shift, block.bits
+    lb, ub = box.lower, box.upper
+    tiny = _TINY
     n, d = X.shape
     for k in range(n):
         if v[k] != v[k]:
             return False
     f1 = state[0]
     f2 = state[1]
-    for k in range(n):                            # the authors' loop over vultures, literally
-        vk = v[k]
-        if vk < f1:
-            f1 = vk
+    if archive.mealpy:                            # mealpy: the current population's two best
+        i0 = 0
+        for k in range(1, n):
+            if v[k] < v[i0]:
+                i0 = k
+        i1 = 1 if i0 == 0 else 0
+        for k in range(n):
+            if k != i0 and v[k] < v[i1]:
+                i1 = k
+        for c in range(d):
+            Bv[0, c] = X[i0, c]
+            Bv[1, c] = X[i1, c]
+        if v[i0] < state[2]:
+            state[2] = v[i0]
             for c in range(d):
-                Bv[0, c] = X[k, c]
-        if vk > f1 and vk < f2:
-            f2 = vk
-            for c in range(d):
-                Bv[1, c] = X[k, c]
+                Bv[2, c] = X[i0, c]
+        f1, f2 = state[2], v[i1]
+    else:
+        for k in range(n):                        # the authors' loop over vultures, literally
+            vk = v[k]
+            if vk < f1:
+                f1 = vk
+                for c in range(d):
+                    Bv[0, c] = X[k, c]
+            if vk > f1 and vk < f2:
+                f2 = vk
+                for c in range(d):
+                    Bv[1, c] = X[k, c]
     state[0] = f1
     state[1] = f2
     if not move:
