@@ -7,6 +7,10 @@ given seeds and reports episodes/s and ms per step. Part 2 runs one fixed suite 
 paper-map2 × six planners × seeds) through `run_suite` into a fresh store with the serial
 executor, local processes with 1 and 2 workers, and a Dask LocalCluster of 2 worker processes,
 and reports wall time and speed-up over serial (start-up of the pool or cluster included).
+Part 3 (``--references N``) measures the reference paths of N dense static maps (random circles,
+one map per seed): a sweep of 1-step episodes on them, serially and on 2 worker processes into a
+fresh store (the references computed in the workers), then again on the warm store (all cached),
+with the time until the progress bar's first task appears (before: only after every reference).
 Timings only: nothing is asserted.
 """
 
@@ -99,13 +103,56 @@ def speedups(seeds: int, repeat: int = 3) -> list[tuple[str, float, int, str, fl
     return [best[label] for label, _ in runs if label in best]
 
 
+def dense_suite(maps: int):
+    """A suite of ``maps`` dense static maps (18 random circles each, one map per seed) × 1-step episodes."""
+    spec = load_scenario("paper-map1").model_dump(mode="json", by_alias=True)
+    spec.update(name="dense-random", world={**spec["world"], "bounds": [-2, -2, 32, 32], "max_steps": 1},
+                robot={**spec["robot"], "start": [0, 0]}, target={"position": [30, 30]},
+                obstacles=[{"type": "random_circles", "count": 18, "radius": [0.3, 0.9], "region": [2, 2, 28, 28]}])
+    return make_suite("dense-refs", [spec], ["straight"], maps, max_steps=1)
+
+
+def references(maps: int) -> list[tuple[str, float, int, float, str]]:
+    """(run, wall s, references computed, s until the first progress task, load before) per run."""
+    from vulturenav.bench import runner as runner_mod
+
+    suite, out = dense_suite(maps), []
+    first: list[float] = []
+
+    class Timed(runner_mod._Progress):
+        def __init__(self, *a, **kw):
+            first.append(time.perf_counter())
+            super().__init__(*a, **kw)
+
+    runner_mod._Progress = Timed
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, factory, db in (("serial, fresh store", SerialExecutor, "s.sqlite"),
+                                   ("processes ×2, fresh store", lambda: ProcessExecutor(2), "p.sqlite"),
+                                   ("processes ×2, warm store (cached)", lambda: ProcessExecutor(2), "p.sqlite")):
+            before, first[:] = load(), []
+            t0 = time.perf_counter()
+            res = run_suite(suite, Path(tmp) / db, factory(), overwrite=True, progress=True)
+            out.append((label, time.perf_counter() - t0, res.references, first[0] - t0, before))
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=4)
     ap.add_argument("--planners", default=",".join(p for p in PAPER_PLANNERS if p in dict(available())))
     ap.add_argument("--repeat", type=int, default=3, help="runs per executor; the fastest is kept")
     ap.add_argument("--speedup-only", action="store_true", help="skip the per-planner throughput")
+    ap.add_argument("--references", type=int, default=0, metavar="N",
+                    help="only part 3: reference paths of N dense maps, serial / 2 workers / cached")
     args = ap.parse_args()
+    if args.references:
+        print(f"machine: {machine()}; load average at start {load()}\n")
+        print(f"## Reference paths of {args.references} dense static maps (18 random circles each)\n")
+        print("| run | wall s | references computed | s to first progress | load average before |")
+        print("|---|---|---|---|---|")
+        for label, wall, n, first, before in references(args.references):
+            print(f"| {label} | {wall:.1f} | {n} | {first:.3f} | {before} |")
+        return
     print(f"machine: {machine()}; load average at start {load()}\n")
     if not args.speedup_only:
         print(f"## Planner throughput on paper-map3 (serial, {args.seeds} seeds)\n")

@@ -62,32 +62,18 @@ def test_a_corrupt_page_is_one_line(tmp_path):
     assert_one_line_exit_2(tmp_path, db, "malformed")
 
 
-def test_a_schema_version_that_is_not_a_number_is_one_line(tmp_path):
-    db = small_store(tmp_path / "abc.sqlite")
+@pytest.mark.parametrize("sql, reads, match", [
+    ("UPDATE meta SET value = 'abc' WHERE key = 'schema_version'", False, "schema 'abc'"),
+    ("ALTER TABLE episodes ADD COLUMN smuggled TEXT", False, "unknown column 'smuggled'"),
+    ("UPDATE episodes SET config = '{not json' WHERE cell_id = 'c1'", True, "episode 'c1': config is not valid JSON"),
+], ids=["schema-abc", "other-columns", "config-not-json"])
+def test_a_tampered_store_is_one_line(tmp_path, sql, reads, match):
+    db = small_store(tmp_path / "tampered.sqlite")
     with sqlite3.connect(db) as con:
-        con.execute("UPDATE meta SET value = 'abc' WHERE key = 'schema_version'")
-    with pytest.raises(StoreError, match="schema 'abc'"):
-        Store.open(db)
-    assert_one_line_exit_2(tmp_path, db, "schema 'abc'")
-
-
-def test_a_config_that_is_not_json_is_one_line(tmp_path):
-    db = small_store(tmp_path / "config.sqlite")
-    with sqlite3.connect(db) as con:
-        con.execute("UPDATE episodes SET config = '{not json' WHERE cell_id = 'c1'")
-    with pytest.raises(StoreError, match="episode 'c1': config is not valid JSON"):
-        Store.open(db).rows()
-    res = runner.invoke(app, ["report", str(db), "--out", str(tmp_path / "o")])
-    assert res.exit_code == 2 and "not valid JSON" in res.output, res.output
-
-
-def test_an_episodes_table_with_other_columns_is_refused(tmp_path):
-    db = small_store(tmp_path / "extra.sqlite")
-    with sqlite3.connect(db) as con:
-        con.execute("ALTER TABLE episodes ADD COLUMN smuggled TEXT")
-    with pytest.raises(StoreError, match="unknown column 'smuggled'"):
-        Store.open(db)
-    assert_one_line_exit_2(tmp_path, db, "unknown column 'smuggled'")
+        con.execute(sql)
+    with pytest.raises(StoreError, match=match):
+        Store.open(db).rows() if reads else Store.open(db)
+    assert_one_line_exit_2(tmp_path, db, match)
 
 
 def test_an_older_store_gains_the_new_columns_and_tables(tmp_path):

@@ -43,18 +43,20 @@ def groups_markdown(groups: list[dict]) -> str:
     """The pooled per group × planner table in Markdown (95 % intervals over scenes)."""
     head = ("| group | planner | scenes | n | reached [95 % CI] | collisions: at fault / not / unknown | timeout "
             "| gave up | path ratio [95 % CI] | sim time s [95 % CI] | score [95 % CI] | errors |")
-    lines = [head, "|" + "---|" * (head.count("|") - 1)]
-    for g in groups:
-        lines.append(
-            f"| {md_text(g['group'])} | {md_text(g['planner'])} | {g['scenes']} | {g['episodes']} "
-            f"| {_interval(g['success_rate'], g['success_rate_lo'], g['success_rate_hi'], pct=True)} "
-            f"| {g['collisions_at_fault']} / {g['collisions_not_at_fault']} / {g['collisions_fault_unknown']} "
-            f"| {fmt(g['timeout_rate'], pct=True)} | {fmt(g['gave_up_rate'], pct=True)} "
-            f"| {_interval(g['path_ratio_mean'], g['path_ratio_lo'], g['path_ratio_hi'], 3)} "
-            f"| {_interval(g['sim_time_mean'], g['sim_time_lo'], g['sim_time_hi'], 1)} "
-            f"| {_interval(g['score_mean'], g['score_lo'], g['score_hi'], 3)} | {g['errors']} |"
-        )
-    return "\n".join(lines) + "\n"
+    return _md_table(head, (
+        f"| {md_text(g['group'])} | {md_text(g['planner'])} | {g['scenes']} | {g['episodes']} "
+        f"| {_interval(g['success_rate'], g['success_rate_lo'], g['success_rate_hi'], pct=True)} "
+        f"| {g['collisions_at_fault']} / {g['collisions_not_at_fault']} / {g['collisions_fault_unknown']} "
+        f"| {fmt(g['timeout_rate'], pct=True)} | {fmt(g['gave_up_rate'], pct=True)} "
+        f"| {_interval(g['path_ratio_mean'], g['path_ratio_lo'], g['path_ratio_hi'], 3)} "
+        f"| {_interval(g['sim_time_mean'], g['sim_time_lo'], g['sim_time_hi'], 1)} "
+        f"| {_interval(g['score_mean'], g['score_lo'], g['score_hi'], 3)} | {g['errors']} |"
+        for g in groups))
+
+
+def _md_table(head: str, rows) -> str:
+    """A Markdown table: the header line, its rule, then the row lines."""
+    return "\n".join([head, "|" + "---|" * (head.count("|") - 1), *rows]) + "\n"
 
 
 def _length_cell(rec: dict) -> str:
@@ -70,17 +72,14 @@ def summary_markdown(summary: list[dict]) -> str:
     """The per scenario × planner table in Markdown."""
     head = ("| scenario | planner | n | reached | collision | timeout | gave up | path length mean ± std (95 % CI) "
             "| path ratio | score | sim time s | planner ms mean / p95 | min clearance | turning rad | errors |")
-    lines = [head, "|" + "---|" * (head.count("|") - 1)]
-    for r in summary:
-        lines.append(
-            f"| {md_text(r['scenario'])} | {md_text(r['planner'])} | {r['episodes']} | {fmt(r['success_rate'], pct=True)} "
-            f"| {fmt(r['collision_rate'], pct=True)} | {fmt(r['timeout_rate'], pct=True)} "
-            f"| {fmt(r['gave_up_rate'], pct=True)} | {_length_cell(r)} | {fmt(r['path_ratio_mean'])} "
-            f"| {fmt(r['score_mean'])} "
-            f"| {fmt(r['sim_time_mean'], 1)} | {fmt(r['planner_ms_mean'], 2)} / {fmt(r['planner_ms_p95'], 2)} "
-            f"| {fmt(r['min_clearance_mean'], 2)} | {fmt(r['total_turning_mean'], 2)} | {r['errors']} |"
-        )
-    return "\n".join(lines) + "\n"
+    return _md_table(head, (
+        f"| {md_text(r['scenario'])} | {md_text(r['planner'])} | {r['episodes']} | {fmt(r['success_rate'], pct=True)} "
+        f"| {fmt(r['collision_rate'], pct=True)} | {fmt(r['timeout_rate'], pct=True)} "
+        f"| {fmt(r['gave_up_rate'], pct=True)} | {_length_cell(r)} | {fmt(r['path_ratio_mean'])} "
+        f"| {fmt(r['score_mean'])} "
+        f"| {fmt(r['sim_time_mean'], 1)} | {fmt(r['planner_ms_mean'], 2)} / {fmt(r['planner_ms_p95'], 2)} "
+        f"| {fmt(r['min_clearance_mean'], 2)} | {fmt(r['total_turning_mean'], 2)} | {r['errors']} |"
+        for r in summary))
 
 
 def paired_markdown(tests: list[dict]) -> str:
@@ -88,13 +87,13 @@ def paired_markdown(tests: list[dict]) -> str:
     if not tests:
         return "No paired comparison: the baseline planner is not in the results.\n"
     head = "| scenario | baseline vs | pairs | median Δ (other − baseline) | W | p | effect size r | baseline shorter |"
-    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    lines = []
     for t in tests:
         better = "–" if t["baseline_better"] is None else f"{t['baseline_better']}/{t['pairs']}"
         p = "–" if t["p_value"] is None else f"{t['p_value']:.3g}"
         lines.append(f"| {md_text(t['scenario'])} | {md_text(t['other'])} | {t['pairs']} | {fmt(t['median_diff'])} "
                      f"| {fmt(t['statistic'], 1)} | {p} | {fmt(t['effect_size'], 2)} | {better} |")
-    return "\n".join(lines) + "\n"
+    return _md_table(head, lines)
 
 
 def _write_csv(path: Path, records: list[dict]) -> None:
