@@ -70,8 +70,11 @@ def _print_sweep(result, db: Path, cell_ids: set[str]) -> None:
         note += f"; note: {result.stale} of the skipped episodes were run by another version of the code"
     console.print(f"{db}: ran {result.ran}, skipped {result.skipped} already recorded, "
                   f"{result.errors} errors, of {result.total} episodes{note}", highlight=False)
-    with Store.open(db) as store:
-        rows = [r for r in store.rows() if r["cell_id"] in cell_ids]  # this suite's rows only
+    try:
+        with Store.open(db) as store:
+            rows = [r for r in store.rows() if r["cell_id"] in cell_ids]  # this suite's rows only
+    except _bench_errors() as exc:
+        _fail(str(exc))
     if rows:
         _summary_table(summarize(rows))
 
