@@ -31,7 +31,7 @@ def bench_cmd(
     seeds: Optional[int] = typer.Option(None, "--seeds", help="Run seeds 0..N-1 (default: the suite's; paper: 10)."),
     db: Path = typer.Option(Path("results.sqlite"), "--db", help="The SQLite result store (created if missing)."),
     workers: Optional[int] = typer.Option(None, "--workers", "-j", help="Local worker processes (default: all cores; 1 = serial)."),
-    dask: Optional[str] = typer.Option(None, "--dask", help="Run on Dask: 'local' (a LocalCluster) or a scheduler address tcp://host:8786."),
+    dask: Optional[str] = typer.Option(None, "--dask", help="Run on Dask: 'local' (a LocalCluster) or a scheduler address tcp://host:8786 (trusted networks only) or tls://host:8786."),
     resume: bool = typer.Option(False, "--resume", help="Skip the episodes already in the store."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Run again the episodes already in the store."),
     retry_errors: bool = typer.Option(False, "--retry-errors", help="With --resume: run again the episodes recorded as errors."),

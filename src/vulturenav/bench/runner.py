@@ -46,15 +46,20 @@ class _References:
     def __init__(self, cells: list[dict], store: Store):
         from vulturenav.scenario import load_scenario
 
-        self.scenarios = {c["scenario_hash"]: load_scenario(c["scenario_spec"]) for c in cells}
+        first = {c["scenario_hash"]: c for c in cells}
+        self.scenarios = {h: load_scenario(c["scenario_spec"]) for h, c in first.items()}
         self.cache = store.references()
+        self._keys: dict[tuple[str, int | None], str | None] = {}
 
     def key(self, cell: dict) -> str | None:
         """The static map key of a cell's episode (None for a dynamic scenario: no reference)."""
         from vulturenav.reference import static_map_key
 
         scen = self.scenarios[cell["scenario_hash"]]
-        return static_map_key(scen, cell["seed"]) if scen.is_static else None
+        memo = (cell["scenario_hash"], cell["seed"] if scen.random_obstacles else None)
+        if memo not in self._keys:
+            self._keys[memo] = static_map_key(scen, cell["seed"]) if scen.is_static else None
+        return self._keys[memo]
 
     def tasks(self, cells: list[dict]) -> list[dict]:
         """One task per static map of ``cells`` whose reference is not cached yet."""
