@@ -137,7 +137,7 @@ def test_two_concurrent_sweeps_share_the_cells_and_run_none_twice(tmp_path):
     go = tmp_path / "go"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), SRC]), "VN_TEST_GO": str(go)}
     db = tmp_path / "shared.sqlite"
-    Store.create(db).close()  # both find the file (creating it concurrently is SQLite's business, not ours)
+    # no store yet: both processes create it at once (the tables are made in one transaction, once)
     cmd = [sys.executable, "-m", "vulturenav", "bench", "--suite", str(suite), "--db", str(db), "-j", "1"]
     procs = [subprocess.Popen(c, env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for c in (cmd, cmd + ["--resume"])]  # one without --resume, one with
@@ -145,8 +145,12 @@ def test_two_concurrent_sweeps_share_the_cells_and_run_none_twice(tmp_path):
     owners = 0
     while owners < 2 and time.monotonic() < deadline and all(p.poll() is None for p in procs):
         time.sleep(0.05)
-        with sqlite3.connect(db, timeout=10) as con:
-            owners = con.execute("SELECT COUNT(DISTINCT owner) FROM claims").fetchone()[0]
+        if db.exists():
+            try:
+                with sqlite3.connect(db, timeout=10) as con:
+                    owners = con.execute("SELECT COUNT(DISTINCT owner) FROM claims").fetchone()[0]
+            except sqlite3.OperationalError:  # being created
+                pass
     go.write_text("go")
     outs = [p.communicate(timeout=120) for p in procs]
     assert owners == 2, outs

@@ -156,32 +156,39 @@ class Store:
 
     @classmethod
     def create(cls, path: str | Path) -> "Store":
-        """Open ``path`` if it is a store, or make a new store there; StoreError if it is another file."""
+        """Open ``path`` if it is a store, or make a new store there (or in an empty database); StoreError otherwise.
+
+        Safe when several sweeps create one store at once: the tables are made in one
+        ``BEGIN IMMEDIATE`` transaction, only if the database has no table yet.
+        """
         path = Path(path)
-        if path.exists() and (path.is_dir() or path.stat().st_size > 0):
-            return cls.open(path)
+        if path.is_dir():
+            raise StoreError(f"{path}: is a folder, not a result store")
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             con = _connect(path)
-            cols = ", ".join(f"{n} {t}" for n, t in COLUMNS)
-            con.executescript(
-                f"""
-                PRAGMA application_id = {APPLICATION_ID};
-                PRAGMA journal_mode = WAL;
-                BEGIN;
-                CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT);
-                CREATE TABLE IF NOT EXISTS scenarios (hash TEXT PRIMARY KEY, name TEXT, spec TEXT,
-                                                      reference_length REAL);
-                CREATE TABLE IF NOT EXISTS episodes ({cols});
-                CREATE INDEX IF NOT EXISTS episodes_by_cell ON episodes (scenario, planner, seed);
-                {_AUX_TABLES}
-                INSERT OR REPLACE INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}');
-                COMMIT;
-                """
-            )
         except (OSError, sqlite3.DatabaseError) as exc:
             raise StoreError(f"{path}: cannot create the result store ({' '.join(str(exc).split())})") from None
-        return cls(con, path)
+        try:
+            con.execute("PRAGMA journal_mode = WAL")
+            con.execute("BEGIN IMMEDIATE")
+            empty = con.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()[0] == 0
+            if empty and con.execute("PRAGMA application_id").fetchone()[0] == 0:
+                cols = ", ".join(f"{n} {t}" for n, t in COLUMNS)
+                for sql in (f"PRAGMA application_id = {APPLICATION_ID}",
+                            "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)",
+                            "CREATE TABLE scenarios (hash TEXT PRIMARY KEY, name TEXT, spec TEXT, reference_length REAL)",
+                            f"CREATE TABLE episodes ({cols})",
+                            "CREATE INDEX episodes_by_cell ON episodes (scenario, planner, seed)",
+                            *filter(None, (q.strip() for q in _AUX_TABLES.split(";"))),
+                            f"INSERT INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}')"):
+                    con.execute(sql)
+            con.execute("COMMIT")
+        except sqlite3.DatabaseError as exc:
+            con.close()
+            raise StoreError(f"{path}: not a SQLite database ({' '.join(str(exc).split())})") from None
+        con.close()
+        return cls.open(path)
 
     def __enter__(self):
         return self
