@@ -106,6 +106,21 @@ def test_claims_are_exclusive_until_the_lease_expires_or_the_owner_dies(tmp_path
         assert store.live_sweeps() == {"me:1:x"}
 
 
+def test_a_running_sweep_keeps_its_claims_beyond_the_lease(tmp_path):
+    from vulturenav.bench.store import keep_alive
+
+    db = tmp_path / "beat.sqlite"
+    since = time.time()
+    with Store.create(db) as store:
+        assert store.claim("a", "remote.example:1:long", lease=0.4, since=since)
+        beating = keep_alive(db, "remote.example:1:long", lease=0.4)
+        time.sleep(1.0)  # 2.5 leases: an episode longer than the lease
+        assert not store.claim("a", "me:1:x", lease=10, since=since)
+        beating.set()
+        time.sleep(0.6)  # its sweep died: the lease runs out
+        assert store.claim("a", "me:1:x", lease=10, since=since)
+
+
 GATED = '''
 import os, time
 from vulturenav.planners import register

@@ -5,7 +5,8 @@ parallel, cached in the store per static map), then runs its episodes. Before a 
 the sweep *claims* it in the store (``Store.claim``: an atomic insert with a lease); a cell another
 sweep has claimed or recorded meanwhile is left to that sweep, so two ``bench`` processes on one
 store share the cells and run none twice. A crashed sweep's claims are void once its process is
-gone (same host) or its lease has expired (``lease`` seconds after its last finished episode).
+gone (same host) or its lease has expired (``lease`` seconds after the sweep last renewed it: a
+thread renews the sweep's claims every ``lease / 4`` seconds while it runs).
 """
 
 from __future__ import annotations
@@ -15,11 +16,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from vulturenav.bench.executors import SerialExecutor, reference_task
-from vulturenav.bench.store import Store, new_owner
+from vulturenav.bench.store import Store, keep_alive, new_owner
 from vulturenav.bench.suite import Suite
 from vulturenav.bench.summary import navigation_score
 
-LEASE_S = 600.0  # a claim's lease, renewed whenever one of the sweep's episodes finishes
+LEASE_S = 120.0  # a claim's lease, renewed every LEASE_S / 4 while its sweep runs
 
 
 class SweepError(ValueError):
@@ -126,6 +127,7 @@ def _sweep(store: Store, todo: list[dict], executor, result: SweepResult, bar, o
     """Compute the missing references, record the scenarios, then claim and run the cells of ``todo``."""
     refs = _References(todo, store)
     tasks = refs.tasks(todo)
+    beating = keep_alive(store.path, owner, lease)
     try:
         with executor:
             if bar is not None:
@@ -171,6 +173,7 @@ def _sweep(store: Store, todo: list[dict], executor, result: SweepResult, bar, o
     except KeyboardInterrupt:
         result.interrupted = True
     finally:
+        beating.set()
         store.release(owner)
 
 

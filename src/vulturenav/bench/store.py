@@ -15,6 +15,7 @@ import json
 import os
 import platform
 import sqlite3
+import threading
 import time
 import uuid
 from pathlib import Path
@@ -110,6 +111,30 @@ CREATE TABLE IF NOT EXISTS refs (map_key TEXT PRIMARY KEY, length REAL);
 def new_owner() -> str:
     """An identifier of this sweep: host, pid and a random part (``host:pid:xxxxxxxx``)."""
     return f"{platform.node()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
+
+
+def keep_alive(path: str | Path, owner: str, lease: float) -> threading.Event:
+    """Renew ``owner``'s claims every ``lease / 4`` seconds from a thread of its own; set the event to stop.
+
+    So a cell whose episode runs longer than the lease stays claimed while its sweep lives; the
+    thread has its own connection (SQLite connections stay in their thread).
+    """
+    stop = threading.Event()
+
+    def beat() -> None:
+        while not stop.wait(max(0.05, lease / 4)):
+            try:
+                con = sqlite3.connect(str(path), timeout=max(1.0, lease / 4))
+                try:
+                    con.execute("UPDATE claims SET expires = ? WHERE owner = ?", (time.time() + lease, owner))
+                    con.commit()
+                finally:
+                    con.close()
+            except sqlite3.Error:  # busy or damaged: the next beat tries again; the lease is the safety net
+                pass
+
+    threading.Thread(target=beat, name=f"claims {owner}", daemon=True).start()
+    return stop
 
 
 def _owner_is_dead(owner: str) -> bool:
