@@ -78,27 +78,29 @@ class _References:
 
 
 def plan_cells(cells: list[dict], store: Store, resume: bool = False, overwrite: bool = False,
-               retry_errors: bool = False, same_code: bool = False) -> tuple[list[dict], int, int]:
-    """The cells still to run, how many are skipped as recorded, and how many of those by other code.
+               retry_errors: bool = False, same_code: bool = False) -> tuple[list[dict], int, int, int]:
+    """The cells still to run, how many are skipped as recorded (how many of those by other code), how many shared.
 
     ``same_code`` re-runs the recorded cells that another version of the code produced. Cells
-    recorded by a sweep that is still running are left in the list: claiming skips them.
+    recorded by a sweep that is still running are fresh results of a concurrent sweep: never
+    re-run, not "already recorded", counted as shared.
     """
     from vulturenav.bench.executors import code_hash
 
     done = store.statuses()
     live = store.live_sweeps()
-    have = [c for c in cells if c["cell_id"] in done and done[c["cell_id"]][2] not in live]
+    fresh = {c["cell_id"] for c in cells if c["cell_id"] in done and done[c["cell_id"]][2] in live}
+    have = [c for c in cells if c["cell_id"] in done and c["cell_id"] not in fresh]
     if have and not (resume or overwrite):
         raise SweepError(f"{store.path}: {len(have)} of these {len(cells)} episodes are already recorded; "
                          "pass --resume to skip them or --overwrite to run them again")
     if overwrite:
-        return cells, 0, 0
+        return [c for c in cells if c["cell_id"] not in fresh], 0, 0, len(fresh)
     here = code_hash()
     keep = {c["cell_id"] for c in have if not (retry_errors and done[c["cell_id"]][0] == "error")
             and not (same_code and done[c["cell_id"]][1] != here)}
     stale = sum(done[k][1] != here for k in keep)
-    return [c for c in cells if c["cell_id"] not in keep], len(keep), stale
+    return [c for c in cells if c["cell_id"] not in keep | fresh], len(keep), stale, len(fresh)
 
 
 def run_suite(suite: Suite, db: str | Path, executor=None, *, resume: bool = False, overwrite: bool = False,
@@ -112,8 +114,8 @@ def run_suite(suite: Suite, db: str | Path, executor=None, *, resume: bool = Fal
         with Store.create(db) as store:
             store.configure_writer()
             cells = suite.cells()
-            todo, skipped, stale = plan_cells(cells, store, resume, overwrite, retry_errors, same_code)
-            result = SweepResult(total=len(cells), skipped=skipped, stale=stale)
+            todo, skipped, stale, shared = plan_cells(cells, store, resume, overwrite, retry_errors, same_code)
+            result = SweepResult(total=len(cells), skipped=skipped, stale=stale, shared=shared)
             if todo:
                 _sweep(store, todo, executor, result, bar, owner, since, lease)
     finally:

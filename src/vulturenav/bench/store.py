@@ -276,8 +276,7 @@ class Store:
         """Atomically claim a cell for ``owner`` for ``lease`` seconds; False when another sweep has it.
 
         A claim whose lease has expired, or whose owner is a dead process of this host, is taken
-        over. A cell recorded since ``since`` (this sweep's start) or by a sweep that still holds
-        claims is done: not claimed again.
+        over. A cell another sweep recorded since ``since`` (this sweep's start) is done: not claimed.
         """
         now = time.time()
         with self._transaction():
@@ -286,7 +285,7 @@ class Store:
                 if held[1] > now and not _owner_is_dead(held[0]):
                     return False
             rec = self.con.execute("SELECT sweep, recorded_at FROM episodes WHERE cell_id = ?", (cell_id,)).fetchone()
-            if rec is not None and rec[0] != owner and ((rec[1] or 0) >= since or rec[0] in self.live_sweeps(now)):
+            if rec is not None and rec[0] != owner and (rec[1] or 0) >= since:
                 return False
             self.con.execute("INSERT OR REPLACE INTO claims VALUES (?, ?, ?)", (cell_id, owner, now + lease))
         return True
