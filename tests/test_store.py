@@ -1,6 +1,5 @@
 """The result store under hostile files, concurrent sweeps sharing one store, and safe report outputs."""
 
-import json
 import os
 import platform
 import re
