@@ -346,6 +346,9 @@ def test_group_rows_have_intervals_over_scenes_not_seeds():
     assert recs["all"]["scenes"] == 5
     seeds = [row("one", s, "reached", 0.5) for s in range(10)]  # ten seeds of one scene: still one scene
     assert summarize_groups(seeds)[0]["score_lo"] is None
+    alike = [row(f"z{i}", 0, "collision", 0.0) for i in range(3)]  # three scenes, all 0: no [0, 0] interval
+    z = summarize_groups(alike)[0]
+    assert z["score_lo"] is None and z["success_rate_hi"] > 0.5
 
 
 def test_report_has_group_rows_and_scores(tmp_path):

@@ -44,14 +44,18 @@ def wilson(successes: float, n: int, z: float = Z95) -> tuple[float | None, floa
 
 
 def scene_bootstrap(per_scene: list[list[float]], resamples: int = BOOTSTRAP, seed: int = 0):
-    """Pooled mean of per-scene value lists and its 95 % percentile CI from resampling scenes (None if < 2 scenes)."""
+    """Pooled mean of per-scene value lists and its 95 % percentile CI from resampling scenes.
+
+    No interval (None, None) with fewer than two scenes or when every scene has the same mean:
+    the bootstrap would show a width of 0, which is no evidence of precision.
+    """
     scenes = [np.asarray(v, dtype=float) for v in per_scene if len(v)]
     if not scenes:
         return None, None, None
     sums = np.array([v.sum() for v in scenes])
     counts = np.array([len(v) for v in scenes], dtype=float)
     mean = float(sums.sum() / counts.sum())
-    if len(scenes) < 2:
+    if len(scenes) < 2 or np.ptp(sums / counts) == 0:  # one scene, or all alike: resampling shows no spread
         return mean, None, None
     pick = np.random.default_rng(seed).integers(0, len(scenes), size=(resamples, len(scenes)))
     stats = sums[pick].sum(axis=1) / counts[pick].sum(axis=1)
@@ -129,7 +133,7 @@ def summarize_groups(rows: list[dict]) -> list[dict]:
 
     Rates get a Wilson interval with the scenes as trials (a scene's value is its rate over
     seeds); path ratio, sim time and score a percentile bootstrap resampling scenes (none with
-    fewer than two scenes: no interval rather than a false ± 0).
+    fewer than two scenes or identical scenes: no interval rather than a false ± 0).
     """
     groups: dict[tuple[str, str], list[dict]] = defaultdict(list)
     for r in rows:
