@@ -40,3 +40,29 @@ def ray_range(origin, angle: float, max_range: float, shapes) -> float:
         if not x.is_empty:
             best = min(best, o.distance(x))
     return best
+
+
+def full_visibility_length(free, start, goal, tol: float = 1e-7) -> float:
+    """Shortest start→goal length in the *full* visibility graph of a shapely free space (every vertex pair).
+
+    The readable, slow reference for ``vulturenav.reference``, which keeps only the segments tangent
+    at both corners: Dijkstra over every pair of boundary vertices that sees the other.
+    """
+    import heapq
+
+    region = free.buffer(tol, join_style="mitre")
+    rings = [g for part in getattr(free, "geoms", [free]) for g in (part.exterior, *part.interiors)]
+    nodes = [tuple(start), tuple(goal)] + [tuple(c) for ring in rings for c in list(ring.coords)[:-1]]
+    dist, todo = {0: 0.0}, [(0.0, 0)]
+    while todo:
+        d, k = heapq.heappop(todo)
+        if k == 1:
+            return d
+        if d > dist.get(k, math.inf):
+            continue
+        for m, q in enumerate(nodes):
+            step = math.dist(nodes[k], q)
+            if m != k and d + step < dist.get(m, math.inf) and region.covers(LineString([nodes[k], q])):
+                dist[m] = d + step
+                heapq.heappush(todo, (d + step, m))
+    return math.inf

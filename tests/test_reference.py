@@ -81,3 +81,20 @@ def test_unreachable_target_is_inf():
     scen["obstacles"] = [{"type": "wall", "from": [40, -5], "to": [40, 50], "thickness": 1.0}]  # cuts the world
     ref = reference_path(load_scenario(scen))
     assert not ref.reachable and ref.length == math.inf
+
+
+def test_the_tangent_graph_keeps_the_shortest_path_of_the_full_visibility_graph():
+    """Leaving out the segments not tangent at both corners changes no length (full graph: the oracle)."""
+    from oracles import full_visibility_length
+    from vulturenav.reference import free_space
+
+    spec = load_scenario("paper-map3").model_dump(mode="json", by_alias=True)
+    spec["obstacles"] = spec["obstacles"] + [
+        {"type": "random_circles", "count": 3, "radius": [0.5, 1.2], "region": list(spec["world"]["bounds"])}]
+    scen = load_scenario(spec)
+    for seed in range(2):
+        free = free_space(scen, seed, quad_segs=2)  # coarse arcs: a small graph for the slow oracle
+        home = next(p for p in getattr(free, "geoms", [free]) if p.covers(Point(scen.robot.start)))
+        want = full_visibility_length(home, scen.robot.start, scen.target.position)
+        got = reference_path(scen, seed, quad_segs=2).length
+        assert math.isfinite(got) and got == pytest.approx(want, rel=1e-9)

@@ -6,7 +6,9 @@ straight edges and round corners, grown circles are round: every arc is replaced
 *circumscribed* about it, so the path never enters the true grown obstacle and is longer than
 the true optimum only on the arcs it wraps, by at most 1/cos(π/(4·quad_segs)) − 1 (0.05 % at
 the default 16 segments per quarter circle). The visibility graph joins the start, the target
-and the reflex corners of the free space; networkx finds the shortest route. Results are cached
+and the reflex corners of the free space, by the segments tangent to the boundary at both ends
+(the reduced visibility graph: a shortest path bends only along those); networkx finds the
+shortest route. Results are cached
 per static map (bounds, radius, start, target, static obstacles).
 """
 
@@ -87,18 +89,40 @@ def free_space(scenario: sc.Scenario, seed: int = 0, quad_segs: int = QUAD_SEGS)
     return inner.difference(shapely.union_all(grown)) if grown else inner
 
 
-def _reflex_corners(poly) -> list[tuple[float, float]]:
-    """Corners of a free-space polygon where a shortest path may bend (the free side is reflex there)."""
+def _reflex_corners(poly) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Corners of a free-space polygon where a shortest path may bend (the free side is reflex there).
+
+    Returns the corners (k, 2) and, for each, the previous and the next vertex of its ring.
+    """
     from shapely.geometry.polygon import orient
 
     poly = orient(poly, 1.0)  # exterior counter-clockwise, holes clockwise: free space on the left
-    out = []
+    corners, before, after = [], [], []
     for ring in (poly.exterior, *poly.interiors):
         p = np.asarray(ring.coords)[:-1]
-        a, b = p - np.roll(p, 1, axis=0), np.roll(p, -1, axis=0) - p
+        prev, nxt = np.roll(p, 1, axis=0), np.roll(p, -1, axis=0)
+        a, b = p - prev, nxt - p
         cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-        out.extend(map(tuple, p[cross < 0]))  # a right turn: the obstacle's convex corner
-    return out
+        keep = cross < 0  # a right turn: the obstacle's convex corner
+        corners.append(p[keep])
+        before.append(prev[keep])
+        after.append(nxt[keep])
+    return np.concatenate(corners), np.concatenate(before), np.concatenate(after)
+
+
+def _tangent(p: np.ndarray, q: np.ndarray, before: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """Whether each segment p→q is tangent to the boundary at corner p: both ring neighbours on one side.
+
+    A shortest path bends at a corner only along such segments (bitangents and boundary edges), so
+    the others can be left out of the visibility graph without changing its shortest path. The
+    tolerance keeps collinear and nearly collinear segments (keeping one too many only costs time).
+    """
+    d = q - p
+    u, v = before - p, after - p
+    c1 = d[:, 0] * u[:, 1] - d[:, 1] * u[:, 0]
+    c2 = d[:, 0] * v[:, 1] - d[:, 1] * v[:, 0]
+    scale = np.hypot(*d.T) ** 2 * np.hypot(*u.T) * np.hypot(*v.T)
+    return c1 * c2 >= -1e-9 * scale
 
 
 def _compute(scenario: sc.Scenario, seed: int, quad_segs: int) -> ReferencePath:
@@ -118,13 +142,17 @@ def _compute(scenario: sc.Scenario, seed: int, quad_segs: int) -> ReferencePath:
     shapely.prepare(checker)
     if checker.covers(LineString([start, goal])):
         return ReferencePath(math.dist(start, goal), np.array([start, goal]))
-    nodes = [start, goal, *_reflex_corners(home)]
-    xy = np.asarray(nodes)
-    i, j = np.triu_indices(len(nodes), k=1)
+    corners, before, after = _reflex_corners(home)
+    xy = np.concatenate([np.array([start, goal]), corners])
+    ends = np.array([start, goal])  # the start and the target bend nowhere: their neighbours are themselves
+    before, after = np.concatenate([ends, before]), np.concatenate([ends, after])
+    i, j = np.triu_indices(len(xy), k=1)
+    useful = _tangent(xy[i], xy[j], before[i], after[i]) & _tangent(xy[j], xy[i], before[j], after[j])
+    i, j = i[useful], j[useful]
     lines = shapely.linestrings(np.stack([xy[i], xy[j]], axis=1))
     ok = shapely.covers(checker, lines)
     graph = nx.Graph()
-    graph.add_nodes_from(range(len(nodes)))
+    graph.add_nodes_from(range(len(xy)))
     lengths = np.hypot(*(xy[i] - xy[j]).T)
     graph.add_weighted_edges_from(zip(i[ok].tolist(), j[ok].tolist(), lengths[ok].tolist()))
     try:
