@@ -158,13 +158,9 @@ def test_dwa_yaw_samples_are_bounded():
     assert_one_line_error(res, "w_samples", "less than or equal to 1000")
 
 
-def test_pop_size_is_bounded():
-    from vulturenav.planners.metaheuristic import MetaheuristicPlanner
-
-    field = MetaheuristicPlanner.Options.model_fields["pop_size"]
-    if not any(getattr(m, "le", None) is not None for m in field.metadata):
-        pytest.skip("pop_size has no upper bound yet (planners/metaheuristic.py, the planner branch)")
-    assert_one_line_error(run("run", "paper-map1", "--set", "pop_size=1000000000"), "pop_size")
+@pytest.mark.parametrize("option", ["pop_size", "iterations"])
+def test_optimizer_budget_is_bounded(option):
+    assert_one_line_error(run("run", "paper-map1", "--set", f"{option}=1000000000"), option, "1000")
 
 
 OUTPUTS = ["--json", "--plot", "--html", "--animate"]

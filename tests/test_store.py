@@ -1,6 +1,5 @@
 """The result store under hostile files, concurrent sweeps sharing one store, and safe report outputs."""
 
-import json
 import os
 import platform
 import re
@@ -62,32 +61,18 @@ def test_a_corrupt_page_is_one_line(tmp_path):
     assert_one_line_exit_2(tmp_path, db, "malformed")
 
 
-def test_a_schema_version_that_is_not_a_number_is_one_line(tmp_path):
-    db = small_store(tmp_path / "abc.sqlite")
+@pytest.mark.parametrize("sql, reads, match", [
+    ("UPDATE meta SET value = 'abc' WHERE key = 'schema_version'", False, "schema 'abc'"),
+    ("ALTER TABLE episodes ADD COLUMN smuggled TEXT", False, "unknown column 'smuggled'"),
+    ("UPDATE episodes SET config = '{not json' WHERE cell_id = 'c1'", True, "episode 'c1': config is not valid JSON"),
+], ids=["schema-abc", "other-columns", "config-not-json"])
+def test_a_tampered_store_is_one_line(tmp_path, sql, reads, match):
+    db = small_store(tmp_path / "tampered.sqlite")
     with sqlite3.connect(db) as con:
-        con.execute("UPDATE meta SET value = 'abc' WHERE key = 'schema_version'")
-    with pytest.raises(StoreError, match="schema 'abc'"):
-        Store.open(db)
-    assert_one_line_exit_2(tmp_path, db, "schema 'abc'")
-
-
-def test_a_config_that_is_not_json_is_one_line(tmp_path):
-    db = small_store(tmp_path / "config.sqlite")
-    with sqlite3.connect(db) as con:
-        con.execute("UPDATE episodes SET config = '{not json' WHERE cell_id = 'c1'")
-    with pytest.raises(StoreError, match="episode 'c1': config is not valid JSON"):
-        Store.open(db).rows()
-    res = runner.invoke(app, ["report", str(db), "--out", str(tmp_path / "o")])
-    assert res.exit_code == 2 and "not valid JSON" in res.output, res.output
-
-
-def test_an_episodes_table_with_other_columns_is_refused(tmp_path):
-    db = small_store(tmp_path / "extra.sqlite")
-    with sqlite3.connect(db) as con:
-        con.execute("ALTER TABLE episodes ADD COLUMN smuggled TEXT")
-    with pytest.raises(StoreError, match="unknown column 'smuggled'"):
-        Store.open(db)
-    assert_one_line_exit_2(tmp_path, db, "unknown column 'smuggled'")
+        con.execute(sql)
+    with pytest.raises(StoreError, match=match):
+        Store.open(db).rows() if reads else Store.open(db)
+    assert_one_line_exit_2(tmp_path, db, match)
 
 
 def test_an_older_store_gains_the_new_columns_and_tables(tmp_path):
@@ -118,6 +103,21 @@ def test_claims_are_exclusive_until_the_lease_expires_or_the_owner_dies(tmp_path
         assert not store.claim("d", "me:1:x", lease=100, since=since)
         store.release(other)
         assert store.live_sweeps() == {"me:1:x"}
+
+
+def test_a_running_sweep_keeps_its_claims_beyond_the_lease(tmp_path):
+    from vulturenav.bench.store import keep_alive
+
+    db = tmp_path / "beat.sqlite"
+    since = time.time()
+    with Store.create(db) as store:
+        assert store.claim("a", "remote.example:1:long", lease=0.4, since=since)
+        beating = keep_alive(db, "remote.example:1:long", lease=0.4)
+        time.sleep(1.0)  # 2.5 leases: an episode longer than the lease
+        assert not store.claim("a", "me:1:x", lease=10, since=since)
+        beating.set()
+        time.sleep(0.6)  # its sweep died: the lease runs out
+        assert store.claim("a", "me:1:x", lease=10, since=since)
 
 
 GATED = '''
@@ -151,7 +151,7 @@ def test_two_concurrent_sweeps_share_the_cells_and_run_none_twice(tmp_path):
     go = tmp_path / "go"
     env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), SRC]), "VN_TEST_GO": str(go)}
     db = tmp_path / "shared.sqlite"
-    Store.create(db).close()  # both find the file (creating it concurrently is SQLite's business, not ours)
+    # no store yet: both processes create it at once (the tables are made in one transaction, once)
     cmd = [sys.executable, "-m", "vulturenav", "bench", "--suite", str(suite), "--db", str(db), "-j", "1"]
     procs = [subprocess.Popen(c, env=env, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for c in (cmd, cmd + ["--resume"])]  # one without --resume, one with
@@ -159,8 +159,12 @@ def test_two_concurrent_sweeps_share_the_cells_and_run_none_twice(tmp_path):
     owners = 0
     while owners < 2 and time.monotonic() < deadline and all(p.poll() is None for p in procs):
         time.sleep(0.05)
-        with sqlite3.connect(db, timeout=10) as con:
-            owners = con.execute("SELECT COUNT(DISTINCT owner) FROM claims").fetchone()[0]
+        if db.exists():
+            try:
+                with sqlite3.connect(db, timeout=10) as con:
+                    owners = con.execute("SELECT COUNT(DISTINCT owner) FROM claims").fetchone()[0]
+            except sqlite3.OperationalError:  # being created
+                pass
     go.write_text("go")
     outs = [p.communicate(timeout=120) for p in procs]
     assert owners == 2, outs

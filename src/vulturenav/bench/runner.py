@@ -5,7 +5,8 @@ parallel, cached in the store per static map), then runs its episodes. Before a 
 the sweep *claims* it in the store (``Store.claim``: an atomic insert with a lease); a cell another
 sweep has claimed or recorded meanwhile is left to that sweep, so two ``bench`` processes on one
 store share the cells and run none twice. A crashed sweep's claims are void once its process is
-gone (same host) or its lease has expired (``lease`` seconds after its last finished episode).
+gone (same host) or its lease has expired (``lease`` seconds after the sweep last renewed it: a
+thread renews the sweep's claims every ``lease / 4`` seconds while it runs).
 """
 
 from __future__ import annotations
@@ -15,11 +16,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from vulturenav.bench.executors import SerialExecutor, reference_task
-from vulturenav.bench.store import Store, new_owner
+from vulturenav.bench.store import Store, keep_alive, new_owner
 from vulturenav.bench.suite import Suite
 from vulturenav.bench.summary import navigation_score
 
-LEASE_S = 600.0  # a claim's lease, renewed whenever one of the sweep's episodes finishes
+LEASE_S = 120.0  # a claim's lease, renewed every LEASE_S / 4 while its sweep runs
 
 
 class SweepError(ValueError):
@@ -46,15 +47,20 @@ class _References:
     def __init__(self, cells: list[dict], store: Store):
         from vulturenav.scenario import load_scenario
 
-        self.scenarios = {c["scenario_hash"]: load_scenario(c["scenario_spec"]) for c in cells}
+        first = {c["scenario_hash"]: c for c in cells}
+        self.scenarios = {h: load_scenario(c["scenario_spec"]) for h, c in first.items()}
         self.cache = store.references()
+        self._keys: dict[tuple[str, int | None], str | None] = {}
 
     def key(self, cell: dict) -> str | None:
         """The static map key of a cell's episode (None for a dynamic scenario: no reference)."""
         from vulturenav.reference import static_map_key
 
         scen = self.scenarios[cell["scenario_hash"]]
-        return static_map_key(scen, cell["seed"]) if scen.is_static else None
+        memo = (cell["scenario_hash"], cell["seed"] if scen.random_obstacles else None)
+        if memo not in self._keys:
+            self._keys[memo] = static_map_key(scen, cell["seed"]) if scen.is_static else None
+        return self._keys[memo]
 
     def tasks(self, cells: list[dict]) -> list[dict]:
         """One task per static map of ``cells`` whose reference is not cached yet."""
@@ -72,27 +78,29 @@ class _References:
 
 
 def plan_cells(cells: list[dict], store: Store, resume: bool = False, overwrite: bool = False,
-               retry_errors: bool = False, same_code: bool = False) -> tuple[list[dict], int, int]:
-    """The cells still to run, how many are skipped as recorded, and how many of those by other code.
+               retry_errors: bool = False, same_code: bool = False) -> tuple[list[dict], int, int, int]:
+    """The cells still to run, how many are skipped as recorded (how many of those by other code), how many shared.
 
     ``same_code`` re-runs the recorded cells that another version of the code produced. Cells
-    recorded by a sweep that is still running are left in the list: claiming skips them.
+    recorded by a sweep that is still running are fresh results of a concurrent sweep: never
+    re-run, not "already recorded", counted as shared.
     """
     from vulturenav.bench.executors import code_hash
 
     done = store.statuses()
     live = store.live_sweeps()
-    have = [c for c in cells if c["cell_id"] in done and done[c["cell_id"]][2] not in live]
+    fresh = {c["cell_id"] for c in cells if c["cell_id"] in done and done[c["cell_id"]][2] in live}
+    have = [c for c in cells if c["cell_id"] in done and c["cell_id"] not in fresh]
     if have and not (resume or overwrite):
         raise SweepError(f"{store.path}: {len(have)} of these {len(cells)} episodes are already recorded; "
                          "pass --resume to skip them or --overwrite to run them again")
     if overwrite:
-        return cells, 0, 0
+        return [c for c in cells if c["cell_id"] not in fresh], 0, 0, len(fresh)
     here = code_hash()
     keep = {c["cell_id"] for c in have if not (retry_errors and done[c["cell_id"]][0] == "error")
             and not (same_code and done[c["cell_id"]][1] != here)}
     stale = sum(done[k][1] != here for k in keep)
-    return [c for c in cells if c["cell_id"] not in keep], len(keep), stale
+    return [c for c in cells if c["cell_id"] not in keep | fresh], len(keep), stale, len(fresh)
 
 
 def run_suite(suite: Suite, db: str | Path, executor=None, *, resume: bool = False, overwrite: bool = False,
@@ -106,8 +114,8 @@ def run_suite(suite: Suite, db: str | Path, executor=None, *, resume: bool = Fal
         with Store.create(db) as store:
             store.configure_writer()
             cells = suite.cells()
-            todo, skipped, stale = plan_cells(cells, store, resume, overwrite, retry_errors, same_code)
-            result = SweepResult(total=len(cells), skipped=skipped, stale=stale)
+            todo, skipped, stale, shared = plan_cells(cells, store, resume, overwrite, retry_errors, same_code)
+            result = SweepResult(total=len(cells), skipped=skipped, stale=stale, shared=shared)
             if todo:
                 _sweep(store, todo, executor, result, bar, owner, since, lease)
     finally:
@@ -121,6 +129,7 @@ def _sweep(store: Store, todo: list[dict], executor, result: SweepResult, bar, o
     """Compute the missing references, record the scenarios, then claim and run the cells of ``todo``."""
     refs = _References(todo, store)
     tasks = refs.tasks(todo)
+    beating = keep_alive(store.path, owner, lease)
     try:
         with executor:
             if bar is not None:
@@ -166,6 +175,7 @@ def _sweep(store: Store, todo: list[dict], executor, result: SweepResult, bar, o
     except KeyboardInterrupt:
         result.interrupted = True
     finally:
+        beating.set()
         store.release(owner)
 
 

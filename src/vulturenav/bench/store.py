@@ -15,6 +15,7 @@ import json
 import os
 import platform
 import sqlite3
+import threading
 import time
 import uuid
 from pathlib import Path
@@ -112,6 +113,30 @@ def new_owner() -> str:
     return f"{platform.node()}:{os.getpid()}:{uuid.uuid4().hex[:8]}"
 
 
+def keep_alive(path: str | Path, owner: str, lease: float) -> threading.Event:
+    """Renew ``owner``'s claims every ``lease / 4`` seconds from a thread of its own; set the event to stop.
+
+    So a cell whose episode runs longer than the lease stays claimed while its sweep lives; the
+    thread has its own connection (SQLite connections stay in their thread).
+    """
+    stop = threading.Event()
+
+    def beat() -> None:
+        while not stop.wait(max(0.05, lease / 4)):
+            try:
+                con = sqlite3.connect(str(path), timeout=max(1.0, lease / 4))
+                try:
+                    con.execute("UPDATE claims SET expires = ? WHERE owner = ?", (time.time() + lease, owner))
+                    con.commit()
+                finally:
+                    con.close()
+            except sqlite3.Error:  # busy or damaged: the next beat tries again; the lease is the safety net
+                pass
+
+    threading.Thread(target=beat, name=f"claims {owner}", daemon=True).start()
+    return stop
+
+
 def _owner_is_dead(owner: str) -> bool:
     """True when ``owner`` names a process of this host that no longer runs (its claims are void)."""
     host, _, rest = owner.partition(":")
@@ -156,32 +181,39 @@ class Store:
 
     @classmethod
     def create(cls, path: str | Path) -> "Store":
-        """Open ``path`` if it is a store, or make a new store there; StoreError if it is another file."""
+        """Open ``path`` if it is a store, or make a new store there (or in an empty database); StoreError otherwise.
+
+        Safe when several sweeps create one store at once: the tables are made in one
+        ``BEGIN IMMEDIATE`` transaction, only if the database has no table yet.
+        """
         path = Path(path)
-        if path.exists() and (path.is_dir() or path.stat().st_size > 0):
-            return cls.open(path)
+        if path.is_dir():
+            raise StoreError(f"{path}: is a folder, not a result store")
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             con = _connect(path)
-            cols = ", ".join(f"{n} {t}" for n, t in COLUMNS)
-            con.executescript(
-                f"""
-                PRAGMA application_id = {APPLICATION_ID};
-                PRAGMA journal_mode = WAL;
-                BEGIN;
-                CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT);
-                CREATE TABLE IF NOT EXISTS scenarios (hash TEXT PRIMARY KEY, name TEXT, spec TEXT,
-                                                      reference_length REAL);
-                CREATE TABLE IF NOT EXISTS episodes ({cols});
-                CREATE INDEX IF NOT EXISTS episodes_by_cell ON episodes (scenario, planner, seed);
-                {_AUX_TABLES}
-                INSERT OR REPLACE INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}');
-                COMMIT;
-                """
-            )
         except (OSError, sqlite3.DatabaseError) as exc:
             raise StoreError(f"{path}: cannot create the result store ({' '.join(str(exc).split())})") from None
-        return cls(con, path)
+        try:
+            con.execute("PRAGMA journal_mode = WAL")
+            con.execute("BEGIN IMMEDIATE")
+            empty = con.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()[0] == 0
+            if empty and con.execute("PRAGMA application_id").fetchone()[0] == 0:
+                cols = ", ".join(f"{n} {t}" for n, t in COLUMNS)
+                for sql in (f"PRAGMA application_id = {APPLICATION_ID}",
+                            "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)",
+                            "CREATE TABLE scenarios (hash TEXT PRIMARY KEY, name TEXT, spec TEXT, reference_length REAL)",
+                            f"CREATE TABLE episodes ({cols})",
+                            "CREATE INDEX episodes_by_cell ON episodes (scenario, planner, seed)",
+                            *filter(None, (q.strip() for q in _AUX_TABLES.split(";"))),
+                            f"INSERT INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}')"):
+                    con.execute(sql)
+            con.execute("COMMIT")
+        except sqlite3.DatabaseError as exc:
+            con.close()
+            raise StoreError(f"{path}: not a SQLite database ({' '.join(str(exc).split())})") from None
+        con.close()
+        return cls.open(path)
 
     def __enter__(self):
         return self
@@ -244,8 +276,7 @@ class Store:
         """Atomically claim a cell for ``owner`` for ``lease`` seconds; False when another sweep has it.
 
         A claim whose lease has expired, or whose owner is a dead process of this host, is taken
-        over. A cell recorded since ``since`` (this sweep's start) or by a sweep that still holds
-        claims is done: not claimed again.
+        over. A cell another sweep recorded since ``since`` (this sweep's start) is done: not claimed.
         """
         now = time.time()
         with self._transaction():
@@ -254,7 +285,7 @@ class Store:
                 if held[1] > now and not _owner_is_dead(held[0]):
                     return False
             rec = self.con.execute("SELECT sweep, recorded_at FROM episodes WHERE cell_id = ?", (cell_id,)).fetchone()
-            if rec is not None and rec[0] != owner and ((rec[1] or 0) >= since or rec[0] in self.live_sweeps(now)):
+            if rec is not None and rec[0] != owner and (rec[1] or 0) >= since:
                 return False
             self.con.execute("INSERT OR REPLACE INTO claims VALUES (?, ?, ?)", (cell_id, owner, now + lease))
         return True

@@ -28,6 +28,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 from pydantic import Field
 
+from vulturenav.angles import wrap_angle
 from vulturenav.core import Command, Observation, Task
 from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions
 from vulturenav.planners.metaheuristic import feasibility as feas
@@ -36,7 +37,6 @@ from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, Pr
 from vulturenav.planners.metaheuristic.feasibility import PENALTY
 from vulturenav.planners.metaheuristic.sensing import Percept, Sensing
 
-_TWO_PI = 2.0 * math.pi
 _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
     "default": (10, 10, (-math.pi, math.pi), "target"),
     "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
@@ -44,11 +44,6 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
 LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
 
 
-_TWO_PI = 2.0 * math.pi
-_PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
-    "default": (10, 10, (-math.pi, math.pi), "target"),
-    "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
-}
 
 
 class MetaheuristicOptions(PlannerOptions):
@@ -57,8 +52,8 @@ class MetaheuristicOptions(PlannerOptions):
     preset: Literal["default", "paper"] = Field("default", description="'paper' = Table 1: 10 agents, 10 iterations, θ in [-5, 5] rad")
     optimizer: str | None = Field(None, description="vulturenav.optim method name; None = the planner's own")
     optimizer_options: dict[str, Any] = Field(default_factory=dict, description="extra options for the optimizer")
-    pop_size: int | None = Field(None, ge=2, description="search agents (None = preset)")
-    iterations: int | None = Field(None, ge=1, description="optimizer iterations (None = preset)")
+    pop_size: int | None = Field(None, ge=2, le=1000, description="search agents (None = preset; at most 1000)")
+    iterations: int | None = Field(None, ge=1, le=1000, description="optimizer iterations (None = preset; at most 1000)")
     search_bounds: tuple[float, float] | None = Field(None, description="bounds of the search variable (rad; None = preset)")
     search_frame: Literal["target", "world"] | None = Field(None, description="variable = offset from the goal bearing, or the world heading (None = preset)")
     alpha1: float = Field(1.0, ge=0, description="Eq. 5 weight of dRG (distance to the goal)")
@@ -101,7 +96,6 @@ class MetaheuristicPlanner(Planner):
     def reset(self, task: Task, rng: np.random.Generator | None = None) -> None:
         """Start an episode: fresh memory, tracker, escape state."""
         super().reset(task, rng)
-        warm_up()  # compile (or load) the kernels here, never inside a timed plan()
         o = self.options
         pop, its, bounds, frame = _PRESETS[o.preset]
         self.pop_size = o.pop_size or pop
@@ -116,6 +110,7 @@ class MetaheuristicPlanner(Planner):
         self.method_name = o.optimizer or self.method
         self.minimizer = _resolve_optimizer(self.name, self.method_name)
         self.optimizer_options = dict(o.optimizer_options)
+        warm_up()  # compile (or load) the kernels once the options are known good, never inside a timed plan()
         self.step_len = task.speed * task.dt
         self.r = task.robot_radius
         self.r_eff = task.robot_radius + o.safety_margin
@@ -226,7 +221,7 @@ class MetaheuristicPlanner(Planner):
         heading, best, speed = float(res.x[0]) + origin, float(res.fun), None
         if best >= PENALTY:  # only the feasibility layer adds the penalty
             heading, best, speed, mode = feas.fallback(fun, origin, self.turn_limit, mode)
-        heading = float((heading + math.pi) % _TWO_PI - math.pi)
+        heading = wrap_angle(heading)
         info = None
         if fun.log is not None:  # candidates as world headings (not wrapped), their costs, the choice
             path = self.escape.guidance.path if mode.startswith("escape") else None

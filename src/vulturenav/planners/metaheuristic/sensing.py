@@ -28,9 +28,10 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from vulturenav.angles import wrap_angle
+
 MAX_CELLS = 4_000_000
 COAST_STEPS = 8  # steps a moving point that left a limited view is carried forward
-_TWO_PI = 2.0 * math.pi
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
@@ -526,7 +527,7 @@ class Sensing:
         if len(prev):
             prev = prev + vel * self.task.dt
             rel = np.arctan2(prev[:, 1] - obs.position[1], prev[:, 0] - obs.position[0]) - obs.heading
-            unseen = np.abs((rel + math.pi) % _TWO_PI - math.pi) > math.radians(self.task.sensor.fov_deg) / 2
+            unseen = np.abs(wrap_angle(rel)) > math.radians(self.task.sensor.fov_deg) / 2
             keep = unseen & (age < COAST_STEPS)
             prev, vel, age = prev[keep], vel[keep], age[keep] + 1
         self._coasting = (np.concatenate((mpts, prev)), np.concatenate((mvel, vel)),
