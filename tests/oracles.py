@@ -47,7 +47,6 @@ def ray_range(origin, angle: float, max_range: float, shapes) -> float:
     return best
 
 
-<<<<<<< HEAD
 def step_is_contact_free(p0, p1, radius: float, static=(), movers=()) -> bool:
     """Whether a disc moving linearly p0 → p1 over one step keeps clear of every obstacle (shapely).
 
@@ -76,7 +75,8 @@ def grid_cells_shape(occupied, resolution: float, origin):
     cells = np.argwhere(np.asarray(occupied, dtype=bool))
     return shapely.union_all([box(x0 + j * resolution, y0 + i * resolution, x0 + (j + 1) * resolution,
                                   y0 + (i + 1) * resolution) for i, j in cells])
-=======
+
+
 def full_visibility_length(free, start, goal, tol: float = 1e-7) -> float:
     """Shortest start→goal length in the *full* visibility graph of a shapely free space (every vertex pair).
 
@@ -101,4 +101,3 @@ def full_visibility_length(free, start, goal, tol: float = 1e-7) -> float:
                 dist[m] = d + step
                 heapq.heappush(todo, (d + step, m))
     return math.inf
->>>>>>> bench

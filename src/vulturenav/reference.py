@@ -6,16 +6,11 @@ straight edges and round corners, grown circles are round: every arc is replaced
 *circumscribed* about it, so the path never enters the true grown obstacle and is longer than
 the true optimum only on the arcs it wraps, by at most 1/cos(π/(4·quad_segs)) − 1 (0.05 % at
 the default 16 segments per quarter circle). The visibility graph joins the start, the target
-<<<<<<< HEAD
-and the reflex corners of the free space; networkx finds the shortest route. Results are cached
-per static map (bounds, radius, start, target, static obstacles). A scenario with an occupancy
-grid is searched on its cells instead (gridmap.grid_reference; docs/scenarios.md says how close).
-=======
 and the reflex corners of the free space, by the segments tangent to the boundary at both ends
 (the reduced visibility graph: a shortest path bends only along those); networkx finds the
-shortest route. Results are cached
-per static map (bounds, radius, start, target, static obstacles).
->>>>>>> bench
+shortest route. Results are cached per static map (bounds, radius, start, target, static
+obstacles). A scenario with an occupancy grid is searched on its cells instead
+(gridmap.grid_reference; docs/scenarios.md says how close).
 """
 
 from __future__ import annotations

@@ -14,13 +14,8 @@ def bench_cmd(
     suite: str = typer.Option("paper", "--suite", help="A named suite (paper, families) or a suite YAML file."),
     seeds: Optional[int] = typer.Option(None, "--seeds", min=1, help="Run seeds 0..N-1 (default: the suite's; paper: 10)."),
     db: Path = typer.Option(Path("results.sqlite"), "--db", help="The SQLite result store (created if missing)."),
-<<<<<<< HEAD:src/vulturenav/cli/bench.py
     workers: Optional[int] = typer.Option(None, "--workers", "-j", min=1, help="Local worker processes (default: all cores; 1 = serial)."),
-    dask: Optional[str] = typer.Option(None, "--dask", help="Run on Dask: 'local' (a LocalCluster) or a scheduler address tcp://host:8786."),
-=======
-    workers: Optional[int] = typer.Option(None, "--workers", "-j", help="Local worker processes (default: all cores; 1 = serial)."),
     dask: Optional[str] = typer.Option(None, "--dask", help="Run on Dask: 'local' (a LocalCluster) or a scheduler address tcp://host:8786 (trusted networks only) or tls://host:8786."),
->>>>>>> bench:src/vulturenav/bench/commands.py
     resume: bool = typer.Option(False, "--resume", help="Skip the episodes already in the store."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Run again the episodes already in the store."),
     retry_errors: bool = typer.Option(False, "--retry-errors", help="With --resume: run again the episodes recorded as errors."),
@@ -61,11 +56,8 @@ def _print_sweep(result, db: Path, cell_ids: set[str]) -> None:
         note += f"; note: {result.stale} of the skipped episodes were run by another version of the code"
     console.print(f"{db}: ran {result.ran}, skipped {result.skipped} already recorded, "
                   f"{result.errors} errors, of {result.total} episodes{note}", highlight=False)
-    try:
-        with Store.open(db) as store:
-            rows = [r for r in store.rows() if r["cell_id"] in cell_ids]  # this suite's rows only
-    except _bench_errors() as exc:
-        _fail(str(exc))
+    with reported(), Store.open(db) as store:
+        rows = [r for r in store.rows() if r["cell_id"] in cell_ids]  # this suite's rows only
     if rows:
         _summary_table(summarize(rows))
 
