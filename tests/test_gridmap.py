@@ -18,7 +18,6 @@ import shapely
 from shapely.geometry import LineString, Point
 
 from oracles import grid_cells_shape, ray_range, static_shapes
-from vulturenav import geometry as geo
 from vulturenav.gridmap import OccupancyGrid, load_grid
 from vulturenav.reference import reference_path
 from vulturenav.scenario import ScenarioError, dump_scenario, load_scenario, scenario_from_map
