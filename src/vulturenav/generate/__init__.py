@@ -104,27 +104,33 @@ def scene(family: str, seed: int, index: int, p: Params) -> dict:
     """Scene ``index`` of ``seed``: the first draw that loads and whose skeleton has a reference path."""
     from vulturenav.scenario import Scenario, ScenarioError, scenario_from_dict, scenario_to_dict
 
+    last = ""
     for draw in range(MAX_DRAWS):
         rng = np.random.default_rng([zlib.crc32(family.encode()), seed, index, draw])
         try:
             data = FAMILIES[family].build(rng, p)
-        except Rejected:
+        except Rejected as exc:
+            last = str(exc)
             continue
+        except ValueError as exc:  # numpy refusing a draw: the parameters contradict each other
+            raise GenerateError(f"{family}: the parameters do not fit together ({exc})") from None
         name, description = _label(family, seed, index, draw, p, data.pop("description", ""))
         data = {"name": name, "description": description, **data}
         if "tags" in Scenario.model_fields:  # the schema's tags field (added on another branch)
             data["tags"] = [family]
         try:
             scen = scenario_from_dict(data)
-        except ScenarioError:
+        except ScenarioError as exc:
+            last = exc.path + ": " + exc.problem
             continue
         length = reference(scen)
         if not np.isfinite(length):
+            last = "no collision-free path from the start to the goal"
             continue
         data["world"]["max_steps"] = max(data["world"]["max_steps"], steps_for(p, length))
         return scenario_to_dict(scenario_from_dict(data))
     raise GenerateError(f"{family}: no valid scene in {MAX_DRAWS} draws (seed {seed}, scene {index}); "
-                        "loosen the parameters")
+                        f"loosen the parameters (last draw: {last})")
 
 
 def generate(family: str, n: int, seed: int = 0, params: dict | None = None, **more: Any) -> list[dict]:
