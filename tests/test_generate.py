@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 
 import numpy as np
 import pytest
@@ -201,3 +202,16 @@ def test_an_unwritable_out_folder_is_a_one_line_error(tmp_path):
     blocker.write_text("")
     with pytest.raises(GenerateError, match="--out .*: cannot write there"):
         write(generate("crowd", 1, 0), blocker)
+
+
+@pytest.mark.parametrize("family, n, params, needle", [
+    ("clutter", 100_000_000, {}, "--n: must be an integer from 1 to 1000"),
+    ("maze", 1, {"width": 1e9}, "width: must be <= 30"),
+    ("clutter", 1, {"robot_radius": 1e-9}, "robot_radius: must be >= 0.02"),
+    ("crowd", 1, {"count_range": [1, 100_000]}, "count_range: must be <= 500"),
+    ("maze", 1, {"cell_sizes": [0.001]}, "cell_sizes: must be >= 0.5"),
+    ("clutter", 1, {"width": 30, "height": 30}, "at most 150 m²"),
+])
+def test_absurd_sizes_are_refused_at_once(family, n, params, needle):
+    with pytest.raises(GenerateError, match=re.escape(needle)):
+        generate(family, n, 0, params)

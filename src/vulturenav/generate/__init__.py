@@ -19,7 +19,7 @@ import numpy as np
 from pydantic import ValidationError
 
 from vulturenav.generate import chase, clutter, crowd, maze, utrap
-from vulturenav.generate.base import Params, Rejected, steps_for
+from vulturenav.generate.base import MAX_SCENES, Params, Rejected, steps_for
 
 REFERENCE_QUAD_SEGS = 3  # reference paths of generated scenes: arcs as 12-gons (<= 3.5 % longer on them)
 MAX_DRAWS = 50  # draws per scene before giving up
@@ -59,6 +59,8 @@ def family_params(family: str, params: dict | None = None) -> Params:
     except ValidationError as exc:
         err = exc.errors()[0]
         key = ".".join(str(k) for k in err["loc"])
+        if not key:  # a check across fields (LIMITS): the message names the field
+            raise GenerateError(f"{family}: {err['msg'].replace('Value error, ', '')}") from None
         if err["type"] == "extra_forbidden":
             raise GenerateError(f"{family}: {key}: unknown parameter" + did_you_mean(key, model.model_fields)) from None
         msg = err["msg"].replace("Value error, ", "").replace("Input should be", "must be")
@@ -136,8 +138,8 @@ def scene(family: str, seed: int, index: int, p: Params) -> dict:
 def generate(family: str, n: int, seed: int = 0, params: dict | None = None, **more: Any) -> list[dict]:
     """``n`` validated scenes of ``family`` as scenario dicts (parameters in ``params`` or as keywords)."""
     p = family_params(family, {**(params or {}), **more})
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise GenerateError(f"--n: must be an integer >= 1 (got {n!r})")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_SCENES:
+        raise GenerateError(f"--n: must be an integer from 1 to {MAX_SCENES} (got {n!r})")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise GenerateError(f"--seed: must be an integer >= 0 (got {seed!r})")
     return [scene(family, int(seed), i, p) for i in range(int(n))]

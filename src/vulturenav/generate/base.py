@@ -6,11 +6,23 @@ import math
 from typing import Annotated
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 Positive = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
 DECIMALS = 4  # coordinates are written to 0.1 mm, so a file is exactly what was validated
+MAX_SCENES = 1000  # scenes of one generate call
+# Bounds that keep one scene's generation time and size proportionate (docs/generate.md, "Limits"):
+# (lowest, highest) for every family parameter of that name; a range parameter is checked end by end.
+LIMITS = {
+    "width": (None, 30.0), "height": (None, 30.0), "lateral": (None, 50.0), "length_range": (None, 100.0),
+    "depth_range": (None, 10.0), "width_range": (None, 50.0), "approach_range": (None, 50.0),
+    "beyond_range": (None, 50.0), "lane": (None, 50.0), "sensor_range": (None, 50.0), "beams": (None, 10_000),
+    "min_steps": (None, 1_000_000), "steps_factor": (None, 100.0), "ca_steps": (None, 50),
+    "count_range": (None, 500), "waypoint_range": (None, 1000), "speed": (None, 100.0),
+    "robot_radius": (0.02, 10.0), "cylinder_radius": (0.01, 10.0), "ca_cell": (0.1, None),
+    "thickness": (0.01, None), "cell_sizes": (0.5, None), "dt": (0.001, 10.0), "margin": (None, 50.0),
+}
 
 
 class Params(BaseModel):
@@ -27,6 +39,19 @@ class Params(BaseModel):
     tolerance: Positive = 0.25  # target reached within this distance of the robot's centre
     steps_factor: Annotated[float, Field(ge=1)] = 8.0  # max_steps = steps_factor x reference length / (speed dt)
     min_steps: Annotated[int, Field(ge=1)] = 1000
+
+    @model_validator(mode="after")
+    def _within_limits(self):
+        """Every parameter named in LIMITS within its bounds (a range or tuple: each of its values)."""
+        for name, (lo, hi) in LIMITS.items():
+            value = getattr(self, name, None)
+            for v in (value if isinstance(value, tuple) else (value,)):
+                if v is None or isinstance(v, bool):
+                    continue
+                if (lo is not None and v < lo) or (hi is not None and v > hi):
+                    bound = f">= {lo:g}" if lo is not None and v < lo else f"<= {hi:g}"
+                    raise ValueError(f"{name}: must be {bound} (got {value!r})")
+        return self
 
 
 def rnd(x: float) -> float:

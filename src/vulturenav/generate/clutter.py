@@ -15,11 +15,14 @@ import inspect
 from typing import Annotated
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from vulturenav.generate.base import NonNegative, Params, Positive, circle, sections
 
 Fraction = Annotated[float, Field(ge=0, le=1)]
+
+
+MAX_AREA = 150.0  # m²: about 6 s and 300 MB to validate one scene (its reference path)
 
 
 class ClutterParams(Params):
@@ -35,6 +38,13 @@ class ClutterParams(Params):
     ca_fill: Fraction = 0.55
     ca_steps: Annotated[int, Field(ge=0)] = 3
     clear: NonNegative = 0.8  # free margin around the robot's disc at the start and the goal (m)
+
+    @model_validator(mode="after")
+    def _area_limit(self):
+        """At most MAX_AREA m² of clutter: the reference path's visibility graph grows with the square of it."""
+        if self.width * self.height > MAX_AREA:
+            raise ValueError(f"width x height: at most {MAX_AREA:g} m² of clutter (got {self.width * self.height:g})")
+        return self
 
 
 def _poisson(rng: np.random.Generator, size: float, radius: float) -> np.ndarray:

@@ -1,6 +1,6 @@
 """The ``vulturenav generate`` command: a thin wrapper over :func:`vulturenav.generate.generate` and ``write``.
 
-Registered on the application with ``app.command("generate")(generate_command)``.
+Registered in ``vulturenav.cli.COMMANDS``.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ def generate_command(
     set_: List[str] = typer.Option([], "--set", help="A family parameter KEY=VALUE (repeatable), e.g. --set width=14."),
 ) -> None:
     """Write N procedurally generated, validated scenario files of a scene family (docs/generate.md)."""
+    from vulturenav.cli._common import fail
     from vulturenav.generate import FAMILIES, GenerateError, generate, write
     from vulturenav.options import OptionsError, parse_set_items
 
@@ -26,6 +27,5 @@ def generate_command(
         scenes = generate(family, n, seed, parse_set_items(set_))
         paths = write(scenes, out)
     except (GenerateError, OptionsError) as exc:
-        typer.echo(f"error: {exc}", err=True)
-        raise typer.Exit(2) from None
+        fail(str(exc))
     typer.echo(f"wrote {len(paths)} {family} scenes ({FAMILIES[family].summary}) to {out}")
