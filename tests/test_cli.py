@@ -267,3 +267,36 @@ def test_run_takes_an_occupancy_grid_map_with_start_and_goal(tmp_path):
 def test_bad_start_or_goal_of_a_map_is_one_line(tmp_path, args, needle):
     (tmp_path / "room.map").write_text("type octile\nheight 2\nwidth 2\nmap\n..\n..\n")
     assert_one_line_error(run("run", str(tmp_path / "room.map"), *args), needle)
+
+
+@pytest.mark.parametrize("args", [
+    ["run", "a" * 5000],
+    ["run", "paper-map1", "--json", "/tmp/" + "b" * 300 + ".json"],
+    ["run", "paper-map1", "--config", "/tmp/" + "c" * 300 + ".yaml"],
+    ["report", "/tmp/" + "d" * 300],
+    ["bench", "--db", "/tmp/" + "e" * 300 + ".sqlite"],
+])
+def test_a_file_name_too_long_for_the_system_is_one_line(args):
+    res = run(*args)
+    assert res.exit_code == 2, res.output
+    assert "Traceback" not in res.output and len(res.output.strip().splitlines()) == 1, res.output
+
+
+def test_an_output_under_proc_is_refused_before_running(tmp_path):
+    assert_one_line_error(run("run", "paper-map1", "--json", "/proc/x.json"), "--json", "cannot write")
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--animate", "a.gif", "--fps", "0.001"], "--fps must be from 0.1 to 100"),
+    (["--animate", "a.gif", "--stride", "100000000000"], "--stride must be an integer from 1"),
+])
+def test_animation_timing_is_bounded(tmp_path, args, needle):
+    args = [str(tmp_path / a) if a.endswith(".gif") else a for a in args]
+    assert_one_line_error(run("run", "paper-map1", "--max-steps", "3", *args), needle)
+
+
+@pytest.mark.parametrize("args", [["bench", "--seeds", "1000000000"], ["bench", "-j", "100000"],
+                                  ["reproduce", "--seeds", "1000000000"]])
+def test_sweep_sizes_are_bounded(args):
+    res = run(*args)
+    assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1, res.output

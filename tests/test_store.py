@@ -287,3 +287,18 @@ def test_dask_over_tls_with_self_signed_certificates(tmp_path):
     res = runner.invoke(app, ["bench", "--suite", "paper", "--db", str(tmp_path / "x.sqlite"), "--tls-ca",
                               str(tmp_path / "ca.pem")])
     assert res.exit_code == 2 and "only with --dask tls://" in res.output
+
+
+@pytest.mark.parametrize("update, needle", [
+    ("steps = 'abc'", r"steps = 'abc' is not what this column holds"),
+    ("seed = 'x'", r"seed = 'x' is not what this column holds"),
+    ("status = 'weird'", r"status = 'weird' is not what this column holds"),
+    ("path_length = 'zz'", r"path_length = 'zz'"),
+])
+def test_foreign_values_in_a_row_are_one_line(tmp_path, update, needle):
+    db = small_store(tmp_path / "foreign.sqlite")
+    con = sqlite3.connect(db)
+    con.execute(f"UPDATE episodes SET {update} WHERE cell_id = 'c1'")
+    con.commit()
+    con.close()
+    assert_one_line_exit_2(tmp_path, db, needle)

@@ -309,3 +309,13 @@ def test_collision_verdicts_agree_with_shapely_over_random_crowds():
         assert c.avoidable == expect, seed
         verdicts.append(c.avoidable)
     assert True in verdicts and False in verdicts  # both kinds of verdict were exercised
+
+
+def test_simulate_checks_its_arguments():
+    from vulturenav.planners import make_planner as mk
+
+    with pytest.raises(TypeError, match="expected a Planner"):
+        simulate("paper-map1", "avoa")
+    for bad in ({"max_steps": 0}, {"max_steps": -1}, {"seed": 1.5}, {"seed": -1}):
+        with pytest.raises(ValueError):
+            simulate("paper-map1", mk("straight"), **bad)

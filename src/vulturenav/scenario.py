@@ -764,7 +764,12 @@ def builtin_scenarios() -> list[tuple[str, str]]:
 
 def _looks_like_path(source: str) -> bool:
     """Whether a string names a file rather than a built-in scenario."""
-    return source.lower().endswith(_SUFFIXES) or "/" in source or os.sep in source or Path(source).is_file()
+    if source.lower().endswith(_SUFFIXES) or "/" in source or os.sep in source:
+        return True
+    try:
+        return Path(source).is_file()
+    except (OSError, ValueError):  # a name the system refuses (too long, NUL): reported when it is opened
+        return True
 
 
 def _load_file(path: Path, label: str) -> Scenario:

@@ -22,6 +22,13 @@ def simulate(
     world: World | None = None,
 ) -> Episode:
     """Run one episode of ``planner`` in ``scenario`` with ``seed`` and return its record."""
+    if not isinstance(planner, Planner):
+        raise TypeError(f"planner: expected a Planner (e.g. make_planner('avoa')), got {type(planner).__name__}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: must be an integer >= 0 (got {seed!r})")
+    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer))
+                                  or max_steps < 1):
+        raise ValueError(f"max_steps: must be an integer >= 1 or None (got {max_steps!r})")
     if isinstance(scenario, str):
         scenario = sc.load_scenario(scenario)
     world = world if world is not None else World(scenario, seed)

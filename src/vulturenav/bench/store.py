@@ -42,6 +42,7 @@ _BASE_COLUMNS = (
 COLUMNS = _BASE_COLUMNS + tuple((m, "NUMERIC") for m in METRIC_NAMES if m not in dict(_BASE_COLUMNS))
 FIELDS = tuple(name for name, _ in COLUMNS)
 _JSON_FIELDS = ("config", "groups")
+STATUSES = ("ok", "error")  # an episode row is a finished run or a recorded error
 
 
 class StoreError(ValueError):
@@ -333,10 +334,29 @@ class Store:
             d = dict(r)
             for key in _JSON_FIELDS:
                 d[key] = self._json(d[key], f"episode {d['cell_id']!r}: {key}")
+            self._check_types(d)
             d["success"] = None if d["success"] is None else bool(d["success"])
             d["groups"] = d["groups"] or []
             out.append(d)
         return out
+
+    def _check_types(self, row: dict) -> None:
+        """StoreError naming the row and column when a value is not of its column's kind (a foreign store)."""
+        for name, kind in COLUMNS:
+            value = row[name]
+            if value is None or name in _JSON_FIELDS:  # JSON columns are checked as they are parsed
+                continue
+            if kind.startswith("INTEGER"):
+                ok = isinstance(value, int)
+            elif kind in ("REAL", "NUMERIC"):
+                ok = isinstance(value, (int, float)) or (name == "collision_kind" and isinstance(value, str))
+            else:
+                ok = isinstance(value, str)
+            if name == "status" and value not in STATUSES:
+                ok = False
+            if not ok:
+                raise StoreError(f"{self.path}: episode {row['cell_id']!r}: {name} = {str(value)[:40]!r} is not "
+                                 "what this column holds (a damaged or foreign store)")
 
     def _json(self, text, what: str):
         """Parse a JSON column; StoreError naming the row when it is not JSON."""

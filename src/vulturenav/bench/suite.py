@@ -137,15 +137,20 @@ def import_modules(names) -> None:
             raise SuiteError(f"suite imports '{name}': {exc}") from None
 
 
+MAX_SEEDS = 10_000  # seeds of one suite: every cell is planned in memory before the sweep
+
+
 def seed_list(seeds: int | list[int] | tuple[int, ...]) -> tuple[int, ...]:
     """``N`` means 0..N-1; a list is taken as is."""
     if isinstance(seeds, bool):
         raise SuiteError(f"seeds: must be a count or a list of integers (got {seeds!r})")
     if isinstance(seeds, int):
-        if seeds < 1:
-            raise SuiteError(f"seeds: must be >= 1 (got {seeds})")
+        if not 1 <= seeds <= MAX_SEEDS:
+            raise SuiteError(f"seeds: must be from 1 to {MAX_SEEDS:,} (got {seeds})")
         return tuple(range(seeds))
     if isinstance(seeds, (list, tuple)) and seeds and all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
+        if len(seeds) > MAX_SEEDS or min(seeds) < 0:
+            raise SuiteError(f"seeds: at most {MAX_SEEDS:,} seeds, each >= 0")
         return tuple(int(s) for s in seeds)
     raise SuiteError(f"seeds: must be a count or a non-empty list of integers (got {seeds!r})")
 

@@ -7,9 +7,10 @@ run), 130 interrupted. Anything else is a bug and keeps its traceback.
 from __future__ import annotations
 
 import contextlib
+import errno
 import math
-import os
 import re
+import tempfile
 from pathlib import Path
 from typing import Iterable, Iterator, NoReturn
 
@@ -58,6 +59,10 @@ def reported() -> Iterator[None]:
              "(e.g. pop_size, iterations, w_samples, beams); see the limits in the README")
     except user_errors() as exc:  # evaluated only when something was raised: no imports on success
         fail(str(exc))
+    except OSError as exc:
+        if exc.errno != errno.ENAMETOOLONG:
+            raise
+        fail(f"a file name is too long for this system ({exc.strerror})")
 
 
 class OneLineUsageErrors(TyperGroup):
@@ -95,30 +100,49 @@ def check_output(path: Path | None, option: str, suffixes: Iterable[str] | None 
     if path is None:
         return None
     path = Path(path)
-    if path.is_dir():
-        fail(f"{option} {path}: is a folder; give a file name")
-    if suffixes is not None and path.suffix.lower() not in suffixes:
-        got = f"'{path.suffix}'" if path.suffix else "no suffix"
-        fail(f"{option} {path}: unsupported format ({got}); use one of {', '.join(suffixes)}")
-    folder = path.parent
-    if not folder.exists():
-        fail(f"{option} {path}: folder '{folder}' does not exist")
-    if not folder.is_dir():
-        fail(f"{option} {path}: '{folder}' is not a folder")
-    if not os.access(folder, os.W_OK):
-        fail(f"{option} {path}: folder '{folder}' is not writable")
+    with _path_errors(option, path):
+        if path.is_dir():
+            fail(f"{option} {path}: is a folder; give a file name")
+        if suffixes is not None and path.suffix.lower() not in suffixes:
+            got = f"'{path.suffix}'" if path.suffix else "no suffix"
+            fail(f"{option} {path}: unsupported format ({got}); use one of {', '.join(suffixes)}")
+        folder = path.parent
+        if not folder.exists():
+            fail(f"{option} {path}: folder '{folder}' does not exist")
+        if not folder.is_dir():
+            fail(f"{option} {path}: '{folder}' is not a folder")
+        _try_writing_in(folder, option, path)
     return path
 
 
 def check_folder(path: Path, option: str) -> Path:
     """Fail in one line unless ``path`` is a writable folder or can be made one (checked before running)."""
     path = Path(path)
-    existing = next(p for p in (path, *path.parents) if p.exists())
-    if not existing.is_dir():
-        fail(f"{option} {path}: '{existing}' is a file, not a folder")
-    if not os.access(existing, os.W_OK):
-        fail(f"{option} {path}: folder '{existing}' is not writable")
+    with _path_errors(option, path):
+        existing = next(p for p in (path, *path.parents) if p.exists())
+        if not existing.is_dir():
+            fail(f"{option} {path}: '{existing}' is a file, not a folder")
+        _try_writing_in(existing, option, path)
     return path
+
+
+def _try_writing_in(folder: Path, option: str, path: Path) -> None:
+    """Create and remove a scratch file in ``folder``: the only test that holds for root, /proc and read-only mounts."""
+    try:
+        with tempfile.NamedTemporaryFile(dir=folder, prefix=".vulturenav-check-"):
+            pass
+    except OSError as exc:
+        fail(f"{option} {path}: cannot write in folder '{folder}' ({exc.strerror or exc})")
+
+
+@contextlib.contextmanager
+def _path_errors(option: str, path: Path) -> Iterator[None]:
+    """A path the system refuses to look at (too long, bad characters) as one line."""
+    try:
+        yield
+    except (OSError, ValueError) as exc:
+        fail(f"{option} {str(path)[:80]}{'...' if len(str(path)) > 80 else ''}: "
+             f"not a usable path ({getattr(exc, 'strerror', None) or exc})")
 
 
 @contextlib.contextmanager

@@ -12,9 +12,9 @@ from vulturenav.cli._common import MAX_STEPS_LIMIT, check_folder, console, fail,
 
 def bench_cmd(
     suite: str = typer.Option("paper", "--suite", help="A named suite (paper, families) or a suite YAML file."),
-    seeds: Optional[int] = typer.Option(None, "--seeds", min=1, help="Run seeds 0..N-1 (default: the suite's; paper: 10)."),
+    seeds: Optional[int] = typer.Option(None, "--seeds", min=1, max=10_000, help="Run seeds 0..N-1 (default: the suite's; paper: 10)."),
     db: Path = typer.Option(Path("results.sqlite"), "--db", help="The SQLite result store (created if missing)."),
-    workers: Optional[int] = typer.Option(None, "--workers", "-j", min=1, help="Local worker processes (default: all cores; 1 = serial)."),
+    workers: Optional[int] = typer.Option(None, "--workers", "-j", min=1, max=256, help="Local worker processes, 1 to 256 (default: all cores; 1 = serial)."),
     dask: Optional[str] = typer.Option(None, "--dask", help="Run on Dask: 'local' (a LocalCluster) or a scheduler address tcp://host:8786 (trusted networks only) or tls://host:8786."),
     resume: bool = typer.Option(False, "--resume", help="Skip the episodes already in the store."),
     overwrite: bool = typer.Option(False, "--overwrite", help="Run again the episodes already in the store."),
@@ -32,8 +32,9 @@ def bench_cmd(
     from vulturenav.bench.runner import run_suite
     from vulturenav.bench.suite import load_suite, select
 
-    if db.is_dir():
-        fail(f"--db {db}: is a folder; give the store's file name")
+    with reported():
+        if db.is_dir():
+            fail(f"--db {db}: is a folder; give the store's file name")
     check_folder(db.parent, "--db")  # the store makes the missing folders
     with reported():
         s = select(load_suite(suite, seeds, max_steps), split_list(planner), split_list(scenario))
@@ -93,9 +94,9 @@ def report_cmd(
 
 
 def reproduce_cmd(
-    seeds: Optional[int] = typer.Option(None, "--seeds", min=1, help="Seeds per scenario × planner (default: a budget that finishes in < 10 min on 2 cores)."),
+    seeds: Optional[int] = typer.Option(None, "--seeds", min=1, max=10_000, help="Seeds per scenario × planner (default: a budget that finishes in < 10 min on 2 cores)."),
     out: Path = typer.Option(Path("reproduction"), "--out", "-o", help="Directory for results.sqlite, REPRODUCTION.md and figures."),
-    workers: Optional[int] = typer.Option(None, "--workers", "-j", min=1, help="Local worker processes (default: all cores)."),
+    workers: Optional[int] = typer.Option(None, "--workers", "-j", min=1, max=256, help="Local worker processes, 1 to 256 (default: all cores)."),
     dask: Optional[str] = typer.Option(None, "--dask", help="Run on Dask: 'local' or tcp://host:8786."),
 ) -> None:
     """Run the seed paper's suite and write REPRODUCTION.md: our Tables 2-3 beside the published ones."""

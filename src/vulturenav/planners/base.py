@@ -105,5 +105,8 @@ def make_planner(name: str, options: Mapping[str, Any] | None = None) -> Planner
         hint = difflib.get_close_matches(name, list(_REGISTRY), n=1)
         extra = f" (did you mean '{hint[0]}'?)" if hint else ""
         raise PlannerOptionError(f"unknown planner '{name}'{extra}; known: {', '.join(sorted(_REGISTRY))}")
+    if options is not None and not (isinstance(options, Mapping) and all(isinstance(k, str) for k in options)):
+        raise PlannerOptionError(f"planner '{name}': options must be a mapping of option names to values "
+                                 f"(got {type(options).__name__})")
     return _REGISTRY[name](**dict(options or {}))
 

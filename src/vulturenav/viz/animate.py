@@ -167,10 +167,10 @@ def check_animation(path, stride: int = 1, fps: float = 20) -> Path:
     suffix = path.suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise AnimationError(f"{path}: animation format must be .gif or .mp4 (got '{path.suffix or 'no suffix'}')")
-    if not fps > 0:
-        raise AnimationError(f"--fps must be > 0 (got {fps})")
-    if int(stride) != stride or stride < 1:
-        raise AnimationError(f"--stride must be an integer >= 1 (got {stride})")
+    if not 0.1 <= fps <= 100:  # a GIF frame lasts a whole number of ms, at most 65.5 s
+        raise AnimationError(f"--fps must be from 0.1 to 100 (got {fps})")
+    if int(stride) != stride or not 1 <= stride <= 1_000_000:
+        raise AnimationError(f"--stride must be an integer from 1 to 1,000,000 (got {stride})")
     if suffix == ".mp4":
         try:
             import imageio_ffmpeg  # noqa: F401
