@@ -8,12 +8,16 @@ As in that paper: the inputs are the front, left and right obstacle distances (h
 lidar hit, or known bound, in each sector, minus the robot's radius) and the heading error to the
 target; the output is the steering angle; the membership functions' parameters are tuned
 offline by Wind Driven Optimization (Bayraktar et al. 2010, ``vulturenav.optim``) on training
-scenes. The rule base, the membership shapes and the tuning objective are our choices where the
-paper's text is not available to us (docs/baselines.md lists them).
+scenes. Added, as fuzzy navigators for dynamic scenes do (e.g. Pandey & Parhi's own dynamic
+experiments, which slow or stop for an approaching obstacle): the approach rate of obstacles
+from two successive scans, and a second rule base that sets the speed from it and from the
+front distance. The rule bases, the membership shapes and the tuning objective are our choices
+where the paper's text is not available to us (docs/baselines.md lists them).
 
-Inference is vectorised: the 135 rules' firing strengths are one numpy min over gathered
+Inference is vectorised: the 135 steering rules' firing strengths are one numpy min over gathered
 membership degrees, the Mamdani max-min aggregation and the centroid are array reductions over
-the sampled output universe.
+the sampled output universe; the 9 speed rules have singleton consequents (their centroid is the
+firing-weighted mean).
 """
 
 from __future__ import annotations
@@ -35,22 +39,28 @@ from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions
 DIST_TERMS = ("near", "medium", "far")
 HEAD_TERMS = ("NB", "NS", "Z", "PS", "PB")  # heading error: target to the right (N) or left (P)
 STEER_TERMS = ("NB", "NM", "NS", "Z", "PS", "PM", "PB")  # steering: right (N) or left (P)
+APPROACH_TERMS = ("none", "slow", "fast")  # approach rate of the obstacles (fraction of the robot's speed)
+SPEED_TERMS = ("crawl", "slow", "medium", "full")  # speed, as a fraction of the nominal one
 
 #: names and search boxes of the tuned parameters (increments keep every partition ordered)
 PARAM_NAMES = (
-    "front_c1", "front_d2", "front_d3",  # front distance breakpoints c1, c1+d2, c1+d2+d3 (m)
-    "side_c1", "side_d2", "side_d3",  # left/right distance breakpoints (m)
+    "front_c1", "front_d2", "front_d3",  # front distance breakpoints c1, c1+d2, c1+d2+d3 (s at nominal speed)
+    "side_c1", "side_d2", "side_d3",  # left/right distance breakpoints (s at nominal speed)
     "head_h1", "head_d2",  # heading-error breakpoints h1, h1+d2 (rad)
     "steer_f1", "steer_f2",  # steering centres as fractions of the steering range
+    "appr_c1", "appr_d2", "appr_d3",  # approach-rate breakpoints (x robot speed): none below c1, fast above c1+d2+d3
+    "speed_slow", "speed_medium",  # the slow and medium speed singletons (fractions of the nominal speed)
 )
 PARAM_BOUNDS = (
     (0.1, 1.5), (0.2, 2.0), (0.2, 2.5),
     (0.05, 1.0), (0.1, 1.5), (0.1, 2.0),
     (0.05, 0.8), (0.1, 1.5),
     (0.05, 0.45), (0.1, 0.8),
+    (0.05, 0.6), (0.1, 1.0), (0.1, 1.5),
+    (0.05, 0.5), (0.3, 0.9),
 )
 HYSTERESIS = 2.0  # how much stronger the other turn must be to leave the current turning side
-DEFAULT_PARAMS = dict(zip(PARAM_NAMES, (0.6, 0.9, 1.2, 0.3, 0.5, 0.8, 0.25, 0.6, 0.2, 0.4)))
+DEFAULT_PARAMS = dict(zip(PARAM_NAMES, (0.6, 0.9, 1.2, 0.3, 0.5, 0.8, 0.25, 0.6, 0.2, 0.4, 0.15, 0.4, 0.5, 0.2, 0.6)))
 
 
 def _consequent(f: int, l: int, r: int, e: int) -> int:
@@ -61,12 +71,12 @@ def _consequent(f: int, l: int, r: int, e: int) -> int:
         return 3 * freer
     if f == 1:  # obstacle ahead at medium range: turn to the open side, harder if the target is there too
         return freer * (3 if goal * freer >= 2 else 2)
-    if goal > 0 and l == 0:  # target to the left but the left is blocked: keep straight, lean away
-        return -1 if r > 0 else 0
+    if goal > 0 and l == 0:  # target to the left but the left is blocked: lean away (harder if the right is open)
+        return -2 if r == 2 else -1 if r == 1 else 0
     if goal < 0 and r == 0:
-        return 1 if l > 0 else 0
-    if goal == 0 and (l == 0) != (r == 0):  # a side obstacle near: lean away from it
-        return -1 if l == 0 else 1
+        return 2 if l == 2 else 1 if l == 1 else 0
+    if goal == 0 and (l == 0) != (r == 0):  # a side obstacle near, the other side not: lean away by a medium turn
+        return -2 if l == 0 else 2
     if goal > 0 and l == 1:  # towards a side at medium range: gently
         return min(goal, 1)
     if goal < 0 and r == 1:
@@ -80,6 +90,20 @@ def rule_table() -> tuple[np.ndarray, np.ndarray]:
     grid = np.array(np.meshgrid(range(3), range(3), range(3), range(5), indexing="ij")).reshape(4, -1).T
     cons = np.array([_consequent(f, l, r, e - 2) + 3 for f, l, r, e in grid])
     return grid, cons
+
+
+def speed_consequent(f: int, a: int) -> int:
+    """The speed term (0 crawl .. 3 full) of the rule IF front=f AND approach=a: the more cautious of the two."""
+    by_front = (1, 2, 3)[f]  # near: slow, medium: medium, far: full
+    by_approach = (3, 1, 0)[a]  # none: full, slow: slow, fast: crawl (let it pass)
+    return min(by_front, by_approach)
+
+
+@lru_cache(maxsize=1)
+def speed_table() -> tuple[np.ndarray, np.ndarray]:
+    """The speed rule base: antecedent term indices (9, 2) of front distance and approach, consequents (9,)."""
+    grid = np.array(np.meshgrid(range(3), range(3), indexing="ij")).reshape(2, -1).T
+    return grid, np.array([speed_consequent(f, a) for f, a in grid])
 
 
 # ---------------------------------------------------------------------------------------------- membership functions
@@ -108,8 +132,18 @@ def unpack(params: dict) -> dict:
     p = {k: float(params[k]) for k in PARAM_NAMES}
     fc = np.cumsum([p["front_c1"], p["front_d2"], p["front_d3"]])
     sc = np.cumsum([p["side_c1"], p["side_d2"], p["side_d3"]])
+    ac = np.cumsum([p["appr_c1"], p["appr_d2"], p["appr_d3"]])
     return {"front": fc, "side": sc, "h1": p["head_h1"], "h2": p["head_h1"] + p["head_d2"],
-            "f1": p["steer_f1"], "f2": p["steer_f2"]}
+            "f1": p["steer_f1"], "f2": p["steer_f2"], "approach": ac,
+            "speeds": np.array([0.0, p["speed_slow"], max(p["speed_slow"], p["speed_medium"]), 1.0])}
+
+
+def speed_fraction(front: float, approach: float, bp: dict, floor: float) -> float:
+    """The speed (fraction of nominal) from the speed rules: min for AND, firing-weighted mean of the singletons."""
+    ante, cons = speed_table()
+    firing = np.minimum(ruspini3(front, *bp["front"])[ante[:, 0]], ruspini3(approach, *bp["approach"])[ante[:, 1]])
+    speeds = np.maximum(bp["speeds"], floor)
+    return float(firing @ speeds[cons] / firing.sum())
 
 
 def aggregate(front: float, left: float, right: float, err: float, bp: dict, out_sets: np.ndarray) -> np.ndarray:
@@ -173,15 +207,16 @@ class FuzzyWdoOptions(PlannerOptions):
     params_file: str | None = Field(None, description="JSON of tuned parameters; None = the shipped data/fuzzy_wdo.json")
     front_deg: float = Field(30.0, gt=0, lt=90, description="half-width of the front sector (deg)")
     side_deg: float = Field(100.0, gt=0, le=180, description="outer edge of the left/right sectors (deg)")
-    max_steer_deg: float = Field(90.0, gt=0, le=180, description="steering range (deg); capped by the turn rate")
-    slow_front: float = Field(1.0, ge=0, description="front distance (m) below which the speed is reduced; 0 = never")
-    min_speed_frac: float = Field(0.05, gt=0, le=1, description="least speed, as a fraction of the nominal one")
+    max_steer_deg: float = Field(90.0, gt=0, le=180, description="steering range per step (deg); capped by the turn rates")
+    turn_rate_deg: float = Field(180.0, gt=0, description="most turning per second (deg/s) when the task sets no turn rate")
+    speed_rules: bool = Field(True, description="set the speed by the speed rules (front distance, approach); else nominal")
+    min_speed_frac: float = Field(0.1, gt=0, le=1, description="least speed, as a fraction of the nominal one")
     universe_points: int = Field(181, ge=11, description="samples of the output universe")
 
 
 @register("fuzzy-wdo")
 class FuzzyWdoPlanner(Planner):
-    """Mamdani fuzzy steering (front/left/right distance, heading error) tuned offline by WDO (Pandey & Parhi 2017)."""
+    """Mamdani fuzzy steering (front/left/right distance, heading error) and speed (approach rate), WDO-tuned (Pandey & Parhi 2017)."""
 
     name = "fuzzy-wdo"
     description = "Mamdani fuzzy controller tuned by WDO (Pandey & Parhi 2017)"
@@ -200,38 +235,69 @@ class FuzzyWdoPlanner(Planner):
         """Sample the output universe for this task's steering range."""
         super().reset(task, rng)
         o = self.options
-        s_max = math.radians(o.max_steer_deg)
-        if task.max_turn_rate is not None:
-            s_max = min(s_max, task.max_turn_rate * task.dt)
+        rate = task.max_turn_rate if task.max_turn_rate is not None else math.radians(o.turn_rate_deg)
+        s_max = min(math.radians(o.max_steer_deg), rate * task.dt)
         self.s_max = s_max
         self.universe = np.linspace(-s_max, s_max, o.universe_points)
         self.out_sets = steering_sets(self.universe, s_max, self.breakpoints["f1"], self.breakpoints["f2"])
         f, s = math.radians(o.front_deg), math.radians(o.side_deg)
         self.edges = np.array([-s, -f, f, s])  # right, front, left sectors (relative bearing)
         self.prefer = 1
+        self.previous_hits = None  # the last scan's hit points (world frame)
+        self.previous_rates = np.zeros(3)  # the last step's approach rate per sector
+
+    def approach_rate(self, obs: Observation) -> float:
+        """How fast obstacles come nearer (as a fraction of the robot's speed), from two successive scans, own motion removed.
+
+        Per sector (right, front, left), the nearest current hit is compared with the nearest hit
+        of the previous scan, both measured from the robot's current pose, so a static obstacle
+        gives about 0 whatever the robot does. A rate must persist over two steps (the smaller of
+        the two is kept), so that a surface just coming out of occlusion is not taken for motion.
+        The result is the largest rate over the sectors (0 on the first step).
+        """
+        task = self.task
+        pos, far = obs.position, task.sensor.range
+        now = sector_distances(obs.points, pos, obs.heading, self.edges, far)
+        rates = np.zeros(3)
+        if self.previous_hits is not None:
+            before = sector_distances(self.previous_hits, pos, obs.heading, self.edges, far)
+            seen = (now < far) & (before < far)
+            rates[seen] = (before[seen] - now[seen]) / (task.dt * task.speed)
+        persistent = np.minimum(rates, self.previous_rates)
+        self.previous_hits, self.previous_rates = obs.points, rates
+        return float(max(persistent.max(), 0.0))
 
     def inputs(self, obs: Observation) -> tuple[float, float, float, float]:
-        """Front, left, right obstacle distances from the robot's surface (m) and the heading error (rad)."""
+        """Front, left, right obstacle distances from the robot's surface in seconds at nominal speed, and the heading error (rad).
+
+        Dividing by the speed makes one rule base serve robots of different speeds (the time to
+        contact, not the distance, is what a reactive controller has to act on). Obstacle points
+        farther from the robot than the target are left out.
+        """
         task = self.task
         pts = obstacle_points(obs, task)
-        right, front, left = sector_distances(pts, obs.position, obs.heading, self.edges, task.sensor.range)
-        surf = np.maximum(np.array([front, left, right]) - task.robot_radius, 0.0)
         d = obs.target - obs.position
+        # obstacles beyond the target do not stand in the way (a target near a wall must stay reachable)
+        pts = pts[np.hypot(*(pts - obs.position).T) <= math.hypot(d[0], d[1])]
+        right, front, left = sector_distances(pts, obs.position, obs.heading, self.edges, task.sensor.range)
+        surf = np.maximum(np.array([front, left, right]) - task.robot_radius, 0.0) / task.speed
         err = float(wrap(math.atan2(d[1], d[0]) - obs.heading))
         return float(surf[0]), float(surf[1]), float(surf[2]), err
 
     def plan(self, observation: Observation) -> Command:
-        """Steer by the fuzzy controller's output."""
+        """Steer by the steering rules, set the speed by the speed rules."""
         front, left, right, err = self.inputs(observation)
+        approach = self.approach_rate(observation)
         steer = infer(front, left, right, err, self.breakpoints, self.out_sets, self.universe, self.prefer)
         if abs(steer) > self.breakpoints["f1"] * self.s_max:
             self.prefer = 1 if steer > 0 else -1  # keep turning the same way while avoiding
         o = self.options
-        frac = 1.0 if o.slow_front <= 0 else float(np.clip(front / o.slow_front, o.min_speed_frac, 1.0))
+        frac = speed_fraction(front, approach, self.breakpoints, o.min_speed_frac) if o.speed_rules else 1.0
         return Command(
             heading=float(wrap(observation.heading + steer)),
             speed=None if frac >= 1.0 else frac * self.task.speed,
-            info={"front": front, "left": left, "right": right, "heading_error": err, "steer": steer},
+            info={"front": front, "left": left, "right": right, "heading_error": err, "approach": approach,
+                  "steer": steer, "speed_fraction": frac},
         )
 
 
@@ -262,7 +328,7 @@ def episode_cost(ep) -> float:
 
 
 def objective(X: np.ndarray, scenes: list, sim_seed: int = 0) -> np.ndarray:
-    """The tuning objective of each parameter row of X (n, 10): summed episode costs over the scenes."""
+    """The tuning objective of each parameter row of X (n, 15): summed episode costs over the scenes."""
     from vulturenav.sim import simulate
 
     out = np.empty(len(X))
@@ -277,7 +343,7 @@ def tune(seed: int = 0, *, pop_size: int = 12, iterations: int = 20, method: str
     """Tune the membership functions offline by WDO on the training scenes; write and return the result.
 
     The result (``params`` plus how it was obtained) is written to ``out`` (default: the shipped
-    data/fuzzy_wdo.json) when ``write``. About a minute on one core with the defaults (~250 evaluations of 7 episodes).
+    data/fuzzy_wdo.json) when ``write``. A few minutes on one core with the defaults (~250 evaluations of 12 episodes).
     """
     from vulturenav.optim import minimize
 
