@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from vulturenav.core import Command, Observation, SensorSpec, Task
 from vulturenav.planners import PlannerOptionError, _scan, dwa, fuzzy_wdo, make_planner
@@ -160,6 +161,14 @@ class _StraightDwa(dwa.DwaPlanner):
         mids = 0.5 * (starts + ends)
         return np.concatenate((starts[:, :1], np.stack((mids, ends), axis=2).reshape(len(v), 2 * k, 2)), axis=1), theta[:, -1]
 
+    def nearest(self, samples, tree):
+        """The nearest-point distances by scipy's kd-tree (the planner's own grid kernel is checked against it)."""
+        if tree is None:
+            return np.full(samples.shape[:-1], np.inf)
+        bound = self.task.robot_radius + self.options.margin + 0.1
+        d, _ = tree.query(samples.reshape(-1, 2), k=1, distance_upper_bound=bound)
+        return d.reshape(samples.shape[:-1])
+
     def arc_distance(self, obs, v, w, tree):
         cap = self.options.distance_cap
         s = np.arange(1, int(np.ceil(cap / dwa.ARC_STEP)) + 1) * dwa.ARC_STEP
@@ -184,7 +193,7 @@ class _StraightDwa(dwa.DwaPlanner):
             return self._recover(obs, pts)
         V, W = (a.ravel() for a in np.meshgrid(*self.window(), indexing="ij"))
         path, theta_end = self.rollout(obs, V, W)
-        tree = dwa.cKDTree(pts) if len(pts) else None
+        tree = cKDTree(pts) if len(pts) else None
         clear = self.nearest(path[:, 1:], tree).min(axis=1) - task.robot_radius
         here = float(self.nearest(obs.position[None], tree)[0]) - task.robot_radius
         admissible = clear > min(o.margin, here - 0.02)

@@ -1,6 +1,7 @@
 """planners/_scan.py's faster PointMemory and free_travel against the straightforward
 versions they replaced: the same bits on random scans (full circle and partial field of view, noise,
-memory overflow) and on whole episodes."""
+memory overflow) and on whole episodes. The compiled free_travel computes a point's "along" as
+c*x + s*y where the reference's BLAS product may use a fused multiply-add: it agrees within 1e-12."""
 
 from __future__ import annotations
 
@@ -83,6 +84,13 @@ def assert_same(a, b):
     np.testing.assert_array_equal(a, b)
 
 
+def assert_close(a, b, atol=1e-12):
+    """Arrays of the same dtype and shape, equal within ``atol``."""
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.dtype == b.dtype and a.shape == b.shape, (a.dtype, b.dtype, a.shape, b.shape)
+    np.testing.assert_allclose(a, b, rtol=0, atol=atol)
+
+
 def task_with(sensor: SensorSpec) -> Task:
     return Task(start=np.zeros(2), heading=0.0, target=np.array([9.0, 0.0]), target_tolerance=0.5, robot_radius=0.3,
                 speed=1.0, dt=0.5, max_turn_rate=None, bounds=(-20.0, -20.0, 20.0, 20.0), sensor=sensor, max_steps=10)
@@ -140,9 +148,11 @@ def test_free_travel_matches_the_reference(seed):
         headings = rng.uniform(-np.pi, np.pi, int(rng.integers(1, 130)))
         radius, cap = float(rng.uniform(0.1, 0.6)), float(rng.uniform(0.3, 6.0))
         free = _scan.free_travel(pts, pos, headings, radius, cap)
-        assert_same(free, ref_free_travel(pts, pos, headings, radius, cap))
+        assert_close(free, ref_free_travel(pts, pos, headings, radius, cap))
         h = float(rng.uniform(-np.pi, np.pi))
-        assert_same(_scan.free_travel(pts, pos, h, radius, cap), ref_free_travel(pts, pos, h, radius, cap))
+        assert_close(_scan.free_travel(pts, pos, h, radius, cap), ref_free_travel(pts, pos, h, radius, cap))
+        wide = headings * 7.0  # headings far outside [-pi, pi) block as their wrapped angles do
+        assert_close(_scan.free_travel(pts, pos, wide, radius, cap), ref_free_travel(pts, pos, wide, radius, cap))
 
 
 @pytest.mark.parametrize("planner", ["dwa", "tangentbug"])
@@ -157,6 +167,6 @@ def test_episodes_match_the_reference(planner, monkeypatch):
         monkeypatch.setattr(mod, "free_travel", ref_free_travel)
     monkeypatch.setattr(_scan, "free_travel", ref_free_travel)  # free_heading's
     slow = simulate(scenario, make_planner(planner, {}), seed=1, max_steps=150)
-    assert_same(fast.poses, slow.poses)
+    assert_close(fast.poses, slow.poses, atol=1e-9)
     assert_same(fast.commands, slow.commands)
     assert fast.outcome == slow.outcome

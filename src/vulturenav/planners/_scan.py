@@ -7,11 +7,21 @@ they are turned into virtual wall points here and treated as known walls.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from vulturenav.core import Observation, Task
 
 TWO_PI = 2.0 * np.pi
+
+
+@lru_cache(maxsize=1)
+def kernels():
+    """The compiled scan kernels (planners/_scan_kernels.py), imported on first use (numba is slow to import)."""
+    from vulturenav.planners import _scan_kernels
+
+    return _scan_kernels
 
 
 def wrap(angle):
@@ -89,29 +99,20 @@ def sector_distances(
 
 
 def free_travel(points: np.ndarray, position: np.ndarray, headings: np.ndarray, radius: float, cap: float) -> np.ndarray:
-    """How far a disc of ``radius`` can move straight along each heading before touching a point (capped)."""
+    """How far a disc of ``radius`` can move straight along each heading before touching a point (capped).
+
+    A point blocks a heading when the disc moving along it would touch the point; a point the
+    disc already overlaps blocks only the headings that approach it. Compiled
+    (``_scan_kernels.free_travel``: only the headings a point can block are tested against it).
+    """
     headings = np.atleast_1d(np.asarray(headings, dtype=float))
-    out = np.full(headings.shape, float(cap))
     if len(points) == 0:
-        return out
-    d = points - position  # (m, 2)
-    d = d[(d[:, 0] ** 2 + d[:, 1] ** 2) < (cap + radius) ** 2]  # farther points cannot stop the disc in time
-    if len(d) == 0:
-        return out
-    c, s = np.cos(headings), np.sin(headings)
-    u = np.empty(headings.shape + (2,))  # unit(headings), without np.stack's overhead
-    u[:, 0], u[:, 1] = c, s
-    along = u @ d.T  # (k, m)
-    across = c[:, None] * d[:, 1] - s[:, None] * d[:, 0]
-    # a point blocks a heading when the disc moving along it would touch the point; a point the
-    # disc already overlaps blocks only the headings that approach it (along > 0)
-    inside = np.abs(across) < radius
-    inside &= along > 0
-    # the reach only of the blocking pairs (the others are inf)
-    a = across[inside]
-    reach = np.full(along.shape, np.inf)
-    reach[inside] = np.maximum(along[inside] - np.sqrt(np.clip(radius**2 - a * a, 0.0, None)), 0.0)
-    return np.clip(reach.min(axis=1), 0.0, cap)
+        return np.full(headings.shape, float(cap))
+    d = points - position
+    wrapped = wrap(headings)
+    order = np.argsort(wrapped, kind="stable")
+    return kernels().free_travel(np.ascontiguousarray(d[:, 0]), np.ascontiguousarray(d[:, 1]), np.cos(headings),
+                                 np.sin(headings), wrapped[order], order, float(radius), float(cap))
 
 
 def free_heading(

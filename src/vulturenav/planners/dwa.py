@@ -24,10 +24,9 @@ import math
 
 import numpy as np
 from pydantic import Field
-from scipy.spatial import cKDTree
 
 from vulturenav.core import Command, Observation, Task
-from vulturenav.planners._scan import PointMemory, free_travel, obstacle_points, wrap
+from vulturenav.planners._scan import PointMemory, free_travel, kernels, obstacle_points, wrap
 from vulturenav.planners.base import Planner, PlannerOptions, register
 
 ARC_STEP = 0.2  # m between the samples of an arc in dist(v, w)
@@ -99,15 +98,18 @@ class DwaPlanner(Planner):
         path[:, 1::2] = 0.5 * (path[:, :-1:2] + path[:, 2::2])  # mid-steps
         return path, theta[:, -1]
 
-    def nearest(self, samples: np.ndarray, tree: cKDTree | None) -> np.ndarray:
-        """Distance from each sample point (..., 2) to the nearest obstacle point; inf beyond the safety radius."""
-        if tree is None:
-            return np.full(samples.shape[:-1], np.inf)
+    def nearest(self, samples: np.ndarray, pts: np.ndarray) -> np.ndarray:
+        """Distance from each sample point (..., 2) to the nearest obstacle point; inf beyond the safety radius.
+
+        Compiled (``_scan_kernels.nearest_within``: the points on a grid as wide as the safety radius).
+        """
         bound = self.task.robot_radius + self.options.margin + 0.1  # only closer points matter
-        d, _ = tree.query(samples.reshape(-1, 2), k=1, distance_upper_bound=bound)
+        flat = samples.reshape(-1, 2)
+        d = kernels().nearest_within(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
+                                     np.ascontiguousarray(flat[:, 0]), np.ascontiguousarray(flat[:, 1]), bound)
         return d.reshape(samples.shape[:-1])
 
-    def arc_distance(self, obs: Observation, v: np.ndarray, w: np.ndarray, tree: cKDTree | None) -> np.ndarray:
+    def arc_distance(self, obs: Observation, v: np.ndarray, w: np.ndarray, pts: np.ndarray) -> np.ndarray:
         """Fox's dist(v, w): the length along each circular arc before it meets an obstacle (capped)."""
         o = self.options
         cap = o.distance_cap
@@ -124,7 +126,7 @@ class DwaPlanner(Planner):
         dx = np.where(small, s * np.cos(obs.heading), (np.sin(th) - np.sin(obs.heading)) / safe_k)
         dy = np.where(small, s * np.sin(obs.heading), (np.cos(obs.heading) - np.cos(th)) / safe_k)
         samples = obs.position + np.stack((dx, dy), axis=-1)  # (n, S, 2)
-        blocked = self.nearest(samples, tree) < self.task.robot_radius + o.margin
+        blocked = self.nearest(samples, pts) < self.task.robot_radius + o.margin
         first = np.where(blocked.any(axis=1), np.argmax(blocked, axis=1), len(s))
         out[going] = np.where(first < len(s), np.concatenate(([0.0], s))[first], cap)
         return out
@@ -143,11 +145,11 @@ class DwaPlanner(Planner):
         vs, ws = self.window()
         V, W = np.repeat(vs, len(ws)), np.tile(ws, len(vs))  # the (v, w) grid, v-major
         path, theta_end = self.rollout(obs, V, W)
-        tree = cKDTree(pts) if len(pts) else None
+        pts = pts.reshape(-1, 2)
         # an arc at v = 0 stays exactly at the robot's position: its clearance is the robot's own,
         # so only the moving arcs are queried (in one batch with the robot's position)
         moving = V != 0.0
-        d = self.nearest(np.concatenate((obs.position[None], path[moving, 1:].reshape(-1, 2))), tree)
+        d = self.nearest(np.concatenate((obs.position[None], path[moving, 1:].reshape(-1, 2))), pts)
         here = float(d[0]) - task.robot_radius
         clear = np.full(len(V), here)
         clear[moving] = d[1:].reshape(-1, path.shape[1] - 1).min(axis=1) - task.robot_radius
@@ -156,7 +158,7 @@ class DwaPlanner(Planner):
         if not admissible.any():
             return self._start_recovery(obs, pts, "no admissible arc")
         dist = np.zeros(len(V))  # an inadmissible arc scores -inf whatever its dist
-        dist[admissible] = self.arc_distance(obs, V[admissible], W[admissible], tree)
+        dist[admissible] = self.arc_distance(obs, V[admissible], W[admissible], pts)
         admissible &= V <= np.sqrt(2.0 * dist * o.max_accel) + 1e-9  # Fox's admissible velocities
         if not admissible.any():
             return self._start_recovery(obs, pts, "no admissible arc")

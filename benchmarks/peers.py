@@ -1,0 +1,97 @@
+"""Planning time per step of the peer planners (dwa, tangentbug, fuzzy-wdo, apf) at 360 and 720 beams.
+
+    python benchmarks/peers.py [--planners dwa tangentbug] [--seeds 3] [--save now.json] [--before before.json]
+
+Scenes: the test family of small cylinders (tests/peer_scenes.py: 40 static ones, r 0.075 m; a
+crowd of 12 moving ones), paper-map3, paper-map5 and paper-dynamic-obstacles, each with its lidar
+set to 360 and to 720 beams. Per planner and beam count: the median and p95 of the CPU time of
+``plan()`` over every step of every episode. ``--save`` writes the figures as JSON; ``--before``
+prints a saved run (e.g. of the code before a change) side by side with this one.
+Timings depend on the machine and its load; nothing here is asserted (issue 14's target: dwa and
+tangentbug <= 1 ms median per step at 720 beams).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from peer_scenes import clutter, crowd, with_beams  # noqa: E402
+
+from vulturenav.planners import make_planner  # noqa: E402
+from vulturenav.planners.base import Planner  # noqa: E402
+from vulturenav.sim import simulate  # noqa: E402
+
+BEAMS = (360, 720)
+
+
+class CpuTimed(Planner):
+    """Wraps a planner and records the CPU time (thread time) of each plan() call, in ms."""
+
+    def __init__(self, inner: Planner):
+        self.inner, self.name, self.cpu_ms = inner, inner.name, []
+
+    def reset(self, task, rng=None):
+        self.inner.reset(task, rng)
+
+    def plan(self, observation):
+        t0 = time.thread_time()
+        cmd = self.inner.plan(observation)
+        self.cpu_ms.append(1e3 * (time.thread_time() - t0))
+        return cmd
+
+
+def scenes(beams: int, seeds: int) -> list:
+    """(scene, seed) pairs of one beam count."""
+    out = [(clutter(40, beams=beams), s) for s in range(seeds)]
+    out += [(crowd(beams=beams), s) for s in range(seeds)]
+    out += [(with_beams(n, beams, max_steps=300), 0) for n in ("paper-map3", "paper-map5", "paper-dynamic-obstacles")]
+    return out
+
+
+def measure(planner: str, beams: int, seeds: int) -> dict:
+    """Median and p95 (ms) of plan() over all steps of the scenes, and the number of steps."""
+    timed = CpuTimed(make_planner(planner))
+    for scene, seed in scenes(beams, seeds):
+        simulate(scene, timed, seed=seed, record_infos=False)
+    ms = np.asarray(timed.cpu_ms)
+    return {"median_ms": float(np.median(ms)), "p95_ms": float(np.percentile(ms, 95)), "steps": int(len(ms))}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--planners", nargs="+", default=["dwa", "tangentbug", "fuzzy-wdo", "apf"])
+    ap.add_argument("--seeds", type=int, default=3, help="seeds of each random scene family")
+    ap.add_argument("--save", type=Path, help="write the figures to this JSON file")
+    ap.add_argument("--before", type=Path, help="a saved run to print side by side")
+    args = ap.parse_args()
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"# {platform.processor() or platform.machine()}, python {platform.python_version()}, load {load:.1f}")
+    now = {f"{p}@{b}": measure(p, b, args.seeds) for p in args.planners for b in BEAMS}
+    before = json.loads(args.before.read_text()) if args.before else {}
+    head = "| planner | beams | steps | median ms | p95 ms |"
+    if before:
+        head += " before: median ms | before: p95 ms | speed-up (median) |"
+    print(head)
+    print("|" + "---|" * (head.count("|") - 1))
+    for key, r in now.items():
+        p, b = key.split("@")
+        row = f"| `{p}` | {b} | {r['steps']} | {r['median_ms']:.3f} | {r['p95_ms']:.3f} |"
+        if before and key in before:
+            o = before[key]
+            row += f" {o['median_ms']:.3f} | {o['p95_ms']:.3f} | {o['median_ms'] / r['median_ms']:.1f}x |"
+        print(row, flush=True)
+    if args.save:
+        args.save.write_text(json.dumps(now, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
