@@ -165,8 +165,7 @@ class _StraightDwa(dwa.DwaPlanner):
         """The nearest-point distances by scipy's kd-tree (the planner's own grid kernel is checked against it)."""
         if tree is None:
             return np.full(samples.shape[:-1], np.inf)
-        bound = self.task.robot_radius + self.options.margin + 0.1
-        d, _ = tree.query(samples.reshape(-1, 2), k=1, distance_upper_bound=bound)
+        d, _ = tree.query(samples.reshape(-1, 2), k=1, distance_upper_bound=self.safety_radius())
         return d.reshape(samples.shape[:-1])
 
     def arc_distance(self, obs, v, w, tree):

@@ -16,7 +16,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["free_travel", "nearest_within"]
+__all__ = ["dwa_arcs", "free_travel", "nearest_within"]
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
@@ -71,46 +71,161 @@ def free_travel(dx, dy, c, s, sorted_angles, order, radius, cap):
 
 
 @_jit
+def _grid(px, py, cell):
+    """The points binned on a grid of square cells ``cell`` wide: (x0, y0, 1/cell, nx, ny, start, members).
+
+    The points of cell q = i * ny + j are members[start[q]:start[q + 1]].
+    """
+    m = px.shape[0]
+    x0, y0 = px.min(), py.min()
+    inv = 1.0 / cell
+    nx = int((px.max() - x0) * inv) + 1
+    ny = int((py.max() - y0) * inv) + 1
+    cells = np.empty(m, dtype=np.intp)
+    start = np.zeros(nx * ny + 1, dtype=np.intp)
+    for j in range(m):
+        cells[j] = int((px[j] - x0) * inv) * ny + int((py[j] - y0) * inv)
+        start[cells[j] + 1] += 1
+    for q in range(nx * ny):
+        start[q + 1] += start[q]
+    fill = start[:-1].copy()
+    members = np.empty(m, dtype=np.intp)
+    for j in range(m):
+        members[fill[cells[j]]] = j
+        fill[cells[j]] += 1
+    return x0, y0, inv, nx, ny, start, members
+
+
+@_jit
+def _nearest_sq(px, py, grid, x, y):
+    """Least squared distance from (x, y) to the points in its 3 x 3 grid cells (inf if none)."""
+    x0, y0, inv, nx, ny, start, members = grid
+    ci = int(math.floor((x - x0) * inv))
+    cj = int(math.floor((y - y0) * inv))
+    d2 = np.inf
+    for a in range(max(ci - 1, 0), min(ci + 2, nx)):
+        for b in range(max(cj - 1, 0), min(cj + 2, ny)):
+            q = a * ny + b
+            for t in range(start[q], start[q + 1]):
+                j = members[t]
+                ex, ey = x - px[j], y - py[j]
+                e2 = ex * ex + ey * ey
+                if e2 < d2:
+                    d2 = e2
+    return d2
+
+
+@_jit
+def _closer_than(px, py, grid, x, y, radius, floor):
+    """Whether some point in the 3 x 3 cells of (x, y) has sqrt(d^2) - radius <= floor (stops at the first)."""
+    x0, y0, inv, nx, ny, start, members = grid
+    ci = int(math.floor((x - x0) * inv))
+    cj = int(math.floor((y - y0) * inv))
+    for a in range(max(ci - 1, 0), min(ci + 2, nx)):
+        for b in range(max(cj - 1, 0), min(cj + 2, ny)):
+            q = a * ny + b
+            for t in range(start[q], start[q + 1]):
+                j = members[t]
+                ex, ey = x - px[j], y - py[j]
+                if math.sqrt(ex * ex + ey * ey) - radius <= floor:
+                    return True
+    return False
+
+
+@_jit
 def nearest_within(px, py, sx, sy, bound):
     """Distance from each sample (sx, sy) to the nearest point (px, py), inf where none is nearer than ``bound``.
 
     The points are binned on a grid of cells ``bound`` wide, so a sample looks only at its 3 x 3
     cells. The distance is sqrt(dx^2 + dy^2), as scipy's cKDTree computes it.
     """
-    n, m = sx.shape[0], px.shape[0]
+    n = sx.shape[0]
     out = np.full(n, np.inf)
-    if m == 0:
+    if px.shape[0] == 0:
         return out
-    x0, y0 = px.min(), py.min()
-    inv = 1.0 / bound
-    nx = int((px.max() - x0) * inv) + 1
-    ny = int((py.max() - y0) * inv) + 1
-    cell = np.empty(m, dtype=np.intp)
-    start = np.zeros(nx * ny + 1, dtype=np.intp)
-    for j in range(m):
-        cell[j] = int((px[j] - x0) * inv) * ny + int((py[j] - y0) * inv)
-        start[cell[j] + 1] += 1
-    for q in range(nx * ny):
-        start[q + 1] += start[q]
-    fill = start[:-1].copy()
-    members = np.empty(m, dtype=np.intp)
-    for j in range(m):
-        members[fill[cell[j]]] = j
-        fill[cell[j]] += 1
+    grid = _grid(px, py, bound)
     for i in range(n):
-        ci = int(math.floor((sx[i] - x0) * inv))
-        cj = int(math.floor((sy[i] - y0) * inv))
-        d2 = np.inf
-        for a in range(max(ci - 1, 0), min(ci + 2, nx)):
-            for b in range(max(cj - 1, 0), min(cj + 2, ny)):
-                q = a * ny + b
-                for t in range(start[q], start[q + 1]):
-                    j = members[t]
-                    ex, ey = sx[i] - px[j], sy[i] - py[j]
-                    e2 = ex * ex + ey * ey
-                    if e2 < d2:
-                        d2 = e2
-        d = math.sqrt(d2)
+        d = math.sqrt(_nearest_sq(px, py, grid, sx[i], sy[i]))
         if d < bound:
             out[i] = d
     return out
+
+
+@_jit
+def dwa_arcs(px, py, x, y, heading, V, W, dt, k, radius, margin, bound, floor, arc_step, arc_samples, cap):
+    """DWA's forward simulation and admissibility of the (v, w) arcs: (ends (n, 2), end headings, admissible, dist).
+
+    Rollout (dwa.DwaPlanner.rollout): k steps of turn by w*dt, then move v*dt (Eqs. 1-2), sampled
+    at half and whole steps; an arc is admissible when every sample keeps its distance to the
+    nearest point minus ``radius`` above ``floor`` (an arc at v = 0 stays where the robot is and is
+    judged by the caller). dist (dwa.DwaPlanner.arc_distance): for the admissible moving arcs, the
+    length along the circular arc of curvature w/v, sampled every ``arc_step``, to its first sample
+    closer than radius + margin to a point (0 if the first, ``cap`` if none). Sums and products are
+    taken in the numpy code's order; a grid of cells ``bound`` wide finds the points near a sample.
+    """
+    n = V.shape[0]
+    ends = np.empty((n, 2))
+    theta_end = np.empty(n)
+    admissible = np.ones(n, dtype=np.bool_)
+    dist = np.zeros(n)
+    empty = px.shape[0] == 0
+    grid = _grid(px, py, bound) if not empty else _grid(np.zeros(1), np.zeros(1), bound)
+    block = radius + margin
+    ch, sh = math.cos(heading), math.sin(heading)
+    for i in range(n):
+        vdt = V[i] * dt
+        wdt = W[i] * dt
+        ax, ay = 0.0, 0.0  # the cumulative sums of the moves
+        px_prev, py_prev = x, y
+        ok = True
+        theta = heading
+        for j in range(1, k + 1):
+            theta = heading + wdt * float(j)
+            ax += vdt * math.cos(theta)
+            ay += vdt * math.sin(theta)
+            ex, ey = x + ax, y + ay
+            if ok and V[i] != 0.0 and not empty:
+                mx, my = 0.5 * (px_prev + ex), 0.5 * (py_prev + ey)
+                if _closer_than(px, py, grid, mx, my, radius, floor) or _closer_than(px, py, grid, ex, ey, radius, floor):
+                    ok = False
+            px_prev, py_prev = ex, ey
+        ends[i, 0], ends[i, 1] = px_prev, py_prev
+        theta_end[i] = theta
+        admissible[i] = ok
+        if not ok or V[i] <= 1e-9:
+            continue
+        if empty:
+            dist[i] = cap
+            continue
+        kappa = W[i] / V[i]
+        small = abs(kappa) < 1e-6
+        d = cap
+        for q in range(arc_samples):
+            s = float(q + 1) * arc_step
+            if small:
+                dx, dy = s * ch, s * sh
+            else:
+                th = heading + kappa * s
+                dx, dy = (math.sin(th) - sh) / kappa, (ch - math.cos(th)) / kappa
+            if _blocked(px, py, grid, x + dx, y + dy, block):
+                d = 0.0 if q == 0 else float(q) * arc_step
+                break
+        dist[i] = d
+    return ends, theta_end, admissible, dist
+
+
+@_jit
+def _blocked(px, py, grid, x, y, limit):
+    """Whether some point in the 3 x 3 cells of (x, y) is strictly nearer than ``limit`` (sqrt(d^2) < limit)."""
+    x0, y0, inv, nx, ny, start, members = grid
+    ci = int(math.floor((x - x0) * inv))
+    cj = int(math.floor((y - y0) * inv))
+    for a in range(max(ci - 1, 0), min(ci + 2, nx)):
+        for b in range(max(cj - 1, 0), min(cj + 2, ny)):
+            q = a * ny + b
+            for t in range(start[q], start[q + 1]):
+                j = members[t]
+                ex, ey = x - px[j], y - py[j]
+                if math.sqrt(ex * ex + ey * ey) < limit:
+                    return True
+    return False

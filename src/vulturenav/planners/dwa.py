@@ -85,51 +85,14 @@ class DwaPlanner(Planner):
         ws = np.unique(np.append(ws, np.clip(0.0, w_lo, w_hi)))  # always offer the straight arc
         return np.linspace(v_lo, v_hi, o.v_samples), ws
 
-    def rollout(self, obs: Observation, v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Forward-simulate the arcs: positions (n, 2K+1, 2) at half steps, and end headings (n,)."""
-        dt = self.task.dt
-        k = max(1, round(self.options.horizon / dt))
-        theta = obs.heading + w[:, None] * dt * np.arange(1, k + 1)  # (n, k): turn, then move
-        vdt = v[:, None] * dt
-        path = np.empty((len(v), 2 * k + 1, 2))
-        path[:, 0] = obs.position
-        path[:, 2::2, 0] = obs.position[0] + np.cumsum(vdt * np.cos(theta), axis=1)  # step ends
-        path[:, 2::2, 1] = obs.position[1] + np.cumsum(vdt * np.sin(theta), axis=1)
-        path[:, 1::2] = 0.5 * (path[:, :-1:2] + path[:, 2::2])  # mid-steps
-        return path, theta[:, -1]
+    def safety_radius(self) -> float:
+        """Obstacle points farther than this from a sample cannot change a decision."""
+        return self.task.robot_radius + self.options.margin + 0.1
 
-    def nearest(self, samples: np.ndarray, pts: np.ndarray) -> np.ndarray:
-        """Distance from each sample point (..., 2) to the nearest obstacle point; inf beyond the safety radius.
-
-        Compiled (``_scan_kernels.nearest_within``: the points on a grid as wide as the safety radius).
-        """
-        bound = self.task.robot_radius + self.options.margin + 0.1  # only closer points matter
-        flat = samples.reshape(-1, 2)
-        d = kernels().nearest_within(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
-                                     np.ascontiguousarray(flat[:, 0]), np.ascontiguousarray(flat[:, 1]), bound)
-        return d.reshape(samples.shape[:-1])
-
-    def arc_distance(self, obs: Observation, v: np.ndarray, w: np.ndarray, pts: np.ndarray) -> np.ndarray:
-        """Fox's dist(v, w): the length along each circular arc before it meets an obstacle (capped)."""
-        o = self.options
-        cap = o.distance_cap
-        out = np.zeros(len(v))
-        going = v > 1e-9  # dist is 0 at rest
-        if not going.any():
-            return out
-        v, w = v[going], w[going]
-        s = np.arange(1, int(np.ceil(cap / ARC_STEP)) + 1) * ARC_STEP  # (S,)
-        kappa = (w / v)[:, None]  # curvature of each arc
-        th = obs.heading + kappa * s  # (n, S)
-        small = np.abs(kappa) < 1e-6
-        safe_k = np.where(small, 1.0, kappa)
-        dx = np.where(small, s * np.cos(obs.heading), (np.sin(th) - np.sin(obs.heading)) / safe_k)
-        dy = np.where(small, s * np.sin(obs.heading), (np.cos(obs.heading) - np.cos(th)) / safe_k)
-        samples = obs.position + np.stack((dx, dy), axis=-1)  # (n, S, 2)
-        blocked = self.nearest(samples, pts) < self.task.robot_radius + o.margin
-        first = np.where(blocked.any(axis=1), np.argmax(blocked, axis=1), len(s))
-        out[going] = np.where(first < len(s), np.concatenate(([0.0], s))[first], cap)
-        return out
+    def nearest(self, position: np.ndarray, pts: np.ndarray, bound: float) -> float:
+        """Distance from ``position`` to the nearest obstacle point; inf if none is nearer than ``bound``."""
+        d = kernels().nearest_within(pts[:, 0].copy(), pts[:, 1].copy(), position[:1].copy(), position[1:].copy(), bound)
+        return float(d[0])
 
     def plan(self, observation: Observation) -> Command:
         """Choose the best admissible (v, w) in the dynamic window."""
@@ -144,25 +107,22 @@ class DwaPlanner(Planner):
             return self._recover(obs, pts)
         vs, ws = self.window()
         V, W = np.repeat(vs, len(ws)), np.tile(ws, len(vs))  # the (v, w) grid, v-major
-        path, theta_end = self.rollout(obs, V, W)
         pts = pts.reshape(-1, 2)
-        # an arc at v = 0 stays exactly at the robot's position: its clearance is the robot's own,
-        # so only the moving arcs are queried (in one batch with the robot's position)
-        moving = V != 0.0
-        d = self.nearest(np.concatenate((obs.position[None], path[moving, 1:].reshape(-1, 2))), pts)
-        here = float(d[0]) - task.robot_radius
-        clear = np.full(len(V), here)
-        clear[moving] = d[1:].reshape(-1, path.shape[1] - 1).min(axis=1) - task.robot_radius
-        # an arc must keep the margin; if the robot is already inside it, it must not get closer
-        admissible = clear > min(o.margin, here - 0.02)
+        bound = self.safety_radius()
+        here = self.nearest(obs.position, pts, bound) - task.robot_radius
+        # forward simulation, admissibility and Fox's dist(v, w), compiled (_scan_kernels.dwa_arcs): an
+        # arc must keep the margin; if the robot is already inside it, it must not get closer
+        k = max(1, round(o.horizon / task.dt))
+        ends, theta_end, admissible, dist = kernels().dwa_arcs(
+            pts[:, 0].copy(), pts[:, 1].copy(), float(obs.position[0]), float(obs.position[1]), float(obs.heading),
+            V, W, task.dt, k, task.robot_radius, o.margin, bound, min(o.margin, here - 0.02),
+            ARC_STEP, int(np.ceil(o.distance_cap / ARC_STEP)), o.distance_cap)
         if not admissible.any():
             return self._start_recovery(obs, pts, "no admissible arc")
-        dist = np.zeros(len(V))  # an inadmissible arc scores -inf whatever its dist
-        dist[admissible] = self.arc_distance(obs, V[admissible], W[admissible], pts)
         admissible &= V <= np.sqrt(2.0 * dist * o.max_accel) + 1e-9  # Fox's admissible velocities
         if not admissible.any():
             return self._start_recovery(obs, pts, "no admissible arc")
-        G = self.score(obs, path[:, -1], theta_end, V, dist, admissible)
+        G = self.score(obs, ends, theta_end, V, dist, admissible)
         best = int(np.argmax(G))
         v, w = float(V[best]), float(W[best])
         self.stuck = self.stuck + 1 if v < o.stuck_speed else 0
