@@ -66,6 +66,7 @@ class TangentBugPlanner(Planner):
     def reset(self, task: Task, rng: np.random.Generator | None = None) -> None:
         """Start an episode in motion-to-goal."""
         super().reset(task, rng)
+        self._scan = None  # (observation, virtual ranges, hit, beam unit vectors) of the last scan()
         self.mode = "motion_to_goal"
         self.h_best = math.inf
         self.side = 1  # +1: boundary kept on the left, -1: on the right
@@ -97,6 +98,15 @@ class TangentBugPlanner(Planner):
         """Allow at most two behaviour changes per step."""
         self._switches += 1
         return self._switches <= 2
+
+    def scan(self, obs: Observation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The virtual scan (ranges, hit) and the beams' unit vectors of ``obs``, computed once per observation."""
+        cached = self._scan
+        if cached is None or cached[0] is not obs:
+            ranges, hit = virtual_scan(obs, self.task)
+            cached = (obs, ranges, hit, unit(obs.angles))
+            self._scan = cached
+        return cached[1], cached[2], cached[3]
 
     @property
     def r_eff(self) -> float:
@@ -144,7 +154,7 @@ class TangentBugPlanner(Planner):
 
     def endpoints(self, obs: Observation, pts: np.ndarray) -> np.ndarray:
         """The free-arc endpoints O_i (range discontinuities), pushed sideways by r_eff, that are reachable."""
-        ranges, hit = virtual_scan(obs, self.task)
+        ranges, hit, _ = self.scan(obs)
         n = len(ranges)
         if n < 2 or not hit.any():
             return np.empty((0, 2))
@@ -225,10 +235,10 @@ class TangentBugPlanner(Planner):
 
     def followed_distance(self, obs: Observation) -> float:
         """Least distance to the target of the sensed boundary being followed (the scan blob nearest the robot)."""
-        ranges, hit = virtual_scan(obs, self.task)
+        ranges, hit, u = self.scan(obs)
         if not hit.any():
             return math.inf
-        pts = obs.position + ranges[:, None] * unit(obs.angles)
+        pts = obs.position + ranges[:, None] * u
         gap = np.hypot(*(np.roll(pts, -1, axis=0) - pts).T)
         linked = hit & np.roll(hit, -1) & (gap < 2.0 * self.r_eff)  # beam i and i+1 see one boundary
         if self.task.sensor.fov_deg < 360:
@@ -242,10 +252,9 @@ class TangentBugPlanner(Planner):
 
     def reach(self, obs: Observation, pts: np.ndarray) -> tuple[float, np.ndarray]:
         """d_reach: the least distance to the target over the visible free space (disc-wide), and where it is."""
-        ranges, _ = virtual_scan(obs, self.task)
+        ranges, _, u = self.scan(obs)
         free = free_travel(pts, obs.position, obs.angles, self.r_eff, self.task.sensor.range)
         free = np.minimum(free, ranges)
-        u = unit(obs.angles)
         s = np.clip((obs.target - obs.position) @ u.T, 0.0, free)
         p = obs.position + s[:, None] * u
         d = np.hypot(*(obs.target - p).T)

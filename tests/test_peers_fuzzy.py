@@ -1,0 +1,107 @@
+"""Fuzzy-WDO on moving obstacles and in clutter (issue 14): the approach rate, the speed rules, outcomes.
+
+The clutter family (tests/peer_scenes.py) is not among the tuning scenes
+(src/vulturenav/data/fuzzy_wdo_training/), nor is paper-dynamic-obstacles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from peer_scenes import clutter
+from vulturenav.core import Observation, SensorSpec, Task
+from vulturenav.planners import fuzzy_wdo, make_planner
+from vulturenav.scenario import load_scenario
+from vulturenav.sim import simulate
+
+STALL_STEPS = 50  # 5 s at dt = 0.1 ...
+STALL_METRES = 0.25  # ... in which the robot could travel 2.5 m
+
+
+def longest_stall(poses: np.ndarray, window: int = STALL_STEPS, metres: float = STALL_METRES) -> int:
+    """How many windows of ``window`` steps have a net displacement below ``metres`` (0 = no circling in place)."""
+    p = poses[:, :2]
+    if len(p) <= window:
+        return 0
+    return int((np.hypot(*(p[window:] - p[:-window]).T) < metres).sum())
+
+
+def test_reaches_the_target_among_the_paper_moving_obstacles():
+    scene = load_scenario("paper-dynamic-obstacles")
+    got = [simulate(scene, make_planner("fuzzy-wdo"), seed=s, record_infos=False).outcome for s in range(10)]
+    assert got.count("reached") >= 9, got
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_no_circling_in_place_in_clutter(seed):
+    ep = simulate(clutter(40, max_steps=500), make_planner("fuzzy-wdo"), seed=seed, record_infos=False)
+    assert longest_stall(ep.poses) == 0, (ep.outcome, ep.steps)
+    assert ep.outcome != "collision"
+
+
+def test_stall_detector_sees_circling():
+    t = np.arange(200) * 0.1
+    circling = np.column_stack((0.1 * np.cos(t), 0.1 * np.sin(t), t))
+    straight = np.column_stack((0.05 * np.arange(200), np.zeros(200), np.zeros(200)))
+    assert longest_stall(circling) > 0 and longest_stall(straight) == 0
+
+
+def _task() -> Task:
+    return Task(start=np.zeros(2), heading=0.0, target=np.array([10.0, 0.0]), target_tolerance=0.5, robot_radius=0.5,
+                speed=1.0, dt=0.5, max_turn_rate=None, bounds=(-20.0, -20.0, 20.0, 20.0),
+                sensor=SensorSpec(range=5.0, fov_deg=360.0, beams=360), max_steps=10)
+
+
+def _observation(step: int, position, disc_centre, disc_radius: float = 0.5) -> Observation:
+    """A scan of one disc (hits where the beams meet it)."""
+    position, c = np.asarray(position, float), np.asarray(disc_centre, float)
+    angles = np.linspace(-np.pi, np.pi, 360, endpoint=False)
+    u = np.column_stack((np.cos(angles), np.sin(angles)))
+    f = c - position
+    b = u @ f
+    disc = b * b - (f @ f - disc_radius**2)
+    r = np.where(disc >= 0, b - np.sqrt(np.clip(disc, 0, None)), np.inf)
+    r = np.where(r > 0, r, np.inf)
+    hit = r < 5.0
+    return Observation(step=step, t=0.5 * step, position=position, heading=0.0, angles=angles,
+                       ranges=np.where(hit, r, 5.0), hit=hit, target=np.array([10.0, 0.0]))
+
+
+def test_approach_rate_ignores_the_robots_own_motion():
+    planner = make_planner("fuzzy-wdo")
+    planner.reset(_task())
+    rates = [planner.approach_rate(_observation(k, (0.5 * k, 0.0), (4.0, 0.3))) for k in range(4)]
+    assert max(rates) == pytest.approx(0.0, abs=0.05)  # driving at a static disc is no approach
+
+
+def test_approach_rate_measures_a_moving_obstacle():
+    planner = make_planner("fuzzy-wdo")
+    planner.reset(_task())
+    # a disc coming from the left at 1.2 m/s (0.6 m per 0.5 s step) while the robot stands still
+    rates = [planner.approach_rate(_observation(k, (0.0, 0.0), (0.0, 4.5 - 0.6 * k))) for k in range(4)]
+    assert rates[0] == 0.0 and rates[1] == 0.0  # it must persist over two steps
+    assert rates[3] == pytest.approx(1.2, abs=0.1)  # in units of the robot's speed (1 m/s)
+
+
+def test_speed_rules_slow_for_approaching_obstacles_and_near_fronts():
+    bp = fuzzy_wdo.unpack(fuzzy_wdo.load_params())
+    free = fuzzy_wdo.speed_fraction(5.0, 0.0, bp, 0.1)
+    assert free == pytest.approx(1.0)
+    assert fuzzy_wdo.speed_fraction(5.0, 3.0, bp, 0.1) == pytest.approx(0.1)  # fast approach: crawl
+    assert fuzzy_wdo.speed_fraction(0.0, 0.0, bp, 0.1) < 0.6  # near front: slow
+    ante, cons = fuzzy_wdo.speed_table()
+    assert ante.shape == (9, 2) and len({tuple(a) for a in ante}) == 9
+    # more caution never speeds up: the consequent falls with a nearer front and a faster approach
+    table = dict(zip(map(tuple, ante), cons))
+    for f in range(3):
+        for a in range(3):
+            assert table[(f, a)] <= table[(min(f + 1, 2), a)] and table[(f, a)] >= table[(f, min(a + 1, 2))]
+
+
+def test_side_obstacle_makes_a_medium_turn_away():
+    _, cons = fuzzy_wdo.rule_table()
+    ante, _ = fuzzy_wdo.rule_table()
+    lookup = {tuple(a): c - 3 for a, c in zip(ante, cons)}
+    assert lookup[(2, 0, 2, 2)] == -2  # far ahead, left near, right far, target ahead: medium turn right
+    assert lookup[(2, 2, 0, 2)] == 2
