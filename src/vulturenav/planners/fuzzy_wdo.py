@@ -32,7 +32,7 @@ import numpy as np
 from pydantic import Field
 
 from vulturenav.core import Command, Observation, Task
-from vulturenav.planners._scan import obstacle_points, sector_distances, wrap
+from vulturenav.planners._scan import free_travel, obstacle_points, sector_distances, wrap
 from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions, register
 
 # ---------------------------------------------------------------------------------------------- the rule base
@@ -205,8 +205,7 @@ class FuzzyWdoOptions(PlannerOptions):
     """Options of the `fuzzy-wdo` planner."""
 
     params_file: str | None = Field(None, description="JSON of tuned parameters; None = the shipped data/fuzzy_wdo.json")
-    front_deg: float = Field(30.0, gt=0, lt=90, description="half-width of the front sector (deg)")
-    side_deg: float = Field(100.0, gt=0, le=180, description="outer edge of the left/right sectors (deg)")
+    side_deg: float = Field(100.0, gt=0, le=180, description="outer edge of the left/right sectors (deg; they meet at 0)")
     max_steer_deg: float = Field(90.0, gt=0, le=180, description="steering range per step (deg); capped by the turn rates")
     turn_rate_deg: float = Field(180.0, gt=0, description="most turning per second (deg/s) when the task sets no turn rate")
     speed_rules: bool = Field(True, description="set the speed by the speed rules (front distance, approach); else nominal")
@@ -240,16 +239,16 @@ class FuzzyWdoPlanner(Planner):
         self.s_max = s_max
         self.universe = np.linspace(-s_max, s_max, o.universe_points)
         self.out_sets = steering_sets(self.universe, s_max, self.breakpoints["f1"], self.breakpoints["f2"])
-        f, s = math.radians(o.front_deg), math.radians(o.side_deg)
-        self.edges = np.array([-s, -f, f, s])  # right, front, left sectors (relative bearing)
+        s = math.radians(o.side_deg)
+        self.edges = np.array([-s, 0.0, s])  # right, left sectors (relative bearing)
         self.prefer = 1
         self.previous_hits = None  # the last scan's hit points (world frame)
-        self.previous_rates = np.zeros(3)  # the last step's approach rate per sector
+        self.previous_rates = np.zeros(2)  # the last step's approach rate per sector
 
     def approach_rate(self, obs: Observation) -> float:
         """How fast obstacles come nearer (as a fraction of the robot's speed), from two successive scans, own motion removed.
 
-        Per sector (right, front, left), the nearest current hit is compared with the nearest hit
+        Per sector (right, left), the nearest current hit is compared with the nearest hit
         of the previous scan, both measured from the robot's current pose, so a static obstacle
         gives about 0 whatever the robot does. A rate must persist over two steps (the smaller of
         the two is kept), so that a surface just coming out of occlusion is not taken for motion.
@@ -258,7 +257,7 @@ class FuzzyWdoPlanner(Planner):
         task = self.task
         pos, far = obs.position, task.sensor.range
         now = sector_distances(obs.points, pos, obs.heading, self.edges, far)
-        rates = np.zeros(3)
+        rates = np.zeros(2)
         if self.previous_hits is not None:
             before = sector_distances(self.previous_hits, pos, obs.heading, self.edges, far)
             seen = (now < far) & (before < far)
@@ -268,7 +267,12 @@ class FuzzyWdoPlanner(Planner):
         return float(max(persistent.max(), 0.0))
 
     def inputs(self, obs: Observation) -> tuple[float, float, float, float]:
-        """Front, left, right obstacle distances from the robot's surface in seconds at nominal speed, and the heading error (rad).
+        """Front, left, right obstacle distances in seconds at nominal speed, and the heading error (rad).
+
+        Front: how far the robot (a disc) can drive straight on before touching an obstacle point;
+        left and right: the nearest point at a relative bearing in (0, side_deg] and [-side_deg, 0),
+        minus the robot's radius (a front sector of fixed width would report, in clutter, the
+        cylinders the robot passes anyway).
 
         Dividing by the speed makes one rule base serve robots of different speeds (the time to
         contact, not the distance, is what a reactive controller has to act on). Obstacle points
@@ -279,8 +283,9 @@ class FuzzyWdoPlanner(Planner):
         d = obs.target - obs.position
         # obstacles beyond the target do not stand in the way (a target near a wall must stay reachable)
         pts = pts[np.hypot(*(pts - obs.position).T) <= math.hypot(d[0], d[1])]
-        right, front, left = sector_distances(pts, obs.position, obs.heading, self.edges, task.sensor.range)
-        surf = np.maximum(np.array([front, left, right]) - task.robot_radius, 0.0) / task.speed
+        right, left = sector_distances(pts, obs.position, obs.heading, self.edges, task.sensor.range)
+        front = free_travel(pts, obs.position, obs.heading, task.robot_radius, task.sensor.range)[0]
+        surf = np.array([front, max(left - task.robot_radius, 0.0), max(right - task.robot_radius, 0.0)]) / task.speed
         err = float(wrap(math.atan2(d[1], d[0]) - obs.heading))
         return float(surf[0]), float(surf[1]), float(surf[2]), err
 
