@@ -105,7 +105,7 @@ def test_unknown_option_is_one_clear_line(planner):
 @pytest.mark.parametrize(
     "planner, options, field",
     [("dwa", {"v_samples": 1}, "v_samples"), ("apf", {"influence": -1}, "influence"),
-     ("tangentbug", {"margin": "wide"}, "margin"), ("fuzzy-wdo", {"front_deg": 120}, "front_deg")],
+     ("tangentbug", {"margin": "wide"}, "margin"), ("fuzzy-wdo", {"side_deg": 200}, "side_deg")],
 )
 def test_bad_option_value_names_the_field(planner, options, field):
     with pytest.raises(PlannerOptionError, match=field):
@@ -315,7 +315,7 @@ def test_point_memory_forgets_what_the_scan_sees_through():
 
 
 @pytest.mark.parametrize("planner, good, bad", [
-    ("fuzzy-wdo", "slow_front=0.5", "front_dg=30"), ("dwa", "horizon=1.5", "horizn=1"),
+    ("fuzzy-wdo", "min_speed_frac=0.2", "side_dg=30"), ("dwa", "horizon=1.5", "horizn=1"),
     ("apf", "k_rep=0.8", "k_repulse=1"), ("tangentbug", "margin=0.2", "margn=0.2"),
 ])
 def test_cli_set_options(planner, good, bad):

@@ -71,5 +71,23 @@ def test_same_episode_as_before_the_speed_up(recorded, scene_map, key, planner):
     np.testing.assert_allclose(got["poses"], want["poses"], rtol=0, atol=1e-9)
 
 
+
+@pytest.mark.parametrize("seed", range(3))
+def test_nearest_within_matches_a_kd_tree(seed):
+    from scipy.spatial import cKDTree
+
+    from vulturenav.planners._scan import kernels
+
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-3, 3, (int(rng.integers(1, 400)), 2))
+    samples = np.concatenate((rng.uniform(-4, 4, (500, 2)), rng.uniform(-40, 40, (50, 2))))  # some far off the grid
+    bound = float(rng.uniform(0.2, 1.0))
+    got = kernels().nearest_within(pts[:, 0].copy(), pts[:, 1].copy(), samples[:, 0].copy(), samples[:, 1].copy(), bound)
+    want, _ = cKDTree(pts).query(samples, k=1, distance_upper_bound=bound)
+    finite = np.isfinite(want)
+    np.testing.assert_array_equal(np.isfinite(got), finite)
+    np.testing.assert_array_equal(got[finite], want[finite])
+
+
 if __name__ == "__main__" and "--record" in sys.argv:
     record()

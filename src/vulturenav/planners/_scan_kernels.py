@@ -97,38 +97,41 @@ def _grid(px, py, cell):
 
 
 @_jit
-def _nearest_sq(px, py, grid, x, y):
-    """Least squared distance from (x, y) to the points in its 3 x 3 grid cells (inf if none)."""
-    x0, y0, inv, nx, ny, start, members = grid
+def _neighbourhood(grid, x, y):
+    """The ranges of grid columns and rows of the 3 x 3 cells around (x, y), clipped to the grid (empty: 0, 0, 0, 0)."""
+    x0, y0, inv, nx, ny, _, _ = grid
     ci = int(math.floor((x - x0) * inv))
     cj = int(math.floor((y - y0) * inv))
+    a0, a1, b0, b1 = max(ci - 1, 0), min(ci + 2, nx), max(cj - 1, 0), min(cj + 2, ny)
+    if a1 <= a0 or b1 <= b0:
+        return 0, 0, 0, 0
+    return a0, a1, b0, b1
+
+
+@_jit
+def _nearest_sq(px, py, grid, x, y):
+    """Least squared distance from (x, y) to the points in its 3 x 3 grid cells (inf if none)."""
+    ny, start, members = grid[4], grid[5], grid[6]
+    a0, a1, b0, b1 = _neighbourhood(grid, x, y)
     d2 = np.inf
-    for a in range(max(ci - 1, 0), min(ci + 2, nx)):
-        for b in range(max(cj - 1, 0), min(cj + 2, ny)):
-            q = a * ny + b
-            for t in range(start[q], start[q + 1]):
-                j = members[t]
-                ex, ey = x - px[j], y - py[j]
-                e2 = ex * ex + ey * ey
-                if e2 < d2:
-                    d2 = e2
+    for q in range(a0 * ny, a1 * ny, ny):
+        for t in range(start[q + b0], start[q + b1]):  # the cells q + b0 .. q + b1 - 1 are contiguous
+            ex, ey = x - px[members[t]], y - py[members[t]]
+            d2 = min(d2, ex * ex + ey * ey)
     return d2
 
 
 @_jit
-def _closer_than(px, py, grid, x, y, radius, floor):
-    """Whether some point in the 3 x 3 cells of (x, y) has sqrt(d^2) - radius <= floor (stops at the first)."""
-    x0, y0, inv, nx, ny, start, members = grid
-    ci = int(math.floor((x - x0) * inv))
-    cj = int(math.floor((y - y0) * inv))
-    for a in range(max(ci - 1, 0), min(ci + 2, nx)):
-        for b in range(max(cj - 1, 0), min(cj + 2, ny)):
-            q = a * ny + b
-            for t in range(start[q], start[q + 1]):
-                j = members[t]
-                ex, ey = x - px[j], y - py[j]
-                if math.sqrt(ex * ex + ey * ey) - radius <= floor:
-                    return True
+def _any_within(px, py, grid, x, y, radius, limit, inclusive):
+    """Whether a point in the 3 x 3 cells of (x, y) has sqrt(d^2) - radius <= limit (< if not ``inclusive``)."""
+    ny, start, members = grid[4], grid[5], grid[6]
+    a0, a1, b0, b1 = _neighbourhood(grid, x, y)
+    for q in range(a0 * ny, a1 * ny, ny):
+        for t in range(start[q + b0], start[q + b1]):
+            ex, ey = x - px[members[t]], y - py[members[t]]
+            gap = math.sqrt(ex * ex + ey * ey) - radius
+            if gap <= limit if inclusive else gap < limit:
+                return True
     return False
 
 
@@ -186,7 +189,8 @@ def dwa_arcs(px, py, x, y, heading, V, W, dt, k, radius, margin, bound, floor, a
             ex, ey = x + ax, y + ay
             if ok and V[i] != 0.0 and not empty:
                 mx, my = 0.5 * (px_prev + ex), 0.5 * (py_prev + ey)
-                if _closer_than(px, py, grid, mx, my, radius, floor) or _closer_than(px, py, grid, ex, ey, radius, floor):
+                if (_any_within(px, py, grid, mx, my, radius, floor, True)
+                        or _any_within(px, py, grid, ex, ey, radius, floor, True)):
                     ok = False
             px_prev, py_prev = ex, ey
         ends[i, 0], ends[i, 1] = px_prev, py_prev
@@ -207,25 +211,8 @@ def dwa_arcs(px, py, x, y, heading, V, W, dt, k, radius, margin, bound, floor, a
             else:
                 th = heading + kappa * s
                 dx, dy = (math.sin(th) - sh) / kappa, (ch - math.cos(th)) / kappa
-            if _blocked(px, py, grid, x + dx, y + dy, block):
+            if _any_within(px, py, grid, x + dx, y + dy, 0.0, block, False):  # sqrt(d^2) - 0.0 is sqrt(d^2)
                 d = 0.0 if q == 0 else float(q) * arc_step
                 break
         dist[i] = d
     return ends, theta_end, admissible, dist
-
-
-@_jit
-def _blocked(px, py, grid, x, y, limit):
-    """Whether some point in the 3 x 3 cells of (x, y) is strictly nearer than ``limit`` (sqrt(d^2) < limit)."""
-    x0, y0, inv, nx, ny, start, members = grid
-    ci = int(math.floor((x - x0) * inv))
-    cj = int(math.floor((y - y0) * inv))
-    for a in range(max(ci - 1, 0), min(ci + 2, nx)):
-        for b in range(max(cj - 1, 0), min(cj + 2, ny)):
-            q = a * ny + b
-            for t in range(start[q], start[q + 1]):
-                j = members[t]
-                ex, ey = x - px[j], y - py[j]
-                if math.sqrt(ex * ex + ey * ey) < limit:
-                    return True
-    return False
