@@ -14,7 +14,7 @@ from two successive scans, and a second rule base that sets the speed from it an
 front distance. The rule bases, the membership shapes and the tuning objective are our choices
 where the paper's text is not available to us (docs/baselines.md lists them).
 
-Inference is vectorised: the 135 steering rules' firing strengths are one numpy min over gathered
+Inference is vectorised: the 165 steering rules' firing strengths are one numpy min over gathered
 membership degrees, the Mamdani max-min aggregation and the centroid are array reductions over
 the sampled output universe; the 9 speed rules have singleton consequents (their centroid is the
 firing-weighted mean).
@@ -86,15 +86,22 @@ def _consequent(f: int, l: int, r: int, e: int) -> int:
 
 @lru_cache(maxsize=1)
 def rule_table() -> tuple[np.ndarray, np.ndarray]:
-    """The full rule base: antecedent term indices (135, 4) and consequent term indices (135,)."""
+    """The rule base: antecedent term indices (165, 4) and consequent term indices (165,).
+
+    The 135 combinations, then, for an obstacle near or medium ahead with both sides alike (l = r),
+    the mirrored turn too (30 rules): both turns fire equally and the sign-consistent centroid
+    keeps the side the robot is already turning to, instead of the heading error's sign deciding
+    (which flips as the robot turns, so that it swung left-right into the obstacle).
+    """
     grid = np.array(np.meshgrid(range(3), range(3), range(3), range(5), indexing="ij")).reshape(4, -1).T
     cons = np.array([_consequent(f, l, r, e - 2) + 3 for f, l, r, e in grid])
-    return grid, cons
+    tie = (grid[:, 0] < 2) & (grid[:, 1] == grid[:, 2])
+    return np.concatenate((grid, grid[tie])), np.concatenate((cons, 6 - cons[tie]))
 
 
 def speed_consequent(f: int, a: int) -> int:
     """The speed term (0 crawl .. 3 full) of the rule IF front=f AND approach=a: the more cautious of the two."""
-    by_front = (1, 2, 3)[f]  # near: slow, medium: medium, far: full
+    by_front = (0, 2, 3)[f]  # near: crawl, medium: medium, far: full
     by_approach = (3, 1, 0)[a]  # none: full, slow: slow, fast: crawl (let it pass)
     return min(by_front, by_approach)
 
@@ -151,8 +158,8 @@ def aggregate(front: float, left: float, right: float, err: float, bp: dict, out
     ante, cons = rule_table()
     degrees = (ruspini3(front, *bp["front"]), ruspini3(left, *bp["side"]), ruspini3(right, *bp["side"]),
                heading_degrees(err, bp["h1"], bp["h2"]))
-    firing = np.min(np.stack([d[ante[:, i]] for i, d in enumerate(degrees)]), axis=0)  # AND = min, (135,)
-    clipped = np.minimum(firing[:, None], out_sets[cons])  # implication = min, (135, n)
+    firing = np.min(np.stack([d[ante[:, i]] for i, d in enumerate(degrees)]), axis=0)  # AND = min, (165,)
+    clipped = np.minimum(firing[:, None], out_sets[cons])  # implication = min, (165, n)
     return clipped.max(axis=0)  # aggregation = max
 
 
