@@ -5,7 +5,7 @@
 Scenes: the test family of small cylinders (tests/peer_scenes.py: 40 static ones, r 0.075 m; a
 crowd of 12 moving ones), paper-map3, paper-map5 and paper-dynamic-obstacles, each with its lidar
 set to 360 and to 720 beams. Per planner and beam count: the median and p95 of the CPU time of
-``plan()`` over every step of every episode. ``--save`` writes the figures as JSON; ``--before``
+``plan()`` over every step of every episode (and the mean). ``--save`` writes the figures as JSON; ``--before``
 prints a saved run (e.g. of the code before a change) side by side with this one.
 Timings depend on the machine and its load; nothing here is asserted (issue 14's target: dwa and
 tangentbug <= 1 ms median per step at 720 beams).
@@ -58,12 +58,13 @@ def scenes(beams: int, seeds: int) -> list:
 
 
 def measure(planner: str, beams: int, seeds: int) -> dict:
-    """Median and p95 (ms) of plan() over all steps of the scenes, and the number of steps."""
+    """Median, p95 and mean (ms) of plan() over all steps of the scenes, and the number of steps."""
     timed = CpuTimed(make_planner(planner))
     for scene, seed in scenes(beams, seeds):
         simulate(scene, timed, seed=seed, record_infos=False)
     ms = np.asarray(timed.cpu_ms)
-    return {"median_ms": float(np.median(ms)), "p95_ms": float(np.percentile(ms, 95)), "steps": int(len(ms))}
+    return {"median_ms": float(np.median(ms)), "p95_ms": float(np.percentile(ms, 95)), "mean_ms": float(ms.mean()),
+            "steps": int(len(ms))}
 
 
 def main() -> None:
@@ -77,17 +78,19 @@ def main() -> None:
     print(f"# {platform.processor() or platform.machine()}, python {platform.python_version()}, load {load:.1f}")
     now = {f"{p}@{b}": measure(p, b, args.seeds) for p in args.planners for b in BEAMS}
     before = json.loads(args.before.read_text()) if args.before else {}
-    head = "| planner | beams | steps | median ms | p95 ms |"
+    head = "| planner | beams | steps | median ms | p95 ms | mean ms |"
     if before:
-        head += " before: median ms | before: p95 ms | speed-up (median) |"
+        head += " before: median / p95 / mean ms | speed-up: median, p95, mean |"
     print(head)
     print("|" + "---|" * (head.count("|") - 1))
     for key, r in now.items():
         p, b = key.split("@")
-        row = f"| `{p}` | {b} | {r['steps']} | {r['median_ms']:.3f} | {r['p95_ms']:.3f} |"
+        row = f"| `{p}` | {b} | {r['steps']} | {r['median_ms']:.3f} | {r['p95_ms']:.3f} | {r['mean_ms']:.3f} |"
         if before and key in before:
             o = before[key]
-            row += f" {o['median_ms']:.3f} | {o['p95_ms']:.3f} | {o['median_ms'] / r['median_ms']:.1f}x |"
+            ratios = ", ".join(f"{o[k] / r[k]:.1f}x" if k in o else "–" for k in ("median_ms", "p95_ms", "mean_ms"))
+            old = " / ".join(f"{o[k]:.3f}" if k in o else "–" for k in ("median_ms", "p95_ms", "mean_ms"))
+            row += f" {old} | {ratios} |"
         print(row, flush=True)
     if args.save:
         args.save.write_text(json.dumps(now, indent=1) + "\n")
