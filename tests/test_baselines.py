@@ -234,13 +234,8 @@ def test_fuzzy_wdo_ships_tuned_parameters():
 
 def test_fuzzy_rule_base_is_complete_and_symmetric():
     ante, cons = fuzzy_wdo.rule_table()
-    assert ante.shape == (165, 4) and cons.shape == (165,)
-    assert len({tuple(a) for a in ante[:135]}) == 135
-    # the 30 extra rules: obstacle near/medium ahead, sides alike, the mirrored turn of the first ones
-    first = {tuple(a): c for a, c in zip(ante[:135], cons[:135])}
-    for a, c in zip(ante[135:], cons[135:]):
-        assert a[0] < 2 and a[1] == a[2] and c == 6 - first[tuple(a)] and c != 3
-    ante, cons = ante[:135], cons[:135]
+    assert ante.shape == (135, 4) and cons.shape == (135,)
+    assert len({tuple(a) for a in ante}) == 135
     # mirror: swap left/right and negate the heading error -> negated steering
     lookup = {tuple(a): c - 3 for a, c in zip(ante, cons)}
     for (f, l, r, e), c in lookup.items():

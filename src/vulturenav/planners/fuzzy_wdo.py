@@ -14,7 +14,7 @@ from two successive scans, and a second rule base that sets the speed from it an
 front distance. The rule bases, the membership shapes and the tuning objective are our choices
 where the paper's text is not available to us (docs/baselines.md lists them).
 
-Inference is vectorised: the 165 steering rules' firing strengths are one numpy min over gathered
+Inference is vectorised: the 135 steering rules' firing strengths are one numpy min over gathered
 membership degrees, the Mamdani max-min aggregation and the centroid are array reductions over
 the sampled output universe; the 9 speed rules have singleton consequents (their centroid is the
 firing-weighted mean).
@@ -86,17 +86,10 @@ def _consequent(f: int, l: int, r: int, e: int) -> int:
 
 @lru_cache(maxsize=1)
 def rule_table() -> tuple[np.ndarray, np.ndarray]:
-    """The rule base: antecedent term indices (165, 4) and consequent term indices (165,).
-
-    The 135 combinations, then, for an obstacle near or medium ahead with both sides alike (l = r),
-    the mirrored turn too (30 rules): both turns fire equally and the sign-consistent centroid
-    keeps the side the robot is already turning to, instead of the heading error's sign deciding
-    (which flips as the robot turns, so that it swung left-right into the obstacle).
-    """
+    """The full rule base: antecedent term indices (135, 4) and consequent term indices (135,)."""
     grid = np.array(np.meshgrid(range(3), range(3), range(3), range(5), indexing="ij")).reshape(4, -1).T
     cons = np.array([_consequent(f, l, r, e - 2) + 3 for f, l, r, e in grid])
-    tie = (grid[:, 0] < 2) & (grid[:, 1] == grid[:, 2])
-    return np.concatenate((grid, grid[tie])), np.concatenate((cons, 6 - cons[tie]))
+    return grid, cons
 
 
 def speed_consequent(f: int, a: int) -> int:
@@ -158,8 +151,8 @@ def aggregate(front: float, left: float, right: float, err: float, bp: dict, out
     ante, cons = rule_table()
     degrees = (ruspini3(front, *bp["front"]), ruspini3(left, *bp["side"]), ruspini3(right, *bp["side"]),
                heading_degrees(err, bp["h1"], bp["h2"]))
-    firing = np.min(np.stack([d[ante[:, i]] for i, d in enumerate(degrees)]), axis=0)  # AND = min, (165,)
-    clipped = np.minimum(firing[:, None], out_sets[cons])  # implication = min, (165, n)
+    firing = np.min(np.stack([d[ante[:, i]] for i, d in enumerate(degrees)]), axis=0)  # AND = min, (135,)
+    clipped = np.minimum(firing[:, None], out_sets[cons])  # implication = min, (135, n)
     return clipped.max(axis=0)  # aggregation = max
 
 
@@ -217,6 +210,7 @@ class FuzzyWdoOptions(PlannerOptions):
     turn_rate_deg: float = Field(180.0, gt=0, description="most turning per second (deg/s) when the task sets no turn rate")
     speed_rules: bool = Field(True, description="set the speed by the speed rules (front distance, approach); else nominal")
     min_speed_frac: float = Field(0.1, gt=0, le=1, description="least speed, as a fraction of the nominal one")
+    guard: bool = Field(True, description="cut the step short of the sensed points along the commanded heading")
     universe_points: int = Field(181, ge=11, description="samples of the output universe")
 
 
@@ -273,7 +267,7 @@ class FuzzyWdoPlanner(Planner):
         self.previous_hits, self.previous_rates = obs.points, rates
         return float(max(persistent.max(), 0.0))
 
-    def inputs(self, obs: Observation) -> tuple[float, float, float, float]:
+    def inputs(self, obs: Observation, pts: np.ndarray | None = None) -> tuple[float, float, float, float]:
         """Front, left, right obstacle distances in seconds at nominal speed, and the heading error (rad).
 
         Front: how far the robot (a disc) can drive straight on before touching an obstacle point;
@@ -286,7 +280,7 @@ class FuzzyWdoPlanner(Planner):
         farther from the robot than the target are left out.
         """
         task = self.task
-        pts = obstacle_points(obs, task)
+        pts = obstacle_points(obs, task) if pts is None else pts
         d = obs.target - obs.position
         # obstacles beyond the target do not stand in the way (a target near a wall must stay reachable)
         pts = pts[np.hypot(*(pts - obs.position).T) <= math.hypot(d[0], d[1])]
@@ -298,15 +292,21 @@ class FuzzyWdoPlanner(Planner):
 
     def plan(self, observation: Observation) -> Command:
         """Steer by the steering rules, set the speed by the speed rules."""
-        front, left, right, err = self.inputs(observation)
+        task, o = self.task, self.options
+        pts = obstacle_points(observation, task)
+        front, left, right, err = self.inputs(observation, pts)
         approach = self.approach_rate(observation)
         steer = infer(front, left, right, err, self.breakpoints, self.out_sets, self.universe, self.prefer)
         if abs(steer) > self.breakpoints["f1"] * self.s_max:
             self.prefer = 1 if steer > 0 else -1  # keep turning the same way while avoiding
-        o = self.options
         frac = speed_fraction(front, approach, self.breakpoints, o.min_speed_frac) if o.speed_rules else 1.0
+        heading = observation.heading + steer
+        if o.guard:  # departure: never step into a sensed point along the new heading (front looked along the old one)
+            step = task.speed * task.dt
+            free = float(free_travel(pts, observation.position, heading, task.robot_radius, step)[0])
+            frac = min(frac, free / step)
         return Command(
-            heading=float(wrap(observation.heading + steer)),
+            heading=float(wrap(heading)),
             speed=None if frac >= 1.0 else frac * self.task.speed,
             info={"front": front, "left": left, "right": right, "heading_error": err, "approach": approach,
                   "steer": steer, "speed_fraction": frac},
