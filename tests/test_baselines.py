@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from vulturenav.core import Command, Observation, SensorSpec, Task
 from vulturenav.planners import PlannerOptionError, _scan, dwa, fuzzy_wdo, make_planner
@@ -104,7 +105,7 @@ def test_unknown_option_is_one_clear_line(planner):
 @pytest.mark.parametrize(
     "planner, options, field",
     [("dwa", {"v_samples": 1}, "v_samples"), ("apf", {"influence": -1}, "influence"),
-     ("tangentbug", {"margin": "wide"}, "margin"), ("fuzzy-wdo", {"front_deg": 120}, "front_deg")],
+     ("tangentbug", {"margin": "wide"}, "margin"), ("fuzzy-wdo", {"side_deg": 200}, "side_deg")],
 )
 def test_bad_option_value_names_the_field(planner, options, field):
     with pytest.raises(PlannerOptionError, match=field):
@@ -160,6 +161,13 @@ class _StraightDwa(dwa.DwaPlanner):
         mids = 0.5 * (starts + ends)
         return np.concatenate((starts[:, :1], np.stack((mids, ends), axis=2).reshape(len(v), 2 * k, 2)), axis=1), theta[:, -1]
 
+    def nearest(self, samples, tree):
+        """The nearest-point distances by scipy's kd-tree (the planner's own grid kernel is checked against it)."""
+        if tree is None:
+            return np.full(samples.shape[:-1], np.inf)
+        d, _ = tree.query(samples.reshape(-1, 2), k=1, distance_upper_bound=self.safety_radius())
+        return d.reshape(samples.shape[:-1])
+
     def arc_distance(self, obs, v, w, tree):
         cap = self.options.distance_cap
         s = np.arange(1, int(np.ceil(cap / dwa.ARC_STEP)) + 1) * dwa.ARC_STEP
@@ -184,7 +192,7 @@ class _StraightDwa(dwa.DwaPlanner):
             return self._recover(obs, pts)
         V, W = (a.ravel() for a in np.meshgrid(*self.window(), indexing="ij"))
         path, theta_end = self.rollout(obs, V, W)
-        tree = dwa.cKDTree(pts) if len(pts) else None
+        tree = cKDTree(pts) if len(pts) else None
         clear = self.nearest(path[:, 1:], tree).min(axis=1) - task.robot_radius
         here = float(self.nearest(obs.position[None], tree)[0]) - task.robot_radius
         admissible = clear > min(o.margin, here - 0.02)
@@ -307,7 +315,7 @@ def test_point_memory_forgets_what_the_scan_sees_through():
 
 
 @pytest.mark.parametrize("planner, good, bad", [
-    ("fuzzy-wdo", "slow_front=0.5", "front_dg=30"), ("dwa", "horizon=1.5", "horizn=1"),
+    ("fuzzy-wdo", "min_speed_frac=0.2", "side_dg=30"), ("dwa", "horizon=1.5", "horizn=1"),
     ("apf", "k_rep=0.8", "k_repulse=1"), ("tangentbug", "margin=0.2", "margn=0.2"),
 ])
 def test_cli_set_options(planner, good, bad):
