@@ -56,7 +56,7 @@ def _print_sweep(result, db: Path, cell_ids: set[str]) -> None:
     if result.stale:
         note += f"; note: {result.stale} of the skipped episodes were run by another version of the code"
     console.print(f"{db}: ran {result.ran}, skipped {result.skipped} already recorded, "
-                  f"{result.errors} errors, of {result.total} episodes{note}", highlight=False)
+                  f"{result.errors} errors, of {result.total} episodes{note}", highlight=False, soft_wrap=True)
     with reported(), Store.open(db) as store:
         rows = [r for r in store.rows() if r["cell_id"] in cell_ids]  # this suite's rows only
     if rows:
