@@ -305,7 +305,7 @@ def test_fast_robot_cannot_tunnel_through_a_one_cell_wall(tmp_path):
     from vulturenav.core import Command
 
     event = world.advance(Command(heading=0.0))
-    assert event.kind == "collision" and event.detail == "static obstacle"
+    assert event.kind == "collision" and event.detail.startswith("static obstacle 0 (occupancy_grid)")
     assert world.position[0] == pytest.approx(1.5 - 0.1)
 
 
