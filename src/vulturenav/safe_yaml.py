@@ -5,9 +5,9 @@
 - a key given twice in one mapping is refused (PyYAML would silently keep the last one);
 - a key must be hashable (``? [a, b]`` or a mapping or set key is refused, not a TypeError);
 - nesting deeper than ``MAX_DEPTH`` is refused while composing (no RecursionError);
-- aliases may stand for at most ``MAX_ALIAS_NODES`` nodes in all (a "billion laughs" file of 500
-  bytes is refused at once: expanded sizes are counted, never expanded), and an alias inside the
-  node it names (a recursive structure) is refused;
+- a document may have at most ``MAX_NODES`` nodes, each use of an alias counting as a copy of the
+  node it names (so a "billion laughs" file of 500 bytes is refused at once: expanded sizes are
+  counted, never expanded); an alias inside the node it names (a recursive structure) is refused;
 - a value that the constructor cannot build (an integer of more than 4300 digits, a date such as
   ``2021-13-45``, bad base64) is refused with its line.
 
@@ -28,7 +28,7 @@ from yaml.events import AliasEvent
 from yaml.resolver import Resolver
 
 MAX_DEPTH = 64  # a scenario file needs 7 levels (obstacles[i].motion.points[j][k])
-MAX_ALIAS_NODES = 100_000  # nodes that aliases may stand for, in all, in one document
+MAX_NODES = 250_000  # in one document, aliases expanded: 10,000 circle obstacles are 110,000
 MAX_INT_DIGITS = 4300  # Python's own limit for int(str) (sys.get_int_max_str_digits())
 _MAX_INT_BITS = int(MAX_INT_DIGITS / 0.30103)  # bits of the largest integer of MAX_INT_DIGITS decimal digits
 
@@ -46,15 +46,20 @@ class _LimitedComposer(Composer):
     def __init__(self):
         super().__init__()
         self._depth = 0
-        self._alias_nodes = 0
         self._sizes: dict[int, int] = {}  # id(node) -> expanded size, once the node is complete
         self._nodes = 0
 
     def compose_document(self):
         """One document, with fresh counters."""
-        self._depth = self._alias_nodes = self._nodes = 0
+        self._depth = self._nodes = 0
         self._sizes = {}
         return super().compose_document()
+
+    def _count(self, size: int, event, how: str) -> None:
+        """Add ``size`` nodes to the document's count; refuse the document beyond MAX_NODES."""
+        self._nodes += size
+        if self._nodes > MAX_NODES:
+            raise ComposerError(None, None, f"more than {MAX_NODES:,} values{how}", event.start_mark)
 
     def compose_node(self, parent, index):
         """A node; an alias adds the expanded size of the node it names to the document's count."""
@@ -68,19 +73,13 @@ class _LimitedComposer(Composer):
                         None, None, f"alias *{event.anchor} is used inside the node it names (a recursive structure)",
                         event.start_mark,
                     )
-                self._alias_nodes += size
-                self._nodes += size
-                if self._alias_nodes > MAX_ALIAS_NODES:
-                    raise ComposerError(
-                        None, None,
-                        f"aliases stand for more than {MAX_ALIAS_NODES:,} nodes (an alias bomb?)", event.start_mark,
-                    )
+                self._count(size, event, " (counting aliases expanded)")
             return super().compose_node(parent, index)
         self._depth += 1
         if self._depth > MAX_DEPTH:
             raise ComposerError(None, None, f"nested more than {MAX_DEPTH} levels deep", self.peek_event().start_mark)
         before = self._nodes
-        self._nodes += 1
+        self._count(1, self.peek_event(), "")
         node = super().compose_node(parent, index)
         self._depth -= 1
         self._sizes[id(node)] = self._nodes - before

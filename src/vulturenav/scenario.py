@@ -50,8 +50,8 @@ _SUFFIXES = (".yaml", ".yml", ".json")
 # ---------------------------------------------------------------------------------------- limits
 # Upper limits on what one file may ask for, generous for real use (docs/scenarios.md, "Limits",
 # says why each is where it is). Beyond them a file is refused in one line instead of running for
-# minutes or exhausting memory. The YAML limits (nesting, aliases, integer digits) are in safe_yaml.py.
-MAX_FILE_BYTES = 2_000_000
+# minutes or exhausting memory. The YAML limits (nesting, values, aliases, integer digits) are in safe_yaml.py.
+MAX_FILE_BYTES = 1_000_000
 MAX_NAME_CHARS = 200
 MAX_DESCRIPTION_CHARS = 10_000
 MAX_STEPS = 1_000_000
@@ -400,6 +400,22 @@ def _shape_clearance(p: Point, obstacle: Any) -> float:
     return float(geo.distance_to_shapes(np.asarray([p], dtype=float), geo.Shapes.from_parts([], [poly]))[0])
 
 
+def _box_near(p: Point, r: float, obstacle: Any) -> bool:
+    """Whether ``p`` is within ``r`` of the obstacle's bounding box at t = 0 (a cheap test before the exact one)."""
+    if obstacle.type == "circle":
+        (cx, cy), pad = initial_position(obstacle.center, obstacle.motion), obstacle.radius
+        xmin, xmax, ymin, ymax = cx, cx, cy, cy
+    elif obstacle.type in ("polygon", "wall"):
+        points = obstacle.points if obstacle.type == "polygon" else (obstacle.start, obstacle.end)
+        pad = 0.0 if obstacle.type == "polygon" else obstacle.thickness / 2
+        xs, ys = [q[0] for q in points], [q[1] for q in points]
+        xmin, xmax, ymin, ymax = min(xs), max(xs), min(ys), max(ys)
+    else:
+        return True  # no cheap test for this kind: the exact one decides
+    pad += r + 1e-9 * (1 + abs(p[0]) + abs(p[1]))
+    return xmin - pad <= p[0] <= xmax + pad and ymin - pad <= p[1] <= ymax + pad
+
+
 def _disc_issues(p: Point, r: float, scenario: Scenario, what: str) -> list[str]:
     """Problems of a robot disc at ``p``: crossing the bounds, overlapping an obstacle at t = 0."""
     out = []
@@ -407,7 +423,7 @@ def _disc_issues(p: Point, r: float, scenario: Scenario, what: str) -> list[str]
     if bad:
         out.append(bad)
     for i, ob in enumerate(scenario.obstacles):
-        if ob.type == "random_circles":
+        if ob.type == "random_circles" or not _box_near(p, r, ob):
             continue
         c = _shape_clearance(p, ob)
         if c <= r:
