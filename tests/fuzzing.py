@@ -207,7 +207,11 @@ def _structure_mutation(rng: random.Random, data) -> object:
     if isinstance(data, dict) and op == 2 and isinstance(data.get("obstacles"), list) and data["obstacles"]:
         data["obstacles"] = data["obstacles"] * rng.choice([10, 3000, 20_000])
         return data
-    for _ in range(rng.randint(1, 3)):
+    leaves = [(p, v) for p, v in _nodes(data) if isinstance(v, (int, float)) and not isinstance(v, bool)]
+    if op in (3, 4) and leaves:  # a plausible change: one number scaled, shifted or negated
+        path, old = rng.choice(leaves)
+        return _set(data, path, old * rng.choice([-1, 0, 0.5, 2, 10, 1000]) + rng.choice([0, 0.3, -3]))
+    for _ in range(rng.choice([1, 1, 1, 2, 3])):
         path, old = rng.choice(list(_nodes(data)))
         data = _set(data, path, _hostile_value(rng, old))
     return data
@@ -248,6 +252,7 @@ def mutants(n: int, seed: int = 0):
     """``n`` mutated scenario files as (file name, text), the same for the same seed."""
     rng = random.Random(seed)
     seeds = [(p.stem, p.read_text(encoding="utf-8")) for p in SEED_FILES]
+    builtins = [(stem, text) for stem, text in seeds if stem.startswith("paper-")]
     parsed = {}
     for stem, text in seeds:
         try:
@@ -255,7 +260,7 @@ def mutants(n: int, seed: int = 0):
         except yaml.YAMLError:
             parsed[stem] = None
     for k in range(n):
-        stem, text = rng.choice(seeds)
+        stem, text = rng.choice(builtins if rng.random() < 0.5 else seeds)
         kind = rng.choice(["byte", "token", "token", "structure", "structure", "structure", "splice"])
         suffix = ".yaml"
         if kind == "byte":

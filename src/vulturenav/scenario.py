@@ -61,6 +61,7 @@ MAX_POLYGON_POINTS = 10_000  # vertices of one polygon
 MAX_EDGES = 100_000  # polygon edges (4 per wall) of the whole scenario
 MAX_WAYPOINTS = 10_000  # points of one waypoints motion
 MAX_RANDOM_CIRCLES = 10_000  # discs of all random_circles entries together
+_VALUE_LIMITS = {MAX_STEPS, MAX_BEAMS, MAX_RANDOM_CIRCLES}
 _LENGTH_LIMITS = {MAX_NAME_CHARS, MAX_DESCRIPTION_CHARS, MAX_OBSTACLES, MAX_POLYGON_POINTS, MAX_WAYPOINTS}
 RANDOM_CIRCLE_GAP = 1.0  # m: a random disc keeps this much more than the robot's radius + tolerance from start and target
 
@@ -620,7 +621,9 @@ def _problem(err: dict) -> tuple[tuple, str]:
         return (), f"must be a finite number (got {_short(got)})"
     for key, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
         if key in ctx and kind.startswith(("greater", "less")):
-            return (), f"must be {op} {ctx[key]:g} (got {_short(got)})"
+            bound = ctx[key]
+            limit = "; see Limits in docs/scenarios.md" if key == "le" and bound in _VALUE_LIMITS else ""
+            return (), f"must be {op} {bound if isinstance(bound, int) else format(bound, 'g')} (got {_short(got)}){limit}"
     if kind == "value_error":
         exc = ctx.get("error")
         if isinstance(exc, _FieldError):

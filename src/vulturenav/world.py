@@ -131,12 +131,12 @@ class World:
         clear = sc.random_circles_keep_out(self.scenario)
         room = None
         out = []
+        lo = np.array([ob.radius[0], x0, y0])
+        span = np.array([ob.radius[1], x1, y1]) - lo
         for _ in range(ob.count):
-            for _attempt in range(1000):
-                rad = self.rng.uniform(*ob.radius)
-                c = self.rng.uniform((x0, y0), (x1, y1))
-                if np.hypot(*(c - start)) > rad + clear and np.hypot(*(c - target)) > rad + clear:
-                    break
+            found = self._first_clear_draw(lo, span, start, target, clear, attempts=1000)
+            if found is not None:
+                rad, c = found
             else:
                 room = sc.random_circles_room(ob, self.scenario) if room is None else room
                 rad, c = ob.radius[0], self._nearest_in(room, self.rng.uniform((x0, y0), (x1, y1)), index)
@@ -144,6 +144,29 @@ class World:
             ang = self.rng.uniform(-np.pi, np.pi)
             out.append((c, rad, speed * np.array([math.cos(ang), math.sin(ang)])))
         return out
+
+    def _first_clear_draw(self, lo, span, start, target, clear: float, attempts: int):
+        """The first of up to ``attempts`` draws (radius, centre) clear of start and target, or None.
+
+        The same numbers as drawing ``rng.uniform(*radius)`` then ``rng.uniform(region corners)``
+        until one is clear: draws are made in growing batches, then the generator is put back and
+        moved on by exactly the draws used, so the stream does not depend on the batching.
+        """
+        done, size = 0, 4
+        while done < attempts:
+            size = min(size, attempts - done)
+            state = self.rng.bit_generator.state
+            u = lo + span * self.rng.random((size, 3))  # = rng.uniform, three doubles per attempt
+            ok = (np.hypot(u[:, 1] - start[0], u[:, 2] - start[1]) > u[:, 0] + clear) & (
+                np.hypot(u[:, 1] - target[0], u[:, 2] - target[1]) > u[:, 0] + clear
+            )
+            if ok.any():
+                k = int(np.argmax(ok))
+                self.rng.bit_generator.state = state
+                self.rng.random(3 * (k + 1))
+                return float(u[k, 0]), u[k, 1:].copy()
+            done, size = done + size, size * 4
+        return None
 
     def _nearest_in(self, room, point: np.ndarray, index: int) -> np.ndarray:
         """The point of ``room`` (a shapely geometry) nearest to ``point``; a one-line error when it is empty."""

@@ -1,0 +1,6 @@
+# expect: line 3, column 16: not valid YAML: alias *o is used inside the node it names (a recursive structure)
+name: bad
+obstacles: &o [*o]
+world: {bounds: [-5, -5, 50, 50], dt: 0.5, max_steps: 500}
+robot: {start: [0, 0], radius: 0.5, speed: 1.0}
+target: {position: [45, 45], tolerance: 0.5}
