@@ -40,3 +40,14 @@ def ray_range(origin, angle: float, max_range: float, shapes) -> float:
         if not x.is_empty:
             best = min(best, o.distance(x))
     return best
+
+
+def first_crossing(points) -> tuple[int, int] | None:
+    """Brute force O(n^2): the first pair (i, j), i < j, of non-adjacent edges of the closed polygon that meet."""
+    m = len(points)
+    edges = [LineString([points[i], points[(i + 1) % m]]) for i in range(m)]
+    for i in range(m):
+        for j in range(i + 2, m):
+            if not (i == 0 and j == m - 1) and edges[i].intersects(edges[j]):
+                return i, j
+    return None
