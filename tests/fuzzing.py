@@ -17,6 +17,8 @@ from pathlib import Path
 
 import yaml
 
+from vulturenav import safe_yaml
+
 ROOT = Path(__file__).resolve().parents[1]
 SEED_FILES = sorted((ROOT / "src" / "vulturenav" / "scenarios").glob("*.yaml")) + sorted(
     (ROOT / "tests" / "data" / "bad").glob("*.yaml")
@@ -254,9 +256,9 @@ def mutants(n: int, seed: int = 0):
     seeds = [(p.stem, p.read_text(encoding="utf-8")) for p in SEED_FILES]
     builtins = [(stem, text) for stem, text in seeds if stem.startswith("paper-")]
     parsed = {}
-    for stem, text in seeds:
+    for stem, text in seeds:  # the seeds' data (the library's loader: it refuses the alias bomb among them)
         try:
-            parsed[stem] = yaml.safe_load(text)
+            parsed[stem] = safe_yaml.load(text)
         except yaml.YAMLError:
             parsed[stem] = None
     for k in range(n):
