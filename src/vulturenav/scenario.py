@@ -15,7 +15,9 @@ CONTRACT (other modules rely on these names; see docs/scenarios.md):
   builtin_scenarios() -> list[(name, description)]
   also: scenario_from_dict, dump_scenario / scenario_to_dict (round trip, ``from``/``to`` on walls),
   Scenario.static_obstacles / .moving_obstacles / .random_obstacles, obstacle_moves(entry),
-  initial_position(position, motion), scenario_issues(scenario), builtin_names()
+  initial_position(position, motion), scenario_issues(scenario), builtin_names(),
+  random_circles_room(entry, scenario), random_circles_keep_out(scenario)
+  limits: MAX_FILE_BYTES, MAX_BEAMS, MAX_STEPS, ... (below; YAML's own in safe_yaml.py)
 
 Validation happens in the models themselves (field constraints, then whole-scenario checks in
 ``Scenario``'s after-validator), so ``Scenario.model_validate(d)`` checks as much as a file load;
