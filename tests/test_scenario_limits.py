@@ -265,3 +265,12 @@ def test_world_refuses_in_one_line_a_region_left_unchecked():
     unchecked = ok.model_copy(update={"obstacles": [bad_entry]})  # skips validation
     with pytest.raises(ScenarioError, match=r"^t: obstacles\[0\]\.region: no room for a random circle"):
         World(unchecked, seed=0)
+
+
+def test_numbers_beyond_1e9_are_refused():
+    with pytest.raises(ScenarioError, match=r"^<dict>: world\.bounds\[2\]: must be <= 1e\+09 \(got 1e\+300\); see Limits"):
+        scenario_from_dict(base(world={"bounds": [-5, -5, 1e300, 50]}))
+    with pytest.raises(ScenarioError, match=r"^<dict>: robot\.speed: must be <= 1e\+09 \(got 10000000000\.0\)"):
+        scenario_from_dict(base(robot={"start": [0, 0], "speed": 1e10}))
+    big = scenario_from_dict(base(world={"bounds": [-1e9, -1e9, 1e9, 1e9]}, target={"position": [1e8, 1e8]}))
+    assert big.world.bounds[2] == 1e9

@@ -42,10 +42,12 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 
 from vulturenav import safe_yaml
 
-Point = tuple[float, float]
-PositiveFloat = Annotated[float, Field(gt=0)]
-NonNegativeFloat = Annotated[float, Field(ge=0)]
-Box = tuple[float, float, float, float]
+MAX_MAGNITUDE = 1e9  # every number of a scenario: |x| <= 1e9 (docs/scenarios.md, "Limits")
+Number = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
+Point = tuple[Number, Number]
+PositiveFloat = Annotated[float, Field(gt=0, le=MAX_MAGNITUDE)]
+NonNegativeFloat = Annotated[float, Field(ge=0, le=MAX_MAGNITUDE)]
+Box = tuple[Number, Number, Number, Number]
 
 _SUFFIXES = (".yaml", ".yml", ".json")
 
@@ -63,7 +65,7 @@ MAX_POLYGON_POINTS = 10_000  # vertices of one polygon
 MAX_EDGES = 100_000  # polygon edges (4 per wall) of the whole scenario
 MAX_WAYPOINTS = 10_000  # points of one waypoints motion
 MAX_RANDOM_CIRCLES = 10_000  # discs of all random_circles entries together
-_VALUE_LIMITS = {MAX_STEPS, MAX_BEAMS, MAX_RANDOM_CIRCLES}
+_VALUE_LIMITS = {MAX_STEPS, MAX_BEAMS, MAX_RANDOM_CIRCLES, MAX_MAGNITUDE}
 _LENGTH_LIMITS = {MAX_NAME_CHARS, MAX_DESCRIPTION_CHARS, MAX_OBSTACLES, MAX_POLYGON_POINTS, MAX_WAYPOINTS}
 RANDOM_CIRCLE_GAP = 1.0  # m: a random disc keeps this much more than the robot's radius + tolerance from start and target
 
@@ -140,8 +142,8 @@ class CircleMotion(_Model):
     type: Literal["circle"]
     center: Point
     radius: PositiveFloat
-    angular_speed: float
-    phase: float | None = None  # None = the angle of the object's initial position about center
+    angular_speed: Number
+    phase: Number | None = None  # None = the angle of the object's initial position about center
 
 
 class RandomWalkMotion(_Model):
@@ -229,9 +231,9 @@ class RandomCircles(_Model):
 
     type: Literal["random_circles"]
     count: Annotated[int, Field(ge=0, le=MAX_RANDOM_CIRCLES)]
-    radius: tuple[float, float]
+    radius: tuple[Number, Number]
     region: Box
-    speed: tuple[float, float] = (0.0, 0.0)
+    speed: tuple[Number, Number] = (0.0, 0.0)
 
     @field_validator("radius")
     @classmethod
@@ -301,7 +303,7 @@ class RobotSpec(_Model):
     """The robot's disc and kinematics."""
 
     start: Point
-    heading: float | None = None
+    heading: Number | None = None
     radius: PositiveFloat = 0.5
     speed: PositiveFloat = 1.0
     max_turn_rate: PositiveFloat | None = None
