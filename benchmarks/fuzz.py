@@ -116,6 +116,10 @@ def main() -> None:
                 examples.setdefault(outcome, []).append((name, problem))
             slowest = sorted(slowest + [(seconds, name)])[-5:]
             path.unlink()
+            if problem and outcome != "refused":
+                print(f"[{k}] {outcome}: {name}: {problem.strip().splitlines()[-1][:200]}", file=sys.stderr, flush=True)
+            if (k + 1) % 500 == 0:
+                print(f"[{k + 1}] {counts}, peak {pool.peak_mb:.0f} MB", file=sys.stderr, flush=True)
     pool.close()
     elapsed = time.perf_counter() - t_start
 
