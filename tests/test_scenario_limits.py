@@ -274,3 +274,12 @@ def test_numbers_beyond_1e9_are_refused():
         scenario_from_dict(base(robot={"start": [0, 0], "speed": 1e10}))
     big = scenario_from_dict(base(world={"bounds": [-1e9, -1e9, 1e9, 1e9]}, target={"position": [1e8, 1e8]}))
     assert big.world.bounds[2] == 1e9
+
+
+def test_a_huge_unknown_key_is_shown_short():
+    data = base()
+    data["k" * 1_000_000] = 1
+    with pytest.raises(ScenarioError) as info:
+        scenario_from_dict(data)
+    assert len(str(info.value)) < 200 and str(info.value).endswith(": unknown key (expected one of: name, "
+                                                                   "description, world, robot, sensor, target, obstacles)")

@@ -529,7 +529,7 @@ def _loc_to_path(loc: tuple, data: Any) -> str:
             continue
         if isinstance(node, dict) and el not in node and node.get("type") == el:
             continue  # the discriminator tag of a union member, not a key of the input
-        parts.append(("." if parts else "") + str(el))
+        parts.append(("." if parts else "") + (str(el) if len(str(el)) <= 40 else _short(el)))
         node = node.get(el) if isinstance(node, dict) else None
     return "".join(parts)
 
