@@ -26,7 +26,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-import fuzzing  # noqa: E402 - tests/fuzzing.py, the one mutator
+import fuzzing
 
 
 def _worker(conn) -> None:

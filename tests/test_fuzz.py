@@ -5,9 +5,8 @@ and through the CLI exit 0, or 2 with one line. benchmarks/fuzz.py runs the same
 10,000 files and also counts hangs and peak memory.
 """
 
-import pytest
-
 import fuzzing
+import pytest
 
 N_MUTANTS = 200  # about 20-40 s on 2 busy cores
 N_CLI = 25

@@ -9,8 +9,8 @@ import math
 
 import numpy as np
 import pytest
-
 from oracles import first_crossing
+
 from vulturenav import geometry as geo
 from vulturenav import safe_yaml
 from vulturenav import scenario as sc
@@ -71,8 +71,8 @@ def test_error_path_of_a_huge_value_is_short_and_cheap():
     with pytest.raises(ScenarioError) as info:
         scenario_from_dict(base(name=huge), "x.yaml")
     assert len(str(info.value)) < 200
-    assert sc._short(10**5000).startswith("<an integer of about 5000 digits")
-    assert len(sc._short("x" * 10**6)) <= 60
+    assert safe_yaml.short_repr(10**5000).startswith("<an integer of about 5000 digits")
+    assert len(safe_yaml.short_repr("x" * 10**6)) <= 60
 
 
 @pytest.mark.parametrize("key", ["[a, b]", "{a: 1}", "!!set {a, b}"])
@@ -236,7 +236,7 @@ def test_random_circles_in_a_sliver_are_placed_clear_of_start_and_target():
     keep = sc.random_circles_keep_out(s)
     for target in (np.array(s.robot.start), np.array(s.target.position)):
         assert np.all(np.hypot(*(circles[:, :2] - target).T) > circles[:, 2] + keep)
-    assert np.all((np.abs(circles[:, :2]) <= 1.8 + 1e-12))
+    assert np.all(np.abs(circles[:, :2]) <= 1.8 + 1e-12)
 
 
 def test_random_circle_draws_are_those_of_the_one_by_one_rejection_loop():

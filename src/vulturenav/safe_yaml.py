@@ -19,6 +19,8 @@ the limits, is always PyYAML's Python one.
 
 from __future__ import annotations
 
+import math
+import reprlib
 from typing import Any
 
 import yaml
@@ -125,7 +127,7 @@ class _LimitedConstructor(SafeConstructor):
                     None, None, f"a key must be a plain value, not a {type(key).__name__}", key_node.start_mark
                 ) from None
             if key in seen:
-                raise ConstructorError(None, None, f"key {_short_key(key)} is given twice", key_node.start_mark)
+                raise ConstructorError(None, None, f"key {short_repr(key)} is given twice", key_node.start_mark)
             seen.add(key)
         self.flatten_mapping(node)
         return {self.construct_object(k, deep=deep): self.construct_object(v, deep=deep) for k, v in node.value}
@@ -153,9 +155,28 @@ def _first_line(exc: BaseException) -> str:
     return text if len(text) <= 120 else text[:117] + "..."
 
 
-def _short_key(key: Any) -> str:
-    """A key for a message, at most 60 characters."""
-    text = repr(key) if not isinstance(key, int) or key.bit_length() < 200 else "(a long integer)"
+class _ShortRepr(reprlib.Repr):
+    """reprlib's bounded repr (a few items, levels and characters), also for integers of any size."""
+
+    def __init__(self):
+        super().__init__()
+        self.maxlevel, self.maxlist, self.maxtuple, self.maxdict, self.maxset = 3, 4, 4, 4, 4
+        self.maxstring = self.maxother = 40
+        self.maxlong = 40
+
+    def repr_int(self, x, level):
+        """A long integer by its number of digits (repr() of one above 4300 digits raises)."""
+        if x.bit_length() > 128:
+            return f"<an integer of about {x.bit_length() * math.log10(2):.0f} digits>"
+        return repr(x)
+
+
+_REPR = _ShortRepr()
+
+
+def short_repr(value: Any) -> str:
+    """A short repr of a user's value for an error message, at a cost bounded whatever the value's size."""
+    text = _REPR.repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
 
 

@@ -31,16 +31,23 @@ import json
 import math
 import os
 import re
-import reprlib
 import typing
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from vulturenav import safe_yaml
+from vulturenav.safe_yaml import short_repr
 
 MAX_MAGNITUDE = 1e9  # every number of a scenario: |x| <= 1e9 (docs/scenarios.md, "Limits")
 Number = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
@@ -155,7 +162,7 @@ class RandomWalkMotion(_Model):
 
 
 Motion = Annotated[
-    Union[StaticMotion, LinearMotion, WaypointsMotion, CircleMotion, RandomWalkMotion],
+    StaticMotion | LinearMotion | WaypointsMotion | CircleMotion | RandomWalkMotion,
     Field(discriminator="type"),
 ]
 
@@ -252,7 +259,7 @@ class RandomCircles(_Model):
 
 
 Obstacle = Annotated[
-    Union[CircleObstacle, PolygonObstacle, WallObstacle, RandomCircles],
+    CircleObstacle | PolygonObstacle | WallObstacle | RandomCircles,
     Field(discriminator="type"),
 ]
 
@@ -529,7 +536,7 @@ def _loc_to_path(loc: tuple, data: Any) -> str:
             continue
         if isinstance(node, dict) and el not in node and node.get("type") == el:
             continue  # the discriminator tag of a union member, not a key of the input
-        parts.append(("." if parts else "") + (str(el) if len(str(el)) <= 40 else _short(el)))
+        parts.append(("." if parts else "") + (str(el) if len(str(el)) <= 40 else short_repr(el)))
         node = node.get(el) if isinstance(node, dict) else None
     return "".join(parts)
 
@@ -577,31 +584,6 @@ def did_you_mean(word: str, choices) -> str:
     return " (expected one of: " + ", ".join(choices) + ")"
 
 
-class _ShortRepr(reprlib.Repr):
-    """reprlib's bounded repr (a few items, levels and characters), also for integers of any size."""
-
-    def __init__(self):
-        super().__init__()
-        self.maxlevel, self.maxlist, self.maxtuple, self.maxdict, self.maxset = 3, 4, 4, 4, 4
-        self.maxstring = self.maxother = 40
-        self.maxlong = 40
-
-    def repr_int(self, x, level):
-        """A long integer by its number of digits (repr() of one above 4300 digits raises)."""
-        if x.bit_length() > 128:
-            return f"<an integer of about {x.bit_length() * math.log10(2):.0f} digits>"
-        return repr(x)
-
-
-_REPR = _ShortRepr()
-
-
-def _short(value: Any) -> str:
-    """A short repr of a user's value for an error message, at a cost bounded whatever the value's size."""
-    text = _REPR.repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
 def _problem(err: dict) -> tuple[tuple, str]:
     """(extra sub-path, problem) for one pydantic error dict."""
     kind, ctx, got = err["type"], err.get("ctx") or {}, err.get("input")
@@ -622,12 +604,12 @@ def _problem(err: dict) -> tuple[tuple, str]:
             "see Limits in docs/scenarios.md"
         )
     if kind == "finite_number":
-        return (), f"must be a finite number (got {_short(got)})"
+        return (), f"must be a finite number (got {short_repr(got)})"
     for key, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
         if key in ctx and kind.startswith(("greater", "less")):
             bound = ctx[key]
             limit = "; see Limits in docs/scenarios.md" if key == "le" and bound in _VALUE_LIMITS else ""
-            return (), f"must be {op} {bound if isinstance(bound, int) else format(bound, 'g')} (got {_short(got)}){limit}"
+            return (), f"must be {op} {bound if isinstance(bound, int) else format(bound, 'g')} (got {short_repr(got)}){limit}"
     if kind == "value_error":
         exc = ctx.get("error")
         if isinstance(exc, _FieldError):
@@ -635,7 +617,7 @@ def _problem(err: dict) -> tuple[tuple, str]:
         return (), re.sub(r"^Value error, ", "", err["msg"])
     msg = re.sub(r"^(Input|Tuple|List) should", "must", err["msg"])
     msg = re.sub(r" or instance of \w+", "", msg).replace(" after validation", "").replace("a valid tuple", "a list")
-    return (), f"{msg} (got {_short(got)})"
+    return (), f"{msg} (got {short_repr(got)})"
 
 
 def _sort_key(err: dict) -> int:
@@ -690,7 +672,7 @@ def _unique_pairs(pairs: list) -> dict:
     if len(out) < len(pairs):
         seen = set()
         key = next(k for k, _ in pairs if k in seen or seen.add(k))
-        raise ValueError(f"key {_short(key)} is given twice")
+        raise ValueError(f"key {short_repr(key)} is given twice")
     return out
 
 
