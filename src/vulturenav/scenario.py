@@ -34,17 +34,10 @@ import re
 import typing
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import (
-    BaseModel,
-    ConfigDict,
-    Field,
-    ValidationError,
-    field_validator,
-    model_validator,
-)
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from vulturenav import safe_yaml
 from vulturenav.safe_yaml import short_repr
@@ -162,7 +155,7 @@ class RandomWalkMotion(_Model):
 
 
 Motion = Annotated[
-    StaticMotion | LinearMotion | WaypointsMotion | CircleMotion | RandomWalkMotion,
+    Union[StaticMotion, LinearMotion, WaypointsMotion, CircleMotion, RandomWalkMotion],
     Field(discriminator="type"),
 ]
 
@@ -259,7 +252,7 @@ class RandomCircles(_Model):
 
 
 Obstacle = Annotated[
-    CircleObstacle | PolygonObstacle | WallObstacle | RandomCircles,
+    Union[CircleObstacle, PolygonObstacle, WallObstacle, RandomCircles],
     Field(discriminator="type"),
 ]
 
