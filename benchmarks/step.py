@@ -23,7 +23,7 @@ from vulturenav.world import World
 
 SCENE = {
     "name": "bench-step",
-    "world": {"bounds": [-50, -50, 50, 50], "dt": 0.1, "max_steps": 10**9},
+    "world": {"bounds": [-50, -50, 50, 50], "dt": 0.1, "max_steps": 10**6},
     "robot": {"start": [0, 0], "radius": 0.5, "speed": 1.0},
     "sensor": {"range": 10.0, "beams": 360, "fov_deg": 360},
     "target": {"position": [40, 40]},

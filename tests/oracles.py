@@ -101,3 +101,14 @@ def full_visibility_length(free, start, goal, tol: float = 1e-7) -> float:
                 dist[m] = d + step
                 heapq.heappush(todo, (d + step, m))
     return math.inf
+
+
+def first_crossing(points) -> tuple[int, int] | None:
+    """Brute force O(n^2): the first pair (i, j), i < j, of non-adjacent edges of the closed polygon that meet."""
+    m = len(points)
+    edges = [LineString([points[i], points[(i + 1) % m]]) for i in range(m)]
+    for i in range(m):
+        for j in range(i + 2, m):
+            if not (i == 0 and j == m - 1) and edges[i].intersects(edges[j]):
+                return i, j
+    return None

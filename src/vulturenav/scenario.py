@@ -17,6 +17,8 @@ CONTRACT (other modules rely on these names; see docs/scenarios.md):
   Scenario.static_obstacles / .moving_obstacles / .random_obstacles, obstacle_moves(entry),
   initial_position(position, motion), scenario_issues(scenario), builtin_names(),
   scenario_from_map(path, start, goal, **fields) (a Scenario on a map_server YAML or MovingAI .map)
+  random_circles_room(entry, scenario), random_circles_keep_out(scenario)
+  limits: MAX_FILE_BYTES, MAX_BEAMS, MAX_STEPS, ... (below; YAML's own in safe_yaml.py)
 
 Validation happens in the models themselves (field constraints, then whole-scenario checks in
 ``Scenario``'s after-validator), so ``Scenario.model_validate(d)`` checks as much as a file load;
@@ -30,7 +32,6 @@ import json
 import math
 import os
 import re
-import reprlib
 import typing
 from importlib import resources
 from pathlib import Path
@@ -40,11 +41,14 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from vulturenav import safe_yaml
+from vulturenav.safe_yaml import short_repr
 
-Point = tuple[float, float]
-PositiveFloat = Annotated[float, Field(gt=0)]
-NonNegativeFloat = Annotated[float, Field(ge=0)]
-Box = tuple[float, float, float, float]
+MAX_MAGNITUDE = 1e9  # every number of a scenario: |x| <= 1e9 (docs/scenarios.md, "Limits")
+Number = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
+Point = tuple[Number, Number]
+PositiveFloat = Annotated[float, Field(gt=0, le=MAX_MAGNITUDE)]
+NonNegativeFloat = Annotated[float, Field(ge=0, le=MAX_MAGNITUDE)]
+Box = tuple[Number, Number, Number, Number]
 #: A scenario tag (a family, a folder): letters, digits, '_', '.', '-', at most 40 characters; at most 16 tags.
 Tag = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$")]
 
@@ -53,8 +57,8 @@ _SUFFIXES = (".yaml", ".yml", ".json")
 # ---------------------------------------------------------------------------------------- limits
 # Upper limits on what one file may ask for, generous for real use (docs/scenarios.md, "Limits",
 # says why each is where it is). Beyond them a file is refused in one line instead of running for
-# minutes or exhausting memory. The YAML limits (nesting, aliases, integer digits) are in safe_yaml.py.
-MAX_FILE_BYTES = 2_000_000
+# minutes or exhausting memory. The YAML limits (nesting, values, aliases, integer digits) are in safe_yaml.py.
+MAX_FILE_BYTES = 1_000_000
 MAX_NAME_CHARS = 200
 MAX_DESCRIPTION_CHARS = 10_000
 MAX_STEPS = 1_000_000
@@ -64,6 +68,7 @@ MAX_POLYGON_POINTS = 10_000  # vertices of one polygon
 MAX_EDGES = 100_000  # polygon edges (4 per wall) of the whole scenario
 MAX_WAYPOINTS = 10_000  # points of one waypoints motion
 MAX_RANDOM_CIRCLES = 10_000  # discs of all random_circles entries together
+_VALUE_LIMITS = {MAX_STEPS, MAX_BEAMS, MAX_RANDOM_CIRCLES, MAX_MAGNITUDE}
 _LENGTH_LIMITS = {MAX_NAME_CHARS, MAX_DESCRIPTION_CHARS, MAX_OBSTACLES, MAX_POLYGON_POINTS, MAX_WAYPOINTS}
 RANDOM_CIRCLE_GAP = 1.0  # m: a random disc keeps this much more than the robot's radius + tolerance from start and target
 
@@ -140,8 +145,8 @@ class CircleMotion(_Model):
     type: Literal["circle"]
     center: Point
     radius: PositiveFloat
-    angular_speed: float
-    phase: float | None = None  # None = the angle of the object's initial position about center
+    angular_speed: Number
+    phase: Number | None = None  # None = the angle of the object's initial position about center
 
 
 class RandomWalkMotion(_Model):
@@ -229,9 +234,9 @@ class RandomCircles(_Model):
 
     type: Literal["random_circles"]
     count: Annotated[int, Field(ge=0, le=MAX_RANDOM_CIRCLES)]
-    radius: tuple[float, float]
+    radius: tuple[Number, Number]
     region: Box
-    speed: tuple[float, float] = (0.0, 0.0)
+    speed: tuple[Number, Number] = (0.0, 0.0)
 
     @field_validator("radius")
     @classmethod
@@ -324,7 +329,7 @@ class RobotSpec(_Model):
     """The robot's disc and kinematics."""
 
     start: Point
-    heading: float | None = None
+    heading: Number | None = None
     radius: PositiveFloat = 0.5
     speed: PositiveFloat = 1.0
     max_turn_rate: PositiveFloat | None = None
@@ -431,6 +436,22 @@ def _shape_clearance(p: Point, obstacle: Any) -> float:
     return float(geo.distance_to_shapes(np.asarray([p], dtype=float), geo.Shapes.from_parts([], [poly]))[0])
 
 
+def _box_near(p: Point, r: float, obstacle: Any) -> bool:
+    """Whether ``p`` is within ``r`` of the obstacle's bounding box at t = 0 (a cheap test before the exact one)."""
+    if obstacle.type == "circle":
+        (cx, cy), pad = initial_position(obstacle.center, obstacle.motion), obstacle.radius
+        xmin, xmax, ymin, ymax = cx, cx, cy, cy
+    elif obstacle.type in ("polygon", "wall"):
+        points = obstacle.points if obstacle.type == "polygon" else (obstacle.start, obstacle.end)
+        pad = 0.0 if obstacle.type == "polygon" else obstacle.thickness / 2
+        xs, ys = [q[0] for q in points], [q[1] for q in points]
+        xmin, xmax, ymin, ymax = min(xs), max(xs), min(ys), max(ys)
+    else:
+        return True  # no cheap test for this kind: the exact one decides
+    pad += r + 1e-9 * (1 + abs(p[0]) + abs(p[1]))
+    return xmin - pad <= p[0] <= xmax + pad and ymin - pad <= p[1] <= ymax + pad
+
+
 def _disc_issues(p: Point, r: float, scenario: Scenario, what: str) -> list[str]:
     """Problems of a robot disc at ``p``: crossing the bounds, overlapping an obstacle at t = 0."""
     out = []
@@ -438,7 +459,7 @@ def _disc_issues(p: Point, r: float, scenario: Scenario, what: str) -> list[str]
     if bad:
         out.append(bad)
     for i, ob in enumerate(scenario.obstacles):
-        if ob.type == "random_circles":
+        if ob.type == "random_circles" or not _box_near(p, r, ob):
             continue
         c = _shape_clearance(p, ob)
         if c <= r:
@@ -543,7 +564,7 @@ def _loc_to_path(loc: tuple, data: Any) -> str:
             continue
         if isinstance(node, dict) and el not in node and node.get("type") == el:
             continue  # the discriminator tag of a union member, not a key of the input
-        parts.append(("." if parts else "") + str(el))
+        parts.append(("." if parts else "") + (str(el) if len(str(el)) <= 40 else short_repr(el)))
         node = node.get(el) if isinstance(node, dict) else None
     return "".join(parts)
 
@@ -591,31 +612,6 @@ def did_you_mean(word: str, choices) -> str:
     return " (expected one of: " + ", ".join(choices) + ")"
 
 
-class _ShortRepr(reprlib.Repr):
-    """reprlib's bounded repr (a few items, levels and characters), also for integers of any size."""
-
-    def __init__(self):
-        super().__init__()
-        self.maxlevel, self.maxlist, self.maxtuple, self.maxdict, self.maxset = 3, 4, 4, 4, 4
-        self.maxstring = self.maxother = 40
-        self.maxlong = 40
-
-    def repr_int(self, x, level):
-        """A long integer by its number of digits (repr() of one above 4300 digits raises)."""
-        if x.bit_length() > 128:
-            return f"<an integer of about {x.bit_length() * math.log10(2):.0f} digits>"
-        return repr(x)
-
-
-_REPR = _ShortRepr()
-
-
-def _short(value: Any) -> str:
-    """A short repr of a user's value for an error message, at a cost bounded whatever the value's size."""
-    text = _REPR.repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
-
-
 def _problem(err: dict) -> tuple[tuple, str]:
     """(extra sub-path, problem) for one pydantic error dict."""
     kind, ctx, got = err["type"], err.get("ctx") or {}, err.get("input")
@@ -636,10 +632,12 @@ def _problem(err: dict) -> tuple[tuple, str]:
             "see Limits in docs/scenarios.md"
         )
     if kind == "finite_number":
-        return (), f"must be a finite number (got {_short(got)})"
+        return (), f"must be a finite number (got {short_repr(got)})"
     for key, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
         if key in ctx and kind.startswith(("greater", "less")):
-            return (), f"must be {op} {ctx[key]:g} (got {_short(got)})"
+            bound = ctx[key]
+            limit = "; see Limits in docs/scenarios.md" if key == "le" and bound in _VALUE_LIMITS else ""
+            return (), f"must be {op} {bound if isinstance(bound, int) else format(bound, 'g')} (got {short_repr(got)}){limit}"
     if kind == "value_error":
         exc = ctx.get("error")
         if isinstance(exc, _FieldError):
@@ -647,7 +645,7 @@ def _problem(err: dict) -> tuple[tuple, str]:
         return (), re.sub(r"^Value error, ", "", err["msg"])
     msg = re.sub(r"^(Input|Tuple|List) should", "must", err["msg"])
     msg = re.sub(r" or instance of \w+", "", msg).replace(" after validation", "").replace("a valid tuple", "a list")
-    return (), f"{msg} (got {_short(got)})"
+    return (), f"{msg} (got {short_repr(got)})"
 
 
 def _sort_key(err: dict) -> int:
@@ -702,7 +700,7 @@ def _unique_pairs(pairs: list) -> dict:
     if len(out) < len(pairs):
         seen = set()
         key = next(k for k, _ in pairs if k in seen or seen.add(k))
-        raise ValueError(f"key {_short(key)} is given twice")
+        raise ValueError(f"key {short_repr(key)} is given twice")
     return out
 
 
