@@ -282,4 +282,4 @@ def test_a_huge_unknown_key_is_shown_short():
     with pytest.raises(ScenarioError) as info:
         scenario_from_dict(data)
     assert len(str(info.value)) < 200 and str(info.value).endswith(": unknown key (expected one of: name, "
-                                                                   "description, world, robot, sensor, target, obstacles)")
+                                                                   "description, tags, world, robot, sensor, target, obstacles)")
