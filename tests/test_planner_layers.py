@@ -9,7 +9,7 @@ from vulturenav.planners import available, make_planner
 from vulturenav.sim import simulate
 
 PAPER_LAYERS_OFF = {"memory": False, "feasibility": False, "tracking": False, "intercept": False,
-                    "escape": "none", "preset": "paper"}
+                    "escape": "none", "straight_when": "no_hit", "preset": "paper"}
 
 
 def test_avoa_paper_is_registered_and_its_options_are_avoas_with_every_layer_off():

@@ -5,7 +5,8 @@
 at p' = p + V·dt·(cos θ, sin θ) (Eqs. 1-2): dRG (Eq. 3) the distance from p' to the goal, dRO
 (Eq. 4) the clearance from the robot's surface at p' to the nearest obstacle point, clamped to
 [0.001, clearance_cap]. With the layer ``feasibility`` an infeasible heading costs ``PENALTY`` more
-(feasibility.py). A change to one term of Eq. 5 is made in :func:`eq5` alone.
+(feasibility.py). Every Eq. 5 quantity of a step is derived in :func:`eq5_context` from the options
+and the percept, and evaluated in :func:`eq5`: a change to one term of Eq. 5 is made in cost.py.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import numpy as np
 
 from vulturenav.optim.avoa_kernels import step as avoa_step
 from vulturenav.planners.metaheuristic.feasibility import PENALTY, Feasibility, infeasible
+from vulturenav.planners.metaheuristic.feasibility import near_sq as near_sq_of
 
 _TWO_PI = 2.0 * math.pi
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
@@ -28,26 +30,28 @@ class Eq5Context(NamedTuple):
 
     For a candidate's unit heading u, ``columns_sq[j] − u · columns[:, j]`` is ``|q_j − p'|²`` for
     every obstacle point q_j (the static points within one step first, then the other static
-    points, then the moving points predicted one step ahead) and, in the last column, α1²·dRG².
+    points, then the moving points predicted one step ahead) and, in the last column, dRG².
+    Built by :func:`eq5_context`.
     """
 
-    columns: np.ndarray  # (2, m + 1): 2·s·(q − p) per point; last 2·s·α1²·(goal − p)
-    columns_sq: np.ndarray  # (m + 1,): |q − p|² + s²; last α1²·(|goal − p|² + s²)
+    columns: np.ndarray  # (2, m + 1): 2·s·(q − p) per point; last 2·s·(goal − p)
+    columns_sq: np.ndarray  # (m + 1,): |q − p|² + s²; last |goal − p|² + s²
     n_obstacles: int  # m
     search_origin: float  # the optimised variable x is the heading θ = x + search_origin
     heading_ref: float  # θ_ref − π: Eq. 5's |wrap(θ − θ_ref)| = |(θ − heading_ref) mod 2π − π|
     robot_radius: float
     clearance_floor_sq: float  # (r + 0.001)²: dRO ≥ 0.001
     clearance_cap_sq: float  # (r + clearance_cap)²: dRO ≤ clearance_cap
+    alpha1: float
     alpha2: float
     alpha3: float
     no_obstacle_term: float  # α2 / clearance_cap, the dRO term with no point in reach
 
 
 @_jit
-def columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s, a1sq):
+def columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s):
     """Eq5Context's (columns, columns_sq): static offsets ``d`` (those with rho2 < near_sq first, in order),
-    moving points predicted one step ahead, the goal offset ``g`` scaled by α1²."""
+    moving points predicted one step ahead, the goal offset ``g``."""
     nd = d.shape[0]
     k = mov_pts.shape[0]
     cols = nd + k + 1
@@ -76,10 +80,27 @@ def columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s, a1sq):
         B[0, nd + i] = s2 * qx
         B[1, nd + i] = s2 * qy
         R[nd + i] = (qx * qx + qy * qy) + ss
-    B[0, cols - 1] = s2 * (a1sq * g[0])
-    B[1, cols - 1] = s2 * (a1sq * g[1])
-    R[cols - 1] = a1sq * ((g[0] * g[0] + g[1] * g[1]) + ss)
+    B[0, cols - 1] = s2 * g[0]
+    B[1, cols - 1] = s2 * g[1]
+    R[cols - 1] = (g[0] * g[0] + g[1] * g[1]) + ss
     return B, R
+
+
+def eq5_context(options, percept, position: np.ndarray, goal: np.ndarray, heading: float, search_origin: float,
+                step_len: float, dt: float, robot_radius: float, escaping: bool = False) -> Eq5Context:
+    """One step's :class:`Eq5Context` from the planner's options (α's, clearance_cap, heading_term) and the percept."""
+    o, r = options, robot_radius
+    g = np.asarray(goal, dtype=float) - position
+    near_sq = near_sq_of(step_len, r + o.safety_margin) if o.feasibility else 0.0  # feasibility's points first
+    B, R = columns(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
+                   percept.moving_velocity, position, g, dt, step_len)
+    cap_sq = (r + o.clearance_cap) ** 2
+    alpha2 = o.escape_alpha2 if escaping else o.alpha2
+    ref = heading if o.heading_term == "turn" else math.atan2(g[1], g[0])  # Eq. 5's θ_ref (Eq. 6 with "bearing")
+    return Eq5Context(
+        columns=B, columns_sq=R, n_obstacles=len(R) - 1, search_origin=search_origin,
+        heading_ref=ref - math.pi, robot_radius=r, clearance_floor_sq=(r + 1e-3) ** 2, clearance_cap_sq=cap_sq,
+        alpha1=o.alpha1, alpha2=alpha2, alpha3=o.alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - r))
 
 
 @_jit
@@ -87,7 +108,7 @@ def eq5(u0, u1, th, c):
     """Eq. 5 of one heading th with unit vector (u0, u1)."""
     m = c.n_obstacles
     e = c.columns_sq[m] - (u0 * c.columns[0, m] + u1 * c.columns[1, m])
-    cost = math.sqrt(max(e, 0.0))  # α1·dRG (Eq. 3)
+    cost = c.alpha1 * math.sqrt(max(e, 0.0))  # α1·dRG (Eq. 3)
     if m > 0:
         cmin = math.inf
         for q in range(m):

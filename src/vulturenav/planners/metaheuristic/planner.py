@@ -32,7 +32,7 @@ from vulturenav.angles import wrap_angle
 from vulturenav.core import Command, Observation, Task
 from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions
 from vulturenav.planners.metaheuristic import feasibility as feas
-from vulturenav.planners.metaheuristic.cost import Eq5Context, PopulationCost, columns
+from vulturenav.planners.metaheuristic.cost import PopulationCost, eq5_context
 from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, ProgressMonitor
 from vulturenav.planners.metaheuristic.feasibility import PENALTY
 from vulturenav.planners.metaheuristic.sensing import Percept, Sensing
@@ -59,6 +59,7 @@ class MetaheuristicOptions(PlannerOptions):
     alpha1: float = Field(1.0, ge=0, description="Eq. 5 weight of dRG (distance to the goal)")
     alpha2: float = Field(2.0, ge=0, description="Eq. 5 weight of 1/dRO (inverse clearance)")
     alpha3: float = Field(0.06, ge=0, description="Eq. 5 weight of the heading term")
+    straight_when: Literal["no_hit", "clear_reach"] = Field("clear_reach", description="head straight for the goal when the scan has no hit (the paper) or no point is within reach (ours)")
     heading_term: Literal["turn", "bearing"] = Field("turn", description="α3 term: |θ - current heading| or |θ - goal bearing| (Eq. 6)")
     clearance_cap: float = Field(1.5, gt=0, description="dRO saturates here (m): farther points do not matter")
     safety_margin: float = Field(0.1, ge=0, description="clearance (m) kept beyond the robot's radius in the feasibility test")
@@ -159,7 +160,11 @@ class MetaheuristicPlanner(Planner):
                                    info={"mode": "gave_up", "path": self.escape.guidance.path})
                 goal, mode = sub, "escape"
         near_bounds = o.feasibility and feas.near_bounds(p, self.task.bounds, self.step_len, self.r_eff)
-        if not len(percept.static) and not len(percept.moving) and not near_bounds:
+        if o.straight_when == "no_hit":  # the paper (Sec. 4): the sensor detects no obstacle in this scan
+            straight = not obs.hit.any()
+        else:  # our rule: no point within reach, so none can change Eq. 5 (docs/planner.md)
+            straight = not len(percept.static) and not len(percept.moving)
+        if straight and not near_bounds:
             d = goal - p
             info = {"mode": "straight", "goal": goal, "escape": mode == "escape"} if o.record else None
             return Command(heading=math.atan2(d[1], d[0]), info=info)
@@ -193,21 +198,11 @@ class MetaheuristicPlanner(Planner):
         """This step's population cost: Eq. 5 (cost.py) plus the feasibility penalty (feasibility.py)."""
         o, p, s = self.options, obs.position, self.step_len
         g = goal - p
-        a1sq = o.alpha1 * o.alpha1
-        near_sq = feas.near_sq(s, self.r_eff) if o.feasibility else 0.0  # near static points first
-        B, R = columns(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
-                       percept.moving_velocity, p, g, self.task.dt, s, a1sq)
         gb = math.atan2(g[1], g[0])
-        cap_sq = (self.r + o.clearance_cap) ** 2
-        alpha2 = o.escape_alpha2 if escaping else o.alpha2
-        ctx = Eq5Context(
-            columns=B, columns_sq=R, n_obstacles=len(R) - 1,
-            search_origin=obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0),
-            heading_ref=(obs.heading if o.heading_term == "turn" else gb) - math.pi,
-            robot_radius=self.r, clearance_floor_sq=(self.r + 1e-3) ** 2, clearance_cap_sq=cap_sq,
-            alpha2=alpha2, alpha3=o.alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - self.r))
-        f = feas.feasibility(o.feasibility, B, percept.static_offsets, percept.static_dist_sq, percept.moving,
-                             percept.moving_velocity, p, self.task.dt, s, self.r_eff, o.horizon,
+        origin = obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0)
+        ctx = eq5_context(o, percept, p, goal, obs.heading, origin, s, self.task.dt, self.r, escaping)
+        f = feas.feasibility(o.feasibility, ctx.columns, percept.static_offsets, percept.static_dist_sq,
+                             percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r_eff, o.horizon,
                              self.task.bounds if near_bounds else None)
         return PopulationCost(ctx, f, [] if o.record else None)
 

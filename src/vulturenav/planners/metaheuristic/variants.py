@@ -72,6 +72,7 @@ class PaperOptions(MetaheuristicOptions):
     tracking: bool = Field(False, description="layer (not in the paper): cluster association, velocities, prediction")
     intercept: bool = Field(False, description="layer (not in the paper): aim at a moving target's interception point")
     escape: Literal["map", "none"] = Field("none", description="layer (not in the paper): local-minimum escape")
+    straight_when: Literal["no_hit", "clear_reach"] = Field("no_hit", description="head straight when the scan has no hit (the paper) or no point is within reach (ours)")
 
 
 @variant("avoa-paper")
