@@ -41,17 +41,18 @@ def levy_sigma(beta: float = 1.5) -> float:
 
 
 # branch codes: 0 E1 (Eq. 10), 1 E2 (Eq. 12), 2 P3a (Eq. 14), 3 P3b (Eq. 16), 4 P2a (Eq. 19), 5 P2b (Eq. 21)
-# per-code constants, the rows of _TABLES
-#                      E1    E2    P3a   P3b          P2a   P2b
-_ALPHA = np.array([1.0, 1.0, -1.0, 1.0, 1.0, 1.0])                    # coefficient of R
-_G_F = np.array([-1.0, 0.0, 1.0, 0.0, 0.0, -1.0])                     # G = g_F F + g_r r2
-_G_R = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])                       #   (times Levy for P2b)
-_C_R = np.array([2.0, 0.0, 2.0, 0.0, 0.0, 0.0])                       # c = c_r r1 + c_1 in |c R - X|
-_C_1 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
-_W_E2 = np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0])                      # weight of the Eq. 12 term
-_W_P3B = np.array([0.0, 0.0, 0.0, -1.0 / _TWO_PI, 0.0, 0.0])          # weight of the Eq. 17 term
-_W_P2A = np.array([0.0, 0.0, 0.0, 0.0, -0.5, 0.0])                    # weight of the Eq. 20 term
-_TABLES = np.stack([_ALPHA, _G_F, _G_R, _C_R, _C_1, _W_E2, _W_P3B, _W_P2A])   # rows read by kernels.fold
+# per-code constants, read by kernels.fold by name
+#                                E1    E2    P3a   P3b          P2a   P2b
+_BRANCHES = kernels.Branches(
+    alpha=np.array([1.0, 1.0, -1.0, 1.0, 1.0, 1.0]),                  # coefficient of R
+    g_f=np.array([-1.0, 0.0, 1.0, 0.0, 0.0, -1.0]),                   # G = g_f F + g_r r2
+    g_r=np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),                     #   (times Levy for P2b)
+    c_r=np.array([2.0, 0.0, 2.0, 0.0, 0.0, 0.0]),                     # c = c_r r1 + c_1 in |c R - X|
+    c_1=np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0]),
+    w_e2=np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),                    # weight of the Eq. 12 term
+    w_p3b=np.array([0.0, 0.0, 0.0, -1.0 / _TWO_PI, 0.0, 0.0]),        # weight of the Eq. 17 term
+    w_p2a=np.array([0.0, 0.0, 0.0, 0.0, -0.5, 0.0]),                  # weight of the Eq. 20 term
+)
 _SCHEDULES: dict = {}
 _THRESHOLDS: dict = {}
 
@@ -65,7 +66,7 @@ def _schedule(t0, t1, T, gamma):
         h = np.pi / 2 * frac
         trig = (np.sin(h) ** gamma + np.cos(h) - 1.0).reshape(-1, 1, 1)
         om = (1.0 - frac).reshape(-1, 1, 1)
-        out = (4.0 * trig, 2.0 * trig, 2.0 * om, om)
+        out = kernels.Schedule(4.0 * trig, 2.0 * trig, 2.0 * om, om)
         if len(_SCHEDULES) > 256:
             _SCHEDULES.clear()
         _SCHEDULES[key] = out
@@ -114,20 +115,16 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
         if t == t1:                                                    # draw and fold the randomness of a block
             t0, t1 = t, min(T, t + block)
             nb = t1 - t0
-            trig4, trig2, om2, om = _schedule(t0, t1, T, gamma)
             U = rng.random((6, nb, n, 1))
             F = np.empty((nb, n))
             code = np.empty((nb, n), dtype=np.int8)
-            count = kernels.codes(U, trig4, trig2, om2, om, thresholds, F, code)   # Eqs. 8-9
+            count = kernels.codes(U, _schedule(t0, t1, T, gamma), thresholds, F, code)   # Eqs. 8-9
             step = levy_steps(rng, count, d, levy_beta, sigma) if count else np.empty((0, d))   # Eq. 22
-            CO = np.empty((6, nb, n))
-            G = np.empty((nb, n, d))
-            DL = np.empty((nb, n, d))
-            bits = np.empty(nb, dtype=np.int64)
             r1, r2 = U[3], U[4]
-            kernels.fold(U, F, code, step, np.hypot(r1, r2), np.arctan2(r2, r1), lb, ub, p_best1, _TABLES,
-                         CO, G, DL, bits)
-            folded = kernels.Block(code, CO, G, DL, bits)
+            draws = kernels.Draws(U, F, code, step, np.hypot(r1, r2), np.arctan2(r2, r1))
+            coeff = kernels.Coefficients(*(np.empty((nb, n)) for _ in kernels.Coefficients._fields))
+            folded = kernels.Block(code, coeff, np.empty((nb, n, d)), np.empty((nb, n, d)), np.empty(nb, dtype=np.int64))
+            kernels.fold(draws, box, p_best1, _BRANCHES, folded)
             if fused is not None and t1 == T:                          # the whole run in one compiled call
                 bad, pops, values = fused(X, archive, folded, box, history)
                 if bad >= 0:

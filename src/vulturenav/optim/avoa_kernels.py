@@ -12,7 +12,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["Archive", "Block", "Box", "codes", "fold", "step"]
+__all__ = ["Archive", "Block", "Box", "Branches", "Coefficients", "Draws", "Schedule", "codes", "fold", "step"]
 
 
 class Archive(NamedTuple):
@@ -23,11 +23,55 @@ class Archive(NamedTuple):
     mealpy: bool  # False: the authors' two-best archive; True: the two best of each population
 
 
+class Branches(NamedTuple):
+    """Per-branch constants, each indexed by the branch code 0..5 (E1 E2 P3a P3b P2a P2b)."""
+
+    alpha: np.ndarray  # (6,) coefficient of R
+    g_f: np.ndarray  # (6,) G = g_f F + g_r r2 (times the Levy step for P2b)
+    g_r: np.ndarray  # (6,)
+    c_r: np.ndarray  # (6,) c = c_r r1 + c_1 in |c R - X|
+    c_1: np.ndarray  # (6,)
+    w_e2: np.ndarray  # (6,) weight of the Eq. 12 term
+    w_p3b: np.ndarray  # (6,) weight of the Eq. 17 term
+    w_p2a: np.ndarray  # (6,) weight of the Eq. 20 term
+
+
+class Coefficients(NamedTuple):
+    """Per-vulture coefficients of a block of iterations, each (nb, n), written by :func:`fold`."""
+
+    alpha: np.ndarray  # coefficient of R (Eqs. 14-15)
+    c: np.ndarray  # c of |c R - x| (Eqs. 11, 21)
+    kappa: np.ndarray  # rho times the Eq. 17 weight
+    phi: np.ndarray  # the angle of Eqs. 16-17 as rho cos(X - phi)
+    half_f: np.ndarray  # -F/2 of Eq. 20
+    guide: np.ndarray  # 0.0 or 1.0: which guide R is (Eq. 7)
+
+
+class Schedule(NamedTuple):
+    """Per-iteration constants of a block, each (nb, 1, 1): 4h, 2h, 2(1 - t/T), 1 - t/T."""
+
+    trig4: np.ndarray
+    trig2: np.ndarray
+    om2: np.ndarray
+    om: np.ndarray
+
+
+class Draws(NamedTuple):
+    """The random numbers of a block: uniforms, F, branch codes, Levy steps, hypot and arctan2 of (r1, r2)."""
+
+    U: np.ndarray  # (6, nb, n, 1)
+    F: np.ndarray  # (nb, n)
+    code: np.ndarray  # (nb, n) int8
+    step: np.ndarray  # (count, d) Levy steps, in the order of the P2b vultures
+    rho: np.ndarray  # (nb, n, 1)
+    phi: np.ndarray  # (nb, n, 1)
+
+
 class Block(NamedTuple):
     """The folded randomness of a block of iterations (see :func:`fold`)."""
 
     code: np.ndarray  # (nb, n) int8: each vulture's branch, 0..5 (E1 E2 P3a P3b P2a P2b)
-    coeff: np.ndarray  # (6, nb, n): per-vulture alpha, c, kappa, phi, -F/2 and guide index (rows _A .. _IDX)
+    coeff: Coefficients  # per-vulture coefficients
     gain: np.ndarray  # (nb, n, d): G of |c R - x| (times the Levy step for P2b)
     shift: np.ndarray  # (nb, n, d): the Eq. 12 term
     bits: np.ndarray  # (nb,) int64: which branches occur in each iteration (bit = 1 << code)
@@ -42,15 +86,13 @@ class Box(NamedTuple):
 
 _TINY = np.finfo(np.float64).tiny  # guards Eq. 20's denominator: moves only an exact 0
 
-# rows of Block.coeff (see fold)
-_A, _C, _K, _PHI, _HF, _IDX = range(6)
-
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
 
 @_jit
-def codes(U, trig4, trig2, om2, om, thresholds, F, code):
-    """F = P1 (2 rand - 1) and the branch code of every vulture of a block (Eqs. 8-9, as coded)."""
+def codes(U, sched, thresholds, F, code):
+    """F = P1 (2 rand - 1) and the branch code of every vulture of a block into F, code (Eqs. 8-9, as coded)."""
+    trig4, trig2, om2, om = sched.trig4, sched.trig2, sched.om2, sched.om
     nb, n = U.shape[1], U.shape[2]
     count = 0
     for t in range(nb):
@@ -73,11 +115,14 @@ def codes(U, trig4, trig2, om2, om, thresholds, F, code):
 
 
 @_jit
-def fold(U, F, code, step, rho, phi, lb, ub, p_best1, tables, CO, G, DL, bits):
-    """The per-vulture coefficients of avoa._coefficients, element by element.
+def fold(draws, box, p_best1, tables, out):
+    """The per-vulture coefficients of a block (``out``, a :class:`Block`) from its draws and the :class:`Branches`.
 
     ``rho`` and ``phi`` (hypot and arctan2 of rand5, rand6) come from numpy, whose arctan2 is
     not the C library's to the last bit."""
+    U, F, code, step, rho, phi = draws.U, draws.F, draws.code, draws.step, draws.rho, draws.phi
+    lb, ub = box.lower, box.upper
+    CO, G, DL, bits = out.coeff, out.gain, out.shift, out.bits
     nb, n = code.shape
     d = lb.shape[0]
     p = 0
@@ -88,10 +133,10 @@ def fold(U, F, code, step, rho, phi, lb, ub, p_best1, tables, CO, G, DL, bits):
             f = F[t, i]
             r1 = U[3, t, i, 0]
             r2 = U[4, t, i, 0]
-            g = tables[1, c] * f
-            g = g + tables[2, c] * r2
-            cc = tables[3, c] * r1
-            CO[_C, t, i] = cc + tables[4, c]
+            g = tables.g_f[c] * f
+            g = g + tables.g_r[c] * r2
+            cc = tables.c_r[c] * r1
+            CO.c[t, i] = cc + tables.c_1[c]
             if c == 5:
                 for k in range(d):
                     G[t, i, k] = g * step[p, k]
@@ -99,17 +144,17 @@ def fold(U, F, code, step, rho, phi, lb, ub, p_best1, tables, CO, G, DL, bits):
             else:
                 for k in range(d):
                     G[t, i, k] = g
-            CO[_A, t, i] = tables[0, c]
+            CO.alpha[t, i] = tables.alpha[c]
             for k in range(d):
                 e2 = (ub[k] - lb[k]) * r2
                 e2 = e2 + lb[k]
                 e2 = r1 * e2
                 e2 = e2 - f
-                DL[t, i, k] = e2 * tables[5, c]
-            CO[_K, t, i] = rho[t, i, 0] * tables[6, c]
-            CO[_PHI, t, i] = phi[t, i, 0]
-            CO[_HF, t, i] = f * tables[7, c]
-            CO[_IDX, t, i] = 1.0 if U[1, t, i, 0] >= p_best1 else 0.0
+                DL[t, i, k] = e2 * tables.w_e2[c]
+            CO.kappa[t, i] = rho[t, i, 0] * tables.w_p3b[c]
+            CO.phi[t, i] = phi[t, i, 0]
+            CO.half_f[t, i] = f * tables.w_p2a[c]
+            CO.guide[t, i] = 1.0 if U[1, t, i, 0] >= p_best1 else 0.0
             b |= 1 << c
         bits[t] = b
 
@@ -167,16 +212,16 @@ def step(X, v, archive, block, j, box, move, Y):
     wide = G.shape[2] > 1
     for i in range(n):
         ci = code[j, i]
-        gi = int(CO[_IDX, j, i])
+        gi = int(CO.guide[j, i])
         for c in range(d):
             x = X[i, c]
             R = Bv[gi, c]                          # Eq. 7
-            D = CO[_C, j, i] * R                   # Eq. 11 / Eq. 21
+            D = CO.c[j, i] * R                   # Eq. 11 / Eq. 21
             D = D - x
             D = abs(D)
             D = D * G[j, i, c if wide else 0]
             if b & 4:                              # Eqs. 14-15
-                y = CO[_A, j, i] * R
+                y = CO.alpha[j, i] * R
                 y = y + D
                 if ci == 2:
                     y = y + x
@@ -185,11 +230,11 @@ def step(X, v, archive, block, j, box, move, Y):
             if b & 2:                              # Eq. 12
                 y = y + DL[j, i, c]
             if b & 8:                              # Eqs. 16-17 as rho cos(X - phi)
-                e = x - CO[_PHI, j, i]
+                e = x - CO.phi[j, i]
                 e = math.cos(e)
                 e = e * x
                 e = e * R
-                e = e * CO[_K, j, i]
+                e = e * CO.kappa[j, i]
                 y = y + e
             if b & 16 and ci == 4:                 # Eqs. 19-20
                 den = Bv[0, c] - x * x
@@ -199,7 +244,7 @@ def step(X, v, archive, block, j, box, move, Y):
                 den = den + tiny
                 q1 = Bv[1, c] / den
                 q = q0 + q1
-                q = q * (x * CO[_HF, j, i])
+                q = q * (x * CO.half_f[j, i])
                 mid = Bv[0, c] + Bv[1, c]
                 q = q + 0.5 * mid
                 y = q
