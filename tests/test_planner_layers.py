@@ -75,7 +75,10 @@ def test_ablation_claims_follow_from_the_numbers():
         by[("paper-map3", label)] = rec(1.0 if label == "paper+escape" else 0.0)
     by[("paper-map5", "avoa-paper")] = rec(0.5, collision=0.5)
     by[("paper-map5", "paper+escape")] = rec(0.5, collision=0.5)
+    by[("paper-map3", "paper+layers")] = rec(0.0)  # the layers at Table 1's preset do not suffice on map3
     text = claims(by)
+    assert "(`paper+layers`) still fails on map3; the full planner (`avoa`) makes it hold (the default preset" in text[0]
+    assert "every layer at Table 1's preset (`paper+layers`) makes it hold, so the layers do" in text[1]
     assert "does not hold for the method as published** (fails on map3, map5)" in text[0]
     assert "`paper+escape`" not in text[0] and "only with the escape layer (without it: fails on map3)" in text[0]
     assert "fails on map5); one layer suffices: `paper+memory`, `paper+feasibility`" in text[1]
