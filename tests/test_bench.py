@@ -369,3 +369,15 @@ def test_report_has_group_rows_and_scores(tmp_path):
     text = (tmp_path / "rep" / "groups.csv").read_text()
     assert "fam1,apf,2,2" in text and "all,straight,3,3" in text
     assert "## Groups" in (tmp_path / "rep" / "summary.md").read_text()
+
+
+def test_reproduce_counts_each_episode_once_and_says_where_the_rest_came_from():
+    from vulturenav.bench.reproduce import run_sentence, seed_range
+
+    fresh = run_sentence(70, 56, 7, 119, 0, 12.0, "process", 2)
+    assert "56 episodes, 7 of them the paper suite's own" in fresh and "119 distinct episodes" in fresh
+    assert "executed all of them" in fresh and "already" not in fresh and "concurrent" not in fresh
+    resumed = run_sentence(70, 56, 7, 9, 30, 3.0, "serial", 1)
+    assert "executed 9 of them" in resumed and "(serial, 1 worker)" in resumed
+    assert "80 were already in `results.sqlite` and 30 were run by a concurrent sweep" in resumed
+    assert (seed_range(1), seed_range(4)) == ("seed 0", "seeds 0–3")

@@ -59,7 +59,8 @@ def _md_table(head: str, rows) -> str:
     return "\n".join([head, "|" + "---|" * (head.count("|") - 1), *rows]) + "\n"
 
 
-def _length_cell(rec: dict) -> str:
+def length_cell(rec: dict) -> str:
+    """Mean ± std (95 % CI) of the path length over the reached episodes, for a Markdown cell."""
     if rec["path_length_mean"] is None:
         return "–"
     if rec["path_length_std"] is None:  # one episode: no spread to show (not a false ± 0)
@@ -75,7 +76,7 @@ def summary_markdown(summary: list[dict]) -> str:
     return _md_table(head, (
         f"| {md_text(r['scenario'])} | {md_text(r['planner'])} | {r['episodes']} | {fmt(r['success_rate'], pct=True)} "
         f"| {fmt(r['collision_rate'], pct=True)} | {fmt(r['timeout_rate'], pct=True)} "
-        f"| {fmt(r['gave_up_rate'], pct=True)} | {_length_cell(r)} | {fmt(r['path_ratio_mean'])} "
+        f"| {fmt(r['gave_up_rate'], pct=True)} | {length_cell(r)} | {fmt(r['path_ratio_mean'])} "
         f"| {fmt(r['score_mean'])} "
         f"| {fmt(r['sim_time_mean'], 1)} | {fmt(r['planner_ms_mean'], 2)} / {fmt(r['planner_ms_p95'], 2)} "
         f"| {fmt(r['min_clearance_mean'], 2)} | {fmt(r['total_turning_mean'], 2)} | {r['errors']} |"

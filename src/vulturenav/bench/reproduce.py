@@ -7,7 +7,7 @@ from pathlib import Path
 
 from vulturenav.bench import ablation
 from vulturenav.bench import paper_data as paper
-from vulturenav.bench.report import fmt, write_report
+from vulturenav.bench.report import fmt, length_cell, write_report
 from vulturenav.bench.runner import run_suite
 from vulturenav.bench.store import Store
 from vulturenav.bench.summary import paired_tests, summarize
@@ -25,16 +25,19 @@ def reproduce(out: str | Path = "reproduction", seeds: int | None = None, execut
     abl = ablation.ablation_suite(min(ablation.ABLATION_SEEDS, seeds or DEFAULT_SEEDS))
     db = out / "results.sqlite"
     t0 = time.perf_counter()
-    ran = 0
+    results = []
     for s in (suite, abl):
         result = run_suite(s, db, executor, resume=True, same_code=True, progress=console is not None,
                            console=console)
         if result.interrupted:
             raise KeyboardInterrupt
-        ran += result.ran
+        results.append(result)
     sweep_s = time.perf_counter() - t0
     wanted = {c["cell_id"] for c in suite.cells()}
     wanted_ablation = {c["cell_id"] for c in abl.cells()}
+    ran = sum(r.ran for r in results)
+    distinct = len(wanted | wanted_ablation)
+    concurrent = min(sum(r.shared for r in results), distinct - ran)
     with Store.open(db) as store:
         stored = store.rows()
     rows = [r for r in stored if r["cell_id"] in wanted]
@@ -42,7 +45,8 @@ def reproduce(out: str | Path = "reproduction", seeds: int | None = None, execut
     write_report(db, out, baseline="avoa", cell_ids=wanted)
     text = reproduction_markdown(rows, seeds=len(suite.seeds), sweep_s=sweep_s, ran=ran,
                                  workers=getattr(executor, "workers", 1), executor=getattr(executor, "name", "serial"),
-                                 ablation_rows=ablation_rows, ablation_seeds=len(abl.seeds))
+                                 ablation_rows=ablation_rows, ablation_seeds=len(abl.seeds),
+                                 shared=len(wanted & wanted_ablation), concurrent=concurrent)
     path = out / "REPRODUCTION.md"
     path.write_text(text, encoding="utf-8")
     return path
@@ -53,15 +57,35 @@ def _stats(summary: list[dict]) -> dict[tuple[str, str], dict]:
 
 
 def _len(rec: dict | None) -> str:
-    if not rec or rec["path_length_mean"] is None:
-        return "– (never reached)" if rec else "–"
-    if rec["path_length_std"] is None:  # reached once: no spread
-        return f"{rec['path_length_mean']:.2f}"
-    return f"{rec['path_length_mean']:.2f} ± {rec['path_length_std']:.2f}"
+    if not rec:
+        return "–"
+    return "– (never reached)" if rec["path_length_mean"] is None else length_cell(rec)
 
 
 def _reached(rec: dict | None) -> str:
-    return "–" if not rec or rec["success_rate"] is None else f"{100 * rec['success_rate']:.0f} %"
+    return fmt(rec and rec["success_rate"], pct=True)
+
+
+def seed_range(n: int) -> str:
+    """'seed 0' or 'seeds 0–{n-1}'."""
+    return "seed 0" if n == 1 else f"seeds 0–{n - 1}"
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}" + ("" if n == 1 else "s")
+
+
+def run_sentence(paper_episodes: int, ablation_episodes: int, shared: int, ran: int, concurrent: int,
+                 sweep_s: float, executor: str, workers: int) -> str:
+    """What this run of ``reproduce`` executed and where the other episodes came from (counted once each)."""
+    distinct = paper_episodes + ablation_episodes - shared
+    out = (f"suite `ablation`: {_plural(ablation_episodes, 'episode')}, {shared} of them the paper suite's own "
+           f"(its `avoa` row), so {_plural(distinct, 'distinct episode')}; ")
+    out += f"this run executed {'all' if ran == distinct else ran} of them in {sweep_s:.0f} s ({executor}, {_plural(workers, 'worker')})"
+    before = max(0, distinct - ran - concurrent)
+    rest = ([f"{before} were already in `results.sqlite`"] if before else []) + (
+        [f"{concurrent} were run by a concurrent sweep on the same store"] if concurrent else [])
+    return out + ("; " + " and ".join(rest) if rest else "") + "."
 
 
 def our_enhancement(by: dict, scenario: str, other: str) -> float | None:
@@ -172,8 +196,10 @@ def verdict(by: dict, tests: list[dict], by_ablation: dict | None = None) -> lis
                 else "so does our full planner, on every seed (**agrees**)."))
     needs_escape = ablation.escape_dependence(by_ablation or {})
     if needs_escape:
+        rates = ", ".join(f"{fmt(by_ablation[('paper-' + m, 'avoa-no-escape')]['success_rate'], pct=True)} on {m}"
+                          for m in needs_escape)
         reach += (f" On {', '.join(needs_escape)} that depends on our escape layer: without it (`avoa-no-escape`, "
-                  "ablation below) the planner does not reach the target on every seed.")
+                  f"ablation below) the planner reaches the target on {rates} of the seeds.")
     out.append(reach)
     fw = [m.removeprefix("paper-") for m in MAPS if (by.get((m, "fuzzy-wdo")) or {}).get("success_rate") == 0]
     if fw:
@@ -184,7 +210,7 @@ def verdict(by: dict, tests: list[dict], by_ablation: dict | None = None) -> lis
         if rec and rec["path_length_mean"] is not None:
             rel = 100 * (rec["path_length_mean"] / ref["path_length"] - 1)
             out.append(f"- **{scen.removeprefix('paper-')}**: AVOA reaches the target on "
-                       f"{100 * rec['success_rate']:.0f} % of the seeds (the paper: it does); path "
+                       f"{fmt(rec['success_rate'], pct=True)} of the seeds (the paper: it does); path "
                        f"{rec['path_length_mean']:.2f} m against the paper's {ref['path_length']} ({rel:+.0f} %, "
                        "on a reconstructed map, so only the order of magnitude can agree); simulated time "
                        f"{rec['sim_time_mean']:.1f} s, wall-clock {rec['wall_time_mean']:.2f} s per episode, "
@@ -221,9 +247,11 @@ def ablation_section(ablation_rows: list[dict], seeds: int) -> tuple[str, dict]:
     by = _stats(summarize(ablation_rows))
     text = "\n".join([
         "\n## Ablation: the paper's method, then one of our layers at a time, then ours\n",
-        f"Suite `ablation` (bench/ablation.py), seeds 0–{seeds - 1} (fewer than above, to keep `reproduce` fast). "
+        f"Suite `ablation` (bench/ablation.py), {seed_range(seeds)} (fewer than above, to keep `reproduce` fast). "
         "`avoa-paper` is the method as published: Sec. 4, Fig. 5 and Table 1 (10 agents × 10 iterations, "
         "θ in [−5, 5]) and nothing else; `paper+<layer>` adds one of our layers (docs/planner.md); "
+        "`paper+layers` has every layer `avoa` has, still at Table 1's preset (so `avoa-paper` → `paper+layers` "
+        "is the layers' effect, `paper+layers` → `avoa` the preset's); "
         "`avoa-no-escape` is the full planner without its escape; `avoa` the full planner (default preset). "
         "Each cell: reached / collision / timeout (share of the seeds) / path ratio (mean over the reached).\n",
         ablation.ablation_table(by),
@@ -234,7 +262,8 @@ def ablation_section(ablation_rows: list[dict], seeds: int) -> tuple[str, dict]:
 
 
 def reproduction_markdown(rows: list[dict], seeds: int, sweep_s: float, ran: int, workers: int, executor: str,
-                          ablation_rows: list[dict] | None = None, ablation_seeds: int = 0) -> str:
+                          ablation_rows: list[dict] | None = None, ablation_seeds: int = 0, shared: int = 0,
+                          concurrent: int = 0) -> str:
     """The whole REPRODUCTION.md."""
     summary = summarize(rows)
     by = _stats(summary)
@@ -245,10 +274,9 @@ def reproduction_markdown(rows: list[dict], seeds: int, sweep_s: float, ran: int
         "# Reproduction of the seed paper's results\n",
         f"Paper: {paper.CITATION}.\n",
         f"Suite `paper`: {len({r['scenario'] for r in rows})} scenarios × {len({r['planner'] for r in rows})} "
-        f"planners × {seeds} seeds = {len(rows)} episodes, and suite `ablation`: "
-        f"{len(ablation_rows or [])} episodes; this run executed {ran} of them in {sweep_s:.0f} s "
-        f"({executor}, {workers} workers; the rest were already in `results.sqlite`). "
-        "Regenerate with `vulturenav reproduce --seeds N --out DIR`; the full per-planner tables are in "
+        f"planners × {_plural(seeds, 'seed')} = {len(rows)} episodes, and "
+        + run_sentence(len(rows), len(ablation_rows or []), shared, ran, concurrent, sweep_s, executor, workers)
+        + " Regenerate with `vulturenav reproduce --seeds N --out DIR`; the full per-planner tables are in "
         "[summary.md](summary.md).\n",
         "Our lengths are in metres of the reconstructed maps (robot speed 1 m/s, radius 0.5 m); *path ratio* is the "
         "path length over the shortest collision-free path in the known map (visibility graph, "
@@ -256,7 +284,11 @@ def reproduction_markdown(rows: list[dict], seeds: int, sweep_s: float, ran: int
     ]
     if errors:
         parts.append(f"Planners with episodes recorded as errors: {', '.join(errors)} (see summary.md).\n")
-    parts += ["## Table 2: average path length per map and algorithm\n", table2(by),
+    parts += ["## Table 2: average path length per map and algorithm\n",
+              "The rows `avoa` and `apso` here and in Table 3 are our full planner, every layer of docs/planner.md "
+              "on, with that optimizer, beside the paper's AVOA and APSO; the method as published is `avoa-paper`, "
+              "in the ablation below.\n",
+              table2(by),
               "\n## Table 3: AVOA's enhancement rate in path length\n",
               "Enhancement rate = (L_other − L_AVOA) / L_other, the paper's definition; positive means AVOA's "
               "path is shorter. Wilcoxon: signed-rank test over the seeds where both reached the target, "
