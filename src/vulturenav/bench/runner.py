@@ -124,12 +124,31 @@ def run_suite(suite: Suite, db: str | Path, executor=None, *, resume: bool = Fal
     return result
 
 
+def _warm_kernels(todo: list[dict]) -> None:
+    """Compile (or load) the metaheuristic planner's numba kernels in this process before workers start.
+
+    Workers then load the on-disk cache instead of each compiling at once (and each printing the notice)."""
+    from vulturenav.planners import make_planner
+    from vulturenav.planners.metaheuristic.planner import MetaheuristicPlanner, warm_up
+
+    for name in {c["planner_name"] for c in todo}:
+        try:
+            meta = isinstance(make_planner(name), MetaheuristicPlanner)
+        except Exception:  # a planner from an import the worker does; its own errors are recorded per cell
+            continue
+        if meta:
+            warm_up()
+            return
+
+
 def _sweep(store: Store, todo: list[dict], executor, result: SweepResult, bar, owner: str, since: float,
            lease: float) -> None:
     """Compute the missing references, record the scenarios, then claim and run the cells of ``todo``."""
     refs = _References(todo, store)
     tasks = refs.tasks(todo)
     beating = keep_alive(store.path, owner, lease)
+    if getattr(executor, "name", "serial") != "serial":
+        _warm_kernels(todo)
     try:
         with executor:
             if bar is not None:
