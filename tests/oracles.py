@@ -1,12 +1,19 @@
-"""Independent oracles shared by the tests: shapely geometry of a scenario, brute-force ray casts.
+"""Independent oracles shared by the tests: shapely geometry of a scenario, brute-force ray casts, and readable
+numpy versions of the seed-paper planner's compiled kernels (clarity, not speed).
 
-Nothing here imports vulturenav.geometry: these are the references the library is checked against.
+Nothing here imports vulturenav.geometry: these are the references the library is checked against. The planner's
+oracles are written from the definitions (docs/planner.md), array by array: the tracker (clusters, persistence,
+association, velocities), the static memory (add, query, clear), carving, and Eq. 5 with the feasibility test for
+one heading. AVOA's moves have theirs in tests/test_optim_avoa.py (``reference_moves``: the authors' formulas
+vulture by vulture).
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+import numpy as np
 from shapely.geometry import LineString, Point, Polygon
 
 from vulturenav.scenario import initial_position
@@ -67,7 +74,6 @@ def step_is_contact_free(p0, p1, radius: float, static=(), movers=()) -> bool:
 
 def grid_cells_shape(occupied, resolution: float, origin):
     """Occupied cells ``occupied[row, col]`` (row 0 at the bottom) as one shapely geometry: a union of squares."""
-    import numpy as np
     import shapely
     from shapely.geometry import box
 
@@ -101,3 +107,197 @@ def full_visibility_length(free, start, goal, tol: float = 1e-7) -> float:
                 dist[m] = d + step
                 heapq.heappush(todo, (d + step, m))
     return math.inf
+
+
+# ----------------------------------------------------------------------------- tracker
+def cluster_scan(points, beam_index, n_beams, gap, full_circle):
+    """Runs of consecutive hit beams whose points are within ``gap``; a run across the seam is one."""
+    n = len(points)
+    if n == 0:
+        return np.zeros(0, dtype=np.intp), 0
+    brk = np.hypot(*(points[1:] - points[:-1]).T) > gap
+    brk |= np.diff(beam_index) != 1
+    labels = np.concatenate(([0], np.cumsum(brk))).astype(np.intp)
+    k = int(labels[-1]) + 1
+    seam = full_circle and k > 1 and beam_index[0] == 0 and beam_index[-1] == n_beams - 1
+    if seam and math.dist(points[0], points[-1]) <= gap:
+        labels[labels == k - 1] = 0
+        k -= 1
+    return labels, k
+
+
+class TrackResult(NamedTuple):
+    """One scan through :class:`TrackerOracle`."""
+
+    labels: np.ndarray  # (n,) cluster of each point
+    centroids: np.ndarray  # (k, 2)
+    velocity: np.ndarray  # (k, 2)
+    moving: np.ndarray  # (k,) bool
+    point_moving: np.ndarray  # (n,) bool
+    all_seen: bool  # every point lies within a cell of an earlier hit
+    any_candidate: bool  # some cluster is not persistent
+
+
+class TrackerOracle:
+    """The tracker of docs/planner.md from its definitions, with a set of hit cells.
+
+    * a point is *seen* when its cell (side ``history_cell``, from the bounds' corner less ``pad``) or
+      one of the 8 around it holds a hit of an earlier scan;
+    * a cluster is a *candidate* (may be moving) when less than ``persistence`` of its points are seen;
+    * with association, a cluster takes the nearest previous centroid within ``gate``; its velocity is
+      the displacement over dt, smoothed with the previous velocity unless that was zero; a candidate
+      is moving when its speed exceeds ``speed_threshold``; without association every candidate is moving;
+    * the previous scan's clusters are remembered only when that scan had a candidate.
+    """
+
+    def __init__(self, bounds, dt, gap, history_cell, gate, speed_threshold, persistence=0.5, smoothing=0.5,
+                 pad=6.0, associate=True):
+        self.x0, self.y0 = float(bounds[0]) - pad, float(bounds[1]) - pad
+        self.cell = float(history_cell)
+        self.hit_cells: set[tuple[int, int]] = set()
+        self.dt, self.gap, self.gate, self.threshold = dt, gap, gate, speed_threshold
+        self.persistence, self.smoothing, self.associate = persistence, smoothing, associate
+        self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
+
+    def _cell(self, q):
+        return math.floor((q[0] - self.x0) / self.cell), math.floor((q[1] - self.y0) / self.cell)
+
+    def update(self, points, beams, n_beams, full_circle) -> TrackResult:
+        """Classify one scan and remember its hits."""
+        n = len(points)
+        cells = [self._cell(q) for q in points]
+        seen = np.array([any((a + da, b + db) in self.hit_cells for da in (-1, 0, 1) for db in (-1, 0, 1))
+                         for a, b in cells], dtype=bool)
+        self.hit_cells.update(cells)
+        labels, k = cluster_scan(points, beams, n_beams, self.gap, full_circle)
+        candidate = np.array([seen[labels == c].mean() < self.persistence for c in range(k)], dtype=bool)
+        cent = np.array([points[labels == c].mean(axis=0) for c in range(k)]).reshape(-1, 2)
+        vel, moving = np.zeros((k, 2)), np.zeros(k, bool)
+        if not self.associate:
+            moving = candidate.copy()
+        else:
+            for c in range(k):
+                if not len(self.prev_c) or not candidate[c]:
+                    continue
+                d = np.hypot(*(cent[c] - self.prev_c).T)
+                q = int(np.argmin(d))
+                if d[q] <= self.gate:
+                    raw = (cent[c] - self.prev_c[q]) / self.dt
+                    pv = self.prev_v[q]
+                    vel[c] = raw if not pv.any() else self.smoothing * raw + (1 - self.smoothing) * pv
+                    moving[c] = np.hypot(*vel[c]) > self.threshold
+        if self.associate and candidate.any():
+            self.prev_c, self.prev_v = cent, vel
+        else:
+            self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
+        return TrackResult(labels, cent, vel, moving, moving[labels], bool(n and seen.all()), bool(candidate.any()))
+
+
+# ----------------------------------------------------------------------------- memory
+class MemoryOracle:
+    """The static memory of docs/planner.md as dictionaries: per cell count, last step, sums."""
+
+    def __init__(self, bounds, cell, pad, recent=3):
+        xmin, ymin, xmax, ymax = (float(b) for b in bounds)
+        span = max(xmax - xmin, ymax - ymin) + 2 * pad
+        self.cell = max(float(cell), span / 2000.0)
+        self.x0, self.y0 = xmin - pad, ymin - pad
+        self.nx = int(np.ceil((xmax - xmin + 2 * pad) / self.cell)) + 1
+        self.ny = int(np.ceil((ymax - ymin + 2 * pad) / self.cell)) + 1
+        self.recent = recent
+        self.inv = 1.0 / self.cell  # the cell of x is int((x - x0) * inv), as a grid index is computed
+        self.cells: dict[int, list] = {}  # flat index -> [count, last, sum_x, sum_y]
+
+    def flat(self, p):
+        i = min(max(int((p[0] - self.x0) * self.inv), 0), self.nx - 1)
+        j = min(max(int((p[1] - self.y0) * self.inv), 0), self.ny - 1)
+        return i * self.ny + j
+
+    def add(self, points, step):
+        """One count per cell and step; a cell hit by several points adds the last of them."""
+        last_point = {self.flat(p): p for p in points}
+        for f, p in last_point.items():
+            c = self.cells.setdefault(f, [0, -(10**6), 0.0, 0.0])
+            c[0] += 1
+            c[1] = step
+            c[2] += p[0]
+            c[3] += p[1]
+
+    def query(self, center, radius, step):
+        """Mean points of the live cells (confirmed, or hit within ``recent`` steps) in the square, row-major."""
+        x, y = float(center[0]), float(center[1])
+        i0, j0 = divmod(self.flat((x - radius, y - radius)), self.ny)
+        i1, j1 = divmod(self.flat((x + radius, y + radius)), self.ny)
+        out, cells = [], []
+        for f in sorted(self.cells):
+            i, j = divmod(f, self.ny)
+            n, last, sx, sy = self.cells[f]
+            if i0 <= i <= i1 and j0 <= j <= j1 and n > 0 and (n >= 2 or last >= step - self.recent):
+                out.append((sx / n, sy / n))
+                cells.append(f)
+        return np.array(out).reshape(-1, 2), np.array(cells, dtype=np.intp)
+
+    def clear(self, cells):
+        for f in cells:
+            self.cells.pop(int(f), None)
+
+
+def carve_oracle(points, position, angles, ranges, max_range, margin, full_circle):
+    """True where both beams on either side of a point reach beyond it by ``margin`` (and it is in range)."""
+    out = []
+    nb = len(angles)
+    for q in points:
+        d = q - position
+        r = math.hypot(d[0], d[1])
+        bearing = math.atan2(d[1], d[0])
+        if full_circle:
+            k0 = min(int(((bearing - angles[0]) * nb / (2 * math.pi)) % nb), nb - 1)
+            k1 = (k0 + 1) % nb
+        else:
+            step = (angles[-1] - angles[0]) / (nb - 1)
+            k = int(((bearing - angles[0]) % (2 * math.pi)) / step)
+            if k >= nb - 1:
+                out.append(False)
+                continue
+            k0, k1 = k, k + 1
+        out.append(bool(ranges[k0] > r + margin and ranges[k1] > r + margin and r < max_range - margin))
+    return np.array(out, dtype=bool)
+
+
+# ----------------------------------------------------------------------------- Eq. 5
+def eq5_oracle(theta, p, goal, heading_ref, static, moving, moving_velocity, *, dt, step, r, margin,
+               alpha, cap, horizon, bounds=None, feasibility=True):
+    """Eq. 5 of one heading and whether it is feasible, from the definitions (no matrix tricks).
+
+    cost = α1·|p' − goal| + α2 / clamp(dist(p', obstacles) − r, 0.001, cap) + α3·|wrap(θ − θ_ref)|,
+    obstacles = the static points and the moving points one step ahead.
+    """
+    u = np.array([math.cos(theta), math.sin(theta)])
+    p1 = p + step * u
+    obstacles = np.concatenate((static, moving + moving_velocity * dt)) if len(moving) else static
+    if len(obstacles):
+        clear = min(max(np.hypot(*(obstacles - p1).T).min() - r, 1e-3), cap)
+    else:
+        clear = cap
+    turn = abs((theta - heading_ref + math.pi) % (2 * math.pi) - math.pi)
+    cost = alpha[0] * math.dist(p1, goal) + alpha[1] / clear + alpha[2] * turn
+    if not feasibility:
+        return cost, True
+    r_eff = r + margin
+    for q in static:  # the swept step p -> p' against each static point (closer still, if already inside)
+        rho = math.dist(q, p)
+        if rho >= step + r_eff:
+            continue
+        t = min(max(float((q - p) @ u) / step, 0.0), 1.0)
+        if math.dist(q, p + t * step * u) < min(r_eff, rho * (1 - 1e-9) ** 0.5):
+            return cost, False
+    for q, v in zip(moving, moving_velocity):  # relative motion over the horizon
+        rel, w = q - p, horizon * (step * u - v * dt)
+        t = min(max(float(rel @ w) / (float(w @ w) + 1e-12), 0.0), 1.0)
+        if math.dist(rel, t * w) < min(r_eff, math.hypot(*rel) * (1 - 1e-9) ** 0.5):
+            return cost, False
+    if bounds is not None:
+        xmin, ymin, xmax, ymax = bounds
+        if not (xmin + r_eff <= p1[0] <= xmax - r_eff and ymin + r_eff <= p1[1] <= ymax - r_eff):
+            return cost, False
+    return cost, True

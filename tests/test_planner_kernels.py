@@ -1,4 +1,4 @@
-"""The planner's compiled kernels against the readable oracles of tests/oracles_planner.py.
+"""The planner's compiled kernels against the readable oracles of tests/oracles.py.
 
 Hit points, the tracker, the static memory and carving (sensing.py), Eq. 5 with the feasibility
 test (cost.py, feasibility.py), and AVOA with a compiled objective against AVOA with a Python one.
@@ -13,11 +13,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from oracles_planner import MemoryOracle, TrackerOracle, carve_oracle, eq5_oracle
+from oracles import MemoryOracle, TrackerOracle, carve_oracle, eq5_oracle
 from vulturenav.optim import minimize
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import PENALTY, MetaheuristicPlanner
-from vulturenav.planners.metaheuristic.sensing import Percept, StaticMemory, Tracker, carve, hit_points
+from vulturenav.planners.metaheuristic.sensing import Percept, Sensing, StaticMemory, Tracker, carve, hit_points
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 from vulturenav.world import World
@@ -73,16 +73,48 @@ def test_tracker_kernel_matches_the_oracle(seed, nb, noise, full, gate, threshol
     kw = {"dt": 0.5, "gap": max(0.6, 4 * noise), "history_cell": max(0.15, 1.5 * noise), "gate": gate,
           "speed_threshold": threshold, "pad": 1.0, "associate": associate}
     oracle, tracker = TrackerOracle((-20, -20, 20, 20), **kw), Tracker((-20, -20, 20, 20), **kw)
+    last = None
     for t, (_, _, _, _, beams, pts) in enumerate(random_scans(seed, nb, 10, noise, 360.0 if full else 180.0)):
         if t % 5 == 4:  # an empty scan now and then
             beams, pts = beams[:0], pts[:0]
-        labels, cent, vel, moving, point_moving = oracle.update(pts, beams, nb, full)
-        got = tracker.update(pts, beams, nb, full)
-        np.testing.assert_array_equal(got.labels, labels, err_msg=f"step {t}")
-        np.testing.assert_allclose(got.centroids, cent, atol=1e-9)
-        np.testing.assert_allclose(got.velocity, vel, atol=1e-9)
-        np.testing.assert_array_equal(got.moving, moving)
-        np.testing.assert_array_equal(got.point_moving, point_moving)
+        if t % 5 == 2 and last is not None:  # the previous scan again, exactly: every point seen before
+            beams, pts = last
+        last = beams, pts
+        same_as_oracle(oracle.update(pts, beams, nb, full), tracker.update(pts, beams, nb, full), t)
+
+
+def same_as_oracle(want, got, t):
+    """The tracker's answer is the oracle's: the clusters when one may move, else only that nothing moves."""
+    np.testing.assert_array_equal(got.point_moving, want.point_moving, err_msg=f"step {t}")
+    if not want.any_candidate:  # every cluster persistent: the kernel stops early, without centroids
+        assert not got.moving.any()
+        return
+    np.testing.assert_array_equal(got.labels, want.labels, err_msg=f"step {t}")
+    np.testing.assert_allclose(got.centroids, want.centroids, atol=1e-9)
+    np.testing.assert_allclose(got.velocity, want.velocity, atol=1e-9)
+    np.testing.assert_array_equal(got.moving, want.moving)
+
+
+def test_tracker_early_exits_match_the_oracle():
+    """A static scan repeated exactly (every point seen), then with only persistent clusters, then a mover again."""
+    kw = {"dt": 0.5, "gap": 0.6, "history_cell": 0.15, "gate": 1.5, "speed_threshold": 0.25, "pad": 1.0}
+    oracle, tracker = TrackerOracle((-20, -20, 20, 20), **kw), Tracker((-20, -20, 20, 20), **kw)
+    wall = np.column_stack((np.full(20, 4.0), np.linspace(-2.0, 2.0, 20)))  # beams 0..19
+    post = np.column_stack((np.full(6, -3.0), np.linspace(1.0, 2.0, 6)))  # beams 100..105
+    beams = np.concatenate((np.arange(20), 100 + np.arange(6)))
+    both = np.concatenate((wall, post))
+    longer = np.concatenate((wall, [[4.0, 2.45]], post))  # one new point beyond the wall's end: 20/21 seen
+    disc = np.array([[0.0, -6.0], [0.2, -6.1], [0.4, -6.0]])
+    scans = [(both, beams), (both, beams), (longer, np.concatenate((np.arange(21), 100 + np.arange(6)))),
+             (np.concatenate((both, disc)), np.concatenate((beams, 150 + np.arange(3)))),
+             (np.concatenate((both, disc + [1.0, 0.0])), np.concatenate((beams, 150 + np.arange(3))))]
+    outcomes = []
+    for t, (pts, b) in enumerate(scans):
+        want = oracle.update(pts, b, 180, True)
+        same_as_oracle(want, tracker.update(pts, b, 180, True), t)
+        outcomes.append((want.all_seen, want.any_candidate, bool(want.point_moving.any())))
+    assert outcomes[1] == (True, False, False) and outcomes[2] == (False, False, False)  # ALL_SEEN, NO_CANDIDATE
+    assert outcomes[4] == (False, True, True)  # the disc moved 1 m in one step
 
 
 def test_tracker_tells_moving_bodies_and_joins_a_cluster_across_the_seam():
@@ -125,6 +157,43 @@ def test_memory_kernels_match_the_oracle(seed, cell, recent, n):
             cut = k[rng.random(len(k)) < 0.3]
             oracle.clear(cut)
             memory.clear(cut)
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**31), fov=st.sampled_from([360.0, 120.0]), noise=st.sampled_from([0.0, 0.05]))
+def test_the_planners_memory_path_matches_the_oracle(seed, fov, noise):
+    """Sensing._static_points with memory: query within reach -> carve -> clear the carved cells (via _carve_keep)."""
+    scen = load_scenario("paper-dynamic-obstacles").model_dump(mode="json", by_alias=True)
+    scen["sensor"] = {**scen["sensor"], "fov_deg": fov, "noise_std": noise}
+    task = World(load_scenario(scen), seed=0).task()
+    reach = 3.0
+    sensing = Sensing(task, 0.2, memory=True, tracking=True, keep_memory=True, reach=reach, horizon=2)
+    oracle = MemoryOracle(task.bounds, 0.2, pad=1.0)
+    max_range, margin, full = task.sensor.range, sensing.carve_margin, fov >= 360.0
+    centre = np.array([(task.bounds[0] + task.bounds[2]) / 2, (task.bounds[1] + task.bounds[3]) / 2])
+    for step, (p, angles, ranges, hit, _, pts) in enumerate(random_scans(seed, 90, 8, noise, fov)):
+        p, pts = p + centre, pts + centre  # the scan around the middle of the map
+        ranges = np.minimum(ranges * (max_range / 10.0), max_range)  # the sensor's range
+        obs = type("Obs", (), {"position": p, "step": step, "angles": angles, "ranges": ranges, "hit": hit})()
+        seen = pts[rng_keep(seed, step, len(pts))]
+        sensing.memory.add(seen, step)
+        oracle.add(seen, step)
+        static, rel, rho2 = sensing._static_points(obs, seen)
+        mem, cells = oracle.query(p, reach, step)
+        cut = carve_oracle(mem, p, angles, ranges, max_range, margin, full)
+        oracle.clear(cells[cut])
+        dist = np.hypot(*(mem - p).T).reshape(-1)
+        keep = ~cut & (dist < reach)
+        np.testing.assert_allclose(static, mem[keep].reshape(-1, 2), rtol=1e-12, err_msg=f"step {step}")
+        np.testing.assert_allclose(rel, (mem[keep] - p).reshape(-1, 2), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(rho2, dist[keep] ** 2, rtol=1e-9)
+        got, _ = sensing.memory.query(p, 1e3, step)  # the whole memory after the clear
+        np.testing.assert_allclose(got, oracle.query(p, 1e3, step)[0], rtol=1e-12)
+
+
+def rng_keep(seed: int, step: int, n: int) -> np.ndarray:
+    """Most of a scan's points (a random subset), as static."""
+    return np.random.default_rng([seed, step]).random(n) < 0.8
 
 
 @settings(max_examples=60, deadline=None)
@@ -202,6 +271,28 @@ def test_avoa_on_the_compiled_cost_equals_avoa_on_the_same_cost_as_a_python_call
     assert seen > 10
 
 
-def test_the_first_plan_never_includes_compilation():
-    ep = simulate("paper-map2", make_planner("avoa"), seed=0, max_steps=40)
-    assert ep.planner_ms.max() < 200.0  # compiling takes seconds; loading the cache happens in reset()
+def planner_dispatchers() -> dict[str, int]:
+    """Every numba dispatcher of the planner's and the optimizers' modules, with its number of compiled signatures."""
+    import sys
+
+    from numba.core.registry import CPUDispatcher
+
+    out = {}
+    for name, mod in list(sys.modules.items()):
+        if mod is not None and name.startswith(("vulturenav.planners", "vulturenav.optim")):
+            for attr, obj in vars(mod).items():
+                if isinstance(obj, CPUDispatcher):
+                    out[f"{name}.{attr}"] = len(obj.signatures)
+    return out
+
+
+@pytest.mark.parametrize("scene", ("paper-map2", "paper-dynamic-obstacles"))
+def test_no_kernel_compiles_during_an_episode_after_reset(scene):
+    """reset() loads or compiles every kernel plan() needs: no dispatcher gains a signature while planning."""
+    planner = make_planner("avoa")
+    planner.reset(World(load_scenario(scene), seed=0).task())
+    before = planner_dispatchers()
+    assert before, "no numba dispatcher found"
+    simulate(scene, planner, seed=0, max_steps=40)
+    after = planner_dispatchers()
+    assert {k: v for k, v in after.items() if v != before.get(k, 0)} == {}
