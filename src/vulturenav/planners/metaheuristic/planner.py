@@ -44,8 +44,6 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
 LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
 
 
-
-
 class MetaheuristicOptions(PlannerOptions):
     """Options of the metaheuristic planners (avoa, apso, pso, gwo, wdo, grid)."""
 
