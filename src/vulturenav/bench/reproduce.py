@@ -196,10 +196,11 @@ def verdict(by: dict, tests: list[dict], by_ablation: dict | None = None) -> lis
                 else "so does our full planner, on every seed (**agrees**)."))
     needs_escape = ablation.escape_dependence(by_ablation or {})
     if needs_escape:
-        rates = ", ".join(f"{fmt(by_ablation[('paper-' + m, 'avoa-no-escape')]['success_rate'], pct=True)} on {m}"
-                          for m in needs_escape)
+        rates = [f"{fmt(by_ablation[('paper-' + m, 'avoa-no-escape')]['success_rate'], pct=True)} on {m}"
+                 for m in needs_escape]
+        rates = rates[0] if len(rates) == 1 else ", ".join(rates[:-1]) + " and " + rates[-1]
         reach += (f" On {', '.join(needs_escape)} that depends on our escape layer: without it (`avoa-no-escape`, "
-                  f"ablation below) the planner reaches the target on {rates} of the seeds.")
+                  f"ablation below) the planner's success rate is {rates}.")
     out.append(reach)
     fw = [m.removeprefix("paper-") for m in MAPS if (by.get((m, "fuzzy-wdo")) or {}).get("success_rate") == 0]
     if fw:
