@@ -85,3 +85,24 @@ def test_ablation_claims_follow_from_the_numbers():
     assert "(fails on map3, map5); no single layer suffices" in text[2]  # paper+escape still collides on map5
     assert all("holds for the method as published" in t for t in text[3:])
     assert escape_dependence(by) == ["map3"]
+
+
+def test_straight_when_no_hit_optimises_on_any_hit_and_clear_reach_only_on_points_in_reach():
+    """A single post 4.7 m away: in the scan, but beyond reach (V·dt + r + margin + cap = 2.6 m)."""
+    from vulturenav.scenario import load_scenario
+    from vulturenav.world import World
+
+    scen = load_scenario({
+        "name": "far-post", "world": {"bounds": [-20, -20, 20, 20], "dt": 0.5, "max_steps": 5},
+        "robot": {"start": [0, 0], "radius": 0.5, "speed": 1.0},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 90}, "target": {"position": [15, 0], "tolerance": 0.5},
+        "obstacles": [{"type": "circle", "center": [4.0, 2.5], "radius": 0.2}]})
+    modes = {}
+    for name in ("avoa-paper", "avoa"):
+        world = World(scen, seed=0)
+        pl = make_planner(name)
+        pl.reset(world.task(), np.random.default_rng(0))
+        obs = world.observe()
+        assert obs.hit.any()
+        modes[name] = pl.plan(obs).info["mode"]
+    assert modes == {"avoa-paper": "optimize", "avoa": "straight"}
