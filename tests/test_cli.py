@@ -300,3 +300,14 @@ def test_animation_timing_is_bounded(tmp_path, args, needle):
 def test_sweep_sizes_are_bounded(args):
     res = run(*args)
     assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1, res.output
+
+
+@pytest.mark.parametrize("value, needle", [
+    ("{pop_size: 5}", "'pop_size' is set by the planner"),
+    ("{variant: bogus}", "variant must be"),
+    ("{alpha: .nan}", "alpha and beta must be"),
+    ("{bogus: 1}", "unknown option(s) bogus"),
+])
+def test_bad_optimizer_options_are_one_line_before_the_episode(value, needle):
+    res = run("run", "paper-map3", "--max-steps", "20", "--set", f"optimizer_options={value}")
+    assert_one_line_error(res, "optimizer_options", needle)

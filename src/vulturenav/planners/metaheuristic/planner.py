@@ -108,7 +108,8 @@ class MetaheuristicPlanner(Planner):
         self.turn_limit = lim if lim is not None and lim < math.pi else None  # search the reachable headings only
         self.method_name = o.optimizer or self.method
         self.minimizer = _resolve_optimizer(self.name, self.method_name)
-        self.optimizer_options = dict(o.optimizer_options)
+        self.optimizer_options = _checked_optimizer_options(self.name, self.method_name, o.optimizer_options,
+                                                            self.pop_size)
         warm_up()  # compile (or load) the kernels once the options are known good, never inside a timed plan()
         self.step_len = task.speed * task.dt
         self.r = task.robot_radius
@@ -272,6 +273,26 @@ def _has_numba_cache(kernel) -> bool:
         return True  # cannot tell: say nothing
     stem = Path(kernel.py_func.__code__.co_filename).stem
     return any(Path(where).glob(f"{stem}.{kernel.py_func.__name__}-*.nbi"))
+
+
+_PLANNER_SETS = ("pop_size", "iterations", "seed", "bounds", "method", "fun")  # the planner passes these itself
+
+
+def _checked_optimizer_options(planner: str, method: str, options: dict, pop_size: int) -> dict:
+    """``optimizer_options`` tried once on a toy problem: a bad key or value is a PlannerOptionError, not a crash mid-episode."""
+    from vulturenav import optim
+
+    clash = sorted(set(options) & set(_PLANNER_SETS))
+    if clash:
+        raise PlannerOptionError(f"planner '{planner}': option 'optimizer_options': '{clash[0]}' is set by the planner "
+                                 "(use the planner's own option, e.g. --set pop_size=20)")
+    try:
+        optim.minimize(lambda X: X[:, 0] * X[:, 0], [(-1.0, 1.0)], method, pop_size=pop_size, iterations=1, seed=0,
+                       **options)
+    except (TypeError, ValueError) as exc:
+        raise PlannerOptionError(f"planner '{planner}': option 'optimizer_options': "
+                                 f"{' '.join(str(exc).split())[:200]}") from None
+    return dict(options)
 
 
 def _resolve_optimizer(planner: str, method: str):
