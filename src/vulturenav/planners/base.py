@@ -110,3 +110,26 @@ def make_planner(name: str, options: Mapping[str, Any] | None = None) -> Planner
                                  f"(got {type(options).__name__})")
     return _REGISTRY[name](**dict(options or {}))
 
+
+
+WARM_UP_SCENARIO = {  # a wall beside the path, a crossing disc, the bounds a step away: every kernel runs
+    "name": "warm-up", "world": {"bounds": [-1, -1, 6, 4], "dt": 0.5, "max_steps": 12},
+    "robot": {"start": [0, 0], "radius": 0.5, "speed": 1.0},
+    "sensor": {"range": 3.0, "fov_deg": 360, "beams": 36},
+    "target": {"position": [5, 3], "tolerance": 0.5},
+    "obstacles": [{"type": "wall", "from": [2, -1], "to": [2, 1.5], "thickness": 0.2},
+                  {"type": "circle", "center": [4, 0], "radius": 0.3,
+                   "motion": {"type": "linear", "velocity": [0.0, 0.6], "bounce": True}}],
+}
+_WARMED: set[type] = set()
+
+
+def warm_up_once(cls: type[Planner]) -> None:
+    """Run one tiny episode of ``cls`` per process, so its numba kernels compile (or load) outside a timed plan()."""
+    if cls in _WARMED:
+        return
+    _WARMED.add(cls)
+    from vulturenav.scenario import Scenario
+    from vulturenav.sim import simulate
+
+    simulate(Scenario.model_validate(WARM_UP_SCENARIO), cls(), seed=0, record_infos=False)

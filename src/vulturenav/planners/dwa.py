@@ -27,7 +27,7 @@ from pydantic import Field
 
 from vulturenav.core import Command, Observation, Task
 from vulturenav.planners._scan import PointMemory, free_travel, kernels, obstacle_points, wrap
-from vulturenav.planners.base import Planner, PlannerOptions, register
+from vulturenav.planners.base import Planner, PlannerOptions, register, warm_up_once
 
 ARC_STEP = 0.2  # m between the samples of an arc in dist(v, w)
 
@@ -64,6 +64,7 @@ class DwaPlanner(Planner):
     def reset(self, task: Task, rng: np.random.Generator | None = None) -> None:
         """Start an episode at rest."""
         super().reset(task, rng)
+        warm_up_once(type(self))  # its scan kernels compiled before the first timed plan()
         o = self.options
         self.v_max = o.max_speed if o.max_speed is not None else task.speed
         self.v_max = min(self.v_max, task.speed)

@@ -33,7 +33,7 @@ from pydantic import Field
 
 from vulturenav.core import Command, Observation, Task
 from vulturenav.planners._scan import free_travel, obstacle_points, sector_distances, wrap
-from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions, register
+from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions, register, warm_up_once
 
 # ---------------------------------------------------------------------------------------------- the rule base
 DIST_TERMS = ("near", "medium", "far")
@@ -234,6 +234,7 @@ class FuzzyWdoPlanner(Planner):
     def reset(self, task: Task, rng: np.random.Generator | None = None) -> None:
         """Sample the output universe for this task's steering range."""
         super().reset(task, rng)
+        warm_up_once(type(self))  # its scan kernels compiled before the first timed plan()
         o = self.options
         rate = task.max_turn_rate if task.max_turn_rate is not None else math.radians(o.turn_rate_deg)
         s_max = min(math.radians(o.max_steer_deg), rate * task.dt)

@@ -39,7 +39,7 @@ from vulturenav.planners._scan import (
     virtual_scan,
     wrap,
 )
-from vulturenav.planners.base import Planner, PlannerOptions, register
+from vulturenav.planners.base import Planner, PlannerOptions, register, warm_up_once
 
 
 class TangentBugOptions(PlannerOptions):
@@ -66,6 +66,7 @@ class TangentBugPlanner(Planner):
     def reset(self, task: Task, rng: np.random.Generator | None = None) -> None:
         """Start an episode in motion-to-goal."""
         super().reset(task, rng)
+        warm_up_once(type(self))  # its scan kernels compiled before the first timed plan()
         self._scan = None  # (observation, virtual ranges, hit, beam unit vectors) of the last scan()
         self.mode = "motion_to_goal"
         self.h_best = math.inf
