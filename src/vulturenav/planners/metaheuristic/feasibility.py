@@ -103,20 +103,35 @@ _EMPTY2 = np.zeros((2, 0))
 
 def feasibility(enabled: bool, columns: np.ndarray, offsets: np.ndarray, dist_sq: np.ndarray,
                 moving: np.ndarray, moving_velocity: np.ndarray, position: np.ndarray, dt: float, step: float,
-                r_eff: float, horizon: int, bounds) -> Feasibility:
-    """This step's :class:`Feasibility` (``columns``: the cost's, near static points first)."""
+                r_eff: float, horizon: int, bounds, hits: np.ndarray = _EMPTY2.T) -> Feasibility:
+    """This step's :class:`Feasibility` (``columns``: the cost's, near static points first).
+
+    The swept step is tested against the near remembered points *and* against every hit point of this
+    scan (``hits``, world coordinates, as sensed): a remembered point is the mean of a cell's hits over
+    time and can lie up to a cell behind the surface the robot now faces (issue 12).
+    """
     x, y = float(position[0]), float(position[1])
     if not enabled:
         return Feasibility(False, _EMPTY2, _EMPTY, _EMPTY, _EMPTY, _EMPTY, _EMPTY, _EMPTY, 0.0, step, x, y,
                            False, 0.0, 0.0, 0.0, 0.0)
     r_eff2 = r_eff * r_eff
-    K = swept_thresholds(offsets, dist_sq, near_sq(step, r_eff), step, r_eff2)
+    nsq = near_sq(step, r_eff)
+    K = swept_thresholds(offsets, dist_sq, nsq, step, r_eff2)
+    near = np.ascontiguousarray(columns[:, :len(K)])
+    if len(hits):
+        h = hits - position
+        h2 = h[:, 0] * h[:, 0] + h[:, 1] * h[:, 1]
+        sel = h2 < nsq
+        if sel.any():
+            h, h2 = h[sel], h2[sel]
+            K = np.concatenate((K, swept_thresholds(h, h2, nsq, step, r_eff2)))
+            near = np.ascontiguousarray(np.hstack((near, (2.0 * step) * h.T)))
     rel = moving - position
     dx, dy = moving_velocity[:, 0] * dt, moving_velocity[:, 1] * dt
     contact = np.minimum(r_eff2, (rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]) * (1.0 - 1e-9))
     check = bounds is not None
     xmin, ymin, xmax, ymax = bounds if check else (0.0, 0.0, 0.0, 0.0)
-    return Feasibility(True, np.ascontiguousarray(columns[:, :len(K)]), K, np.ascontiguousarray(rel[:, 0]), np.ascontiguousarray(rel[:, 1]),
+    return Feasibility(True, near, K, np.ascontiguousarray(rel[:, 0]), np.ascontiguousarray(rel[:, 1]),
                        dx, dy, contact, float(horizon), step, x, y, check,
                        xmin + r_eff, ymin + r_eff, xmax - r_eff, ymax - r_eff)
 

@@ -159,11 +159,18 @@ class MetaheuristicPlanner(Planner):
                                    info={"mode": "gave_up", "path": self.escape.guidance.path})
                 goal, mode = sub, "escape"
         near_bounds = o.feasibility and feas.near_bounds(p, self.task.bounds, self.step_len, self.r_eff)
-        if not len(percept.static) and not len(percept.moving) and not near_bounds:
+        if not len(percept.static) and not len(percept.moving) and not near_bounds and not self._hit_near(p, percept):
             d = goal - p
             info = {"mode": "straight", "goal": goal, "escape": mode == "escape"} if o.record else None
             return Command(heading=math.atan2(d[1], d[0]), info=info)
         return self._optimize(obs, goal, percept, near_bounds, mode)  # 3. optimise, 4. command
+
+    def _hit_near(self, p: np.ndarray, percept: Percept) -> bool:
+        """With the feasibility layer: whether a hit of this scan could touch this step's swept disc."""
+        if not self.options.feasibility or not len(percept.hits):
+            return False
+        d = percept.hits - p
+        return bool((d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]).min() < feas.near_sq(self.step_len, self.r_eff))
 
     def _intercept(self, p: np.ndarray, target: np.ndarray) -> np.ndarray:
         """The predicted interception point of a target moving at its estimated velocity."""
@@ -208,7 +215,7 @@ class MetaheuristicPlanner(Planner):
             alpha2=alpha2, alpha3=o.alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - self.r))
         f = feas.feasibility(o.feasibility, B, percept.static_offsets, percept.static_dist_sq, percept.moving,
                              percept.moving_velocity, p, self.task.dt, s, self.r_eff, o.horizon,
-                             self.task.bounds if near_bounds else None)
+                             self.task.bounds if near_bounds else None, percept.hits)
         return PopulationCost(ctx, f, [] if o.record else None)
 
     def _optimize(self, obs, goal, percept: Percept, near_bounds: bool, mode: str) -> Command:

@@ -460,6 +460,7 @@ class Percept(NamedTuple):
     moving: np.ndarray  # (k, 2) moving points (sensed, or coasted out of view)
     moving_velocity: np.ndarray  # (k, 2) their estimated velocity (zero without tracking)
     seen_static: np.ndarray  # (j, 2) this scan's static points (the escape's blocking test)
+    hits: np.ndarray = np.zeros((0, 2))  # (n, 2) every hit point of this scan, as sensed (the swept-step test)
 
 
 _NONE = np.zeros((0, 2))
@@ -501,7 +502,7 @@ class Sensing:
             span = self.reach + np.hypot(mvel[:, 0], mvel[:, 1]) * self.task.dt * self.horizon
             keep = np.hypot(d[:, 0], d[:, 1]) < span
             mpts, mvel = mpts[keep], mvel[keep]
-        return Percept(static, rel, rho2, mpts, mvel, seen)
+        return Percept(static, rel, rho2, mpts, mvel, seen, pts)
 
     def _static_points(self, obs, seen: np.ndarray):
         """The static points within reach with their offsets and squared distances (memory carved first)."""
