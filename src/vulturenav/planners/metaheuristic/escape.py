@@ -281,6 +281,7 @@ class EscapeMode:
         self.planned_version = -1
         self.planned_step = -10**9
         self.escapes = 0
+        self.closed = False
 
     def reset(self, distance: float) -> None:
         """Start an episode."""
@@ -289,6 +290,7 @@ class EscapeMode:
         self.entered_at = np.inf
         self.planned_version, self.planned_step = -1, -10**9
         self.escapes = 0
+        self.closed = False  # the last plan found the target enclosed
 
     def update(self, distance: float, target_shift: float) -> None:
         """Feed the progress monitor; enter or leave escape."""
@@ -305,13 +307,20 @@ class EscapeMode:
             self.escapes += 1
 
     def goal(self, occupied_fn, version: int, step: int, position: np.ndarray, target: np.ndarray,
-             seen: np.ndarray):
+             seen: np.ndarray, dynamic: bool = False):
         """The sub-goal to aim at while escaping; None = the target is provably unreachable.
 
         Replans (D*-style) when there is no path yet, when the robot strayed from it, when newly
         ``seen`` points block its next stretch, or every ``replan_every`` steps if the map changed.
+        An enclosure may be made of moving obstacles' trails (a disc moving less than a cell per
+        step is classified static and remembered until carved), so the first closed plan does not
+        give up: the target is aimed at, the plan retried after ``replan_every`` steps (carving has
+        seen through the trails by then), and only a second closed plan gives up; never while
+        ``dynamic`` (moving obstacles sensed recently).
         """
         g = self.guidance
+        if g.path is None and self.planned_version >= 0 and step - self.planned_step < self.replan_every:
+            return target  # found closed: aim at the target until the retry
         need = (g.path is None or self.planned_version < 0
                 or g.distance_to_path(position) > 2 * self.lookahead
                 or (version != self.planned_version and step - self.planned_step >= self.replan_every)
@@ -320,6 +329,8 @@ class EscapeMode:
             ok = g.plan(occupied_fn(), position, target)
             self.planned_version, self.planned_step = version, step
             if not ok:
-                return None
+                closed_before, self.closed = self.closed, True
+                return None if closed_before and not dynamic else target
+            self.closed = False
         sub = g.subgoal(position, self.lookahead)
         return target if sub is None else sub

@@ -41,6 +41,7 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
     "default": (10, 10, (-math.pi, math.pi), "target"),
     "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
 }
+DYNAMIC_STEPS = 100  # no give-up within this many steps of sensing a moving point (escape.EscapeMode.goal)
 LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
 
 
@@ -120,6 +121,7 @@ class MetaheuristicPlanner(Planner):
         self.memory, self.tracker = self.sensing.memory, self.sensing.tracker
         self._build_escape(task)
         self._seen = np.zeros((0, 2))
+        self._moving_step = -10**9  # the last step in which a moving point was sensed
         self.prev_target = np.asarray(task.target, dtype=float).copy()
         self.target_vel = np.zeros(2)
 
@@ -143,6 +145,8 @@ class MetaheuristicPlanner(Planner):
         p = obs.position
         percept = self.sensing.sense(obs)  # 1. sense
         self._seen = percept.seen_static
+        if len(percept.moving):
+            self._moving_step = obs.step
         target = obs.target  # 2. decide
         shift = math.hypot(target[0] - self.prev_target[0], target[1] - self.prev_target[1])
         self.target_vel = 0.5 * self.target_vel + 0.5 * (target - self.prev_target) / self.task.dt
@@ -153,7 +157,8 @@ class MetaheuristicPlanner(Planner):
             self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift)
             if self.escape.active:
                 sub = self.escape.goal(lambda: self.memory.occupied(obs.step), self.memory.version,
-                                       obs.step, p, target, self._seen)
+                                       obs.step, p, target, self._seen,
+                                       dynamic=obs.step - self._moving_step <= DYNAMIC_STEPS)
                 if sub is None:
                     return Command(heading=obs.heading, speed=0.0, give_up=True,
                                    info={"mode": "gave_up", "path": self.escape.guidance.path})
