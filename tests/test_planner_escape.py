@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy import ndimage
 from scipy.sparse import csr_matrix
 from shapely.geometry import LineString, Point, Polygon
 
 from oracles import static_shapes
 from vulturenav.planners import make_planner
-from vulturenav.planners.metaheuristic.escape import MapGuidance, ProgressMonitor, _dilate, _disc, _grid_graph, _pool
+from vulturenav.planners.metaheuristic.escape import MapGuidance, ProgressMonitor, _grid_graph, _pool
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 
@@ -53,8 +52,6 @@ def test_grid_helpers_match_their_straightforward_definitions():
             padded = np.pad(occ, ((0, -nx % f), (0, -ny % f)))
             want = padded.reshape(padded.shape[0] // f, f, padded.shape[1] // f, f).any(axis=(1, 3))
             assert np.array_equal(_pool(occ, f), want)
-        for r in (1, 2, 3):
-            assert np.array_equal(_dilate(occ, _disc(r)), ndimage.binary_dilation(occ, structure=_disc(r)))
         free, idx = ~occ, np.arange(nx * ny).reshape(nx, ny)
         for diagonal in (False, True):
             rows, cols, wts = [], [], []  # every pair of free neighbours, once, as a COO list

@@ -174,8 +174,8 @@ def test_population_cost_matches_the_eq5_oracle(seed):
     for x, c in zip(X[:, 0], costs):
         theta = x + fun.context.search_origin
         ref, ok = eq5_oracle(theta, p, goal, ref_heading, static, moving, velocity, dt=planner.task.dt,
-                             step=planner.step_len, r=planner.r, margin=o.safety_margin,
-                             alpha=(o.alpha1, o.alpha2, o.alpha3), cap=o.clearance_cap, horizon=o.horizon,
+                             step=planner.step_len, r=planner.r, margin=planner.margin,
+                             alpha=(o.alpha1, o.alpha2, planner.alpha3), cap=o.clearance_cap, horizon=o.horizon,
                              bounds=planner.task.bounds if near_bounds else None, feasibility=feasible)
         assert (c >= PENALTY) == (not ok)
         assert c - (0 if ok else PENALTY) == pytest.approx(ref, rel=1e-9, abs=1e-9)

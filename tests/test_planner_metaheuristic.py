@@ -123,8 +123,8 @@ def test_population_cost_matches_eq5_and_the_swept_feasibility_oracle(seed):
     o = pl.options
     for x, c in zip(offsets[:, 0], costs):
         theta = x + fun.context.search_origin
-        ref, ok = _eq5_oracle(theta, p, task.target, 0.4, pts, 0.5, o.safety_margin,
-                              (o.alpha1, o.alpha2, o.alpha3), o.clearance_cap, 0.5)
+        ref, ok = _eq5_oracle(theta, p, task.target, 0.4, pts, 0.5, pl.margin,
+                              (o.alpha1, o.alpha2, pl.alpha3), o.clearance_cap, 0.5)
         assert (c >= PENALTY) == (not ok)
         assert c - (0 if ok else PENALTY) == pytest.approx(ref, rel=1e-9, abs=1e-9)
 

@@ -7,8 +7,13 @@ With the layer ``feasibility`` on, whatever the other options:
   farther than r + margin is not approached within r + margin; a nearer one is not approached at all);
 * **against the true obstacles (noise-free)**: the robot's swept disc never intersects a static obstacle
   whose surface any scan at or before that step has hit (shapely, on the scenario's true geometry);
-* **with noise (σ ≤ 0.02 m, a fifth of the margin)**: the same against the true obstacles, since a hit
-  lies within a few σ of the surface and the robot keeps the margin from it.
+* **with noise (σ ≤ 0.02 m)**: the same against the true obstacles, since a hit lies within a few σ
+  of the surface and the robot keeps the margin from it.
+
+The true-obstacle part needs a margin > 0: with ``safety_margin=0`` the robot keeps r from every hit
+point but may touch the surface between two beams' hits (hypothesis found that case), so margins of
+0.02 m, 0.1 m and the default (0.2·r) are drawn. Shrinking is skipped to keep the run bounded: a
+failure prints the drawn example as it is.
 
 Scenes: 3-5 m worlds with 12-40 cylinders of radius 0.05-0.15 m and a few short walls at random,
 robot r 0.2 m, v 0.5 m/s, dt 0.1 s, a 360° lidar; episodes are cut at 120 steps to keep the test
@@ -21,7 +26,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point
 
@@ -32,7 +37,7 @@ from vulturenav.scenario import scenario_from_dict
 from vulturenav.scenario import ScenarioError
 from vulturenav.sim import simulate
 
-RADIUS, MARGIN, STEPS = 0.2, 0.1, 120
+RADIUS, STEPS = 0.2, 120
 
 
 class Recorder(Planner):
@@ -85,6 +90,7 @@ OPTIONS = st.fixed_dictionaries({}, optional={
     "heading_term": st.sampled_from(["turn", "bearing"]), "alpha2": st.sampled_from([0.0, 0.1, 2.0, 10.0]),
     "alpha3": st.sampled_from([0.0, 0.06, 1.0]), "memory_cell": st.sampled_from([0.1, 0.2, 0.5]),
     "stall_steps": st.sampled_from([4, 16]), "escape_alpha2": st.sampled_from([0.0, 0.1]),
+    "safety_margin": st.sampled_from([0.02, 0.1]),  # 0: only the sensed points are kept clear (see the docstring)
     "optimizer": st.sampled_from(["avoa", "grid", "pso"]),
 })
 
@@ -98,7 +104,7 @@ def _scene(d):
 
 
 @pytest.mark.slow
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@settings(max_examples=25, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate], suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(scene=clutter(), options=OPTIONS, seed=st.integers(0, 2**16))
 def test_no_step_into_a_sensed_static_obstacle(scene, options, seed):
     """The feasibility layer's guarantee, checked on the executed trajectory (see the module docstring)."""
@@ -117,7 +123,7 @@ def test_no_step_into_a_sensed_static_obstacle(scene, options, seed):
         assert np.allclose(traj[k], p)
         path = LineString([p, p1]) if not np.allclose(p, p1) else Point(p)
         for h in hits:  # against the sensed points, exactly
-            need = min(RADIUS + MARGIN, math.dist(p, h))
+            need = min(RADIUS + rec.inner.margin, math.dist(p, h))
             assert path.distance(Point(h)) >= need - 1e-9, (step, p, p1, h)
         if len(hits):
             pts = [Point(h) for h in hits]

@@ -72,28 +72,6 @@ def _pool(occ: np.ndarray, f: int) -> np.ndarray:
     return out
 
 
-def _disc(radius_cells: int) -> np.ndarray:
-    """A disc-shaped structuring element."""
-    r = int(radius_cells)
-    x, y = np.mgrid[-r:r + 1, -r:r + 1]
-    return x * x + y * y <= r * r + r
-
-
-def _dilate(occ: np.ndarray, structure: np.ndarray) -> np.ndarray:
-    """Binary dilation by a symmetric, odd-sized structuring element, empty outside the grid.
-
-    The same cells as ``ndimage.binary_dilation(occ, structure)``, as an OR of shifted copies.
-    """
-    r, s = structure.shape[0] // 2, structure.shape[1] // 2
-    nx, ny = occ.shape
-    padded = np.zeros((nx + 2 * r, ny + 2 * s), dtype=bool)
-    padded[r:r + nx, s:s + ny] = occ
-    out = np.zeros_like(occ)
-    for dx, dy in zip(*np.nonzero(structure)):
-        out |= padded[dx:dx + nx, dy:dy + ny]
-    return out
-
-
 @lru_cache(maxsize=4)
 def _grid_edges(nx: int, ny: int, diagonal: bool) -> tuple[np.ndarray, np.ndarray]:
     """Column and weight of every possible edge of an (nx, ny) grid, flat as (cell, edge) (cached).
@@ -137,8 +115,11 @@ def _grid_graph(free: np.ndarray, diagonal: bool) -> csr_matrix:
 class MapGuidance:
     """Shortest paths on the remembered map under the free-space assumption."""
 
-    def __init__(self, bounds, memory_cell: float, origin: tuple[float, float], cell: float, radius: float):
+    def __init__(self, bounds, memory_cell: float, origin: tuple[float, float], cell: float, radius: float,
+                 margin: float = 0.0):
         self.factor = max(1, round(cell / memory_cell))
+        self.margin = float(margin)
+        self.closed_cells: set[tuple[int, int]] = set()  # memory cells of passages the robot failed to pass
         self.memory_cell = float(memory_cell)
         self.cell = self.factor * memory_cell
         self.x0, self.y0 = origin
@@ -214,13 +195,26 @@ class MapGuidance:
         return np.column_stack((self.x0 + (ci + 0.5) * cell, self.y0 + (cj + 0.5) * cell))
 
     def plan(self, occupied: np.ndarray, position: np.ndarray, goal: np.ndarray) -> bool:
-        """Plan from ``position`` to ``goal`` on the memory's occupancy; False = provably unreachable."""
-        occ = _pool(occupied, self.factor)
-        start, gcell = self._cell_of(position, occ.shape, self.cell), self._cell_of(goal, occ.shape, self.cell)
-        for inflation in (self.radius, 0.5 * self.radius):
-            k = int(np.ceil(inflation / self.cell))
-            blocked = _dilate(occ, _disc(k)) if k > 0 else occ.copy()
-            blocked |= ~self._inside(occ.shape, inflation, self.cell)
+        """Plan from ``position`` to ``goal`` on the memory's occupancy; False = provably unreachable.
+
+        A plan cell is blocked when a memory cell in it lies closer than the inflation to a remembered
+        cell (centre to centre, Euclidean distance transform), or to a passage the robot failed to
+        pass (``closed_cells``); inflations r + margin (what the local feasibility test keeps), r, r/2.
+        """
+        occ_m = occupied
+        if self.closed_cells:
+            occ_m = occupied.copy()
+            for i, j in self.closed_cells:
+                occ_m[min(i, occ_m.shape[0] - 1), min(j, occ_m.shape[1] - 1)] = True
+        clearance = ndimage.distance_transform_edt(~occ_m) * self.memory_cell if occ_m.any() else None
+        shape = _pool(occupied, self.factor).shape
+        start, gcell = self._cell_of(position, shape, self.cell), self._cell_of(goal, shape, self.cell)
+        for inflation in (self.radius + self.margin, self.radius, 0.5 * self.radius):
+            if clearance is None:
+                blocked = np.zeros(shape, dtype=bool)
+            else:
+                blocked = _pool(clearance < inflation, self.factor)
+            blocked |= ~self._inside(shape, inflation, self.cell)
             path = self._search(blocked, start, gcell, diagonal=True, cell=self.cell)
             if path is not None:
                 self.path, self.inflation_used = path, inflation
@@ -262,6 +256,24 @@ class MapGuidance:
         d2 += dy
         return bool(d2.min() < tol * tol)
 
+    def close_ahead(self, position: np.ndarray) -> None:
+        """Close the passage just ahead on the path (one radius along it) for later plans: the robot could not enter it.
+
+        Every memory cell within half a radius of that path point is closed (``closed_cells``).
+        """
+        if self.path is None or len(self.path) < 2:
+            return
+        i, _ = self._nearest(position)
+        px, py, seg = self._path_geometry()
+        k = min(i + int(np.cumsum(seg[i:]).searchsorted(self.radius)) + 1, len(px) - 1)
+        c, h = self.memory_cell, 0.5 * self.radius
+        n = int(np.ceil(h / c))
+        ci, cj = int((px[k] - self.x0) / c), int((py[k] - self.y0) / c)
+        for di in range(-n, n + 1):
+            for dj in range(-n, n + 1):
+                if (di * c) ** 2 + (dj * c) ** 2 <= h * h:
+                    self.closed_cells.add((max(ci + di, 0), max(cj + dj, 0)))
+
     def distance_to_path(self, position: np.ndarray) -> float:
         """Distance from ``position`` to the current path (inf without a path)."""
         if self.path is None or not len(self.path):
@@ -282,6 +294,7 @@ class EscapeMode:
         self.planned_step = -10**9
         self.escapes = 0
         self.closed = False
+        self._along = (None, 0)
 
     def reset(self, distance: float) -> None:
         """Start an episode."""
@@ -291,6 +304,8 @@ class EscapeMode:
         self.planned_version, self.planned_step = -1, -10**9
         self.escapes = 0
         self.closed = False  # the last plan found the target enclosed
+        self._along = (None, 0)  # (anchor position, steps within min_gain of it)
+        self.guidance.closed_cells.clear()
 
     def update(self, distance: float, target_shift: float) -> None:
         """Feed the progress monitor; enter or leave escape."""
@@ -332,5 +347,22 @@ class EscapeMode:
                 closed_before, self.closed = self.closed, True
                 return None if closed_before and not dynamic else target
             self.closed = False
+        if g.path is not None and self._stuck(position):
+            g.close_ahead(position)  # the local test does not let the robot through here
+            if not g.plan(occupied_fn(), position, target):
+                return None if not dynamic else target
+            self.planned_version, self.planned_step = version, step
         sub = g.subgoal(position, self.lookahead)
         return target if sub is None else sub
+
+    def _stuck(self, position: np.ndarray) -> bool:
+        """Whether the robot stayed within ``min_gain`` of one place for 2 x the monitor's window (then restarts)."""
+        anchor, since = self._along
+        if anchor is None or np.hypot(*(position - anchor)) > self.monitor.min_gain:
+            self._along = (position.copy(), 0)
+            return False
+        self._along = (anchor, since + 1)
+        if since + 1 >= 2 * self.monitor.window:
+            self._along = (None, 0)
+            return True
+        return False

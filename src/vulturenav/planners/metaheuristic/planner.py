@@ -59,10 +59,10 @@ class MetaheuristicOptions(PlannerOptions):
     search_frame: Literal["target", "world"] | None = Field(None, description="variable = offset from the goal bearing, or the world heading (None = preset)")
     alpha1: float = Field(1.0, ge=0, description="Eq. 5 weight of dRG (distance to the goal)")
     alpha2: float = Field(2.0, ge=0, description="Eq. 5 weight of 1/dRO (inverse clearance)")
-    alpha3: float = Field(0.06, ge=0, description="Eq. 5 weight of the heading term")
+    alpha3: float | None = Field(None, ge=0, description="Eq. 5 weight of the heading term (None = 0.12 x V·dt: 0.06 for a 0.5 m step; must stay below α1·V·dt or the robot orbits the goal)")
     heading_term: Literal["turn", "bearing"] = Field("turn", description="α3 term: |θ - current heading| or |θ - goal bearing| (Eq. 6)")
     clearance_cap: float = Field(1.5, gt=0, description="dRO saturates here (m): farther points do not matter")
-    safety_margin: float = Field(0.1, ge=0, description="clearance (m) kept beyond the robot's radius in the feasibility test")
+    safety_margin: float | None = Field(None, ge=0, description="clearance (m) kept beyond the robot's radius in the feasibility test (None = 0.2 x radius)")
     horizon: int = Field(2, ge=1, description="steps over which moving obstacles are checked for contact")
     memory: bool = Field(True, description="layer: remember static points (grid with carving); off = the current scan's points only")
     feasibility: bool = Field(True, description="layer: swept-step, bounds and moving-contact filter with the fallback fan and stop/turn")
@@ -72,11 +72,11 @@ class MetaheuristicOptions(PlannerOptions):
     stall_steps: int = Field(16, ge=1, description="steps without progress that count as trapped")
     stall_gain: float = Field(0.25, ge=0, description="progress (m) that resets the stall counter")
     leave_gain: float = Field(0.5, ge=0, description="leave escape when this much closer (m) than when trapped")
-    escape_alpha2: float = Field(0.1, ge=0, description="α2 while escaping: the path leads, feasibility keeps the robot safe (narrow doors)")
+    escape_alpha2: float | None = Field(None, ge=0, description="α2 while escaping (None = 2·α1·radius·margin: 0.1 for r 0.5 m; the path leads, feasibility keeps the robot safe)")
     lookahead: float = Field(2.0, gt=0, description="distance (m) of the escape sub-goal along the path")
     replan_every: int = Field(20, ge=1, description="while escaping, replan at least this often (steps) when the map changed")
-    plan_cell: float = Field(0.4, gt=0, description="cell (m) of the escape's path grid")
-    memory_cell: float = Field(0.2, gt=0, description="cell (m) of the static-point memory")
+    plan_cell: float | None = Field(None, gt=0, description="cell (m) of the escape's path grid (None = min(0.4, radius))")
+    memory_cell: float | None = Field(None, gt=0, description="cell (m) of the static-point memory (None = min(0.2, radius / 2))")
     record: bool = Field(True, description="put the evaluated candidates and costs in Command.info")
 
 
@@ -114,9 +114,15 @@ class MetaheuristicPlanner(Planner):
         warm_up()  # compile (or load) the kernels once the options are known good, never inside a timed plan()
         self.step_len = task.speed * task.dt
         self.r = task.robot_radius
-        self.r_eff = task.robot_radius + o.safety_margin
+        r = task.robot_radius
+        self.margin = 0.2 * r if o.safety_margin is None else o.safety_margin
+        self.memory_cell = min(0.2, 0.5 * r) if o.memory_cell is None else o.memory_cell
+        self.plan_cell = min(0.4, r) if o.plan_cell is None else o.plan_cell
+        self.r_eff = task.robot_radius + self.margin
+        self.alpha3 = 0.12 * task.speed * task.dt if o.alpha3 is None else o.alpha3
+        self.escape_alpha2 = 2.0 * o.alpha1 * r * self.margin if o.escape_alpha2 is None else o.escape_alpha2
         self.reach = self.step_len + self.r_eff + o.clearance_cap  # points beyond cannot change the cost
-        self.sensing = Sensing(task, o.memory_cell, memory=o.memory, tracking=o.tracking,
+        self.sensing = Sensing(task, self.memory_cell, memory=o.memory, tracking=o.tracking,
                                keep_memory=o.memory or o.escape == "map", reach=self.reach, horizon=o.horizon)
         self.memory, self.tracker = self.sensing.memory, self.sensing.tracker
         self._build_escape(task)
@@ -131,7 +137,7 @@ class MetaheuristicPlanner(Planner):
         self.escape = None
         if o.escape == "map":
             guidance = MapGuidance(task.bounds, self.memory.cell, (self.memory.x0, self.memory.y0),
-                                   o.plan_cell, task.robot_radius)
+                                   self.plan_cell, task.robot_radius, self.margin)
             monitor = ProgressMonitor(o.stall_steps, o.stall_gain)
             self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every)
             self.escape.reset(float(np.hypot(*(task.target - task.start))))
@@ -211,13 +217,13 @@ class MetaheuristicPlanner(Planner):
                        percept.moving_velocity, p, g, self.task.dt, s, a1sq)
         gb = math.atan2(g[1], g[0])
         cap_sq = (self.r + o.clearance_cap) ** 2
-        alpha2 = o.escape_alpha2 if escaping else o.alpha2
+        alpha2 = self.escape_alpha2 if escaping else o.alpha2
         ctx = Eq5Context(
             columns=B, columns_sq=R, n_obstacles=len(R) - 1,
             search_origin=obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0),
             heading_ref=(obs.heading if o.heading_term == "turn" else gb) - math.pi,
             robot_radius=self.r, clearance_floor_sq=(self.r + 1e-3) ** 2, clearance_cap_sq=cap_sq,
-            alpha2=alpha2, alpha3=o.alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - self.r))
+            alpha2=alpha2, alpha3=self.alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - self.r))
         f = feas.feasibility(o.feasibility, B, percept.static_offsets, percept.static_dist_sq, percept.moving,
                              percept.moving_velocity, p, self.task.dt, s, self.r_eff, o.horizon,
                              self.task.bounds if near_bounds else None, percept.hits)
