@@ -127,6 +127,7 @@ class MapGuidance:
         self.bounds = tuple(float(b) for b in bounds)
         self.path: np.ndarray | None = None
         self.inflation_used: float | None = None
+        self._clearance = None  # (clearance field at the memory's cells, the clearance a sub-goal's sight line needs)
         self._geom = None  # (path, x, y, segment lengths) of the path they were computed for
         self._near = None  # (path, x, y, nearest index, its distance) of the last position asked about
         self._ahead = None  # (path, nearest index, lookahead, sub-goal index) of the last sub-goal
@@ -218,6 +219,7 @@ class MapGuidance:
             path = self._search(blocked, start, gcell, diagonal=True, cell=self.cell)
             if path is not None:
                 self.path, self.inflation_used = path, inflation
+                self._clearance = None if clearance is None else (clearance, min(inflation, self.radius))
                 return True
         # strict grid, at the memory's own resolution: only cells holding a remembered point are
         # blocked and moves are 4-connected, so no wall seen as a chain of points can be crossed,
@@ -227,10 +229,19 @@ class MapGuidance:
         path = self._search(blocked, self._cell_of(position, occupied.shape, c),
                             self._cell_of(goal, occupied.shape, c), diagonal=False, cell=c)
         self.path, self.inflation_used = path, (0.0 if path is not None else None)
+        self._clearance = None
         return path is not None
 
+    def length_left(self, position: np.ndarray) -> float:
+        """Length of the current path from its point nearest to ``position`` to its end."""
+        if self.path is None or not len(self.path):
+            return np.inf
+        i, d = self._nearest(position)
+        return float(self._path_geometry()[2][i:].sum()) + d
+
     def subgoal(self, position: np.ndarray, lookahead: float) -> np.ndarray | None:
-        """The point of the current path ``lookahead`` ahead of its point nearest to ``position``."""
+        """The farthest point of the current path within ``lookahead`` ahead of its point nearest to
+        ``position`` that the robot sees in a straight line with the plan's clearance (pure pursuit)."""
         if self.path is None or not len(self.path):
             return None
         i, _ = self._nearest(position)
@@ -238,8 +249,23 @@ class MapGuidance:
         if c is None or c[0] is not self.path or c[1] != i or c[2] != lookahead:
             seg = self._path_geometry()[2][i:]
             ahead = int(np.cumsum(seg).searchsorted(lookahead))
-            c = self._ahead = (self.path, i, lookahead, min(i + ahead + 1, len(self.path) - 1))
+            k = min(i + ahead + 1, len(self.path) - 1)
+            while k > i + 1 and not self._in_sight(position, self.path[k]):
+                k -= 1
+            c = self._ahead = (self.path, i, lookahead, k)
         return self.path[c[3]]
+
+    def _in_sight(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether the segment a -> b keeps the plan's inflation from the remembered cells (sampled per memory cell)."""
+        f = self._clearance
+        if f is None:
+            return True
+        field, need = f
+        n = int(np.hypot(*(b - a)) / self.memory_cell) + 2
+        t = np.linspace(0.0, 1.0, n)
+        i = np.clip(((a[0] + t * (b[0] - a[0]) - self.x0) / self.memory_cell).astype(int), 0, field.shape[0] - 1)
+        j = np.clip(((a[1] + t * (b[1] - a[1]) - self.y0) / self.memory_cell).astype(int), 0, field.shape[1] - 1)
+        return bool(field[i, j].min() >= need)
 
     def blocked(self, points: np.ndarray, position: np.ndarray, ahead: float) -> bool:
         """True when a point lies on the next ``ahead`` metres of the path (closer than its inflation)."""
@@ -294,7 +320,7 @@ class EscapeMode:
         self.planned_step = -10**9
         self.escapes = 0
         self.closed = False
-        self._along = (None, 0)
+        self._along = (np.inf, 0)
 
     def reset(self, distance: float) -> None:
         """Start an episode."""
@@ -304,7 +330,7 @@ class EscapeMode:
         self.planned_version, self.planned_step = -1, -10**9
         self.escapes = 0
         self.closed = False  # the last plan found the target enclosed
-        self._along = (None, 0)  # (anchor position, steps within min_gain of it)
+        self._along = (np.inf, 0)  # (least length left along the path (m), steps since)
         self.guidance.closed_cells.clear()
 
     def update(self, distance: float, target_shift: float) -> None:
@@ -356,13 +382,14 @@ class EscapeMode:
         return target if sub is None else sub
 
     def _stuck(self, position: np.ndarray) -> bool:
-        """Whether the robot stayed within ``min_gain`` of one place for 2 x the monitor's window (then restarts)."""
-        anchor, since = self._along
-        if anchor is None or np.hypot(*(position - anchor)) > self.monitor.min_gain:
-            self._along = (position.copy(), 0)
+        """Whether the length left along the path did not shrink by ``min_gain`` for 2 x the monitor's window."""
+        left = self.guidance.length_left(position)
+        best, since = self._along
+        if left < best - self.monitor.min_gain:
+            self._along = (left, 0)
             return False
-        self._along = (anchor, since + 1)
+        self._along = (best, since + 1)
         if since + 1 >= 2 * self.monitor.window:
-            self._along = (None, 0)
+            self._along = (np.inf, 0)
             return True
         return False
