@@ -219,7 +219,7 @@ class MapGuidance:
             path = self._search(blocked, start, gcell, diagonal=True, cell=self.cell)
             if path is not None:
                 self.path, self.inflation_used = path, inflation
-                self._clearance = None if clearance is None else (clearance, min(inflation, self.radius))
+                self._clearance = None if clearance is None else (clearance, inflation)
                 return True
         # strict grid, at the memory's own resolution: only cells holding a remembered point are
         # blocked and moves are 4-connected, so no wall seen as a chain of points can be crossed,
@@ -250,12 +250,12 @@ class MapGuidance:
             seg = self._path_geometry()[2][i:]
             ahead = int(np.cumsum(seg).searchsorted(lookahead))
             k = min(i + ahead + 1, len(self.path) - 1)
-            while k > i + 1 and not self._in_sight(position, self.path[k]):
+            while k > i + 1 and not self.in_sight(position, self.path[k]):
                 k -= 1
             c = self._ahead = (self.path, i, lookahead, k)
         return self.path[c[3]]
 
-    def _in_sight(self, a: np.ndarray, b: np.ndarray) -> bool:
+    def in_sight(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the segment a -> b keeps the plan's inflation from the remembered cells (sampled per memory cell)."""
         f = self._clearance
         if f is None:
@@ -311,9 +311,10 @@ class EscapeMode:
     """The state machine: normal → (stalled) escape → (closer than when trapped) normal, or give up."""
 
     def __init__(self, guidance: MapGuidance, monitor: ProgressMonitor, leave_gain: float,
-                 lookahead: float, replan_every: int):
+                 lookahead: float, replan_every: int, leave: str = "gain"):
         self.guidance, self.monitor = guidance, monitor
         self.leave_gain, self.lookahead, self.replan_every = float(leave_gain), float(lookahead), int(replan_every)
+        self.leave = leave
         self.active = False
         self.entered_at = np.inf
         self.planned_version = -1
@@ -333,12 +334,20 @@ class EscapeMode:
         self._along = (np.inf, 0)  # (least length left along the path (m), steps since)
         self.guidance.closed_cells.clear()
 
-    def update(self, distance: float, target_shift: float) -> None:
-        """Feed the progress monitor; enter or leave escape."""
+    def update(self, distance: float, target_shift: float, position: np.ndarray | None = None,
+               target: np.ndarray | None = None) -> None:
+        """Feed the progress monitor; enter or leave escape.
+
+        ``leave``: ``never`` (follow the map path to the target: leaving in front of the next thicket
+        only traps the robot again), ``sight`` (the Bug-style gain and the target in straight sight
+        on the map with the plan's clearance) or ``gain`` (the Bug-style gain alone).
+        """
         stalled = self.monitor.update(distance, target_shift)
         if self.active:
             self.entered_at += target_shift
-            if distance < self.entered_at - self.leave_gain:
+            sight = (self.leave == "gain" or position is None or self.guidance.path is None
+                     or self.guidance.in_sight(position, target))
+            if self.leave != "never" and distance < self.entered_at - self.leave_gain and sight:
                 self.active = False
                 self.monitor.reset(distance)
         elif stalled:

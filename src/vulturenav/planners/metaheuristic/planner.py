@@ -71,7 +71,8 @@ class MetaheuristicOptions(PlannerOptions):
     escape: Literal["map", "none"] = Field("map", description="layer: local-minimum escape: 'map' (free-space-assumption path) or 'none'")
     stall_steps: int = Field(16, ge=1, description="steps without progress that count as trapped")
     stall_gain: float = Field(0.25, ge=0, description="progress (m) that resets the stall counter")
-    leave_gain: float = Field(0.5, ge=0, description="leave escape when this much closer (m) than when trapped")
+    leave: Literal["never", "sight", "gain"] = Field("never", description="leave escape: never (follow the map path to the target), sight (gain and the target in straight sight on the map), gain (Bug-style gain alone)")
+    leave_gain: float = Field(0.5, ge=0, description="with leave=sight/gain: leave escape when this much closer (m) than when trapped")
     escape_alpha2: float | None = Field(None, ge=0, description="α2 while escaping (None = 2·α1·radius·margin: 0.1 for r 0.5 m; the path leads, feasibility keeps the robot safe)")
     lookahead: float = Field(2.0, gt=0, description="distance (m) of the escape sub-goal along the path")
     replan_every: int = Field(20, ge=1, description="while escaping, replan at least this often (steps) when the map changed")
@@ -139,7 +140,8 @@ class MetaheuristicPlanner(Planner):
             guidance = MapGuidance(task.bounds, self.memory.cell, (self.memory.x0, self.memory.y0),
                                    self.plan_cell, task.robot_radius, self.margin)
             monitor = ProgressMonitor(o.stall_steps, o.stall_gain)
-            self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every)
+            self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every,
+                                     leave=o.leave)
             self.escape.reset(float(np.hypot(*(task.target - task.start))))
 
     # ------------------------------------------------------------------ one step
@@ -160,7 +162,7 @@ class MetaheuristicPlanner(Planner):
         goal = self._intercept(p, target) if o.intercept else target
         mode = "optimize"
         if self.escape is not None:
-            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift)
+            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target)
             if self.escape.active:
                 sub = self.escape.goal(lambda: self.memory.occupied(obs.step), self.memory.version,
                                        obs.step, p, target, self._seen,
