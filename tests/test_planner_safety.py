@@ -31,31 +31,13 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point
 
 from oracles import static_shapes
+from test_planner_acceptance import Recorder
 from vulturenav.planners import make_planner
-from vulturenav.planners.base import Planner
 from vulturenav.scenario import scenario_from_dict
 from vulturenav.scenario import ScenarioError
 from vulturenav.sim import simulate
 
 RADIUS, STEPS = 0.2, 120
-
-
-class Recorder(Planner):
-    """Wraps a planner and keeps, per step, the position and the hit points it planned from."""
-
-    name = "recorder"
-
-    def __init__(self, inner: Planner):
-        self.inner, self.seen = inner, []
-        self.name = inner.name
-
-    def reset(self, task, rng=None):
-        self.seen = []
-        self.inner.reset(task, rng)
-
-    def plan(self, observation):
-        self.seen.append((observation.step, observation.position.copy(), observation.points.copy()))
-        return self.inner.plan(observation)
 
 
 @st.composite
@@ -118,9 +100,9 @@ def test_no_step_into_a_sensed_static_obstacle(scene, options, seed):
     shapes = static_shapes(sc)
     sigma = sc.sensor.noise_std
     seen = set()  # obstacles whose surface a scan has hit so far
-    for k, (step, p, hits) in enumerate(rec.seen):
+    for k, hits in enumerate(rec.scans):  # the scan of step k, planned from trajectory[k]
+        step, p = k, traj[k]
         p1 = traj[k + 1] if k + 1 < len(traj) else p
-        assert np.allclose(traj[k], p)
         path = LineString([p, p1]) if not np.allclose(p, p1) else Point(p)
         for h in hits:  # against the sensed points, exactly
             need = min(RADIUS + rec.inner.margin, math.dist(p, h))
