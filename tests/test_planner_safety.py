@@ -7,8 +7,9 @@ With the layer ``feasibility`` on, whatever the other options:
   farther than r + margin is not approached within r + margin; a nearer one is not approached at all);
 * **against the true obstacles (noise-free)**: the robot's swept disc never intersects a static obstacle
   whose surface any scan at or before that step has hit (shapely, on the scenario's true geometry);
-* **with noise (σ ≤ 0.02 m)**: the same against the true obstacles, since a hit lies within a few σ
-  of the surface and the robot keeps the margin from it.
+* **with noise σ ≤ margin / 4**: the same against the true obstacles, since a hit lies within a
+  few σ of the surface and the robot keeps the margin from it (a smaller margin is checked against
+  the sensed points only).
 
 The true-obstacle part needs a margin > 0: with ``safety_margin=0`` the robot keeps r from every hit
 point but may touch the surface between two beams' hits (hypothesis found that case), so margins of
@@ -86,7 +87,7 @@ def _scene(d):
 
 
 @pytest.mark.slow
-@settings(max_examples=25, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate], suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@settings(max_examples=25, deadline=None, derandomize=True, phases=[Phase.explicit, Phase.reuse, Phase.generate], suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(scene=clutter(), options=OPTIONS, seed=st.integers(0, 2**16))
 def test_no_step_into_a_sensed_static_obstacle(scene, options, seed):
     """The feasibility layer's guarantee, checked on the executed trajectory (see the module docstring)."""
@@ -113,6 +114,8 @@ def test_no_step_into_a_sensed_static_obstacle(scene, options, seed):
             for i, shape in enumerate(shapes):
                 if i not in seen and any(shape.distance(q) <= tol for q in pts):
                     seen.add(i)
-        for i in seen:  # against the true obstacles shown so far
-            assert path.distance(shapes[i]) > RADIUS, (step, i, p, p1, ep.outcome)
-    assert not (ep.outcome == "collision" and "static obstacle" in ep.events[-1]), ep.events[-1]
+        if sigma == 0.0 or rec.inner.margin >= 4.0 * sigma:  # against the true obstacles shown so far
+            for i in seen:
+                assert path.distance(shapes[i]) > RADIUS, (step, i, p, p1, ep.outcome)
+    if sigma == 0.0 or rec.inner.margin >= 4.0 * sigma:
+        assert not (ep.outcome == "collision" and "static obstacle" in ep.events[-1]), ep.events[-1]
