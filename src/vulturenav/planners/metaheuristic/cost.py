@@ -87,20 +87,25 @@ def columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s):
 
 
 def eq5_context(options, percept, position: np.ndarray, goal: np.ndarray, heading: float, search_origin: float,
-                step_len: float, dt: float, robot_radius: float, escaping: bool = False) -> Eq5Context:
-    """One step's :class:`Eq5Context` from the planner's options (α's, clearance_cap, heading_term) and the percept."""
+                step_len: float, dt: float, robot_radius: float, escaping: bool = False, *, margin: float,
+                alpha3: float, escape_alpha2: float) -> Eq5Context:
+    """One step's :class:`Eq5Context` from the planner's options and resolved weights, and the percept.
+
+    ``margin``, ``alpha3`` and ``escape_alpha2`` are the planner's resolved values (its options may leave
+    them to scale-aware defaults, docs/planner.md); α1, α2, clearance_cap and heading_term come from ``options``.
+    """
     o, r = options, robot_radius
     g = np.asarray(goal, dtype=float) - position
-    near_sq = near_sq_of(step_len, r + o.safety_margin) if o.feasibility else 0.0  # feasibility's points first
+    near_sq = near_sq_of(step_len, r + margin) if o.feasibility else 0.0  # feasibility's points first
     B, R = columns(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
                    percept.moving_velocity, position, g, dt, step_len)
     cap_sq = (r + o.clearance_cap) ** 2
-    alpha2 = o.escape_alpha2 if escaping else o.alpha2
+    alpha2 = escape_alpha2 if escaping else o.alpha2
     ref = heading if o.heading_term == "turn" else math.atan2(g[1], g[0])  # Eq. 5's θ_ref (Eq. 6 with "bearing")
     return Eq5Context(
         columns=B, columns_sq=R, n_obstacles=len(R) - 1, search_origin=search_origin,
         heading_ref=ref - math.pi, robot_radius=r, clearance_floor_sq=(r + 1e-3) ** 2, clearance_cap_sq=cap_sq,
-        alpha1=o.alpha1, alpha2=alpha2, alpha3=o.alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - r))
+        alpha1=o.alpha1, alpha2=alpha2, alpha3=alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - r))
 
 
 @_jit

@@ -72,28 +72,6 @@ def _pool(occ: np.ndarray, f: int) -> np.ndarray:
     return out
 
 
-def _disc(radius_cells: int) -> np.ndarray:
-    """A disc-shaped structuring element."""
-    r = int(radius_cells)
-    x, y = np.mgrid[-r:r + 1, -r:r + 1]
-    return x * x + y * y <= r * r + r
-
-
-def _dilate(occ: np.ndarray, structure: np.ndarray) -> np.ndarray:
-    """Binary dilation by a symmetric, odd-sized structuring element, empty outside the grid.
-
-    The same cells as ``ndimage.binary_dilation(occ, structure)``, as an OR of shifted copies.
-    """
-    r, s = structure.shape[0] // 2, structure.shape[1] // 2
-    nx, ny = occ.shape
-    padded = np.zeros((nx + 2 * r, ny + 2 * s), dtype=bool)
-    padded[r:r + nx, s:s + ny] = occ
-    out = np.zeros_like(occ)
-    for dx, dy in zip(*np.nonzero(structure)):
-        out |= padded[dx:dx + nx, dy:dy + ny]
-    return out
-
-
 @lru_cache(maxsize=4)
 def _grid_edges(nx: int, ny: int, diagonal: bool) -> tuple[np.ndarray, np.ndarray]:
     """Column and weight of every possible edge of an (nx, ny) grid, flat as (cell, edge) (cached).
@@ -137,8 +115,11 @@ def _grid_graph(free: np.ndarray, diagonal: bool) -> csr_matrix:
 class MapGuidance:
     """Shortest paths on the remembered map under the free-space assumption."""
 
-    def __init__(self, bounds, memory_cell: float, origin: tuple[float, float], cell: float, radius: float):
+    def __init__(self, bounds, memory_cell: float, origin: tuple[float, float], cell: float, radius: float,
+                 margin: float = 0.0):
         self.factor = max(1, round(cell / memory_cell))
+        self.margin = float(margin)
+        self.closed_cells: set[tuple[int, int]] = set()  # memory cells of passages the robot failed to pass
         self.memory_cell = float(memory_cell)
         self.cell = self.factor * memory_cell
         self.x0, self.y0 = origin
@@ -146,6 +127,7 @@ class MapGuidance:
         self.bounds = tuple(float(b) for b in bounds)
         self.path: np.ndarray | None = None
         self.inflation_used: float | None = None
+        self._clearance = None  # (clearance field at the memory's cells, the clearance a sub-goal's sight line needs)
         self._geom = None  # (path, x, y, segment lengths) of the path they were computed for
         self._near = None  # (path, x, y, nearest index, its distance) of the last position asked about
         self._ahead = None  # (path, nearest index, lookahead, sub-goal index) of the last sub-goal
@@ -214,16 +196,30 @@ class MapGuidance:
         return np.column_stack((self.x0 + (ci + 0.5) * cell, self.y0 + (cj + 0.5) * cell))
 
     def plan(self, occupied: np.ndarray, position: np.ndarray, goal: np.ndarray) -> bool:
-        """Plan from ``position`` to ``goal`` on the memory's occupancy; False = provably unreachable."""
-        occ = _pool(occupied, self.factor)
-        start, gcell = self._cell_of(position, occ.shape, self.cell), self._cell_of(goal, occ.shape, self.cell)
-        for inflation in (self.radius, 0.5 * self.radius):
-            k = int(np.ceil(inflation / self.cell))
-            blocked = _dilate(occ, _disc(k)) if k > 0 else occ.copy()
-            blocked |= ~self._inside(occ.shape, inflation, self.cell)
+        """Plan from ``position`` to ``goal`` on the memory's occupancy; False = provably unreachable.
+
+        A plan cell is blocked when a memory cell in it lies closer than the inflation to a remembered
+        cell (centre to centre, Euclidean distance transform), or to a passage the robot failed to
+        pass (``closed_cells``); inflations r + margin (what the local feasibility test keeps), r, r/2.
+        """
+        occ_m = occupied
+        if self.closed_cells:
+            occ_m = occupied.copy()
+            for i, j in self.closed_cells:
+                occ_m[min(i, occ_m.shape[0] - 1), min(j, occ_m.shape[1] - 1)] = True
+        clearance = ndimage.distance_transform_edt(~occ_m) * self.memory_cell if occ_m.any() else None
+        shape = _pool(occupied, self.factor).shape
+        start, gcell = self._cell_of(position, shape, self.cell), self._cell_of(goal, shape, self.cell)
+        for inflation in (self.radius + self.margin, self.radius, 0.5 * self.radius):
+            if clearance is None:
+                blocked = np.zeros(shape, dtype=bool)
+            else:
+                blocked = _pool(clearance < inflation, self.factor)
+            blocked |= ~self._inside(shape, inflation, self.cell)
             path = self._search(blocked, start, gcell, diagonal=True, cell=self.cell)
             if path is not None:
                 self.path, self.inflation_used = path, inflation
+                self._clearance = None if clearance is None else (clearance, inflation)
                 return True
         # strict grid, at the memory's own resolution: only cells holding a remembered point are
         # blocked and moves are 4-connected, so no wall seen as a chain of points can be crossed,
@@ -233,10 +229,19 @@ class MapGuidance:
         path = self._search(blocked, self._cell_of(position, occupied.shape, c),
                             self._cell_of(goal, occupied.shape, c), diagonal=False, cell=c)
         self.path, self.inflation_used = path, (0.0 if path is not None else None)
+        self._clearance = None
         return path is not None
 
+    def length_left(self, position: np.ndarray) -> float:
+        """Length of the current path from its point nearest to ``position`` to its end."""
+        if self.path is None or not len(self.path):
+            return np.inf
+        i, d = self._nearest(position)
+        return float(self._path_geometry()[2][i:].sum()) + d
+
     def subgoal(self, position: np.ndarray, lookahead: float) -> np.ndarray | None:
-        """The point of the current path ``lookahead`` ahead of its point nearest to ``position``."""
+        """The farthest point of the current path within ``lookahead`` ahead of its point nearest to
+        ``position`` that the robot sees in a straight line with the plan's clearance (pure pursuit)."""
         if self.path is None or not len(self.path):
             return None
         i, _ = self._nearest(position)
@@ -244,8 +249,23 @@ class MapGuidance:
         if c is None or c[0] is not self.path or c[1] != i or c[2] != lookahead:
             seg = self._path_geometry()[2][i:]
             ahead = int(np.cumsum(seg).searchsorted(lookahead))
-            c = self._ahead = (self.path, i, lookahead, min(i + ahead + 1, len(self.path) - 1))
+            k = min(i + ahead + 1, len(self.path) - 1)
+            while k > i + 1 and not self.in_sight(position, self.path[k]):
+                k -= 1
+            c = self._ahead = (self.path, i, lookahead, k)
         return self.path[c[3]]
+
+    def in_sight(self, a: np.ndarray, b: np.ndarray) -> bool:
+        """Whether the segment a -> b keeps the plan's inflation from the remembered cells (sampled per memory cell)."""
+        f = self._clearance
+        if f is None:
+            return True
+        field, need = f
+        n = int(np.hypot(*(b - a)) / self.memory_cell) + 2
+        t = np.linspace(0.0, 1.0, n)
+        i = np.clip(((a[0] + t * (b[0] - a[0]) - self.x0) / self.memory_cell).astype(int), 0, field.shape[0] - 1)
+        j = np.clip(((a[1] + t * (b[1] - a[1]) - self.y0) / self.memory_cell).astype(int), 0, field.shape[1] - 1)
+        return bool(field[i, j].min() >= need)
 
     def blocked(self, points: np.ndarray, position: np.ndarray, ahead: float) -> bool:
         """True when a point lies on the next ``ahead`` metres of the path (closer than its inflation)."""
@@ -262,6 +282,24 @@ class MapGuidance:
         d2 += dy
         return bool(d2.min() < tol * tol)
 
+    def close_ahead(self, position: np.ndarray) -> None:
+        """Close the passage just ahead on the path (one radius along it) for later plans: the robot could not enter it.
+
+        Every memory cell within half a radius of that path point is closed (``closed_cells``).
+        """
+        if self.path is None or len(self.path) < 2:
+            return
+        i, _ = self._nearest(position)
+        px, py, seg = self._path_geometry()
+        k = min(i + int(np.cumsum(seg[i:]).searchsorted(self.radius)) + 1, len(px) - 1)
+        c, h = self.memory_cell, 0.5 * self.radius
+        n = int(np.ceil(h / c))
+        ci, cj = int((px[k] - self.x0) / c), int((py[k] - self.y0) / c)
+        for di in range(-n, n + 1):
+            for dj in range(-n, n + 1):
+                if (di * c) ** 2 + (dj * c) ** 2 <= h * h:
+                    self.closed_cells.add((max(ci + di, 0), max(cj + dj, 0)))
+
     def distance_to_path(self, position: np.ndarray) -> float:
         """Distance from ``position`` to the current path (inf without a path)."""
         if self.path is None or not len(self.path):
@@ -273,14 +311,17 @@ class EscapeMode:
     """The state machine: normal → (stalled) escape → (closer than when trapped) normal, or give up."""
 
     def __init__(self, guidance: MapGuidance, monitor: ProgressMonitor, leave_gain: float,
-                 lookahead: float, replan_every: int):
+                 lookahead: float, replan_every: int, leave: str = "gain"):
         self.guidance, self.monitor = guidance, monitor
         self.leave_gain, self.lookahead, self.replan_every = float(leave_gain), float(lookahead), int(replan_every)
+        self.leave = leave
         self.active = False
         self.entered_at = np.inf
         self.planned_version = -1
         self.planned_step = -10**9
         self.escapes = 0
+        self.closed = False
+        self._along = (np.inf, 0)
 
     def reset(self, distance: float) -> None:
         """Start an episode."""
@@ -289,13 +330,24 @@ class EscapeMode:
         self.entered_at = np.inf
         self.planned_version, self.planned_step = -1, -10**9
         self.escapes = 0
+        self.closed = False  # the last plan found the target enclosed
+        self._along = (np.inf, 0)  # (least length left along the path (m), steps since)
+        self.guidance.closed_cells.clear()
 
-    def update(self, distance: float, target_shift: float) -> None:
-        """Feed the progress monitor; enter or leave escape."""
+    def update(self, distance: float, target_shift: float, position: np.ndarray | None = None,
+               target: np.ndarray | None = None) -> None:
+        """Feed the progress monitor; enter or leave escape.
+
+        ``leave``: ``never`` (follow the map path to the target: leaving in front of the next thicket
+        only traps the robot again), ``sight`` (the Bug-style gain and the target in straight sight
+        on the map with the plan's clearance) or ``gain`` (the Bug-style gain alone).
+        """
         stalled = self.monitor.update(distance, target_shift)
         if self.active:
             self.entered_at += target_shift
-            if distance < self.entered_at - self.leave_gain:
+            sight = (self.leave == "gain" or position is None or self.guidance.path is None
+                     or self.guidance.in_sight(position, target))
+            if self.leave != "never" and distance < self.entered_at - self.leave_gain and sight:
                 self.active = False
                 self.monitor.reset(distance)
         elif stalled:
@@ -305,13 +357,20 @@ class EscapeMode:
             self.escapes += 1
 
     def goal(self, occupied_fn, version: int, step: int, position: np.ndarray, target: np.ndarray,
-             seen: np.ndarray):
+             seen: np.ndarray, dynamic: bool = False):
         """The sub-goal to aim at while escaping; None = the target is provably unreachable.
 
         Replans (D*-style) when there is no path yet, when the robot strayed from it, when newly
         ``seen`` points block its next stretch, or every ``replan_every`` steps if the map changed.
+        An enclosure may be made of moving obstacles' trails (a disc moving less than a cell per
+        step is classified static and remembered until carved), so the first closed plan does not
+        give up: the target is aimed at, the plan retried after ``replan_every`` steps (carving has
+        seen through the trails by then), and only a second closed plan gives up; never while
+        ``dynamic`` (moving obstacles sensed recently).
         """
         g = self.guidance
+        if g.path is None and self.planned_version >= 0 and step - self.planned_step < self.replan_every:
+            return target  # found closed: aim at the target until the retry
         need = (g.path is None or self.planned_version < 0
                 or g.distance_to_path(position) > 2 * self.lookahead
                 or (version != self.planned_version and step - self.planned_step >= self.replan_every)
@@ -320,6 +379,26 @@ class EscapeMode:
             ok = g.plan(occupied_fn(), position, target)
             self.planned_version, self.planned_step = version, step
             if not ok:
-                return None
+                closed_before, self.closed = self.closed, True
+                return None if closed_before and not dynamic else target
+            self.closed = False
+        if g.path is not None and self._stuck(position):
+            g.close_ahead(position)  # the local test does not let the robot through here
+            if not g.plan(occupied_fn(), position, target):
+                return None if not dynamic else target
+            self.planned_version, self.planned_step = version, step
         sub = g.subgoal(position, self.lookahead)
         return target if sub is None else sub
+
+    def _stuck(self, position: np.ndarray) -> bool:
+        """Whether the length left along the path did not shrink by ``min_gain`` for 2 x the monitor's window."""
+        left = self.guidance.length_left(position)
+        best, since = self._along
+        if left < best - self.monitor.min_gain:
+            self._along = (left, 0)
+            return False
+        self._along = (best, since + 1)
+        if since + 1 >= 2 * self.monitor.window:
+            self._along = (np.inf, 0)
+            return True
+        return False

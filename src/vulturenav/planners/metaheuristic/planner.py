@@ -41,6 +41,7 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
     "default": (10, 10, (-math.pi, math.pi), "target"),
     "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
 }
+DYNAMIC_STEPS = 100  # no give-up within this many steps of sensing a moving point (escape.EscapeMode.goal)
 LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
 
 
@@ -56,11 +57,11 @@ class MetaheuristicOptions(PlannerOptions):
     search_frame: Literal["target", "world"] | None = Field(None, description="variable = offset from the goal bearing, or the world heading (None = preset)")
     alpha1: float = Field(1.0, ge=0, description="Eq. 5 weight of dRG (distance to the goal)")
     alpha2: float = Field(2.0, ge=0, description="Eq. 5 weight of 1/dRO (inverse clearance)")
-    alpha3: float = Field(0.06, ge=0, description="Eq. 5 weight of the heading term")
+    alpha3: float | None = Field(None, ge=0, description="Eq. 5 weight of the heading term (None = 0.12 x V·dt: 0.06 for a 0.5 m step; must stay below α1·V·dt or the robot orbits the goal)")
     straight_when: Literal["no_hit", "clear_reach"] = Field("clear_reach", description="head straight for the goal when the scan has no hit (the paper) or no point is within reach (ours)")
     heading_term: Literal["turn", "bearing"] = Field("turn", description="α3 term: |θ - current heading| or |θ - goal bearing| (Eq. 6)")
     clearance_cap: float = Field(1.5, gt=0, description="dRO saturates here (m): farther points do not matter")
-    safety_margin: float = Field(0.1, ge=0, description="clearance (m) kept beyond the robot's radius in the feasibility test")
+    safety_margin: float | None = Field(None, ge=0, description="clearance (m) kept beyond the robot's radius in the feasibility test (None = 0.2 x radius)")
     horizon: int = Field(2, ge=1, description="steps over which moving obstacles are checked for contact")
     memory: bool = Field(True, description="layer: remember static points (grid with carving); off = the current scan's points only")
     feasibility: bool = Field(True, description="layer: swept-step, bounds and moving-contact filter with the fallback fan and stop/turn")
@@ -69,12 +70,13 @@ class MetaheuristicOptions(PlannerOptions):
     escape: Literal["map", "none"] = Field("map", description="layer: local-minimum escape: 'map' (free-space-assumption path) or 'none'")
     stall_steps: int = Field(16, ge=1, description="steps without progress that count as trapped")
     stall_gain: float = Field(0.25, ge=0, description="progress (m) that resets the stall counter")
-    leave_gain: float = Field(0.5, ge=0, description="leave escape when this much closer (m) than when trapped")
-    escape_alpha2: float = Field(0.1, ge=0, description="α2 while escaping: the path leads, feasibility keeps the robot safe (narrow doors)")
+    leave: Literal["never", "sight", "gain"] = Field("never", description="leave escape: never (follow the map path to the target), sight (gain and the target in straight sight on the map), gain (Bug-style gain alone)")
+    leave_gain: float = Field(0.5, ge=0, description="with leave=sight/gain: leave escape when this much closer (m) than when trapped")
+    escape_alpha2: float | None = Field(None, ge=0, description="α2 while escaping (None = 2·α1·radius·margin: 0.1 for r 0.5 m; the path leads, feasibility keeps the robot safe)")
     lookahead: float = Field(2.0, gt=0, description="distance (m) of the escape sub-goal along the path")
     replan_every: int = Field(20, ge=1, description="while escaping, replan at least this often (steps) when the map changed")
-    plan_cell: float = Field(0.4, gt=0, description="cell (m) of the escape's path grid")
-    memory_cell: float = Field(0.2, gt=0, description="cell (m) of the static-point memory")
+    plan_cell: float | None = Field(None, gt=0, description="cell (m) of the escape's path grid (None = min(0.4, radius))")
+    memory_cell: float | None = Field(None, gt=0, description="cell (m) of the static-point memory (None = min(0.2, radius / 2))")
     record: bool = Field(True, description="put the evaluated candidates and costs in Command.info")
 
 
@@ -113,13 +115,20 @@ class MetaheuristicPlanner(Planner):
         warm_up()  # compile (or load) the kernels once the options are known good, never inside a timed plan()
         self.step_len = task.speed * task.dt
         self.r = task.robot_radius
-        self.r_eff = task.robot_radius + o.safety_margin
+        r = task.robot_radius
+        self.margin = 0.2 * r if o.safety_margin is None else o.safety_margin
+        self.memory_cell = min(0.2, 0.5 * r) if o.memory_cell is None else o.memory_cell
+        self.plan_cell = min(0.4, r) if o.plan_cell is None else o.plan_cell
+        self.r_eff = task.robot_radius + self.margin
+        self.alpha3 = 0.12 * task.speed * task.dt if o.alpha3 is None else o.alpha3
+        self.escape_alpha2 = 2.0 * o.alpha1 * r * self.margin if o.escape_alpha2 is None else o.escape_alpha2
         self.reach = self.step_len + self.r_eff + o.clearance_cap  # points beyond cannot change the cost
-        self.sensing = Sensing(task, o.memory_cell, memory=o.memory, tracking=o.tracking,
+        self.sensing = Sensing(task, self.memory_cell, memory=o.memory, tracking=o.tracking,
                                keep_memory=o.memory or o.escape == "map", reach=self.reach, horizon=o.horizon)
         self.memory, self.tracker = self.sensing.memory, self.sensing.tracker
         self._build_escape(task)
         self._seen = np.zeros((0, 2))
+        self._moving_step = -10**9  # the last step in which a moving point was sensed
         self.prev_target = np.asarray(task.target, dtype=float).copy()
         self.target_vel = np.zeros(2)
 
@@ -129,9 +138,10 @@ class MetaheuristicPlanner(Planner):
         self.escape = None
         if o.escape == "map":
             guidance = MapGuidance(task.bounds, self.memory.cell, (self.memory.x0, self.memory.y0),
-                                   o.plan_cell, task.robot_radius)
+                                   self.plan_cell, task.robot_radius, self.margin)
             monitor = ProgressMonitor(o.stall_steps, o.stall_gain)
-            self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every)
+            self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every,
+                                     leave=o.leave)
             self.escape.reset(float(np.hypot(*(task.target - task.start))))
 
     # ------------------------------------------------------------------ one step
@@ -143,6 +153,8 @@ class MetaheuristicPlanner(Planner):
         p = obs.position
         percept = self.sensing.sense(obs)  # 1. sense
         self._seen = percept.seen_static
+        if len(percept.moving):
+            self._moving_step = obs.step
         target = obs.target  # 2. decide
         shift = math.hypot(target[0] - self.prev_target[0], target[1] - self.prev_target[1])
         self.target_vel = 0.5 * self.target_vel + 0.5 * (target - self.prev_target) / self.task.dt
@@ -150,10 +162,11 @@ class MetaheuristicPlanner(Planner):
         goal = self._intercept(p, target) if o.intercept else target
         mode = "optimize"
         if self.escape is not None:
-            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift)
+            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target)
             if self.escape.active:
                 sub = self.escape.goal(lambda: self.memory.occupied(obs.step), self.memory.version,
-                                       obs.step, p, target, self._seen)
+                                       obs.step, p, target, self._seen,
+                                       dynamic=obs.step - self._moving_step <= DYNAMIC_STEPS)
                 if sub is None:
                     return Command(heading=obs.heading, speed=0.0, give_up=True,
                                    info={"mode": "gave_up", "path": self.escape.guidance.path})
@@ -161,13 +174,20 @@ class MetaheuristicPlanner(Planner):
         near_bounds = o.feasibility and feas.near_bounds(p, self.task.bounds, self.step_len, self.r_eff)
         if o.straight_when == "no_hit":  # the paper (Sec. 4): the sensor detects no obstacle in this scan
             straight = not obs.hit.any()
-        else:  # our rule: no point within reach, so none can change Eq. 5 (docs/planner.md)
-            straight = not len(percept.static) and not len(percept.moving)
+        else:  # our rule: no point within reach, so none can change Eq. 5 or the swept step (docs/planner.md)
+            straight = not len(percept.static) and not len(percept.moving) and not self._hit_near(p, percept)
         if straight and not near_bounds:
             d = goal - p
             info = {"mode": "straight", "goal": goal, "escape": mode == "escape"} if o.record else None
             return Command(heading=math.atan2(d[1], d[0]), info=info)
         return self._optimize(obs, goal, percept, near_bounds, mode)  # 3. optimise, 4. command
+
+    def _hit_near(self, p: np.ndarray, percept: Percept) -> bool:
+        """With the feasibility layer: whether a hit of this scan could touch this step's swept disc."""
+        if not self.options.feasibility or not len(percept.hits):
+            return False
+        d = percept.hits - p
+        return bool((d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]).min() < feas.near_sq(self.step_len, self.r_eff))
 
     def _intercept(self, p: np.ndarray, target: np.ndarray) -> np.ndarray:
         """The predicted interception point of a target moving at its estimated velocity."""
@@ -199,10 +219,11 @@ class MetaheuristicPlanner(Planner):
         g = goal - p
         gb = math.atan2(g[1], g[0])
         origin = obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0)
-        ctx = eq5_context(o, percept, p, goal, obs.heading, origin, s, self.task.dt, self.r, escaping)
+        ctx = eq5_context(o, percept, p, goal, obs.heading, origin, s, self.task.dt, self.r, escaping,
+                          margin=self.margin, alpha3=self.alpha3, escape_alpha2=self.escape_alpha2)
         f = feas.feasibility(o.feasibility, ctx.columns, percept.static_offsets, percept.static_dist_sq,
                              percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r_eff, o.horizon,
-                             self.task.bounds if near_bounds else None)
+                             self.task.bounds if near_bounds else None, percept.hits)
         return PopulationCost(ctx, f, [] if o.record else None)
 
     def _optimize(self, obs, goal, percept: Percept, near_bounds: bool, mode: str) -> Command:
