@@ -261,3 +261,25 @@ def test_vulturenav_report_html_in_the_browser(browser, tmp_path):
     shot = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
     assert (np.abs(shot - 255).sum(axis=2) > 30).mean() > 0.01
     assert not _severe_logs(browser)
+
+
+def test_hostile_names_in_report_html_run_no_script(browser, tmp_path):
+    """Scenario and planner names made of markup show as text in report.html; no injected script runs."""
+    from vulturenav.bench.report import write_report
+    from vulturenav.bench.runner import run_suite
+    from vulturenav.bench.suite import make_suite
+    from vulturenav.scenario import scenario_to_dict
+
+    scen_name = "<img src=x onerror=window.__injected=1>"
+    label = "</script><script>window.__injected=2</script>"
+    spec = scenario_to_dict(load_scenario("paper-map2").model_copy(update={"name": scen_name}))
+    db = tmp_path / "evil.sqlite"
+    run_suite(make_suite("evil", [spec], ["straight", {"name": "apf", "label": label}], 1, max_steps=40), db)
+    page = next(f for f in write_report(db, tmp_path / "report") if f.name == "report.html")
+    assert page.parent == tmp_path / "report"
+    browser.get(page.as_uri())
+    text = browser.find_element(By.TAG_NAME, "body").text
+    assert scen_name in text and label in text  # shown as text, not run
+    assert _no_alert(browser), "an injected alert() ran"
+    assert browser.execute_script("return typeof window.__injected") == "undefined"
+    assert browser.execute_script("return document.querySelectorAll('img[src=\"x\"]').length") == 0
