@@ -210,5 +210,9 @@ def load(text: str) -> Any:
     loader = SafeLimitedLoader(text)
     try:
         return loader.get_single_data()
+    except yaml.MarkedYAMLError as exc:
+        if "maximum nesting depth" in str(exc.problem):  # libyaml's own limit (PyYAML >= 6.0.4): same message as ours
+            exc.problem, exc.context, exc.context_mark = f"nested more than {MAX_DEPTH} levels deep", None, None
+        raise
     finally:
         loader.dispose()
