@@ -112,3 +112,23 @@ def test_a_reachable_target_behind_an_open_box_is_reached():
     sc = scene("open-box", [-5, -12, 32, 12], [20, 0], walls, 2000)
     ep = simulate(sc, make_planner("avoa"), seed=0)
     assert ep.outcome == "reached", ep.events
+
+
+def test_compiled_sight_test_matches_the_sampled_definition():
+    """escape.segment_clear against the readable definition: linspace samples, cell of each, clipped, all >= need."""
+    from vulturenav.planners.metaheuristic.escape import farthest_in_sight, segment_clear
+
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        field = rng.uniform(0, 1, (int(rng.integers(3, 30)), int(rng.integers(3, 30))))
+        cell, x0, y0, need = float(rng.uniform(0.1, 0.5)), float(rng.uniform(-2, 0)), float(rng.uniform(-2, 0)), 0.2
+        a, b = rng.uniform(-3, 8, 2), rng.uniform(-3, 8, 2)
+        n = int(np.hypot(*(b - a)) / cell) + 2
+        t = np.linspace(0.0, 1.0, n)
+        i = np.clip(((a[0] + t * (b[0] - a[0]) - x0) / cell).astype(int), 0, field.shape[0] - 1)
+        j = np.clip(((a[1] + t * (b[1] - a[1]) - y0) / cell).astype(int), 0, field.shape[1] - 1)
+        assert segment_clear(field, need, x0, y0, cell, *a, *b) == bool(field[i, j].min() >= need)
+        path = rng.uniform(-3, 8, (6, 2))
+        k = farthest_in_sight(field, need, x0, y0, cell, *a, path, 0, 5)
+        assert k == 1 or segment_clear(field, need, x0, y0, cell, *a, *path[k])
+        assert all(not segment_clear(field, need, x0, y0, cell, *a, *path[m]) for m in range(k + 1, 6))

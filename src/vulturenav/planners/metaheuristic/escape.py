@@ -23,8 +23,10 @@ the progress steps are finite in number.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
+import numba
 import numpy as np
 from scipy import ndimage
 from scipy.sparse import csr_matrix
@@ -250,22 +252,20 @@ class MapGuidance:
             seg = self._path_geometry()[2][i:]
             ahead = int(np.cumsum(seg).searchsorted(lookahead))
             k = min(i + ahead + 1, len(self.path) - 1)
-            while k > i + 1 and not self.in_sight(position, self.path[k]):
-                k -= 1
+            if self._clearance is not None:
+                field, need = self._clearance
+                k = farthest_in_sight(field, float(need), self.x0, self.y0, self.memory_cell, float(position[0]),
+                                      float(position[1]), np.ascontiguousarray(self.path, dtype=float), i, k)
             c = self._ahead = (self.path, i, lookahead, k)
         return self.path[c[3]]
 
     def in_sight(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the segment a -> b keeps the plan's inflation from the remembered cells (sampled per memory cell)."""
-        f = self._clearance
-        if f is None:
+        if self._clearance is None:
             return True
-        field, need = f
-        n = int(np.hypot(*(b - a)) / self.memory_cell) + 2
-        t = np.linspace(0.0, 1.0, n)
-        i = np.clip(((a[0] + t * (b[0] - a[0]) - self.x0) / self.memory_cell).astype(int), 0, field.shape[0] - 1)
-        j = np.clip(((a[1] + t * (b[1] - a[1]) - self.y0) / self.memory_cell).astype(int), 0, field.shape[1] - 1)
-        return bool(field[i, j].min() >= need)
+        field, need = self._clearance
+        return segment_clear(field, float(need), self.x0, self.y0, self.memory_cell,
+                             float(a[0]), float(a[1]), float(b[0]), float(b[1]))
 
     def blocked(self, points: np.ndarray, position: np.ndarray, ahead: float) -> bool:
         """True when a point lies on the next ``ahead`` metres of the path (closer than its inflation)."""
@@ -402,3 +402,30 @@ class EscapeMode:
             self._along = (np.inf, 0)
             return True
         return False
+
+
+@numba.njit(cache=True, nogil=True)
+def segment_clear(field, need, x0, y0, cell, ax, ay, bx, by):
+    """Whether the clearance ``field`` is >= ``need`` at every memory cell the segment a -> b passes.
+
+    The segment is sampled at ``int(|b - a| / cell) + 2`` evenly spaced points, ends included (as
+    ``np.linspace``), each mapped to its cell and clipped to the grid.
+    """
+    n = int(math.hypot(bx - ax, by - ay) / cell) + 2
+    step = 1.0 / (n - 1)
+    nx, ny = field.shape
+    for k in range(n):
+        t = 1.0 if k == n - 1 else k * step
+        i = min(max(int((ax + t * (bx - ax) - x0) / cell), 0), nx - 1)
+        j = min(max(int((ay + t * (by - ay) - y0) / cell), 0), ny - 1)
+        if field[i, j] < need:
+            return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def farthest_in_sight(field, need, x0, y0, cell, ax, ay, path, lo, k):
+    """The largest index in (lo + 1, k] of a path point in clear sight of a (lo + 1 if none is)."""
+    while k > lo + 1 and not segment_clear(field, need, x0, y0, cell, ax, ay, path[k, 0], path[k, 1]):
+        k -= 1
+    return k

@@ -268,10 +268,11 @@ def warm_up() -> None:
     if _WARM:
         return
     _WARM = True
-    from vulturenav.planners.metaheuristic import cost, feasibility, sensing
+    from vulturenav.planners.metaheuristic import cost, escape, feasibility, sensing
     from vulturenav.optim import avoa_kernels
 
-    kernels = (sensing.track, cost.avoa_on_eq5, feasibility.swept_thresholds, avoa_kernels.step)
+    kernels = (sensing.track, cost.avoa_on_eq5, feasibility.swept_thresholds, avoa_kernels.step,
+               escape.farthest_in_sight)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
               file=sys.stderr, flush=True)
@@ -284,6 +285,9 @@ def warm_up() -> None:
     simulate(scenario, MetaheuristicPlanner(), seed=0)  # AVOA fused with Eq. 5
     simulate(scenario, MetaheuristicPlanner(optimizer="grid"), seed=0)  # the population cost called from Python
     minimize(lambda X: X[:, 0] * X[:, 0], [(-1.0, 1.0)], "avoa", pop_size=4, iterations=2, seed=0)  # AVOA's moves
+    field = np.ones((2, 2))  # the escape's sight test, with the argument types its caller passes
+    escape.farthest_in_sight(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, np.zeros((3, 2)), 0, 2)
+    escape.segment_clear(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, 1.5, 1.5)
 
 
 def _has_numba_cache(kernel) -> bool:
