@@ -30,7 +30,7 @@ from pydantic import Field
 
 from vulturenav.angles import wrap_angle
 from vulturenav.core import Command, Observation, Task
-from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions
+from vulturenav.planners.base import WARM_UP_SCENARIO, Planner, PlannerOptionError, PlannerOptions
 from vulturenav.planners.metaheuristic import feasibility as feas
 from vulturenav.planners.metaheuristic.cost import PopulationCost, eq5_context
 from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, ProgressMonitor
@@ -248,15 +248,6 @@ class MetaheuristicPlanner(Planner):
 
 
 _WARM = False
-_WARM_SCENARIO = {  # a wall beside the path, a crossing disc, the bounds a step away: every kernel runs
-    "name": "warm-up", "world": {"bounds": [-1, -1, 6, 4], "dt": 0.5, "max_steps": 12},
-    "robot": {"start": [0, 0], "radius": 0.5, "speed": 1.0},
-    "sensor": {"range": 3.0, "fov_deg": 360, "beams": 36},
-    "target": {"position": [5, 3], "tolerance": 0.5},
-    "obstacles": [{"type": "wall", "from": [2, -1], "to": [2, 1.5], "thickness": 0.2},
-                  {"type": "circle", "center": [4, 0], "radius": 0.3,
-                   "motion": {"type": "linear", "velocity": [0.0, 0.6], "bounce": True}}],
-}
 
 
 def warm_up() -> None:
@@ -281,7 +272,7 @@ def warm_up() -> None:
 
     from vulturenav.optim import minimize
 
-    scenario = Scenario.model_validate(_WARM_SCENARIO)
+    scenario = Scenario.model_validate(WARM_UP_SCENARIO)
     simulate(scenario, MetaheuristicPlanner(), seed=0)  # AVOA fused with Eq. 5
     simulate(scenario, MetaheuristicPlanner(optimizer="grid"), seed=0)  # the population cost called from Python
     minimize(lambda X: X[:, 0] * X[:, 0], [(-1.0, 1.0)], "avoa", pop_size=4, iterations=2, seed=0)  # AVOA's moves
