@@ -312,3 +312,41 @@ def eq5_oracle(theta, p, goal, heading_ref, static, moving, moving_velocity, *, 
         if not (xmin + r_eff <= p1[0] <= xmax - r_eff and ymin + r_eff <= p1[1] <= ymax - r_eff):
             return cost, False
     return cost, True
+
+
+# ----------------------------------------------------------------------------- the escape's grid search
+def grid_graph_oracle(free, diagonal: bool):
+    """The graph of a grid's free cells as a scipy sparse matrix: an edge of length 1 between 4-neighbours,
+    and sqrt 2 between diagonal neighbours with ``diagonal``, both cells free (corners may be cut)."""
+    from scipy.sparse import coo_matrix
+
+    nx, ny = free.shape
+    index = np.arange(nx * ny).reshape(nx, ny)
+    rows, cols, lengths = [], [], []
+    steps = [(1, 0, 1.0), (0, 1, 1.0)] + ([(1, 1, math.sqrt(2.0)), (1, -1, math.sqrt(2.0))] if diagonal else [])
+    for di, dj, length in steps:
+        for i in range(nx):
+            for j in range(ny):
+                a, b = i + di, j + dj
+                if 0 <= a < nx and 0 <= b < ny and free[i, j] and free[a, b]:
+                    rows.append(index[i, j]), cols.append(index[a, b]), lengths.append(length)
+    return coo_matrix((lengths, (rows, cols)), shape=(nx * ny, nx * ny)).tocsr()
+
+
+def grid_distance_oracle(blocked, start, goal, diagonal: bool) -> float:
+    """Length (cells) of a shortest path start -> goal over the cells not ``blocked`` (start and goal
+    count as free), by scipy.sparse.csgraph.dijkstra on :func:`grid_graph_oracle`; inf when disconnected."""
+    from scipy.sparse.csgraph import dijkstra
+
+    free = ~np.asarray(blocked, dtype=bool)
+    free[start] = free[goal] = True
+    ny = free.shape[1]
+    dist = dijkstra(grid_graph_oracle(free, diagonal), directed=False, indices=start[0] * ny + start[1])
+    return float(dist[goal[0] * ny + goal[1]])
+
+
+def clearance_oracle(occupied, cell: float):
+    """Distance (m) from each cell's centre to the nearest occupied cell's centre (scipy's exact Euclidean distance transform)."""
+    from scipy import ndimage
+
+    return ndimage.distance_transform_edt(~np.asarray(occupied, dtype=bool)) * cell

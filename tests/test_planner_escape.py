@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scipy.sparse import csr_matrix
 from shapely.geometry import LineString, Point, Polygon
 
 from oracles import static_shapes
 from vulturenav.planners import make_planner
-from vulturenav.planners.metaheuristic.escape import MapGuidance, ProgressMonitor, _grid_graph, _pool
+from vulturenav.planners.metaheuristic.escape import MapGuidance, ProgressMonitor
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 
@@ -42,28 +41,6 @@ def test_progress_monitor_stalls_only_without_progress():
     mon.reset(10.0)
     # a target running away by 0.5 m per step while the robot keeps its distance: not a stall
     assert not any(mon.update(10.0, target_shift=0.5) for _ in range(10))
-
-
-def test_grid_helpers_match_their_straightforward_definitions():
-    rng = np.random.default_rng(0)
-    for nx, ny in [(1, 1), (1, 7), (2, 2), (9, 1), (13, 17), (40, 31)]:
-        occ = rng.random((nx, ny)) < 0.3
-        for f in (1, 2, 3):
-            padded = np.pad(occ, ((0, -nx % f), (0, -ny % f)))
-            want = padded.reshape(padded.shape[0] // f, f, padded.shape[1] // f, f).any(axis=(1, 3))
-            assert np.array_equal(_pool(occ, f), want)
-        free, idx = ~occ, np.arange(nx * ny).reshape(nx, ny)
-        for diagonal in (False, True):
-            rows, cols, wts = [], [], []  # every pair of free neighbours, once, as a COO list
-            for dx, dy, w in [(1, 0, 1.0), (0, 1, 1.0)] + ([(1, 1, 2**0.5), (1, -1, 2**0.5)] if diagonal else []):
-                for i in range(max(0, -dx), nx - max(0, dx)):
-                    for j in range(max(0, -dy), ny - max(0, dy)):
-                        if free[i, j] and free[i + dx, j + dy]:
-                            rows.append(idx[i, j]), cols.append(idx[i + dx, j + dy]), wts.append(w)
-            want = csr_matrix((wts, (rows, cols)), shape=(nx * ny, nx * ny))
-            got = _grid_graph(free, diagonal)
-            for attr in ("data", "indices", "indptr"):  # the very arrays: dijkstra breaks ties the same way
-                assert np.array_equal(getattr(got, attr), getattr(want, attr))
 
 
 def test_guidance_finds_a_gap_the_robot_fits_and_proves_a_closed_ring_unreachable():

@@ -24,15 +24,11 @@ the progress steps are finite in number.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
-
 import numba
 import numpy as np
-from scipy import ndimage
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
-_SQRT2 = float(np.sqrt(2.0))
+from vulturenav.planners.metaheuristic import gridsearch
+from vulturenav.planners.metaheuristic.gridsearch import ClearanceField, grid_path, search_buffers
 
 
 class ProgressMonitor:
@@ -58,62 +54,6 @@ class ProgressMonitor:
         return self.since >= self.window
 
 
-def _pool(occ: np.ndarray, f: int) -> np.ndarray:
-    """Block-max of a boolean grid by an integer factor ``f``."""
-    if f == 1:
-        return occ
-    nx, ny = occ.shape
-    padded = np.zeros((nx + (-nx) % f, ny + (-ny) % f), dtype=bool)
-    padded[:nx, :ny] = occ
-    rows = padded[0::f].copy()  # OR of strided slices: much cheaper than any() over a 4-D view
-    for r in range(1, f):
-        rows |= padded[r::f]
-    out = rows[:, 0::f].copy()
-    for r in range(1, f):
-        out |= rows[:, r::f]
-    return out
-
-
-@lru_cache(maxsize=4)
-def _grid_edges(nx: int, ny: int, diagonal: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Column and weight of every possible edge of an (nx, ny) grid, flat as (cell, edge) (cached).
-
-    Each cell's edges go to higher flat indices, in ascending column order:
-    +1 (0, 1), +ny-1 (1, -1), +ny (1, 0), +ny+1 (1, 1); 4-connected: +1 and +ny only.
-    """
-    step, weight = ([1, ny - 1, ny, ny + 1], [1.0, _SQRT2, 1.0, _SQRT2]) if diagonal else ([1, ny], [1.0, 1.0])
-    cols = (np.arange(nx * ny, dtype=np.int64)[:, None] + np.array(step)).ravel()
-    return cols.astype(np.int32 if cols[-1] < 2**31 else np.int64), np.tile(weight, nx * ny)
-
-
-def _grid_graph(free: np.ndarray, diagonal: bool) -> csr_matrix:
-    """The 4- or 8-connected graph of the free cells (edge weight = step length in cells).
-
-    Each edge is stored once, from the lower flat index to the higher; the CSR arrays are built
-    directly in canonical order (per row, columns ascending), the very arrays scipy would make.
-    """
-    nx, ny = free.shape
-    n = nx * ny
-    k = 4 if diagonal else 2
-    m = np.zeros((nx, ny, k), dtype=bool)  # m[i, j, e]: edge e of cell (i, j) joins two free cells
-    np.logical_and(free[:, :-1], free[:, 1:], out=m[:, :-1, 0])
-    np.logical_and(free[:-1], free[1:], out=m[:-1, :, k // 2])
-    if diagonal:
-        np.logical_and(free[:-1, 1:], free[1:, :-1], out=m[:-1, 1:, 1])
-        np.logical_and(free[:-1, :-1], free[1:, 1:], out=m[:-1, :-1, 3])
-    m = m.reshape(n, k)
-    if n * k <= 2**20:
-        cols, weight = _grid_edges(nx, ny, diagonal)
-    else:  # too big to keep
-        cols, weight = _grid_edges.__wrapped__(nx, ny, diagonal)
-    e = np.flatnonzero(m)
-    indptr = np.zeros(n + 1, dtype=cols.dtype)
-    for j in range(k):
-        indptr[1:] += m[:, j]
-    np.cumsum(indptr, out=indptr)
-    return csr_matrix((weight.take(e), cols.take(e), indptr), shape=(n, n))
-
-
 class MapGuidance:
     """Shortest paths on the remembered map under the free-space assumption."""
 
@@ -133,6 +73,11 @@ class MapGuidance:
         self._geom = None  # (path, x, y, segment lengths) of the path they were computed for
         self._near = None  # (path, x, y, nearest index, its distance) of the last position asked about
         self._ahead = None  # (path, nearest index, lookahead, sub-goal index) of the last sub-goal
+        self._work = search_buffers(0)  # grid_path's work arrays, grown to the largest grid searched
+        self._inflations = (self.radius + self.margin, self.radius, 0.5 * self.radius)
+        self._field = ClearanceField(self.memory_cell, max(self._inflations))  # refilled by every plan
+        self._outside = {}  # (shape, shrink, cell) -> the cells outside the shrunk bounds
+        gridsearch.warm_up()  # compile or load the kernels here (in the planner's reset), not in a timed plan()
 
     def _cell_of(self, p: np.ndarray, shape, cell: float) -> tuple[int, int]:
         i = int(min(max((p[0] - self.x0) / cell, 0), shape[0] - 1))
@@ -163,61 +108,48 @@ class MapGuidance:
         self._near = (self.path, x, y, i, float(d[i]))
         return i, self._near[4]
 
-    def _inside(self, shape, shrink: float, cell: float) -> np.ndarray:
-        """Cells whose centre lies inside the bounds shrunk by ``shrink``."""
-        xmin, ymin, xmax, ymax = self.bounds
-        cx = self.x0 + (np.arange(shape[0]) + 0.5) * cell
-        cy = self.y0 + (np.arange(shape[1]) + 0.5) * cell
-        okx = (cx >= xmin + shrink) & (cx <= xmax - shrink)
-        oky = (cy >= ymin + shrink) & (cy <= ymax - shrink)
-        return okx[:, None] & oky[None, :]
+    def _outside_of(self, shape, shrink: float, cell: float) -> np.ndarray:
+        """Cells whose centre lies outside the bounds shrunk by ``shrink`` (kept: the same few are asked for every plan)."""
+        key = (shape, shrink, cell)
+        out = self._outside.get(key)
+        if out is None:
+            xmin, ymin, xmax, ymax = self.bounds
+            cx = self.x0 + (np.arange(shape[0]) + 0.5) * cell
+            cy = self.y0 + (np.arange(shape[1]) + 0.5) * cell
+            okx = (cx >= xmin + shrink) & (cx <= xmax - shrink)
+            oky = (cy >= ymin + shrink) & (cy <= ymax - shrink)
+            out = self._outside[key] = ~(okx[:, None] & oky[None, :])
+        return out
 
     def _search(self, blocked: np.ndarray, start, goal, diagonal: bool, cell: float) -> np.ndarray | None:
-        """Cell path start → goal (k, 2) in world coordinates, or None when disconnected."""
-        free = ~blocked
-        si, sj = start
-        gi, gj = goal
-        free[si, sj] = free[gi, gj] = True
-        if not free.any():
+        """Cell path start → goal (k, 2) in world coordinates, or None when disconnected (gridsearch.grid_path)."""
+        if len(self._work.cells) < blocked.size:
+            self._work = search_buffers(blocked.size)
+        cells = grid_path(blocked, start[0], start[1], goal[0], goal[1], diagonal, self._work)
+        if not len(cells):
             return None
-        # cheap connectivity test first (labelling is much faster than a shortest path)
-        structure = np.ones((3, 3), bool) if diagonal else None
-        lab, _ = ndimage.label(free, structure=structure)
-        if lab[si, sj] != lab[gi, gj]:
-            return None
-        free &= lab == lab[si, sj]
-        ny = free.shape[1]
-        graph = _grid_graph(free, diagonal)
-        _, pred = dijkstra(graph, directed=False, indices=gi * ny + gj, return_predecessors=True)
-        node, cells = si * ny + sj, []
-        while node >= 0:
-            cells.append(node)
-            node = pred[node]
-        cells = np.array(cells)
-        ci, cj = np.divmod(cells, ny)
-        return np.column_stack((self.x0 + (ci + 0.5) * cell, self.y0 + (cj + 0.5) * cell))
+        return np.column_stack((self.x0 + (cells[:, 0] + 0.5) * cell, self.y0 + (cells[:, 1] + 0.5) * cell))
 
     def plan(self, occupied: np.ndarray, position: np.ndarray, goal: np.ndarray) -> bool:
         """Plan from ``position`` to ``goal`` on the memory's occupancy; False = provably unreachable.
 
         A plan cell is blocked when a memory cell in it lies closer than the inflation to a remembered
-        cell (centre to centre, Euclidean distance transform), or to a passage the robot failed to
-        pass (``closed_cells``); inflations r + margin (what the local feasibility test keeps), r, r/2.
+        cell (centre to centre, Euclidean distance), or to a passage the robot failed to pass
+        (``closed_cells``), or outside the bounds shrunk by the inflation; inflations r + margin (what
+        the local feasibility test keeps), r, r/2. The first inflation with a path is kept.
         """
         occ_m = occupied
         if self.closed_cells:
             occ_m = occupied.copy()
             for i, j in self.closed_cells:
                 occ_m[min(i, occ_m.shape[0] - 1), min(j, occ_m.shape[1] - 1)] = True
-        clearance = ndimage.distance_transform_edt(~occ_m) * self.memory_cell if occ_m.any() else None
-        shape = _pool(occupied, self.factor).shape
+        field = self._field
+        clearance = field.update(occ_m) if occ_m.any() else None  # exact below the largest inflation, inf beyond
+        shape = tuple(-(-k // self.factor) for k in occupied.shape)  # the memory grid pooled by factor
         start, gcell = self._cell_of(position, shape, self.cell), self._cell_of(goal, shape, self.cell)
-        for inflation in (self.radius + self.margin, self.radius, 0.5 * self.radius):
-            if clearance is None:
-                blocked = np.zeros(shape, dtype=bool)
-            else:
-                blocked = _pool(clearance < inflation, self.factor)
-            blocked |= ~self._inside(shape, inflation, self.cell)
+        for inflation in self._inflations:
+            outside = self._outside_of(shape, inflation, self.cell)
+            blocked = outside.copy() if clearance is None else field.blocked(self.factor, inflation, outside)
             path = self._search(blocked, start, gcell, diagonal=True, cell=self.cell)
             if path is not None:
                 self.path, self.inflation_used = path, inflation
@@ -227,7 +159,7 @@ class MapGuidance:
         # blocked and moves are 4-connected, so no wall seen as a chain of points can be crossed,
         # while any gap the robot's disc fits through keeps a free column of cells
         c = self.memory_cell
-        blocked = occupied | ~self._inside(occupied.shape, 0.0, c)
+        blocked = occupied | self._outside_of(occupied.shape, 0.0, c)
         path = self._search(blocked, self._cell_of(position, occupied.shape, c),
                             self._cell_of(goal, occupied.shape, c), diagonal=False, cell=c)
         self.path, self.inflation_used = path, (0.0 if path is not None else None)

@@ -1,0 +1,117 @@
+"""The escape's compiled grid kernels (planners/metaheuristic/gridsearch.py) against scipy on random grids.
+
+grid_path against scipy.sparse.csgraph.dijkstra on the grid's graph (tests/oracles.py): the same
+connectivity, a valid path, and the same length (any shortest path is acceptable); the clearance
+field and the pooled blocked grid against scipy's Euclidean distance transform.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from oracles import clearance_oracle, grid_distance_oracle
+from vulturenav.planners.metaheuristic.escape import MapGuidance
+from vulturenav.planners.metaheuristic.gridsearch import ClearanceField, grid_path, search_buffers
+
+
+def random_grid(rng, nx, ny, density):
+    """Blobs and walls: random cells, plus a few straight runs (walls with gaps), as a memory sees them."""
+    blocked = rng.random((nx, ny)) < density
+    for _ in range(int(rng.integers(0, 4))):
+        if rng.random() < 0.5:
+            i = int(rng.integers(nx))
+            blocked[i, int(rng.integers(ny)):int(rng.integers(ny)) + 1] = True
+        else:
+            j = int(rng.integers(ny))
+            blocked[int(rng.integers(nx)):int(rng.integers(nx)) + 1, j] = True
+    return blocked
+
+
+def path_length(cells) -> float:
+    """Length (cells) of a cell path, checking that every step joins 8-neighbours."""
+    steps = np.abs(np.diff(cells, axis=0))
+    assert steps.max(initial=0) <= 1 and (steps.sum(axis=1) > 0).all()
+    return float(np.where(steps.sum(axis=1) == 2, math.sqrt(2.0), 1.0).sum())
+
+
+@settings(max_examples=150, deadline=None)
+@given(seed=st.integers(0, 2**31), nx=st.integers(1, 30), ny=st.integers(1, 30),
+       density=st.sampled_from([0.0, 0.1, 0.3, 0.45, 0.6]), diagonal=st.booleans())
+def test_grid_path_is_a_shortest_path_as_dijkstra_finds_it(seed, nx, ny, density, diagonal):
+    rng = np.random.default_rng(seed)
+    blocked = random_grid(rng, nx, ny, density)
+    work = search_buffers(nx * ny + int(rng.integers(0, 5)))  # buffers may be larger than the grid, and reused
+    for _ in range(3):
+        start = (int(rng.integers(nx)), int(rng.integers(ny)))
+        goal = (int(rng.integers(nx)), int(rng.integers(ny)))
+        want = grid_distance_oracle(blocked, start, goal, diagonal)
+        cells = grid_path(blocked, *start, *goal, diagonal, work)
+        if math.isinf(want):
+            assert cells.shape == (0, 2)
+            continue
+        assert tuple(cells[0]) == start and tuple(cells[-1]) == goal
+        inner = cells[1:-1]
+        assert not blocked[inner[:, 0], inner[:, 1]].any()  # start and goal count as free
+        if not diagonal:
+            assert (np.abs(np.diff(cells, axis=0)).sum(axis=1) == 1).all()
+        assert path_length(cells) == pytest.approx(want, rel=1e-12, abs=1e-12)
+
+
+def test_grid_path_proves_disconnection_whichever_side_is_enclosed():
+    work = search_buffers(60 * 60)
+    blocked = np.zeros((60, 60), bool)
+    blocked[28:33, 28:33] = True
+    blocked[29:32, 29:32] = False  # a closed box with a 3 x 3 room
+    for a, b in (((30, 30), (5, 50)), ((5, 50), (30, 30))):  # start inside, then goal inside
+        assert grid_path(blocked, *a, *b, True, work).shape == (0, 2)
+        assert grid_distance_oracle(blocked, a, b, True) == np.inf
+    blocked[28, 30] = False  # a door: 4-connected through it, and around the corner diagonally
+    for diagonal in (True, False):
+        cells = grid_path(blocked, 30, 30, 5, 50, diagonal, work)
+        assert path_length(cells) == pytest.approx(grid_distance_oracle(blocked, (30, 30), (5, 50), diagonal))
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31), nx=st.integers(1, 40), ny=st.integers(1, 40),
+       cell=st.sampled_from([0.1, 0.2, 0.25]), reach=st.floats(0.05, 1.5), factor=st.integers(1, 3))
+def test_clearance_field_is_the_distance_transform_below_its_reach(seed, nx, ny, cell, reach, factor):
+    rng = np.random.default_rng(seed)
+    field = ClearanceField(cell, reach)
+    for density in (0.05, 0.2, 0.01):  # refilled in place: cells come and go between calls
+        occupied = rng.random((nx, ny)) < density
+        if not occupied.any():
+            continue
+        got, want = field.update(occupied), clearance_oracle(occupied, cell)
+        near = want < reach
+        np.testing.assert_array_equal(got[near], want[near])
+        assert np.isinf(got[~near]).all()
+        outside = rng.random((-(-nx // factor), -(-ny // factor))) < 0.1
+        for inflation in (reach, 0.7 * reach, 0.3 * reach):
+            padded = np.pad(want < inflation, ((0, -nx % factor), (0, -ny % factor)))
+            pooled = padded.reshape(padded.shape[0] // factor, factor, -1, factor).any(axis=(1, 3))
+            np.testing.assert_array_equal(field.blocked(factor, inflation, outside), pooled | outside)
+
+
+def test_guidance_plans_as_long_a_path_as_dijkstra_on_its_blocked_grid():
+    """MapGuidance.plan end to end: its path is a shortest one on the grid the definitions block."""
+    rng = np.random.default_rng(3)
+    cell, n = 0.2, 80
+    g = MapGuidance((0, 0, n * cell, n * cell), cell, (0.0, 0.0), 0.4, radius=0.5, margin=0.1)
+    for _ in range(5):
+        occupied = random_grid(rng, n, n, 0.01)
+        p, q = rng.uniform(1, n * cell - 1, 2), rng.uniform(1, n * cell - 1, 2)
+        if not g.plan(occupied, p, q) or g.inflation_used == 0.0:
+            continue
+        shape = (n // 2, n // 2)
+        centres = (np.arange(shape[0]) + 0.5) * 0.4
+        inside = (centres >= g.inflation_used) & (centres <= n * cell - g.inflation_used)
+        near = (clearance_oracle(occupied, cell) < g.inflation_used).reshape(shape[0], 2, shape[1], 2).any(axis=(1, 3))
+        blocked = near | ~(inside[:, None] & inside[None, :])
+        start, goal = tuple(int(v) for v in p // 0.4), tuple(int(v) for v in q // 0.4)
+        cells = np.floor(g.path / 0.4).astype(int)
+        assert path_length(cells) == pytest.approx(grid_distance_oracle(blocked, start, goal, True))
