@@ -1,16 +1,21 @@
 """Planning time per step of the metaheuristic planners, and AVOA against mealpy's OriginalAVOA.
 
-    python benchmarks/planners.py [--seeds 5] [--mealpy-seeds 2]
+    python benchmarks/planners.py [--seeds 5] [--mealpy-seeds 2] [--families 2] [--planners avoa,grid]
 
 1. Every metaheuristic planner (avoa, avoa-paper, apso, pso, gwo, wdo, grid) on paper-map3 and
-   paper-dynamic-obstacles: median and p95 of the time of ``plan()`` over all decisions, and over
-   the decisions that ran the optimizer (the others head straight or give up).
-2. The ``avoa`` planner side by side with the same planner whose optimizer is mealpy's
+   paper-dynamic-obstacles: median and p95 of the time of ``plan()`` over all decisions, over the
+   decisions that ran the optimizer (the others head straight or give up), and over the decisions
+   in which the escape (re)planned its map path (MapGuidance.plan), with the median / p95 of that
+   plan() call alone.
+2. ``avoa`` on ``--families`` generated scenes of each static family (clutter, utrap, maze; the
+   generation seed 0, the default parameters): the same columns.
+3. The ``avoa`` planner side by side with the same planner whose optimizer is mealpy's
    OriginalAVOA (``pip install "vulturenav[mealpy]"``), same budget (10 agents, 10 iterations),
    same episodes: the ratio of the median decision times.
 
-Targets (issue 4): avoa median decision <= 0.3 ms; >= 20x faster than through mealpy.
-Timings depend on the machine and its load; nothing here is asserted.
+Targets (issues 4 and 12): avoa median of optimising decisions <= 0.3 ms and their p95, escape
+steps included, <= 1 ms; >= 20x faster than through mealpy. Timings depend on the machine and its
+load (printed at the start and the end); nothing here is asserted.
 """
 
 from __future__ import annotations
@@ -52,9 +57,22 @@ class CpuTimed(Planner):
 
     def __init__(self, inner: Planner):
         self.inner, self.name, self.cpu_ms, self.optimizer_ms = inner, inner.name, [], []
+        self.replanned, self.map_plan_ms = [], []  # per decision: whether the escape planned; each plan()'s time
 
     def reset(self, task, rng=None):
         self.inner.reset(task, rng)
+        guidance = getattr(getattr(self.inner, "escape", None), "guidance", None)
+        if guidance is not None:  # time the escape's map planning alone, too
+            plan = guidance.plan
+
+            def timed_plan(*args, **kwargs):
+                t0 = time.thread_time_ns()
+                ok = plan(*args, **kwargs)
+                self.map_plan_ms.append((time.thread_time_ns() - t0) * 1e-6)
+                self.replanned[-1] = True
+                return ok
+
+            guidance.plan = timed_plan
         minimize = self.inner.minimizer  # time the optimizer call alone, too
 
         def timed(*args, **kwargs):
@@ -66,27 +84,55 @@ class CpuTimed(Planner):
         self.inner.minimizer = timed
 
     def plan(self, observation):
+        self.replanned.append(False)
         t0 = time.thread_time_ns()
         cmd = self.inner.plan(observation)
         self.cpu_ms.append((time.thread_time_ns() - t0) * 1e-6)
         return cmd
 
 
-def decision_times(planner: str, scene: str, seeds, **options):
-    """Wall-clock and CPU times (ms) of every decision, and a mask of those that ran the optimizer."""
+def decision_times(planner: str, scene, seeds, **options):
+    """Wall-clock and CPU times (ms) of every decision, and a mask of those that ran the optimizer.
+
+    Also sets ``decision_times.escape`` and ``.replanned`` (masks of the decisions that escaped and
+    that planned the escape's map path), ``.map_plan_ms`` (each map plan's CPU time) and
+    ``.optimizer_ms`` (each minimize() call's).
+    """
     scenario = load_scenario(scene)
-    wall, cpu, opt, optimizer, escape = [], [], [], [], []
+    wall, cpu, opt, optimizer, escape, replanned, map_plan = [], [], [], [], [], [], []
     for seed in seeds:
         timed = CpuTimed(make_planner(planner, options))
         ep = simulate(scenario, timed, seed=seed)
+        n = len(ep.planner_ms)
         wall.append(ep.planner_ms)
-        cpu.append(np.array(timed.cpu_ms[: len(ep.planner_ms)]))
+        cpu.append(np.array(timed.cpu_ms[:n]))
         opt.append(np.array([bool(i) and i["mode"] not in ("straight", "gave_up") for i in ep.infos]))
         escape.append(np.array([bool(i) and i["mode"].startswith("escape") for i in ep.infos]))
+        replanned.append(np.array(timed.replanned[:n], dtype=bool))
         optimizer.append(np.array(timed.optimizer_ms))
+        map_plan.append(np.array(timed.map_plan_ms))
     decision_times.optimizer_ms = np.concatenate(optimizer)
     decision_times.escape = np.concatenate(escape)
+    decision_times.replanned = np.concatenate(replanned)
+    decision_times.map_plan_ms = np.concatenate(map_plan)
     return np.concatenate(wall), np.concatenate(cpu), np.concatenate(opt)
+
+
+def family_scenes(n: int) -> list[tuple[str, dict]]:
+    """``n`` generated scenes of each static family (generation seed 0, default parameters), as (family, scene)."""
+    if n <= 0:
+        return []
+    from vulturenav.generate import generate
+
+    return [(fam, sc) for fam in ("clutter", "utrap", "maze") for sc in generate(fam, n, 0)]
+
+
+def timing_row(label: str, wall, cpu, opt) -> str:
+    """One line of the timing table: wall and cpu over all decisions, cpu over the optimising ones, over
+    the replanning ones, and of the map plan() calls alone."""
+    rep = decision_times.replanned
+    return (f"{label:33} {stats(wall):>17} {stats(cpu):>17} {stats(cpu[opt]):>17} {opt.mean():4.0%} "
+            f"{stats(cpu[rep]):>17} {rep.sum():5d} {stats(decision_times.map_plan_ms):>17}")
 
 
 def stats(x: np.ndarray) -> str:
@@ -98,6 +144,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--seeds", type=int, default=5, help="episodes per planner and scene")
     ap.add_argument("--mealpy-seeds", type=int, default=2, help="episodes for the mealpy comparison")
+    ap.add_argument("--families", type=int, default=1, help="generated scenes per static family (0: none)")
+    ap.add_argument("--planners", default=",".join(PLANNERS), help="planners of the first table")
     args = ap.parse_args(argv)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, {platform.machine()}, "
@@ -106,18 +154,27 @@ def main(argv=None) -> int:
 
     print(f"numba {numba.__version__} (sensing, Eq. 5 and AVOA compiled; kernels warmed in reset(), not timed)")
     print("wall = time.perf_counter around plan() (as the simulator records it); cpu = thread CPU time")
+    header = (f"{'planner, scene':33} {'wall, all':>17} {'cpu, all':>17} {'cpu, optimizing':>17} {'opt':>4} "
+              f"{'cpu, replanning':>17} {'plans':>5} {'map plan() alone':>17}")
     print(f"\nplan() time per decision, ms (median / p95), seeds 0-{args.seeds - 1}")
-    print(f"{'planner':8} {'scene':24} {'wall, all':>17} {'cpu, all':>17} {'cpu, optimizer steps':>21} {'opt':>4}")
+    print(header)
     for scene in SCENES:
-        for planner in PLANNERS:
-            wall, cpu, opt = decision_times(planner, scene, range(args.seeds))
-            print(f"{planner:8} {scene:24} {stats(wall):>17} {stats(cpu):>17} {stats(cpu[opt]):>21} "
-                  f"{opt.mean():4.0%}", flush=True)
+        for planner in args.planners.split(","):
+            print(timing_row(f"{planner} {scene}", *decision_times(planner, scene, range(args.seeds))), flush=True)
+    scenes = family_scenes(args.families)
+    if scenes:
+        print(f"\navoa on {args.families} generated scenes per family (generation seed 0), seeds 0-{args.seeds - 1}")
+        print(header)
+        for fam, sc in scenes:
+            print(timing_row(f"avoa {sc['name']}", *decision_times("avoa", sc, range(args.seeds))), flush=True)
+    print(f"load average {os.getloadavg()[0]:.1f} at the end of the timing tables")
 
     try:
         import mealpy  # noqa: F401
     except ImportError:
         print("\nmealpy is not installed (pip install 'vulturenav[mealpy]'): comparison skipped")
+        return 0
+    if args.mealpy_seeds <= 0:
         return 0
     if "mealpy-avoa" not in methods():
         register_method("mealpy-avoa", mealpy_avoa, description="mealpy OriginalAVOA (benchmark only)")

@@ -3,15 +3,17 @@
 Both work on the grid directly, with no graph built and no pass over the whole grid that the
 answer does not need:
 
-* :func:`clearance_field` is the Euclidean distance transform truncated at the largest clearance
+* :class:`ClearanceField` is the Euclidean distance transform truncated at the largest clearance
   the escape ever asks about: every occupied cell stamps the distances of its disc of that radius
   (cost: occupied cells x disc, not the grid's area). Below the truncation it equals
   ``scipy.ndimage.distance_transform_edt(~occupied) * cell`` exactly (the same
-  ``sqrt(di² + dj²) * cell``); at or beyond it, ``inf``.
+  ``sqrt(di² + dj²) * cell``); at or beyond it, ``inf``. Its pooled blocked grid (a plan cell is
+  blocked when a memory cell in it is closer than the inflation) is stamped the same way.
 * :func:`grid_path` is A* (octile or Manhattan distance as the heuristic: consistent, so the path
   is a shortest one) interleaved step for step with a breadth-first flood from the goal. When the
   goal's component is exhausted without reaching the start, the two are disconnected, so a
   disconnected plan costs about twice the smaller of the two components, not the larger one.
+  Its work arrays (:func:`search_buffers`, 6 int32 + 3 words per cell) are kept between calls.
 
 tests/test_gridsearch.py checks both against the readable references of tests/oracles.py (scipy's
 distance transform, scipy.sparse.csgraph.dijkstra on the grid's graph).
@@ -105,8 +107,9 @@ _STATE, _GS, _GD, _PARENT, _POS, _FLOOD = range(6)
 
 @_inline
 def _length(s, d):
-    """s + d sqrt 2, from integer step counts: equal counts give the same float, and different counts
-    (below 10^5) differ by at least 1 / (s + d sqrt 2) >> rounding, so floats order them exactly."""
+    """s + d sqrt 2, from integer step counts. Equal counts give the same float; different counts (below
+    the grid's 4·10^6 cells) differ by |Δs + Δd sqrt 2| >= 1 / (|Δs| + |Δd| sqrt 2) > 10^-7 (as
+    |Δs² − 2 Δd²| >= 1), far above the rounding (~10^-9), so the floats order lengths exactly."""
     return s + d * _SQRT2
 
 
@@ -164,7 +167,7 @@ class SearchBuffers(NamedTuple):
     (fresh arrays of this size cost a page fault per 4 KiB on every call). Per-cell states carry the
     call's stamp, so nothing is cleared between calls."""
 
-    cells: np.ndarray  # (n, 8) int32, per cell: state (2 stamp open, 2 stamp + 1 closed, less: not reached
+    cells: np.ndarray  # (n, 6) int32, per cell: state (2 stamp open, 2 stamp + 1 closed, less: not reached
     #                    in this call), straight and diagonal steps from the start, parent cell, heap index,
     #                    flood (== stamp: the flood from the goal has been here)
     heap: np.ndarray  # (n,) int32: A*'s open cells, a binary heap ...
@@ -176,7 +179,7 @@ class SearchBuffers(NamedTuple):
 
 def search_buffers(n: int) -> SearchBuffers:
     """Fresh work arrays for grids of up to ``n`` cells."""
-    return SearchBuffers(np.zeros((n, 8), np.int32), np.empty(n, np.int32), np.empty(n), np.empty(n),
+    return SearchBuffers(np.zeros((n, 6), np.int32), np.empty(n, np.int32), np.empty(n), np.empty(n),
                          np.empty(n, np.int32), np.zeros(1, np.int64))
 
 
