@@ -115,3 +115,19 @@ def test_guidance_plans_as_long_a_path_as_dijkstra_on_its_blocked_grid():
         start, goal = tuple(int(v) for v in p // 0.4), tuple(int(v) for v in q // 0.4)
         cells = np.floor(g.path / 0.4).astype(int)
         assert path_length(cells) == pytest.approx(grid_distance_oracle(blocked, start, goal, True))
+
+
+def test_path_kernels_match_their_numpy_definitions():
+    """escape.nearest_point and escape.any_within: the first argmin of hypot, and min of squared distances < tol²."""
+    from vulturenav.planners.metaheuristic.escape import any_within, nearest_point
+
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        path = np.round(rng.uniform(0, 5, (int(rng.integers(1, 30)), 2)), 1)  # rounded: ties happen
+        points = rng.uniform(0, 5, (int(rng.integers(1, 20)), 2))
+        x, y = (float(v) for v in np.round(rng.uniform(0, 5, 2), 1))
+        d = np.hypot(path[:, 0] - x, path[:, 1] - y)
+        assert nearest_point(path[:, 0].copy(), path[:, 1].copy(), x, y) == (int(d.argmin()), float(d.min()))
+        tol_sq = float(rng.uniform(0, 1))
+        d2 = np.subtract.outer(path[:, 0], points[:, 0]) ** 2 + np.subtract.outer(path[:, 1], points[:, 1]) ** 2
+        assert any_within(path[:, 0].copy(), path[:, 1].copy(), points, tol_sq) == bool(d2.min() < tol_sq)

@@ -54,6 +54,21 @@ class ProgressMonitor:
         return self.since >= self.window
 
 
+_WARM = False
+
+
+def _warm_up() -> None:
+    """Compile (or load) the grid kernels and the path kernels below once per process, with the types MapGuidance passes."""
+    global _WARM
+    if _WARM:
+        return
+    _WARM = True
+    gridsearch.warm_up()
+    px = np.zeros(3)
+    nearest_point(px, px, 0.5, 0.5)
+    any_within(px[1:], px[1:], np.zeros((2, 2)), 0.25)
+
+
 class MapGuidance:
     """Shortest paths on the remembered map under the free-space assumption."""
 
@@ -77,7 +92,7 @@ class MapGuidance:
         self._inflations = (self.radius + self.margin, self.radius, 0.5 * self.radius)
         self._field = ClearanceField(self.memory_cell, max(self._inflations))  # refilled by every plan
         self._outside = {}  # (shape, shrink, cell) -> the cells outside the shrunk bounds
-        gridsearch.warm_up()  # compile or load the kernels here (in the planner's reset), not in a timed plan()
+        _warm_up()  # compile or load the kernels here (in the planner's reset), not in a timed plan()
 
     def _cell_of(self, p: np.ndarray, shape, cell: float) -> tuple[int, int]:
         i = int(min(max((p[0] - self.x0) / cell, 0), shape[0] - 1))
@@ -103,10 +118,9 @@ class MapGuidance:
         if c is not None and c[0] is self.path and c[1] == x and c[2] == y:
             return c[3], c[4]
         px, py, _ = self._path_geometry()
-        d = np.hypot(px - x, py - y)
-        i = int(d.argmin())
-        self._near = (self.path, x, y, i, float(d[i]))
-        return i, self._near[4]
+        i, d = nearest_point(px, py, x, y)
+        self._near = (self.path, x, y, i, d)
+        return i, d
 
     def _outside_of(self, shape, shrink: float, cell: float) -> np.ndarray:
         """Cells whose centre lies outside the bounds shrunk by ``shrink`` (kept: the same few are asked for every plan)."""
@@ -207,12 +221,7 @@ class MapGuidance:
         px, py, _ = self._path_geometry()
         stop = i + int(ahead / self.cell) + 2
         tol = max((self.inflation_used or 0.0) - 1.5 * self.cell, 0.25 * self.radius)  # beyond rounding
-        d2 = np.subtract.outer(px[i:stop], points[:, 0])
-        d2 *= d2
-        dy = np.subtract.outer(py[i:stop], points[:, 1])
-        dy *= dy
-        d2 += dy
-        return bool(d2.min() < tol * tol)
+        return any_within(px[i:stop], py[i:stop], np.ascontiguousarray(points, dtype=float), tol * tol)
 
     def close_ahead(self, position: np.ndarray) -> None:
         """Close the passage just ahead on the path (one radius along it) for later plans: the robot could not enter it.
@@ -361,3 +370,25 @@ def farthest_in_sight(field, need, x0, y0, cell, ax, ay, path, lo, k):
     while k > lo + 1 and not segment_clear(field, need, x0, y0, cell, ax, ay, path[k, 0], path[k, 1]):
         k -= 1
     return k
+
+
+@numba.njit(cache=True, nogil=True)
+def nearest_point(px, py, x, y):
+    """Index of the first of the points (px, py) nearest to (x, y), and its distance (hypot)."""
+    best, k = math.inf, 0
+    for i in range(px.shape[0]):
+        d = math.hypot(px[i] - x, py[i] - y)
+        if d < best:
+            best, k = d, i
+    return k, best
+
+
+@numba.njit(cache=True, nogil=True)
+def any_within(px, py, points, tol_sq):
+    """Whether some point (m, 2) lies closer than sqrt(tol_sq) to some (px, py) (squared distances)."""
+    for i in range(px.shape[0]):
+        for k in range(points.shape[0]):
+            dx, dy = px[i] - points[k, 0], py[i] - points[k, 1]
+            if dx * dx + dy * dy < tol_sq:
+                return True
+    return False
