@@ -28,7 +28,7 @@ import numba
 import numpy as np
 
 from vulturenav.planners.metaheuristic import gridsearch
-from vulturenav.planners.metaheuristic.gridsearch import ClearanceField, grid_path, search_buffers
+from vulturenav.planners.metaheuristic.gridsearch import ClearanceField, grid_path, work_buffers
 
 
 class ProgressMonitor:
@@ -88,7 +88,6 @@ class MapGuidance:
         self._geom = None  # (path, x, y, segment lengths) of the path they were computed for
         self._near = None  # (path, x, y, nearest index, its distance) of the last position asked about
         self._ahead = None  # (path, nearest index, lookahead, sub-goal index) of the last sub-goal
-        self._work = search_buffers(0)  # grid_path's work arrays, grown to the largest grid searched
         self._inflations = (self.radius + self.margin, self.radius, 0.5 * self.radius)
         self._field = ClearanceField(self.memory_cell, max(self._inflations))  # refilled by every plan
         self._outside = {}  # (shape, shrink, cell) -> the cells outside the shrunk bounds
@@ -137,9 +136,7 @@ class MapGuidance:
 
     def _search(self, blocked: np.ndarray, start, goal, diagonal: bool, cell: float) -> np.ndarray | None:
         """Cell path start → goal (k, 2) in world coordinates, or None when disconnected (gridsearch.grid_path)."""
-        if len(self._work.cells) < blocked.size:
-            self._work = search_buffers(blocked.size)
-        cells = grid_path(blocked, start[0], start[1], goal[0], goal[1], diagonal, self._work)
+        cells = grid_path(blocked, start[0], start[1], goal[0], goal[1], diagonal, work_buffers(blocked.size))
         if not len(cells):
             return None
         return np.column_stack((self.x0 + (cells[:, 0] + 0.5) * cell, self.y0 + (cells[:, 1] + 0.5) * cell))

@@ -13,7 +13,7 @@ answer does not need:
   is a shortest one) interleaved step for step with a breadth-first flood from the goal. When the
   goal's component is exhausted without reaching the start, the two are disconnected, so a
   disconnected plan costs about twice the smaller of the two components, not the larger one.
-  Its work arrays (:func:`search_buffers`, 6 int32 + 3 words per cell) are kept between calls.
+  Its work arrays (:func:`work_buffers`, 6 int32 + 3 words per cell) are kept between calls.
 
 tests/test_gridsearch.py checks both against the readable references of tests/oracles.py (scipy's
 distance transform, scipy.sparse.csgraph.dijkstra on the grid's graph).
@@ -22,6 +22,7 @@ distance transform, scipy.sparse.csgraph.dijkstra on the grid's graph).
 from __future__ import annotations
 
 import math
+import threading
 from typing import NamedTuple
 
 import numba
@@ -183,6 +184,21 @@ def search_buffers(n: int) -> SearchBuffers:
                          np.empty(n, np.int32), np.zeros(1, np.int64))
 
 
+_THREAD = threading.local()
+
+
+def work_buffers(n: int) -> SearchBuffers:
+    """This thread's work arrays for grids of up to ``n`` cells, grown when needed.
+
+    Shared by every planner of the thread (a grid_path call uses them only while it runs, and
+    nogil threads each have their own), so an episode's first plan does not pay for fresh arrays.
+    """
+    work = getattr(_THREAD, "work", None)
+    if work is None or len(work.queue) < n:
+        work = _THREAD.work = search_buffers(max(n, 2 * len(work.queue) if work is not None else n))
+    return work
+
+
 @_jit
 def grid_path(blocked, si, sj, gi, gj, diagonal, work):
     """Cells (k, 2) of a shortest path (steps 1, and sqrt 2 with ``diagonal``) from (si, sj) to (gi, gj)
@@ -296,4 +312,4 @@ def warm_up() -> None:
     field.update(occupied)
     field.blocked(2, 0.6, np.zeros((2, 2), dtype=bool))
     for diagonal in (True, False):
-        grid_path(occupied, 0, 0, 3, 3, diagonal, search_buffers(occupied.size))
+        grid_path(occupied, 0, 0, 3, 3, diagonal, work_buffers(occupied.size))
