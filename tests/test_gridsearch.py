@@ -131,3 +131,16 @@ def test_path_kernels_match_their_numpy_definitions():
         tol_sq = float(rng.uniform(0, 1))
         d2 = np.subtract.outer(path[:, 0], points[:, 0]) ** 2 + np.subtract.outer(path[:, 1], points[:, 1]) ** 2
         assert any_within(path[:, 0].copy(), path[:, 1].copy(), points, tol_sq) == bool(d2.min() < tol_sq)
+
+
+def test_work_buffers_grow_for_larger_grids_and_are_not_kept_above_the_limit():
+    from vulturenav.planners.metaheuristic import gridsearch
+
+    small = gridsearch.work_buffers(10)
+    assert len(small.queue) >= 10 and gridsearch.work_buffers(10) is gridsearch.work_buffers(5)
+    assert len(gridsearch.work_buffers(5000).queue) >= 5000
+    big = gridsearch._KEEP_CELLS + 1
+    assert gridsearch.work_buffers(big) is not gridsearch.work_buffers(big)
+    blocked = np.zeros((3, 4), bool)  # a search after a big one still works on the kept arrays
+    assert path_length(grid_path(blocked, 0, 0, 2, 3, True, gridsearch.work_buffers(blocked.size))) == pytest.approx(
+        2 * math.sqrt(2.0) + 1)

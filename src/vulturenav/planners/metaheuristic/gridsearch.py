@@ -122,6 +122,7 @@ def _less(heap_f, heap_g, a, b):
 
 @_inline
 def _swap(heap, heap_f, heap_g, cells, a, b):
+    """Swap heap entries a and b, and their cells' heap indices."""
     heap[a], heap[b] = heap[b], heap[a]
     heap_f[a], heap_f[b] = heap_f[b], heap_f[a]
     heap_g[a], heap_g[b] = heap_g[b], heap_g[a]
@@ -131,6 +132,7 @@ def _swap(heap, heap_f, heap_g, cells, a, b):
 
 @_inline
 def _sift_up(heap, heap_f, heap_g, cells, k):
+    """Move heap entry k up to its place (after a push or a shorter g)."""
     while k > 0:
         parent = (k - 1) >> 1
         if not _less(heap_f, heap_g, k, parent):
@@ -141,6 +143,7 @@ def _sift_up(heap, heap_f, heap_g, cells, k):
 
 @_inline
 def _sift_down(heap, heap_f, heap_g, cells, size):
+    """Move the heap's first entry down to its place (after a pop moved the last entry there)."""
     k = 0
     while True:
         c = 2 * k + 1
@@ -185,6 +188,7 @@ def search_buffers(n: int) -> SearchBuffers:
 
 
 _THREAD = threading.local()
+_KEEP_CELLS = 1 << 20  # larger grids (36 MiB of work arrays and more) get fresh arrays, not kept
 
 
 def work_buffers(n: int) -> SearchBuffers:
@@ -192,10 +196,13 @@ def work_buffers(n: int) -> SearchBuffers:
 
     Shared by every planner of the thread (a grid_path call uses them only while it runs, and
     nogil threads each have their own), so an episode's first plan does not pay for fresh arrays.
+    Above ``_KEEP_CELLS`` cells they are made for the call and dropped after it.
     """
+    if n > _KEEP_CELLS:
+        return search_buffers(n)
     work = getattr(_THREAD, "work", None)
     if work is None or len(work.queue) < n:
-        work = _THREAD.work = search_buffers(max(n, 2 * len(work.queue) if work is not None else n))
+        work = _THREAD.work = search_buffers(min(max(n, 2 * len(work.queue) if work is not None else n), _KEEP_CELLS))
     return work
 
 
