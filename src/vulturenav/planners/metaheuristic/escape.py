@@ -88,8 +88,7 @@ class MapGuidance:
         self._geom = None  # (path, x, y, segment lengths) of the path they were computed for
         self._near = None  # (path, x, y, nearest index, its distance) of the last position asked about
         self._ahead = None  # (path, nearest index, lookahead, sub-goal index) of the last sub-goal
-        self._inflations = (self.radius + self.margin, self.radius, 0.5 * self.radius)
-        self._field = ClearanceField(self.memory_cell, max(self._inflations))  # refilled by every plan
+        self._field = ClearanceField(self.memory_cell, self.radius + max(self.margin, 0.0))  # refilled by every plan
         self._outside = {}  # (shape, shrink, cell) -> the cells outside the shrunk bounds
         _warm_up()  # compile or load the kernels here (in the planner's reset), not in a timed plan()
 
@@ -154,11 +153,14 @@ class MapGuidance:
             occ_m = occupied.copy()
             for i, j in self.closed_cells:
                 occ_m[min(i, occ_m.shape[0] - 1), min(j, occ_m.shape[1] - 1)] = True
+        inflations = (self.radius + self.margin, self.radius, 0.5 * self.radius)
+        if self._field.reach != max(inflations) or self._field.cell != self.memory_cell:
+            self._field = ClearanceField(self.memory_cell, max(inflations))
         field = self._field
         clearance = field.update(occ_m) if occ_m.any() else None  # exact below the largest inflation, inf beyond
         shape = tuple(-(-k // self.factor) for k in occupied.shape)  # the memory grid pooled by factor
         start, gcell = self._cell_of(position, shape, self.cell), self._cell_of(goal, shape, self.cell)
-        for inflation in self._inflations:
+        for inflation in inflations:
             outside = self._outside_of(shape, inflation, self.cell)
             blocked = outside.copy() if clearance is None else field.blocked(self.factor, inflation, outside)
             path = self._search(blocked, start, gcell, diagonal=True, cell=self.cell)

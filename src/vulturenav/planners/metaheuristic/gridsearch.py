@@ -49,7 +49,7 @@ class ClearanceField:
         keep = d < reach
         self.offsets = np.column_stack((a[keep], b[keep])).astype(np.int64)
         self.distances = d[keep]
-        self.reach = float(reach)
+        self.reach, self.cell = float(reach), float(cell)
         self.field = np.empty((0, 0))
         self.cells = np.empty(0, np.int64)  # flat indices of the occupied cells the field was filled from
 
