@@ -312,3 +312,89 @@ def eq5_oracle(theta, p, goal, heading_ref, static, moving, moving_velocity, *, 
         if not (xmin + r_eff <= p1[0] <= xmax - r_eff and ymin + r_eff <= p1[1] <= ymax - r_eff):
             return cost, False
     return cost, True
+
+
+# ----------------------------------------------------------------------------- motion tracker (layer tracking)
+def surface_shape(surface, gap):
+    """A previous cluster's surface as shapely sees it: its points (in beam order) and the segments between
+    consecutive ones closer than ``gap``."""
+    from shapely.geometry import MultiLineString, MultiPoint
+    from shapely.ops import unary_union
+
+    segs = [(tuple(a), tuple(b)) for a, b in zip(surface[:-1], surface[1:]) if 0 < math.dist(a, b) <= gap]
+    return unary_union([MultiPoint([tuple(s) for s in surface])] + ([MultiLineString(segs)] if segs else []))
+
+
+def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
+    """The translation laying ``surface`` onto the points Q: Gauss-Newton on the point-to-line residuals, Huber
+    weights beyond ``tol``, damping 1e-3 per point; returns (t, mean Huber cost at t)."""
+    from shapely.ops import nearest_points
+
+    shape = surface_shape(surface, gap)
+    t = np.array(t0, dtype=float)
+    for it in range(iterations + 1):
+        H, b, cost = np.zeros((2, 2)), np.zeros(2), 0.0
+        for q in Q:
+            x = q - t
+            c = np.array(nearest_points(shape, Point(x))[0].coords[0])
+            d = float(np.hypot(*(x - c)))
+            w = 1.0 if d <= tol else tol / d
+            cost += d * d if d <= tol else tol * (2 * d - tol)
+            if d >= 1e-12:
+                n = (x - c) / d
+                H += w * np.outer(n, n)
+                b += w * d * n
+        cost /= max(len(Q), 1)
+        if it == iterations:
+            break
+        t = t + np.linalg.solve(H + 1e-3 * len(Q) * np.eye(2), b)
+    return t, cost
+
+
+class MotionTrackerOracle:
+    """The tracker of layer ``tracking`` (docs/planner.md, sensing.track) from its definitions.
+
+    Clusters as :func:`cluster_scan`; each is associated with the nearest previous centroid within
+    ``gate``; its shift is fitted (:func:`fit_shift_oracle`, at most ``fit_points`` of its points evenly
+    spread) from the track's predicted shift and, when it differs by more than tol / 2, from the
+    centroid's displacement: the lower cost wins, a tie (within 0.01·tol²) going to the smaller shift.
+    Velocity = shift / dt (a track's first estimate as it is, then smoothed); moving = faster than the
+    threshold. Every scan's clusters are remembered.
+    """
+
+    def __init__(self, dt, gap, gate, speed_threshold, smoothing=0.5, fit_tolerance=0.05, fit_points=24):
+        self.dt, self.gap, self.gate, self.threshold = dt, gap, gate, speed_threshold
+        self.smoothing, self.tol, self.fit_points = smoothing, fit_tolerance, fit_points
+        self.prev = None  # (surfaces, centroids, velocities, ages)
+
+    def update(self, points, beams, n_beams, full_circle) -> TrackResult:
+        """Classify one scan and remember its clusters."""
+        labels, k = cluster_scan(points, beams, n_beams, self.gap, full_circle)
+        surfaces = [points[labels == c] for c in range(k)]
+        cent = np.array([s.mean(axis=0) for s in surfaces]).reshape(-1, 2)
+        vel, moving, age = np.zeros((k, 2)), np.zeros(k, bool), np.zeros(k, int)
+        for c in range(k if self.prev is not None else 0):
+            p_surf, p_cent, p_vel, p_age = self.prev
+            if not len(p_cent):
+                break
+            d = np.hypot(*(cent[c] - p_cent).T)
+            j = int(np.argmin(d))
+            if d[j] > self.gate:
+                continue
+            s = surfaces[c]
+            nfit = min(len(s), self.fit_points)
+            Q = s[[(i * (len(s) - 1)) // max(nfit - 1, 1) if nfit > 1 else 0 for i in range(nfit)]]
+            pred = p_vel[j] * self.dt
+            t, cost = fit_shift_oracle(Q, p_surf[j], self.gap, pred, self.tol)
+            shift = cent[c] - p_cent[j]
+            if np.hypot(*(shift - pred)) > 0.5 * self.tol:
+                u, cost_u = fit_shift_oracle(Q, p_surf[j], self.gap, shift, self.tol)
+                tie = 0.01 * self.tol ** 2
+                if cost_u + tie < cost or (abs(cost_u - cost) <= tie and np.hypot(*u) < np.hypot(*t)):
+                    t = u
+            age[c] = p_age[j] + 1
+            raw = t / self.dt
+            vel[c] = raw if age[c] == 1 else self.smoothing * raw + (1 - self.smoothing) * p_vel[j]
+            moving[c] = np.hypot(*vel[c]) > self.threshold
+        self.prev = (surfaces, cent, vel, age) if len(points) else None
+        return TrackResult(labels, cent, vel, moving, moving[labels], False, True)

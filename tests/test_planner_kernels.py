@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from oracles import MemoryOracle, TrackerOracle, carve_oracle, eq5_oracle
+from oracles import MemoryOracle, MotionTrackerOracle, TrackerOracle, carve_oracle, eq5_oracle
 from vulturenav.optim import minimize
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import PENALTY, MetaheuristicPlanner
@@ -70,9 +70,13 @@ def test_hit_points_are_the_beams_end_points(seed, nb, fov):
        full=st.booleans(), gate=st.sampled_from([0.5, 1.5, 5.0]), threshold=st.sampled_from([0.0, 0.25, 1.0]),
        associate=st.booleans())
 def test_tracker_kernel_matches_the_oracle(seed, nb, noise, full, gate, threshold, associate):
-    kw = {"dt": 0.5, "gap": max(0.6, 4 * noise), "history_cell": max(0.15, 1.5 * noise), "gate": gate,
-          "speed_threshold": threshold, "pad": 1.0, "associate": associate}
-    oracle, tracker = TrackerOracle((-20, -20, 20, 20), **kw), Tracker((-20, -20, 20, 20), **kw)
+    kw = {"dt": 0.5, "gap": max(0.6, 4 * noise), "gate": gate, "speed_threshold": threshold}
+    tracker = Tracker((-20, -20, 20, 20), history_cell=max(0.15, 1.5 * noise), pad=1.0, associate=associate,
+                      fit_tolerance=max(0.05, 3 * noise), **kw)
+    if associate:  # layer tracking: shifts fitted to the previous surfaces
+        oracle = MotionTrackerOracle(fit_tolerance=max(0.05, 3 * noise), **kw)
+    else:  # the paper's persistence test
+        oracle = TrackerOracle((-20, -20, 20, 20), history_cell=max(0.15, 1.5 * noise), pad=1.0, associate=False, **kw)
     last = None
     for t, (_, _, _, _, beams, pts) in enumerate(random_scans(seed, nb, 10, noise, 360.0 if full else 180.0)):
         if t % 5 == 4:  # an empty scan now and then
@@ -91,13 +95,15 @@ def same_as_oracle(want, got, t):
         return
     np.testing.assert_array_equal(got.labels, want.labels, err_msg=f"step {t}")
     np.testing.assert_allclose(got.centroids, want.centroids, atol=1e-9)
-    np.testing.assert_allclose(got.velocity, want.velocity, atol=1e-9)
+    np.testing.assert_allclose(got.velocity, want.velocity, atol=1e-7)
     np.testing.assert_array_equal(got.moving, want.moving)
 
 
 def test_tracker_early_exits_match_the_oracle():
-    """A static scan repeated exactly (every point seen), then with only persistent clusters, then a mover again."""
-    kw = {"dt": 0.5, "gap": 0.6, "history_cell": 0.15, "gate": 1.5, "speed_threshold": 0.25, "pad": 1.0}
+    """The paper's test: a static scan repeated exactly (every point seen), then with only persistent clusters,
+    then a mover again."""
+    kw = {"dt": 0.5, "gap": 0.6, "history_cell": 0.15, "gate": 1.5, "speed_threshold": 0.25, "pad": 1.0,
+          "associate": False}
     oracle, tracker = TrackerOracle((-20, -20, 20, 20), **kw), Tracker((-20, -20, 20, 20), **kw)
     wall = np.column_stack((np.full(20, 4.0), np.linspace(-2.0, 2.0, 20)))  # beams 0..19
     post = np.column_stack((np.full(6, -3.0), np.linspace(1.0, 2.0, 6)))  # beams 100..105
@@ -244,7 +250,7 @@ def test_population_cost_matches_the_eq5_oracle(seed):
         theta = x + fun.context.search_origin
         ref, ok = eq5_oracle(theta, p, goal, ref_heading, static, moving, velocity, dt=planner.task.dt,
                              step=planner.step_len, r=planner.r, margin=planner.margin,
-                             alpha=(o.alpha1, o.alpha2, planner.alpha3), cap=o.clearance_cap, horizon=o.horizon,
+                             alpha=(o.alpha1, o.alpha2, planner.alpha3), cap=o.clearance_cap, horizon=planner.horizon,
                              bounds=planner.task.bounds if near_bounds else None, feasibility=feasible)
         assert (c >= PENALTY) == (not ok)
         assert c - (0 if ok else PENALTY) == pytest.approx(ref, rel=1e-9, abs=1e-9)

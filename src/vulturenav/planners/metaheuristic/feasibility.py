@@ -74,11 +74,22 @@ def swept_thresholds(d, rho2, near_sq, s, r_eff2):
 
 
 @_jit
-def infeasible(u0, u1, f):
-    """Whether the step along (u0, u1) is infeasible (see the module docstring)."""
+def static_infeasible(u0, u1, f):
+    """Whether the step along (u0, u1) touches a near static point or leaves the shrunk bounds."""
     for q in range(f.near_thresholds.shape[0]):  # swept step against the near static points
         if u0 * f.near_columns[0, q] + u1 * f.near_columns[1, q] > f.near_thresholds[q]:
             return True
+    if f.check_bounds:  # the step's end (hence, the box being convex, the step) leaves the shrunk bounds
+        x = f.x + f.step * u0
+        y = f.y + f.step * u1
+        if x < f.x_lo or x > f.x_hi or y < f.y_lo or y > f.y_hi:
+            return True
+    return False
+
+
+@_jit
+def infeasible(u0, u1, f):
+    """Whether the step along (u0, u1) is infeasible (see the module docstring)."""
     h, s = f.horizon, f.step
     for k in range(f.moving_x.shape[0]):  # relative motion over the horizon against each moving point
         wx = h * (s * u0 - f.moving_dx[k])
@@ -89,12 +100,46 @@ def infeasible(u0, u1, f):
         dy = f.moving_y[k] - t * wy
         if dx * dx + dy * dy < f.moving_contact_sq[k]:
             return True
-    if f.check_bounds:  # the step's end (hence, the box being convex, the step) leaves the shrunk bounds
-        x = f.x + s * u0
-        y = f.y + s * u1
-        if x < f.x_lo or x > f.x_hi or y < f.y_lo or y > f.y_hi:
-            return True
-    return False
+    return static_infeasible(u0, u1, f)
+
+
+@_jit
+def moving_contact_steps(v0, v1, f, radius_sq):
+    """The earliest time (in steps, inf if never) at which a moving point comes within sqrt(radius_sq) of
+    the robot driving at (v0, v1) per step, every point moving on at its estimated velocity."""
+    first = np.inf
+    for k in range(f.moving_x.shape[0]):
+        wx, wy = v0 - f.moving_dx[k], v1 - f.moving_dy[k]  # the robot's motion relative to the point, per step
+        qx, qy = f.moving_x[k], f.moving_y[k]
+        c = qx * qx + qy * qy - radius_sq
+        if c <= 0.0:
+            return 0.0
+        a = wx * wx + wy * wy
+        b = -2.0 * (qx * wx + qy * wy)
+        disc = b * b - 4.0 * a * c
+        if a > 1e-18 and b < 0.0 and disc >= 0.0:
+            first = min(first, (-b - math.sqrt(disc)) / (2.0 * a))
+    return first
+
+
+@_jit
+def escape_order(headings, f, radius):
+    """For each heading at full speed and (last row) for stopping: (statically feasible, steps until a moving
+    point comes within the robot's radius, steps until it comes within r + margin), for :func:`fallback`."""
+    n = headings.shape[0]
+    out = np.empty((n + 1, 3))
+    r_eff_sq = f.moving_contact_sq.max() if f.moving_contact_sq.shape[0] else 0.0
+    for i in range(n + 1):
+        if i < n:
+            u0, u1 = math.cos(headings[i]), math.sin(headings[i])
+            out[i, 0] = 0.0 if static_infeasible(u0, u1, f) else 1.0
+            v0, v1 = f.step * u0, f.step * u1
+        else:
+            out[i, 0] = 1.0  # standing still touches no static point
+            v0 = v1 = 0.0
+        out[i, 1] = moving_contact_steps(v0, v1, f, radius * radius)
+        out[i, 2] = moving_contact_steps(v0, v1, f, r_eff_sq)
+    return out
 
 
 _EMPTY = np.zeros(0)
@@ -150,8 +195,13 @@ def near_bounds(position: np.ndarray, bounds, step: float, r_eff: float) -> bool
 
 
 def fallback(fun, origin: float, turn_limit: float | None, mode: str):
-    """No feasible heading among the optimizer's candidates: a dense fan, else turn in place, else stop.
+    """No feasible heading among the optimizer's candidates: a dense fan, else the latest contact, else turn in
+    place, else stop.
 
+    When every heading of the fan is infeasible and moving points are near, the fan's statically
+    feasible headings and stopping are ranked by how long the robot stays clear of every moving point
+    predicted at its velocity: first of contact (its radius), then of its margin, both capped at the
+    horizon, then by Eq. 5; the robot takes the latest contact (mode ``…+evade``, speed 0 if stopping is best).
     Returns (heading, cost, speed or None, mode).
     """
     lim = math.pi if turn_limit is None else turn_limit
@@ -160,6 +210,18 @@ def fallback(fun, origin: float, turn_limit: float | None, mode: str):
     i = int(costs.argmin())
     heading, best, speed = float(fan[i, 0]) + origin, float(costs[i]), None
     mode = mode + "+fan"
+    f = fun.feasibility
+    if best >= PENALTY and f.enabled and len(f.moving_x):
+        order = escape_order(fan[:, 0] + origin, f, fun.context.robot_radius)
+        h = f.horizon
+        eq5 = np.append(costs - PENALTY * (costs >= PENALTY), math.inf)  # stopping: no Eq. 5 value, last in ties
+        keys = np.lexsort((eq5, -np.minimum(order[:, 2], h), -np.minimum(order[:, 1], h), -order[:, 0]))
+        j = int(keys[0])
+        if order[j, 0]:
+            mode = mode.replace("+fan", "+evade")
+            if j == FAN:
+                return float(origin if turn_limit is not None else heading), best, 0.0, mode
+            return float(fan[j, 0]) + origin, float(costs[j]), None, mode
     if best >= PENALTY and turn_limit is not None:
         # nothing feasible within this step's turn: turn in place towards the best feasible heading of the
         # whole circle (the world limits the turn rate, so it takes a few steps)
@@ -171,3 +233,11 @@ def fallback(fun, origin: float, turn_limit: float | None, mode: str):
     if best >= PENALTY:
         speed, mode = 0.0, "stop"
     return heading, best, speed, mode
+
+
+def warm_up() -> None:
+    """Compile (or load) :func:`escape_order` with the argument types :func:`fallback` passes."""
+    one = np.ones(1)
+    f = Feasibility(True, np.zeros((2, 1)), one, one, one * 0.0, one * 0.0, one * 0.0, one * 0.25, 2.0, 0.5, 0.0,
+                    0.0, True, -5.0, -5.0, 5.0, 5.0)
+    escape_order(np.zeros(3), f, 0.4)

@@ -42,6 +42,7 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
     "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
 }
 DYNAMIC_STEPS = 100  # no give-up within this many steps of sensing a moving point (escape.EscapeMode.goal)
+HORIZON_S = 1.0  # s: the default contact horizon for moving obstacles (option horizon; docs/planner.md)
 LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
 
 
@@ -62,7 +63,7 @@ class MetaheuristicOptions(PlannerOptions):
     heading_term: Literal["turn", "bearing"] = Field("turn", description="α3 term: |θ - current heading| or |θ - goal bearing| (Eq. 6)")
     clearance_cap: float = Field(1.5, gt=0, description="dRO saturates here (m): farther points do not matter")
     safety_margin: float | None = Field(None, ge=0, description="clearance (m) kept beyond the robot's radius in the feasibility test (None = 0.2 x radius)")
-    horizon: int = Field(2, ge=1, description="steps over which moving obstacles are checked for contact")
+    horizon: int | None = Field(None, ge=1, description="steps over which moving obstacles are checked for contact (None = 1 s: ceil(1 s / dt))")
     memory: bool = Field(True, description="layer: remember static points (grid with carving); off = the current scan's points only")
     feasibility: bool = Field(True, description="layer: swept-step, bounds and moving-contact filter with the fallback fan and stop/turn")
     tracking: bool = Field(True, description="layer: associate clusters, estimate velocities, predict moving points; off = the paper's static/moving test only")
@@ -123,8 +124,9 @@ class MetaheuristicPlanner(Planner):
         self.alpha3 = 0.12 * task.speed * task.dt if o.alpha3 is None else o.alpha3
         self.escape_alpha2 = 2.0 * o.alpha1 * r * self.margin if o.escape_alpha2 is None else o.escape_alpha2
         self.reach = self.step_len + self.r_eff + o.clearance_cap  # points beyond cannot change the cost
+        self.horizon = max(1, math.ceil(HORIZON_S / task.dt - 1e-9)) if o.horizon is None else o.horizon
         self.sensing = Sensing(task, self.memory_cell, memory=o.memory, tracking=o.tracking,
-                               keep_memory=o.memory or o.escape == "map", reach=self.reach, horizon=o.horizon)
+                               keep_memory=o.memory or o.escape == "map", reach=self.reach, horizon=self.horizon)
         self.memory, self.tracker = self.sensing.memory, self.sensing.tracker
         self._build_escape(task)
         self._seen = np.zeros((0, 2))
@@ -222,7 +224,7 @@ class MetaheuristicPlanner(Planner):
         ctx = eq5_context(o, percept, p, goal, obs.heading, origin, s, self.task.dt, self.r, escaping,
                           margin=self.margin, alpha3=self.alpha3, escape_alpha2=self.escape_alpha2)
         f = feas.feasibility(o.feasibility, ctx.columns, percept.static_offsets, percept.static_dist_sq,
-                             percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r_eff, o.horizon,
+                             percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r_eff, self.horizon,
                              self.task.bounds if near_bounds else None, percept.hits)
         return PopulationCost(ctx, f, [] if o.record else None)
 
@@ -279,6 +281,7 @@ def warm_up() -> None:
     field = np.ones((2, 2))  # the escape's sight test, with the argument types its caller passes
     escape.farthest_in_sight(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, np.zeros((3, 2)), 0, 2)
     escape.segment_clear(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, 1.5, 1.5)
+    feasibility.warm_up()  # the fallback's ranking against moving points, rarely reached in the episode above
 
 
 def _has_numba_cache(kernel) -> bool:

@@ -104,9 +104,10 @@ class TrackerParams(NamedTuple):
     dt: float  # s: one step
     gate: float  # m: a cluster is associated with a previous one whose centroid is this close
     smoothing: float  # exponential smoothing factor of the velocity
-    speed_threshold: float  # m/s: an associated, non-persistent cluster faster than this is moving
-    persistence: float  # fraction of a cluster's points where hits were before that makes it static
+    speed_threshold: float  # m/s: an associated cluster whose smoothed speed exceeds this is moving
+    persistence: float  # fraction of a cluster's points where hits were before that makes it static (no tracking)
     associate: bool  # layer 'tracking'; False = the paper's test alone (not persistent = moving)
+    fit_tolerance: float = 0.05  # m: residual beyond which a point's weight in the shift fit falls (Huber)
 
 
 class HitGrid(NamedTuple):
@@ -122,15 +123,118 @@ class HitGrid(NamedTuple):
     ny: int
 
 
+class TrackState(NamedTuple):
+    """The previous scan's clusters, as the kernel reads them (layer ``tracking``)."""
+
+    points: np.ndarray  # (n, 2) its hit points grouped by cluster, each cluster's in beam order
+    start: np.ndarray  # (k + 1,) cluster c's points are points[start[c]:start[c + 1]]
+    centroids: np.ndarray  # (k, 2)
+    velocity: np.ndarray  # (k, 2) smoothed velocity estimate (m/s)
+    age: np.ndarray  # (k,) steps the track has been associated (0 = new this scan)
+
+
+def empty_track_state() -> TrackState:
+    """No previous clusters."""
+    return TrackState(np.zeros((0, 2)), np.zeros(1, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2)),
+                      np.zeros(0, dtype=np.intp))
+
+
 ALL_SEEN, NO_CANDIDATE, TRACKED = 0, 1, 2  # track()'s outcomes
+FIT_POINTS = 24  # at most this many points of a cluster enter its shift fit (evenly spread)
+FIT_ITERATIONS = 4
 
 
 @_jit
-def track(points, beams, seam_close, grid, par, prev_c, prev_v):
-    """One scan through the tracker: (outcome, labels, centroids, velocity, moving, point_moving).
+def _nearest_on_polyline(qx, qy, P, a, b, gap_sq):
+    """Squared distance from q to the polyline P[a:b] (segments only between points closer than the gap), and
+    the nearest point."""
+    best, cx, cy = np.inf, 0.0, 0.0
+    for i in range(a, b):
+        dx, dy = qx - P[i, 0], qy - P[i, 1]
+        d = dx * dx + dy * dy
+        if d < best:
+            best, cx, cy = d, P[i, 0], P[i, 1]
+        if i + 1 < b:
+            ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
+            ll = ex * ex + ey * ey
+            if 0.0 < ll <= gap_sq:
+                t = (dx * ex + dy * ey) / ll
+                if 0.0 < t < 1.0:
+                    fx, fy = dx - t * ex, dy - t * ey
+                    d = fx * fx + fy * fy
+                    if d < best:
+                        best, cx, cy = d, P[i, 0] + t * ex, P[i, 1] + t * ey
+    return best, cx, cy
 
-    Marks ``grid`` with this scan's hits (after looking every point up).
+
+@_jit
+def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
+    """The translation t that moves the previous surface P[a:b] onto the points Q (point-to-line fit, Huber).
+
+    Gauss-Newton from (tx, ty): each point q - t is matched to its nearest point c on the previous
+    polyline, with normal n = (q - t - c)/|q - t - c|; the step δ solves (Σ w n nᵀ + λI) δ = Σ w |q - t - c| n,
+    so a direction the surface does not constrain (along a straight wall) keeps its starting value.
+    Returns (tx, ty, mean Huber cost of the residuals at t).
     """
+    m = Q.shape[0]
+    cost = 0.0
+    for it in range(FIT_ITERATIONS + 1):
+        h00 = h01 = h11 = b0 = b1 = 0.0
+        cost = 0.0
+        for i in range(m):
+            x, y = Q[i, 0] - tx, Q[i, 1] - ty
+            d2, cx, cy = _nearest_on_polyline(x, y, P, a, b, gap_sq)
+            d = math.sqrt(d2)
+            if d <= tol:
+                w = 1.0
+                cost += d2
+            else:
+                w = tol / d
+                cost += tol * (2.0 * d - tol)
+            if d < 1e-12:
+                continue
+            nx, ny = (x - cx) / d, (y - cy) / d
+            h00 += w * nx * nx
+            h01 += w * nx * ny
+            h11 += w * ny * ny
+            b0 += w * d * nx
+            b1 += w * d * ny
+        cost /= max(m, 1)
+        if it == FIT_ITERATIONS:
+            break
+        lam = 1e-3 * m
+        h00 += lam
+        h11 += lam
+        det = h00 * h11 - h01 * h01
+        if det <= 0.0:
+            break
+        tx += (h11 * b0 - h01 * b1) / det
+        ty += (h00 * b1 - h01 * b0) / det
+    return tx, ty, cost
+
+
+@_jit
+def _group_by_cluster(points, labels, k):
+    """The points grouped by cluster (stable: each cluster's in beam order) and the clusters' start offsets."""
+    n = points.shape[0]
+    start = np.zeros(k + 1, dtype=np.intp)
+    for i in range(n):
+        start[labels[i] + 1] += 1
+    for c in range(k):
+        start[c + 1] += start[c]
+    fill = start[:k].copy()
+    grouped = np.empty((n, 2))
+    for i in range(n):
+        c = labels[i]
+        grouped[fill[c], 0] = points[i, 0]
+        grouped[fill[c], 1] = points[i, 1]
+        fill[c] += 1
+    return grouped, start
+
+
+@_jit
+def _persistence(points, grid):
+    """Which points lie within a cell of an earlier hit; whether all do. Marks the grid with these hits."""
     n = points.shape[0]
     seen = np.empty(n, dtype=np.bool_)
     flat = np.empty(n, dtype=np.intp)
@@ -148,66 +252,108 @@ def track(points, beams, seam_close, grid, par, prev_c, prev_v):
             for di in range(-1, 2):
                 for dj in range(-1, 2):
                     grid.dilated[f + di * grid.ny + dj] = True
+    return seen, all_seen
+
+
+@_jit
+def _paper_test(points, beams, seam_close, grid, par):
+    """The paper's static/moving test alone (no tracking): a cluster that is not persistent is moving."""
+    n = points.shape[0]
+    seen, all_seen = _persistence(points, grid)
     if all_seen:  # every hit is where hits were before: nothing can be moving
-        return (ALL_SEEN, np.zeros(n, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2)),
-                np.zeros(0, dtype=np.bool_), np.zeros(n, dtype=np.bool_))
+        return (ALL_SEEN, np.zeros(n, dtype=np.intp), np.zeros((0, 2)), np.zeros(0, dtype=np.bool_),
+                np.zeros(n, dtype=np.bool_))
     labels, k = _cluster_labels(points, beams, seam_close, par.gap)
-    cnt = np.zeros(k, dtype=np.intp)
+    cnt = np.zeros(k)
     nseen = np.zeros(k)
     for i in range(n):
-        cnt[labels[i]] += 1
+        cnt[labels[i]] += 1.0
         nseen[labels[i]] += 1.0 if seen[i] else 0.0
-    candidate = np.empty(k, dtype=np.bool_)  # not persistent: the paper's "position changed"
-    any_candidate = False
+    moving = np.empty(k, dtype=np.bool_)
     for c in range(k):
-        candidate[c] = nseen[c] / cnt[c] < par.persistence
-        any_candidate |= candidate[c]
-    if not any_candidate:
-        return (NO_CANDIDATE, labels, np.zeros((0, 2)), np.zeros((k, 2)), np.zeros(k, dtype=np.bool_),
-                np.zeros(n, dtype=np.bool_))
-    cent = np.zeros((k, 2))
-    for i in range(n):
-        cent[labels[i], 0] += points[i, 0]
-        cent[labels[i], 1] += points[i, 1]
-    for c in range(k):
-        fc = float(cnt[c])
-        cent[c, 0] = cent[c, 0] / fc
-        cent[c, 1] = cent[c, 1] / fc
-    vel = np.zeros((k, 2))
-    moving = np.zeros(k, dtype=np.bool_)
-    m = prev_c.shape[0] if par.associate else 0
-    if not par.associate:
-        for c in range(k):
-            moving[c] = candidate[c]
-    if m:  # nearest previous centroid within the gate; smoothed displacement per step
-        for c in range(k):
-            j = 0
-            best = np.hypot(cent[c, 0] - prev_c[0, 0], cent[c, 1] - prev_c[0, 1])
-            if not np.isnan(best):
-                for q in range(1, m):
-                    d = np.hypot(cent[c, 0] - prev_c[q, 0], cent[c, 1] - prev_c[q, 1])
-                    if np.isnan(d):
-                        j, best = q, d
-                        break
-                    if d < best:
-                        j, best = q, d
-            if best <= par.gate:
-                rx = (cent[c, 0] - prev_c[j, 0]) / par.dt
-                ry = (cent[c, 1] - prev_c[j, 1]) / par.dt
-                pvx, pvy = prev_v[j, 0], prev_v[j, 1]
-                if pvx == 0.0 and pvy == 0.0:  # a new track starts from its first estimate
-                    vel[c, 0], vel[c, 1] = rx, ry
-                else:
-                    vel[c, 0] = par.smoothing * rx + (1 - par.smoothing) * pvx
-                    vel[c, 1] = par.smoothing * ry + (1 - par.smoothing) * pvy
-                moving[c] = candidate[c] and np.hypot(vel[c, 0], vel[c, 1]) > par.speed_threshold
-            if not candidate[c]:
-                vel[c, 0] = 0.0
-                vel[c, 1] = 0.0
+        moving[c] = nseen[c] / cnt[c] < par.persistence
+    cent = _centroids(points, labels, k)
     point_moving = np.empty(n, dtype=np.bool_)
     for i in range(n):
         point_moving[i] = moving[labels[i]]
-    return TRACKED, labels, cent, vel, moving, point_moving
+    return TRACKED, labels, cent, moving, point_moving
+
+
+@_jit
+def _centroids(points, labels, k):
+    """Mean point of each cluster."""
+    cent = np.zeros((k, 2))
+    cnt = np.zeros(k)
+    for i in range(points.shape[0]):
+        cent[labels[i], 0] += points[i, 0]
+        cent[labels[i], 1] += points[i, 1]
+        cnt[labels[i]] += 1.0
+    for c in range(k):
+        cent[c, 0] /= cnt[c]
+        cent[c, 1] /= cnt[c]
+    return cent
+
+
+@_jit
+def track(points, beams, seam_close, par, prev):
+    """One scan through the tracker (layer ``tracking``): (labels, centroids, velocity, moving, point_moving,
+    the next TrackState's points, start and age).
+
+    A cluster is associated with the previous cluster whose centroid is nearest, within the gate. Its
+    displacement is not its centroid's (the visible part of a wall slides with the robot) but the
+    translation that lays the previous cluster's surface onto its points (:func:`fit_shift`), fitted
+    from the track's predicted shift and from the centroid's; the smaller fit cost wins, ties going to
+    the smaller shift. Velocity = shift / dt, smoothed exponentially; moving = faster than the threshold.
+    """
+    n = points.shape[0]
+    labels, k = _cluster_labels(points, beams, seam_close, par.gap)
+    grouped, start = _group_by_cluster(points, labels, k)
+    cent = _centroids(points, labels, k)
+    vel = np.zeros((k, 2))
+    age = np.zeros(k, dtype=np.intp)
+    moving = np.zeros(k, dtype=np.bool_)
+    m = prev.centroids.shape[0]
+    gap_sq = par.gap * par.gap
+    tol = par.fit_tolerance
+    tie = 0.01 * tol * tol
+    for c in range(k):
+        if m == 0:
+            break
+        j, best = -1, par.gate
+        for q in range(m):
+            d = math.hypot(cent[c, 0] - prev.centroids[q, 0], cent[c, 1] - prev.centroids[q, 1])
+            if d <= best:
+                j, best = q, d
+        if j < 0:
+            continue
+        a, b = start[c], start[c + 1]
+        cnt = b - a
+        nfit = min(cnt, FIT_POINTS)
+        Q = np.empty((nfit, 2))
+        for i in range(nfit):  # evenly spread over the cluster
+            src = a + (i * (cnt - 1)) // max(nfit - 1, 1) if nfit > 1 else a
+            Q[i, 0], Q[i, 1] = grouped[src, 0], grouped[src, 1]
+        pa, pb = prev.start[j], prev.start[j + 1]
+        px, py = prev.velocity[j, 0] * par.dt, prev.velocity[j, 1] * par.dt
+        tx, ty, cost = fit_shift(Q, prev.points, pa, pb, gap_sq, px, py, tol)
+        ox, oy = cent[c, 0] - prev.centroids[j, 0], cent[c, 1] - prev.centroids[j, 1]
+        if math.hypot(ox - px, oy - py) > 0.5 * tol:
+            ux, uy, cost_o = fit_shift(Q, prev.points, pa, pb, gap_sq, ox, oy, tol)
+            better = cost_o + tie < cost or (abs(cost_o - cost) <= tie and math.hypot(ux, uy) < math.hypot(tx, ty))
+            if better:
+                tx, ty = ux, uy
+        rx, ry = tx / par.dt, ty / par.dt
+        age[c] = prev.age[j] + 1
+        if age[c] == 1:  # a new track starts from its first estimate
+            vel[c, 0], vel[c, 1] = rx, ry
+        else:
+            vel[c, 0] = par.smoothing * rx + (1 - par.smoothing) * prev.velocity[j, 0]
+            vel[c, 1] = par.smoothing * ry + (1 - par.smoothing) * prev.velocity[j, 1]
+        moving[c] = math.hypot(vel[c, 0], vel[c, 1]) > par.speed_threshold
+    point_moving = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        point_moving[i] = moving[labels[i]]
+    return labels, cent, vel, moving, point_moving, grouped, start, age
 
 
 @dataclass
@@ -234,32 +380,37 @@ def _hit_grid(bounds, cell: float, pad: float) -> HitGrid:
 
 
 class Tracker:
-    """Clusters each scan, classifies clusters static or moving, and (layer ``tracking``) tracks them."""
+    """Clusters each scan and classifies clusters static or moving: the paper's persistence test alone, or
+    (layer ``tracking``) by tracking each cluster's motion."""
 
     def __init__(self, bounds, dt: float, gap: float, history_cell: float, gate: float,
                  speed_threshold: float, persistence: float = 0.5, smoothing: float = 0.5, pad: float = 6.0,
-                 associate: bool = True):
+                 associate: bool = True, fit_tolerance: float = 0.05):
         self.params = TrackerParams(float(gap), float(dt), float(gate), float(smoothing), float(speed_threshold),
-                                    float(persistence), bool(associate))
-        self.grid = _hit_grid(bounds, history_cell, pad)
+                                    float(persistence), bool(associate), float(fit_tolerance))
         self.associate = bool(associate)
-        self.prev_c = np.zeros((0, 2))
-        self.prev_v = np.zeros((0, 2))
+        self.grid = None if associate else _hit_grid(bounds, history_cell, pad)  # the paper's test only
+        self.state = empty_track_state()
+
+    @property
+    def prev_c(self) -> np.ndarray:
+        """The previous scan's cluster centroids (empty without tracking)."""
+        return self.state.centroids
 
     def update(self, points: np.ndarray, beam_index: np.ndarray, n_beams: int, full_circle: bool) -> Clusters:
         """Process one scan's hit points (in beam order)."""
         n = len(points)
         if n == 0:
-            self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
+            self.state = empty_track_state()
             z = np.zeros((0, 2))
             return Clusters(np.zeros(0, np.intp), z, z, np.zeros(0, bool), np.zeros(0, bool))
         seam = _seam_close(points, beam_index, n_beams, self.params.gap, full_circle)
-        outcome, labels, cent, vel, moving, point_moving = track(
-            points, beam_index, seam, self.grid, self.params, self.prev_c, self.prev_v)
-        if outcome == TRACKED and self.associate:
-            self.prev_c, self.prev_v = cent, vel
-        else:
-            self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
+        if not self.associate:
+            _, labels, cent, moving, point_moving = _paper_test(points, beam_index, seam, self.grid, self.params)
+            return Clusters(labels, cent, np.zeros((len(cent), 2)), moving, point_moving)
+        labels, cent, vel, moving, point_moving, grouped, start, age = track(
+            points, beam_index, seam, self.params, self.state)
+        self.state = TrackState(grouped, start, cent, vel, age)
         return Clusters(labels, cent, vel, moving, point_moving)
 
 
@@ -477,7 +628,7 @@ class Sensing:
         self.memory = StaticMemory(task.bounds, memory_cell, pad=pad)
         self.tracker = Tracker(task.bounds, task.dt, gap=max(0.6, 4.0 * noise), history_cell=max(0.15, 1.5 * noise),
                                gate=2.0 * task.speed * task.dt + 0.5, speed_threshold=0.25 * task.speed, pad=pad,
-                               associate=tracking)
+                               associate=tracking, fit_tolerance=max(0.05, 3.0 * noise))
         self.carve_margin = 0.2 + 3.0 * noise
         self.full_circle = task.sensor.fov_deg >= 360.0
         self._coasting = (_NONE, _NONE, np.zeros(0, int))
