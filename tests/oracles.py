@@ -354,18 +354,23 @@ def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
 class MotionTrackerOracle:
     """The tracker of layer ``tracking`` (docs/planner.md, sensing.track) from its definitions.
 
-    Clusters as :func:`cluster_scan`; each is associated with the nearest previous centroid within
-    ``gate``; its shift is fitted (:func:`fit_shift_oracle`, at most ``fit_points`` of its points evenly
-    spread) from the track's predicted shift and, when it differs by more than tol / 2, from the
-    centroid's displacement: the lower cost wins, a tie (within 0.01·tol²) going to the smaller shift.
-    Velocity = shift / dt (a track's first estimate as it is, then smoothed); moving = faster than the
-    threshold. Every scan's clusters are remembered.
+    Clusters as :func:`cluster_scan`; each is associated with the nearest track's centroid within
+    ``gate``. When both it and the track's surface have at least ``min_points`` points, its shift is
+    fitted (:func:`fit_shift_oracle`, at most ``fit_points`` of its points evenly spread) from the
+    track's predicted shift and, when it differs by more than tol / 2, from the centroid's
+    displacement: the lower cost wins, a tie (within 0.01·tol²) going to the smaller shift; a fit
+    whose cost is at most tol² is a measurement: velocity = shift / dt (a track's first measurement as
+    it is, later ones smoothed). Without a measurement the track's velocity carries on. Moving =
+    faster than the threshold. Tracks no cluster took are carried forward at their velocity for
+    ``coast_steps`` scans.
     """
 
-    def __init__(self, dt, gap, gate, speed_threshold, smoothing=0.5, fit_tolerance=0.05, fit_points=24):
+    def __init__(self, dt, gap, gate, speed_threshold, smoothing=0.5, fit_tolerance=0.05, fit_points=24,
+                 min_points=4, coast_steps=0):
         self.dt, self.gap, self.gate, self.threshold = dt, gap, gate, speed_threshold
-        self.smoothing, self.tol, self.fit_points = smoothing, fit_tolerance, fit_points
-        self.prev = None  # (surfaces, centroids, velocities, ages)
+        self.smoothing, self.tol, self.fit_points, self.min_points = smoothing, fit_tolerance, fit_points, min_points
+        self.coast_steps = coast_steps
+        self.tracks = []  # dicts: surface, centroid, velocity, age (measurements), missed (scans unseen)
 
     def update(self, points, beams, n_beams, full_circle) -> TrackResult:
         """Classify one scan and remember its clusters."""
@@ -373,28 +378,41 @@ class MotionTrackerOracle:
         surfaces = [points[labels == c] for c in range(k)]
         cent = np.array([s.mean(axis=0) for s in surfaces]).reshape(-1, 2)
         vel, moving, age = np.zeros((k, 2)), np.zeros(k, bool), np.zeros(k, int)
-        for c in range(k if self.prev is not None else 0):
-            p_surf, p_cent, p_vel, p_age = self.prev
-            if not len(p_cent):
+        used = np.zeros(len(self.tracks), bool)
+        for c in range(k):
+            if not self.tracks:
                 break
-            d = np.hypot(*(cent[c] - p_cent).T)
+            d = np.array([np.hypot(*(cent[c] - t["centroid"])) for t in self.tracks])
             j = int(np.argmin(d))
             if d[j] > self.gate:
                 continue
-            s = surfaces[c]
+            used[j] = True
+            tr, s = self.tracks[j], surfaces[c]
+            vel[c], age[c] = tr["velocity"], tr["age"]
+            if len(s) < self.min_points or len(tr["surface"]) < self.min_points:
+                continue
             nfit = min(len(s), self.fit_points)
-            Q = s[[(i * (len(s) - 1)) // max(nfit - 1, 1) if nfit > 1 else 0 for i in range(nfit)]]
-            pred = p_vel[j] * self.dt
-            t, cost = fit_shift_oracle(Q, p_surf[j], self.gap, pred, self.tol)
-            shift = cent[c] - p_cent[j]
+            Q = s[[(i * (len(s) - 1)) // (nfit - 1) for i in range(nfit)]]
+            pred = tr["velocity"] * self.dt
+            t, cost = fit_shift_oracle(Q, tr["surface"], self.gap, pred, self.tol)
+            shift = cent[c] - tr["centroid"]
             if np.hypot(*(shift - pred)) > 0.5 * self.tol:
-                u, cost_u = fit_shift_oracle(Q, p_surf[j], self.gap, shift, self.tol)
+                u, cost_u = fit_shift_oracle(Q, tr["surface"], self.gap, shift, self.tol)
                 tie = 0.01 * self.tol ** 2
                 if cost_u + tie < cost or (abs(cost_u - cost) <= tie and np.hypot(*u) < np.hypot(*t)):
-                    t = u
-            age[c] = p_age[j] + 1
-            raw = t / self.dt
-            vel[c] = raw if age[c] == 1 else self.smoothing * raw + (1 - self.smoothing) * p_vel[j]
+                    t, cost = u, cost_u
+            if cost <= self.tol ** 2:
+                raw = t / self.dt
+                vel[c] = raw if tr["age"] == 0 else self.smoothing * raw + (1 - self.smoothing) * tr["velocity"]
+                age[c] += 1
+        for c in range(k):
             moving[c] = np.hypot(*vel[c]) > self.threshold
-        self.prev = (surfaces, cent, vel, age) if len(points) else None
+        new = [{"surface": surfaces[c], "centroid": cent[c], "velocity": vel[c], "age": age[c], "missed": 0}
+               for c in range(k)]
+        for j, tr in enumerate(self.tracks):
+            if not used[j] and tr["missed"] < self.coast_steps:
+                step = tr["velocity"] * self.dt
+                new.append({**tr, "surface": tr["surface"] + step, "centroid": tr["centroid"] + step,
+                            "missed": tr["missed"] + 1})
+        self.tracks = new if len(points) else []
         return TrackResult(labels, cent, vel, moving, moving[labels], False, True)

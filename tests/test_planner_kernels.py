@@ -72,9 +72,9 @@ def test_hit_points_are_the_beams_end_points(seed, nb, fov):
 def test_tracker_kernel_matches_the_oracle(seed, nb, noise, full, gate, threshold, associate):
     kw = {"dt": 0.5, "gap": max(0.6, 4 * noise), "gate": gate, "speed_threshold": threshold}
     tracker = Tracker((-20, -20, 20, 20), history_cell=max(0.15, 1.5 * noise), pad=1.0, associate=associate,
-                      fit_tolerance=max(0.05, 3 * noise), **kw)
+                      fit_tolerance=max(0.05, 3 * noise), coast_steps=2, **kw)
     if associate:  # layer tracking: shifts fitted to the previous surfaces
-        oracle = MotionTrackerOracle(fit_tolerance=max(0.05, 3 * noise), **kw)
+        oracle = MotionTrackerOracle(fit_tolerance=max(0.05, 3 * noise), coast_steps=2, **kw)
     else:  # the paper's persistence test
         oracle = TrackerOracle((-20, -20, 20, 20), history_cell=max(0.15, 1.5 * noise), pad=1.0, associate=False, **kw)
     last = None

@@ -32,6 +32,8 @@ from vulturenav.angles import wrap_angle
 
 MAX_CELLS = 4_000_000
 COAST_STEPS = 8  # steps a moving point that left a limited view is carried forward
+TRACK_COAST_S = 1.0  # s: a track that no cluster takes (an occluded body) is carried forward this long
+LINK_BEAMS = 5.0  # with tracking, consecutive hits farther apart than this many beam spacings (at their range) split
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
@@ -66,13 +68,20 @@ def _cell(x, x0, inv, lo, hi):
 @_jit
 def _cluster_labels(points, beams, seam_close, gap):
     """Labels of hit points (in beam order) into clusters, and their number (see cluster_scan)."""
+    return _linked_labels(points, beams, seam_close, np.full(points.shape[0], gap))
+
+
+@_jit
+def _linked_labels(points, beams, seam_close, link):
+    """Labels of hit points (in beam order) into clusters: consecutive beams' points are linked when closer
+    than the smaller of their ``link`` distances."""
     n = points.shape[0]
     labels = np.empty(n, dtype=np.intp)
     if n == 0:
         return labels, 0
     labels[0] = 0
     for i in range(1, n):
-        brk = np.hypot(points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]) > gap
+        brk = np.hypot(points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]) > min(link[i], link[i - 1])
         brk |= (beams[i] - beams[i - 1]) != 1
         labels[i] = labels[i - 1] + (1 if brk else 0)
     k = labels[n - 1] + 1
@@ -130,18 +139,20 @@ class TrackState(NamedTuple):
     start: np.ndarray  # (k + 1,) cluster c's points are points[start[c]:start[c + 1]]
     centroids: np.ndarray  # (k, 2)
     velocity: np.ndarray  # (k, 2) smoothed velocity estimate (m/s)
-    age: np.ndarray  # (k,) steps the track has been associated (0 = new this scan)
+    age: np.ndarray  # (k,) the track's velocity measurements so far (0 = none yet)
+    missed: np.ndarray  # (k,) scans since the track was last seen (0 = in the previous scan; coasted otherwise)
 
 
 def empty_track_state() -> TrackState:
     """No previous clusters."""
     return TrackState(np.zeros((0, 2)), np.zeros(1, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2)),
-                      np.zeros(0, dtype=np.intp))
+                      np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
 
 
 ALL_SEEN, NO_CANDIDATE, TRACKED = 0, 1, 2  # track()'s outcomes
 FIT_POINTS = 24  # at most this many points of a cluster enter its shift fit (evenly spread)
 FIT_ITERATIONS = 4
+MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keeps the track's velocity
 
 
 @_jit
@@ -295,24 +306,28 @@ def _centroids(points, labels, k):
 
 
 @_jit
-def track(points, beams, seam_close, par, prev):
+def track(points, beams, seam_close, link, par, prev):
     """One scan through the tracker (layer ``tracking``): (labels, centroids, velocity, moving, point_moving,
-    the next TrackState's points, start and age).
+    the next TrackState's points, start and age, which previous tracks were associated).
 
     A cluster is associated with the previous cluster whose centroid is nearest, within the gate. Its
     displacement is not its centroid's (the visible part of a wall slides with the robot) but the
     translation that lays the previous cluster's surface onto its points (:func:`fit_shift`), fitted
     from the track's predicted shift and from the centroid's; the smaller fit cost wins, ties going to
     the smaller shift. Velocity = shift / dt, smoothed exponentially; moving = faster than the threshold.
+    A cluster or previous surface of fewer than MIN_FIT_POINTS points, or a fit whose mean cost exceeds
+    tol² (the surfaces do not agree: a partial view, a merge), gives no measurement: the track keeps its
+    velocity.
     """
     n = points.shape[0]
-    labels, k = _cluster_labels(points, beams, seam_close, par.gap)
+    labels, k = _linked_labels(points, beams, seam_close, link)
     grouped, start = _group_by_cluster(points, labels, k)
     cent = _centroids(points, labels, k)
     vel = np.zeros((k, 2))
     age = np.zeros(k, dtype=np.intp)
     moving = np.zeros(k, dtype=np.bool_)
     m = prev.centroids.shape[0]
+    used = np.zeros(m, dtype=np.bool_)
     gap_sq = par.gap * par.gap
     tol = par.fit_tolerance
     tie = 0.01 * tol * tol
@@ -326,34 +341,39 @@ def track(points, beams, seam_close, par, prev):
                 j, best = q, d
         if j < 0:
             continue
+        used[j] = True
         a, b = start[c], start[c + 1]
         cnt = b - a
-        nfit = min(cnt, FIT_POINTS)
-        Q = np.empty((nfit, 2))
-        for i in range(nfit):  # evenly spread over the cluster
-            src = a + (i * (cnt - 1)) // max(nfit - 1, 1) if nfit > 1 else a
-            Q[i, 0], Q[i, 1] = grouped[src, 0], grouped[src, 1]
         pa, pb = prev.start[j], prev.start[j + 1]
         px, py = prev.velocity[j, 0] * par.dt, prev.velocity[j, 1] * par.dt
-        tx, ty, cost = fit_shift(Q, prev.points, pa, pb, gap_sq, px, py, tol)
-        ox, oy = cent[c, 0] - prev.centroids[j, 0], cent[c, 1] - prev.centroids[j, 1]
-        if math.hypot(ox - px, oy - py) > 0.5 * tol:
-            ux, uy, cost_o = fit_shift(Q, prev.points, pa, pb, gap_sq, ox, oy, tol)
-            better = cost_o + tie < cost or (abs(cost_o - cost) <= tie and math.hypot(ux, uy) < math.hypot(tx, ty))
-            if better:
-                tx, ty = ux, uy
-        rx, ry = tx / par.dt, ty / par.dt
-        age[c] = prev.age[j] + 1
-        if age[c] == 1:  # a new track starts from its first estimate
-            vel[c, 0], vel[c, 1] = rx, ry
-        else:
-            vel[c, 0] = par.smoothing * rx + (1 - par.smoothing) * prev.velocity[j, 0]
-            vel[c, 1] = par.smoothing * ry + (1 - par.smoothing) * prev.velocity[j, 1]
+        vel[c, 0], vel[c, 1] = prev.velocity[j, 0], prev.velocity[j, 1]  # no measurement: the track's velocity
+        age[c] = prev.age[j]
+        if cnt >= MIN_FIT_POINTS and pb - pa >= MIN_FIT_POINTS:
+            nfit = min(cnt, FIT_POINTS)
+            Q = np.empty((nfit, 2))
+            for i in range(nfit):  # evenly spread over the cluster
+                src = a + (i * (cnt - 1)) // (nfit - 1)
+                Q[i, 0], Q[i, 1] = grouped[src, 0], grouped[src, 1]
+            tx, ty, cost = fit_shift(Q, prev.points, pa, pb, gap_sq, px, py, tol)
+            ox, oy = cent[c, 0] - prev.centroids[j, 0], cent[c, 1] - prev.centroids[j, 1]
+            if math.hypot(ox - px, oy - py) > 0.5 * tol:
+                ux, uy, cost_o = fit_shift(Q, prev.points, pa, pb, gap_sq, ox, oy, tol)
+                better = cost_o + tie < cost or (abs(cost_o - cost) <= tie and math.hypot(ux, uy) < math.hypot(tx, ty))
+                if better:
+                    tx, ty, cost = ux, uy, cost_o
+            if cost <= tol * tol:  # the surfaces agree: a measurement
+                rx, ry = tx / par.dt, ty / par.dt
+                if age[c] == 0:  # a track's first measurement is its velocity
+                    vel[c, 0], vel[c, 1] = rx, ry
+                else:
+                    vel[c, 0] = par.smoothing * rx + (1 - par.smoothing) * prev.velocity[j, 0]
+                    vel[c, 1] = par.smoothing * ry + (1 - par.smoothing) * prev.velocity[j, 1]
+                age[c] += 1
         moving[c] = math.hypot(vel[c, 0], vel[c, 1]) > par.speed_threshold
     point_moving = np.empty(n, dtype=np.bool_)
     for i in range(n):
         point_moving[i] = moving[labels[i]]
-    return labels, cent, vel, moving, point_moving, grouped, start, age
+    return labels, cent, vel, moving, point_moving, grouped, start, age, used
 
 
 @dataclass
@@ -385,33 +405,59 @@ class Tracker:
 
     def __init__(self, bounds, dt: float, gap: float, history_cell: float, gate: float,
                  speed_threshold: float, persistence: float = 0.5, smoothing: float = 0.5, pad: float = 6.0,
-                 associate: bool = True, fit_tolerance: float = 0.05):
+                 associate: bool = True, fit_tolerance: float = 0.05, coast_steps: int = 0):
         self.params = TrackerParams(float(gap), float(dt), float(gate), float(smoothing), float(speed_threshold),
                                     float(persistence), bool(associate), float(fit_tolerance))
         self.associate = bool(associate)
         self.grid = None if associate else _hit_grid(bounds, history_cell, pad)  # the paper's test only
         self.state = empty_track_state()
+        self.coast_steps = int(coast_steps)  # a track not seen is carried at its velocity this many scans
 
     @property
     def prev_c(self) -> np.ndarray:
         """The previous scan's cluster centroids (empty without tracking)."""
         return self.state.centroids
 
-    def update(self, points: np.ndarray, beam_index: np.ndarray, n_beams: int, full_circle: bool) -> Clusters:
-        """Process one scan's hit points (in beam order)."""
+    def update(self, points: np.ndarray, beam_index: np.ndarray, n_beams: int, full_circle: bool,
+               link: np.ndarray | None = None) -> Clusters:
+        """Process one scan's hit points (in beam order).
+
+        ``link`` (layer ``tracking``): per point, the distance within which its neighbours along the scan
+        belong to its cluster (default: the gap); :class:`Sensing` scales it with the range.
+        """
         n = len(points)
         if n == 0:
             self.state = empty_track_state()
             z = np.zeros((0, 2))
             return Clusters(np.zeros(0, np.intp), z, z, np.zeros(0, bool), np.zeros(0, bool))
-        seam = _seam_close(points, beam_index, n_beams, self.params.gap, full_circle)
         if not self.associate:
+            seam = _seam_close(points, beam_index, n_beams, self.params.gap, full_circle)
             _, labels, cent, moving, point_moving = _paper_test(points, beam_index, seam, self.grid, self.params)
             return Clusters(labels, cent, np.zeros((len(cent), 2)), moving, point_moving)
-        labels, cent, vel, moving, point_moving, grouped, start, age = track(
-            points, beam_index, seam, self.params, self.state)
-        self.state = TrackState(grouped, start, cent, vel, age)
+        link = np.full(n, self.params.gap) if link is None else np.minimum(link, self.params.gap)
+        seam = _seam_close(points, beam_index, n_beams, float(min(link[0], link[-1])), full_circle)
+        labels, cent, vel, moving, point_moving, grouped, start, age, used = track(
+            points, beam_index, seam, link, self.params, self.state)
+        self.state = self._with_coasted(TrackState(grouped, start, cent, vel, age, np.zeros(len(cent), np.intp)),
+                                        used)
         return Clusters(labels, cent, vel, moving, point_moving)
+
+    def _with_coasted(self, state: TrackState, used: np.ndarray) -> TrackState:
+        """This scan's tracks, and the previous tracks no cluster took (occluded, say), moved on one step at
+        their velocity for up to ``coast_steps`` scans, so a body that reappears keeps its velocity."""
+        old = self.state
+        keep = ~used & (old.missed < self.coast_steps)
+        if not keep.any():
+            return state
+        idx = np.flatnonzero(keep)
+        shift = old.velocity[idx] * self.params.dt
+        sizes = old.start[idx + 1] - old.start[idx]
+        pts = [old.points[old.start[j]:old.start[j + 1]] + d for j, d in zip(idx, shift)]
+        start = np.concatenate((state.start, state.start[-1] + np.cumsum(sizes)))
+        return TrackState(np.concatenate([state.points, *pts]), start,
+                          np.concatenate((state.centroids, old.centroids[idx] + shift)),
+                          np.concatenate((state.velocity, old.velocity[idx])), np.concatenate((state.age, old.age[idx])),
+                          np.concatenate((state.missed, old.missed[idx] + 1)))
 
 
 # ----------------------------------------------------------------------------- static memory
@@ -628,16 +674,23 @@ class Sensing:
         self.memory = StaticMemory(task.bounds, memory_cell, pad=pad)
         self.tracker = Tracker(task.bounds, task.dt, gap=max(0.6, 4.0 * noise), history_cell=max(0.15, 1.5 * noise),
                                gate=2.0 * task.speed * task.dt + 0.5, speed_threshold=0.25 * task.speed, pad=pad,
-                               associate=tracking, fit_tolerance=max(0.05, 3.0 * noise))
+                               associate=tracking, fit_tolerance=max(0.05, 3.0 * noise),
+                               coast_steps=math.ceil(TRACK_COAST_S / task.dt - 1e-9))
         self.carve_margin = 0.2 + 3.0 * noise
         self.full_circle = task.sensor.fov_deg >= 360.0
+        fov = math.radians(min(task.sensor.fov_deg, 360.0))
+        self.beam_spacing = fov / (task.sensor.beams if self.full_circle else max(task.sensor.beams - 1, 1))
+        self.link_floor = 4.0 * noise
         self._coasting = (_NONE, _NONE, np.zeros(0, int))
 
     def sense(self, obs) -> Percept:
         """Cluster and classify the scan, update the memory; return the points that can change the cost."""
         p = obs.position
         beams, pts = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1])
-        cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle)
+        link = None
+        if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
+            link = np.maximum(self.link_floor, (LINK_BEAMS * self.beam_spacing) * obs.ranges[beams])
+        cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle, link)
         moving = cl.point_moving
         any_moving = bool(moving.any())
         seen = pts[~moving] if any_moving else pts
