@@ -32,6 +32,7 @@ from vulturenav.angles import wrap_angle
 
 MAX_CELLS = 4_000_000
 COAST_STEPS = 8  # steps a moving point that left a limited view is carried forward
+TRACK_SMOOTHING = 0.8  # weight of a new velocity measurement (a noise-free fit is exact; lag costs more)
 TRACK_COAST_S = 1.0  # s: a track that no cluster takes (an occluded body) is carried forward this long
 LINK_BEAMS = 5.0  # with tracking, consecutive hits farther apart than this many beam spacings (at their range) split
 
@@ -117,6 +118,7 @@ class TrackerParams(NamedTuple):
     persistence: float  # fraction of a cluster's points where hits were before that makes it static (no tracking)
     associate: bool  # layer 'tracking'; False = the paper's test alone (not persistent = moving)
     fit_tolerance: float = 0.05  # m: residual beyond which a point's weight in the shift fit falls (Huber)
+    noise: float = 0.0  # m: the sensor's range noise (standard deviation)
 
 
 class HitGrid(NamedTuple):
@@ -152,19 +154,22 @@ def empty_track_state() -> TrackState:
 ALL_SEEN, NO_CANDIDATE, TRACKED = 0, 1, 2  # track()'s outcomes
 FIT_POINTS = 24  # at most this many points of a cluster enter its shift fit (evenly spread)
 FIT_ITERATIONS = 4
+APERTURE = 0.1  # a shift direction constrained less than this fraction of the other is not observed
+SIGNIFICANCE = 3.0  # a fitted shift within this many of its standard deviations of zero is no motion
 MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keeps the track's velocity
 
 
 @_jit
 def _nearest_on_polyline(qx, qy, P, a, b, gap_sq):
-    """Squared distance from q to the polyline P[a:b] (segments only between points closer than the gap), and
-    the nearest point."""
-    best, cx, cy = np.inf, 0.0, 0.0
+    """Squared distance from q to the polyline P[a:b] (segments only between points closer than the gap), the
+    nearest point, and whether that point is one of the polyline's two ends (no correspondence: q may lie
+    on a part of the surface not seen before)."""
+    best, cx, cy, end = np.inf, 0.0, 0.0, False
     for i in range(a, b):
         dx, dy = qx - P[i, 0], qy - P[i, 1]
         d = dx * dx + dy * dy
         if d < best:
-            best, cx, cy = d, P[i, 0], P[i, 1]
+            best, cx, cy, end = d, P[i, 0], P[i, 1], i == a or i == b - 1
         if i + 1 < b:
             ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
             ll = ex * ex + ey * ey
@@ -174,8 +179,8 @@ def _nearest_on_polyline(qx, qy, P, a, b, gap_sq):
                     fx, fy = dx - t * ex, dy - t * ey
                     d = fx * fx + fy * fy
                     if d < best:
-                        best, cx, cy = d, P[i, 0] + t * ex, P[i, 1] + t * ey
-    return best, cx, cy
+                        best, cx, cy, end = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False
+    return best, cx, cy, end
 
 
 @_jit
@@ -184,18 +189,28 @@ def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
 
     Gauss-Newton from (tx, ty): each point q - t is matched to its nearest point c on the previous
     polyline, with normal n = (q - t - c)/|q - t - c|; the step δ solves (Σ w n nᵀ + λI) δ = Σ w |q - t - c| n,
-    so a direction the surface does not constrain (along a straight wall) keeps its starting value.
-    Returns (tx, ty, mean Huber cost of the residuals at t).
+    so a direction the surface does not constrain (along a straight wall) keeps its starting value. A
+    point matched to an end of the polyline has no correspondence (a part of the surface not seen
+    before, e.g. a wall's end coming out from behind a corner): it costs tol² and does not pull.
+    Returns (tx, ty, mean cost of the points at t, Σ w n nᵀ at t as h00, h01, h11, and the residuals'
+    sum of squares with their number, ends excluded).
     """
     m = Q.shape[0]
     cost = 0.0
+    sse, n_in = 0.0, 0
     for it in range(FIT_ITERATIONS + 1):
         h00 = h01 = h11 = b0 = b1 = 0.0
         cost = 0.0
+        sse, n_in = 0.0, 0
         for i in range(m):
             x, y = Q[i, 0] - tx, Q[i, 1] - ty
-            d2, cx, cy = _nearest_on_polyline(x, y, P, a, b, gap_sq)
+            d2, cx, cy, end = _nearest_on_polyline(x, y, P, a, b, gap_sq)
+            if end:
+                cost += tol * tol
+                continue
             d = math.sqrt(d2)
+            sse += d2
+            n_in += 1
             if d <= tol:
                 w = 1.0
                 cost += d2
@@ -221,7 +236,70 @@ def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
             break
         tx += (h11 * b0 - h01 * b1) / det
         ty += (h00 * b1 - h01 * b0) / det
-    return tx, ty, cost
+    return tx, ty, cost, h00, h01, h11, sse, n_in
+
+
+@_jit
+def _minor_eigen(a00, a01, a11):
+    """(smaller, larger eigenvalue, unit eigenvector of the smaller) of the symmetric [[a00, a01], [a01, a11]]."""
+    half_tr = 0.5 * (a00 + a11)
+    root = math.sqrt(max(0.25 * (a00 - a11) ** 2 + a01 * a01, 0.0))
+    lo, hi = half_tr - root, half_tr + root
+    if abs(a01) > 1e-12 * max(abs(hi), 1e-300):
+        ex, ey = a01, lo - a00
+        norm = math.hypot(ex, ey)
+        return lo, hi, ex / norm, ey / norm
+    return (lo, hi, 1.0, 0.0) if a00 <= a11 else (lo, hi, 0.0, 1.0)
+
+
+@_jit
+def line_direction(Q, noise):
+    """Whether the points Q lie along a line (their spread across it within APERTURE of the spread along it
+    plus twice the sensor noise), and its unit direction."""
+    m = Q.shape[0]
+    mx = my = 0.0
+    for i in range(m):
+        mx += Q[i, 0]
+        my += Q[i, 1]
+    mx, my = mx / m, my / m
+    c00 = c01 = c11 = 0.0
+    for i in range(m):
+        dx, dy = Q[i, 0] - mx, Q[i, 1] - my
+        c00 += dx * dx
+        c01 += dx * dy
+        c11 += dy * dy
+    lo, hi, ex, ey = _minor_eigen(c00 / m, c01 / m, c11 / m)
+    across = math.sqrt(max(lo, 0.0))
+    return across <= APERTURE * math.sqrt(max(hi, 0.0)) + 2.0 * noise, -ey, ex
+
+
+@_jit
+def normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly):
+    """The shift without its component along a direction the surface hardly constrains (the aperture problem).
+
+    The eigenvector of Σ n nᵀ with the smaller eigenvalue, when that is below APERTURE of the larger, is a
+    direction along which the surface looks the same (a straight wall, a narrow arc): motion along it is
+    not observed, and a sliding visible part (occlusions, range) would pass for it, so it is dropped.
+    What is left is zero unless it exceeds SIGNIFICANCE standard deviations of the fit (residual variance
+    sse / (n - 2) over the kept eigenvalues): sensor noise alone does not make a surface move. Under noise
+    the normals of a straight surface scatter and Σ n nᵀ no longer shows it straight, so ``is_line`` (the
+    points' own spread, :func:`line_direction`) drops the component along (lx, ly) as well.
+    """
+    lo, hi, ex, ey = _minor_eigen(h00, h01, h11)
+    if hi <= 0.0:
+        return 0.0, 0.0
+    var = sse / max(n_in - 2, 1)
+    if is_line:
+        ex, ey = lx, ly
+    elif lo >= APERTURE * hi:
+        if tx * tx + ty * ty <= SIGNIFICANCE ** 2 * var * (1.0 / lo + 1.0 / hi):
+            return 0.0, 0.0
+        return tx, ty
+    along = tx * ex + ty * ey
+    tx, ty = tx - along * ex, ty - along * ey
+    if tx * tx + ty * ty <= SIGNIFICANCE ** 2 * var / hi:
+        return 0.0, 0.0
+    return tx, ty
 
 
 @_jit
@@ -354,14 +432,16 @@ def track(points, beams, seam_close, link, par, prev):
             for i in range(nfit):  # evenly spread over the cluster
                 src = a + (i * (cnt - 1)) // (nfit - 1)
                 Q[i, 0], Q[i, 1] = grouped[src, 0], grouped[src, 1]
-            tx, ty, cost = fit_shift(Q, prev.points, pa, pb, gap_sq, px, py, tol)
+            tx, ty, cost, h00, h01, h11, sse, n_in = fit_shift(Q, prev.points, pa, pb, gap_sq, px, py, tol)
             ox, oy = cent[c, 0] - prev.centroids[j, 0], cent[c, 1] - prev.centroids[j, 1]
-            if math.hypot(ox - px, oy - py) > 0.5 * tol:
-                ux, uy, cost_o = fit_shift(Q, prev.points, pa, pb, gap_sq, ox, oy, tol)
+            if age[c] == 0 and math.hypot(ox - px, oy - py) > 0.5 * tol:  # a new track may be fast: try the centroid's
+                ux, uy, cost_o, g00, g01, g11, sse_o, n_o = fit_shift(Q, prev.points, pa, pb, gap_sq, ox, oy, tol)
                 better = cost_o + tie < cost or (abs(cost_o - cost) <= tie and math.hypot(ux, uy) < math.hypot(tx, ty))
                 if better:
-                    tx, ty, cost = ux, uy, cost_o
-            if cost <= tol * tol:  # the surfaces agree: a measurement
+                    tx, ty, cost, h00, h01, h11, sse, n_in = ux, uy, cost_o, g00, g01, g11, sse_o, n_o
+            if cost <= tol * tol and math.hypot(tx, ty) <= par.gate:  # the surfaces agree: a measurement
+                is_line, lx, ly = line_direction(Q, par.noise)
+                tx, ty = normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly)
                 rx, ry = tx / par.dt, ty / par.dt
                 if age[c] == 0:  # a track's first measurement is its velocity
                     vel[c, 0], vel[c, 1] = rx, ry
@@ -405,9 +485,9 @@ class Tracker:
 
     def __init__(self, bounds, dt: float, gap: float, history_cell: float, gate: float,
                  speed_threshold: float, persistence: float = 0.5, smoothing: float = 0.5, pad: float = 6.0,
-                 associate: bool = True, fit_tolerance: float = 0.05, coast_steps: int = 0):
+                 associate: bool = True, fit_tolerance: float = 0.05, coast_steps: int = 0, noise: float = 0.0):
         self.params = TrackerParams(float(gap), float(dt), float(gate), float(smoothing), float(speed_threshold),
-                                    float(persistence), bool(associate), float(fit_tolerance))
+                                    float(persistence), bool(associate), float(fit_tolerance), float(noise))
         self.associate = bool(associate)
         self.grid = None if associate else _hit_grid(bounds, history_cell, pad)  # the paper's test only
         self.state = empty_track_state()
@@ -675,7 +755,8 @@ class Sensing:
         self.tracker = Tracker(task.bounds, task.dt, gap=max(0.6, 4.0 * noise), history_cell=max(0.15, 1.5 * noise),
                                gate=2.0 * task.speed * task.dt + 0.5, speed_threshold=0.25 * task.speed, pad=pad,
                                associate=tracking, fit_tolerance=max(0.05, 3.0 * noise),
-                               coast_steps=math.ceil(TRACK_COAST_S / task.dt - 1e-9))
+                               coast_steps=math.ceil(TRACK_COAST_S / task.dt - 1e-9), noise=noise,
+                               smoothing=TRACK_SMOOTHING)
         self.carve_margin = 0.2 + 3.0 * noise
         self.full_circle = task.sensor.fov_deg >= 360.0
         fov = math.radians(min(task.sensor.fov_deg, 360.0))
