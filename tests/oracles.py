@@ -327,17 +327,24 @@ def surface_shape(surface, gap):
 
 def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
     """The translation laying ``surface`` onto the points Q: Gauss-Newton on the point-to-line residuals, Huber
-    weights beyond ``tol``, damping 1e-3 per point; returns (t, mean Huber cost at t)."""
+    weights beyond ``tol``, damping 1e-3 per point; a point whose nearest surface point is one of the
+    surface's two end points has no correspondence (costs tol², no pull). Returns (t, mean cost at t,
+    Σ w n nᵀ at t, the matched residuals' sum of squares and number)."""
     from shapely.ops import nearest_points
 
     shape = surface_shape(surface, gap)
+    ends = [surface[0], surface[-1]]
     t = np.array(t0, dtype=float)
     for it in range(iterations + 1):
-        H, b, cost = np.zeros((2, 2)), np.zeros(2), 0.0
+        H, b, cost, sse, n_in = np.zeros((2, 2)), np.zeros(2), 0.0, 0.0, 0
         for q in Q:
             x = q - t
             c = np.array(nearest_points(shape, Point(x))[0].coords[0])
             d = float(np.hypot(*(x - c)))
+            if any(np.hypot(*(c - e)) < 1e-12 and abs(np.hypot(*(x - e)) - d) < 1e-12 for e in ends):
+                cost += tol * tol
+                continue
+            sse, n_in = sse + d * d, n_in + 1
             w = 1.0 if d <= tol else tol / d
             cost += d * d if d <= tol else tol * (2 * d - tol)
             if d >= 1e-12:
@@ -348,7 +355,24 @@ def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
         if it == iterations:
             break
         t = t + np.linalg.solve(H + 1e-3 * len(Q) * np.eye(2), b)
-    return t, cost
+    return t, cost, H, sse, n_in
+
+
+def normal_shift_oracle(t, H, sse, n_in, Q, noise, aperture=0.1, significance=3.0):
+    """The observed part of a fitted shift: without its component along a line the points Q follow (spread
+    across within ``aperture`` of the spread along, plus 2·noise) or along H's weak eigenvector (eigenvalue
+    below ``aperture`` of the other); zero when within ``significance`` standard deviations of zero."""
+    w, V = np.linalg.eigh(H)
+    if w[1] <= 0:
+        return np.zeros(2)
+    var = sse / max(n_in - 2, 1)
+    cw, cV = np.linalg.eigh(np.cov(Q.T, bias=True))
+    line = math.sqrt(max(cw[0], 0)) <= aperture * math.sqrt(max(cw[1], 0)) + 2 * noise
+    if not line and w[0] >= aperture * w[1]:
+        return np.zeros(2) if t @ t <= significance ** 2 * var * (1 / w[0] + 1 / w[1]) else t
+    e = cV[:, 1] if line else V[:, 0]  # the line's direction, or H's weak one
+    t = t - (t @ e) * e
+    return np.zeros(2) if t @ t <= significance ** 2 * var / w[1] else t
 
 
 class MotionTrackerOracle:
@@ -357,17 +381,18 @@ class MotionTrackerOracle:
     Clusters as :func:`cluster_scan`; each is associated with the nearest track's centroid within
     ``gate``. When both it and the track's surface have at least ``min_points`` points, its shift is
     fitted (:func:`fit_shift_oracle`, at most ``fit_points`` of its points evenly spread) from the
-    track's predicted shift and, when it differs by more than tol / 2, from the centroid's
-    displacement: the lower cost wins, a tie (within 0.01·tol²) going to the smaller shift; a fit
-    whose cost is at most tol² is a measurement: velocity = shift / dt (a track's first measurement as
-    it is, later ones smoothed). Without a measurement the track's velocity carries on. Moving =
+    track's predicted shift and, for a track not yet measured, also from the centroid's displacement
+    when that differs by more than tol / 2: the lower cost wins, a tie (within 0.01·tol²) going to the
+    smaller shift; a fit whose cost is at most tol² and whose shift is within the gate is a measurement:
+    velocity = its observed part (:func:`normal_shift_oracle`) / dt (a track's first measurement as it
+    is, later ones smoothed). Without a measurement the track's velocity carries on. Moving =
     faster than the threshold. Tracks no cluster took are carried forward at their velocity for
     ``coast_steps`` scans.
     """
 
     def __init__(self, dt, gap, gate, speed_threshold, smoothing=0.5, fit_tolerance=0.05, fit_points=24,
-                 min_points=4, coast_steps=0):
-        self.dt, self.gap, self.gate, self.threshold = dt, gap, gate, speed_threshold
+                 min_points=4, coast_steps=0, noise=0.0):
+        self.dt, self.gap, self.gate, self.threshold, self.noise = dt, gap, gate, speed_threshold, noise
         self.smoothing, self.tol, self.fit_points, self.min_points = smoothing, fit_tolerance, fit_points, min_points
         self.coast_steps = coast_steps
         self.tracks = []  # dicts: surface, centroid, velocity, age (measurements), missed (scans unseen)
@@ -394,15 +419,16 @@ class MotionTrackerOracle:
             nfit = min(len(s), self.fit_points)
             Q = s[[(i * (len(s) - 1)) // (nfit - 1) for i in range(nfit)]]
             pred = tr["velocity"] * self.dt
-            t, cost = fit_shift_oracle(Q, tr["surface"], self.gap, pred, self.tol)
+            fit = fit_shift_oracle(Q, tr["surface"], self.gap, pred, self.tol)
             shift = cent[c] - tr["centroid"]
-            if np.hypot(*(shift - pred)) > 0.5 * self.tol:
-                u, cost_u = fit_shift_oracle(Q, tr["surface"], self.gap, shift, self.tol)
+            if tr["age"] == 0 and np.hypot(*(shift - pred)) > 0.5 * self.tol:
+                other = fit_shift_oracle(Q, tr["surface"], self.gap, shift, self.tol)
                 tie = 0.01 * self.tol ** 2
-                if cost_u + tie < cost or (abs(cost_u - cost) <= tie and np.hypot(*u) < np.hypot(*t)):
-                    t, cost = u, cost_u
-            if cost <= self.tol ** 2:
-                raw = t / self.dt
+                if other[1] + tie < fit[1] or (abs(other[1] - fit[1]) <= tie and np.hypot(*other[0]) < np.hypot(*fit[0])):
+                    fit = other
+            t, cost, H, sse, n_in = fit
+            if cost <= self.tol ** 2 and np.hypot(*t) <= self.gate:
+                raw = normal_shift_oracle(t, H, sse, n_in, Q, self.noise) / self.dt
                 vel[c] = raw if tr["age"] == 0 else self.smoothing * raw + (1 - self.smoothing) * tr["velocity"]
                 age[c] += 1
         for c in range(k):

@@ -72,9 +72,9 @@ def test_hit_points_are_the_beams_end_points(seed, nb, fov):
 def test_tracker_kernel_matches_the_oracle(seed, nb, noise, full, gate, threshold, associate):
     kw = {"dt": 0.5, "gap": max(0.6, 4 * noise), "gate": gate, "speed_threshold": threshold}
     tracker = Tracker((-20, -20, 20, 20), history_cell=max(0.15, 1.5 * noise), pad=1.0, associate=associate,
-                      fit_tolerance=max(0.05, 3 * noise), coast_steps=2, **kw)
+                      fit_tolerance=max(0.05, 3 * noise), coast_steps=2, noise=noise, **kw)
     if associate:  # layer tracking: shifts fitted to the previous surfaces
-        oracle = MotionTrackerOracle(fit_tolerance=max(0.05, 3 * noise), coast_steps=2, **kw)
+        oracle = MotionTrackerOracle(fit_tolerance=max(0.05, 3 * noise), coast_steps=2, noise=noise, **kw)
     else:  # the paper's persistence test
         oracle = TrackerOracle((-20, -20, 20, 20), history_cell=max(0.15, 1.5 * noise), pad=1.0, associate=False, **kw)
     last = None
@@ -131,14 +131,14 @@ def test_tracker_tells_moving_bodies_and_joins_a_cluster_across_the_seam():
     for k in range(8):
         ang = rng.uniform(-0.3, 0.3) + np.linspace(2.2, 4.0, 12)
         disc = np.array([-4.0 + 0.5 * k, 0.0]) + 0.8 * np.column_stack((np.cos(ang), np.sin(ang)))
-        y += 0.7 + 0.1 * (k % 3)  # a short segment moving along y: its velocity's x is exactly 0
-        seg = np.column_stack((np.full(5, -10.0), y + 0.1 * np.arange(5)))
+        y += 0.3 + 0.1 * (k % 3)  # a short segment (along y) moving across itself: its velocity's y is exactly 0
+        seg = np.column_stack((np.full(5, y - 15.0), 5.0 + 0.1 * np.arange(5)))
         pts = np.concatenate((np.sort(wall[rng.permutation(30)[:25]], axis=0), seg, disc))
         beams = np.concatenate((np.arange(25), 60 + np.arange(5), 168 + np.arange(12)))
         pts[-1] = pts[0] + 0.1  # the disc's last point next to the first: one cluster across the seam
         b = tracker.update(pts, beams, 180, full_circle=True)
     assert b.labels[0] == b.labels[-1] and b.point_moving[25:30].all() and b.point_moving[30:-1].all()
-    assert b.velocity[b.labels[25], 0] == 0.0
+    assert b.velocity[b.labels[25], 1] == 0.0  # motion along a straight surface is not observed (aperture)
 
 
 @settings(max_examples=40, deadline=None)
