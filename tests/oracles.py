@@ -327,7 +327,7 @@ def surface_shape(surface, gap):
 
 def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
     """The translation laying ``surface`` onto the points Q: Gauss-Newton on the point-to-line residuals, Huber
-    weights beyond ``tol``, damping 1e-3 per point; a point whose nearest surface point is one of the
+    weights beyond ``tol``, damping 1e-3 per point, ending after a step below 1e-4 m; a point whose nearest surface point is one of the
     surface's two end points has no correspondence (costs tol², no pull). Returns (t, mean cost at t,
     Σ w n nᵀ at t, the matched residuals' sum of squares and number)."""
     from shapely.ops import nearest_points
@@ -335,6 +335,7 @@ def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
     shape = surface_shape(surface, gap)
     ends = [surface[0], surface[-1]]
     t = np.array(t0, dtype=float)
+    converged = False
     for it in range(iterations + 1):
         H, b, cost, sse, n_in = np.zeros((2, 2)), np.zeros(2), 0.0, 0.0, 0
         for q in Q:
@@ -352,9 +353,11 @@ def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
                 H += w * np.outer(n, n)
                 b += w * d * n
         cost /= max(len(Q), 1)
-        if it == iterations:
+        if it == iterations or converged:
             break
-        t = t + np.linalg.solve(H + 1e-3 * len(Q) * np.eye(2), b)
+        step = np.linalg.solve(H + 1e-3 * len(Q) * np.eye(2), b)
+        t = t + step
+        converged = bool(np.hypot(*step) < 1e-4)  # then one more pass for the cost at t
     return t, cost, H, sse, n_in
 
 
@@ -390,7 +393,7 @@ class MotionTrackerOracle:
     ``coast_steps`` scans.
     """
 
-    def __init__(self, dt, gap, gate, speed_threshold, smoothing=0.5, fit_tolerance=0.05, fit_points=24,
+    def __init__(self, dt, gap, gate, speed_threshold, smoothing=0.5, fit_tolerance=0.05, fit_points=16,
                  min_points=4, coast_steps=0, noise=0.0):
         self.dt, self.gap, self.gate, self.threshold, self.noise = dt, gap, gate, speed_threshold, noise
         self.smoothing, self.tol, self.fit_points, self.min_points = smoothing, fit_tolerance, fit_points, min_points

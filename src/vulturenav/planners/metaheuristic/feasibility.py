@@ -5,7 +5,9 @@ touches a static point within one step, when the step relative to a moving point
 steps comes within r + margin of it, or when p' leaves the bounds shrunk by r + margin. A point
 already closer than r + margin forbids only the steps that bring it closer still. Infeasible
 headings get ``PENALTY`` added to their Eq. 5 cost; when the optimizer found none feasible,
-:func:`fallback` searches a dense fan, turns in place or stops.
+:func:`fallback` searches a dense fan; if moving points make every heading of the fan meet one
+within the horizon (the planner's default: 1 s), it takes the statically feasible heading, or the
+stop, whose predicted contact comes latest (:func:`escape_order`); else it turns in place or stops.
 """
 
 from __future__ import annotations

@@ -9,10 +9,17 @@ Otherwise, the obstacle is dynamic." Here that test is made per cluster of lidar
   step (a coarse, dilated grid of past hits): a static surface stays where it was, whatever the
   viewpoint. That is the paper's test, and all ``avoa-paper`` uses: a cluster that is not
   persistent is moving.
-* layer ``tracking`` (ours): clusters are associated with the previous step's by nearest centroid
-  inside a gate, their velocity is the smoothed centroid displacement per step, and a cluster is
-  moving only when it was associated, is not persistent and is faster than a threshold; moving
-  points are then predicted at their velocity (and coasted when they leave a limited view).
+* layer ``tracking`` (ours) replaces that test: the persistence grid cannot see a body that moves
+  less than a cell per step (a crowd disc at 0.3 m/s moves 3 cm a step), so instead each cluster
+  (consecutive hits within ``LINK_BEAMS`` beam spacings at their range, at most ``gap``) is associated
+  with the nearest track's centroid inside a gate, and its shift is *fitted*: the translation that
+  lays the track's previous surface onto its points (point-to-line Gauss-Newton, :func:`fit_shift`).
+  A centroid would not do: the visible part of a wall slides with the robot. Motion along a straight
+  surface is not observable (the aperture problem) and is dropped, and so is a shift within three
+  standard deviations of the fit's residuals (:func:`normal_shift`). The velocity is the shift per
+  step, smoothed; a cluster is moving when it is faster than a threshold. Tracks no cluster takes
+  (occluded) coast for ``TRACK_COAST_S``. Moving points are predicted at their velocity (and coasted
+  when they leave a limited view).
 * layer ``memory`` (ours): static points go into :class:`StaticMemory`, a bounded grid; cells the
   current scan sees through are carved (forgotten).
 
@@ -152,8 +159,9 @@ def empty_track_state() -> TrackState:
 
 
 ALL_SEEN, NO_CANDIDATE, TRACKED = 0, 1, 2  # track()'s outcomes
-FIT_POINTS = 24  # at most this many points of a cluster enter its shift fit (evenly spread)
-FIT_ITERATIONS = 4
+FIT_POINTS = 16  # at most this many points of a cluster enter its shift fit (evenly spread)
+FIT_ITERATIONS = 4  # Gauss-Newton steps at most
+FIT_CONVERGED = 1e-4  # m: a smaller step ends the fit (1 mm/s at dt = 0.1)
 APERTURE = 0.1  # a shift direction constrained less than this fraction of the other is not observed
 SIGNIFICANCE = 3.0  # a fitted shift within this many of its standard deviations of zero is no motion
 MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keeps the track's velocity
@@ -187,7 +195,7 @@ def _nearest_on_polyline(qx, qy, P, a, b, gap_sq):
 def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
     """The translation t that moves the previous surface P[a:b] onto the points Q (point-to-line fit, Huber).
 
-    Gauss-Newton from (tx, ty): each point q - t is matched to its nearest point c on the previous
+    Gauss-Newton from (tx, ty), at most FIT_ITERATIONS steps, ending after a step below FIT_CONVERGED: each point q - t is matched to its nearest point c on the previous
     polyline, with normal n = (q - t - c)/|q - t - c|; the step δ solves (Σ w n nᵀ + λI) δ = Σ w |q - t - c| n,
     so a direction the surface does not constrain (along a straight wall) keeps its starting value. A
     point matched to an end of the polyline has no correspondence (a part of the surface not seen
@@ -198,6 +206,7 @@ def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
     m = Q.shape[0]
     cost = 0.0
     sse, n_in = 0.0, 0
+    converged = False
     for it in range(FIT_ITERATIONS + 1):
         h00 = h01 = h11 = b0 = b1 = 0.0
         cost = 0.0
@@ -226,7 +235,7 @@ def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
             b0 += w * d * nx
             b1 += w * d * ny
         cost /= max(m, 1)
-        if it == FIT_ITERATIONS:
+        if it == FIT_ITERATIONS or converged:
             break
         lam = 1e-3 * m
         h00 += lam
@@ -234,8 +243,11 @@ def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
         det = h00 * h11 - h01 * h01
         if det <= 0.0:
             break
-        tx += (h11 * b0 - h01 * b1) / det
-        ty += (h00 * b1 - h01 * b0) / det
+        dx = (h11 * b0 - h01 * b1) / det
+        dy = (h00 * b1 - h01 * b0) / det
+        tx += dx
+        ty += dy
+        converged = dx * dx + dy * dy < FIT_CONVERGED ** 2  # one more pass for the cost at t, then stop
     return tx, ty, cost, h00, h01, h11, sse, n_in
 
 
