@@ -159,7 +159,7 @@ def empty_track_state() -> TrackState:
 
 
 ALL_SEEN, NO_CANDIDATE, TRACKED = 0, 1, 2  # track()'s outcomes
-FIT_POINTS = 16  # at most this many points of a cluster enter its shift fit (evenly spread)
+FIT_POINTS = 24  # at most this many points of a cluster enter its shift fit (evenly spread)
 FIT_ITERATIONS = 4  # Gauss-Newton steps at most
 FIT_CONVERGED = 1e-4  # m: a smaller step ends the fit (1 mm/s at dt = 0.1)
 APERTURE = 0.1  # a shift direction constrained less than this fraction of the other is not observed
