@@ -350,3 +350,136 @@ def clearance_oracle(occupied, cell: float):
     from scipy import ndimage
 
     return ndimage.distance_transform_edt(~np.asarray(occupied, dtype=bool)) * cell
+
+
+# ----------------------------------------------------------------------------- motion tracker (layer tracking)
+def surface_shape(surface, gap):
+    """A previous cluster's surface as shapely sees it: its points (in beam order) and the segments between
+    consecutive ones closer than ``gap``."""
+    from shapely.geometry import MultiLineString, MultiPoint
+    from shapely.ops import unary_union
+
+    segs = [(tuple(a), tuple(b)) for a, b in zip(surface[:-1], surface[1:]) if 0 < math.dist(a, b) <= gap]
+    return unary_union([MultiPoint([tuple(s) for s in surface])] + ([MultiLineString(segs)] if segs else []))
+
+
+def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
+    """The translation laying ``surface`` onto the points Q: Gauss-Newton on the point-to-line residuals, Huber
+    weights beyond ``tol``, damping 1e-3 per point, ending after a step below 1e-4 m; a point whose nearest surface point is one of the
+    surface's two end points has no correspondence (costs tol², no pull). Returns (t, mean cost at t,
+    Σ w n nᵀ at t, the matched residuals' sum of squares and number)."""
+    from shapely.ops import nearest_points
+
+    shape = surface_shape(surface, gap)
+    ends = [surface[0], surface[-1]]
+    t = np.array(t0, dtype=float)
+    converged = False
+    for it in range(iterations + 1):
+        H, b, cost, sse, n_in = np.zeros((2, 2)), np.zeros(2), 0.0, 0.0, 0
+        for q in Q:
+            x = q - t
+            c = np.array(nearest_points(shape, Point(x))[0].coords[0])
+            d = float(np.hypot(*(x - c)))
+            if any(np.hypot(*(c - e)) < 1e-12 and abs(np.hypot(*(x - e)) - d) < 1e-12 for e in ends):
+                cost += tol * tol
+                continue
+            sse, n_in = sse + d * d, n_in + 1
+            w = 1.0 if d <= tol else tol / d
+            cost += d * d if d <= tol else tol * (2 * d - tol)
+            if d >= 1e-12:
+                n = (x - c) / d
+                H += w * np.outer(n, n)
+                b += w * d * n
+        cost /= max(len(Q), 1)
+        if it == iterations or converged:
+            break
+        step = np.linalg.solve(H + 1e-3 * len(Q) * np.eye(2), b)
+        t = t + step
+        converged = bool(np.hypot(*step) < 1e-4)  # then one more pass for the cost at t
+    return t, cost, H, sse, n_in
+
+
+def normal_shift_oracle(t, H, sse, n_in, Q, noise, aperture=0.1, significance=3.0):
+    """The observed part of a fitted shift: without its component along a line the points Q follow (spread
+    across within ``aperture`` of the spread along, plus 2·noise) or along H's weak eigenvector (eigenvalue
+    below ``aperture`` of the other); zero when within ``significance`` standard deviations of zero."""
+    w, V = np.linalg.eigh(H)
+    if w[1] <= 0:
+        return np.zeros(2)
+    var = sse / max(n_in - 2, 1)
+    cw, cV = np.linalg.eigh(np.cov(Q.T, bias=True))
+    line = math.sqrt(max(cw[0], 0)) <= aperture * math.sqrt(max(cw[1], 0)) + 2 * noise
+    if not line and w[0] >= aperture * w[1]:
+        return np.zeros(2) if t @ t <= significance ** 2 * var * (1 / w[0] + 1 / w[1]) else t
+    e = cV[:, 1] if line else V[:, 0]  # the line's direction, or H's weak one
+    t = t - (t @ e) * e
+    return np.zeros(2) if t @ t <= significance ** 2 * var / w[1] else t
+
+
+class MotionTrackerOracle:
+    """The tracker of layer ``tracking`` (docs/planner.md, sensing.track) from its definitions.
+
+    Clusters as :func:`cluster_scan`; each is associated with the nearest track's centroid within
+    ``gate``. When both it and the track's surface have at least ``min_points`` points, its shift is
+    fitted (:func:`fit_shift_oracle`, at most ``fit_points`` of its points evenly spread) from the
+    track's predicted shift and, for a track not yet measured, also from the centroid's displacement
+    when that differs by more than tol / 2: the lower cost wins, a tie (within 0.01·tol²) going to the
+    smaller shift; a fit whose cost is at most tol² and whose shift is within the gate is a measurement:
+    velocity = its observed part (:func:`normal_shift_oracle`) / dt (a track's first measurement as it
+    is, later ones smoothed). Without a measurement the track's velocity carries on. Moving =
+    faster than the threshold. Tracks no cluster took are carried forward at their velocity for
+    ``coast_steps`` scans.
+    """
+
+    def __init__(self, dt, gap, gate, speed_threshold, smoothing=0.5, fit_tolerance=0.05, fit_points=24,
+                 min_points=4, coast_steps=0, noise=0.0):
+        self.dt, self.gap, self.gate, self.threshold, self.noise = dt, gap, gate, speed_threshold, noise
+        self.smoothing, self.tol, self.fit_points, self.min_points = smoothing, fit_tolerance, fit_points, min_points
+        self.coast_steps = coast_steps
+        self.tracks = []  # dicts: surface, centroid, velocity, age (measurements), missed (scans unseen)
+
+    def update(self, points, beams, n_beams, full_circle) -> TrackResult:
+        """Classify one scan and remember its clusters."""
+        labels, k = cluster_scan(points, beams, n_beams, self.gap, full_circle)
+        surfaces = [points[labels == c] for c in range(k)]
+        cent = np.array([s.mean(axis=0) for s in surfaces]).reshape(-1, 2)
+        vel, moving, age = np.zeros((k, 2)), np.zeros(k, bool), np.zeros(k, int)
+        used = np.zeros(len(self.tracks), bool)
+        for c in range(k):
+            if not self.tracks:
+                break
+            d = np.array([np.hypot(*(cent[c] - t["centroid"])) for t in self.tracks])
+            j = int(np.argmin(d))
+            if d[j] > self.gate:
+                continue
+            used[j] = True
+            tr, s = self.tracks[j], surfaces[c]
+            vel[c], age[c] = tr["velocity"], tr["age"]
+            if len(s) < self.min_points or len(tr["surface"]) < self.min_points:
+                continue
+            nfit = min(len(s), self.fit_points)
+            Q = s[[(i * (len(s) - 1)) // (nfit - 1) for i in range(nfit)]]
+            pred = tr["velocity"] * self.dt
+            fit = fit_shift_oracle(Q, tr["surface"], self.gap, pred, self.tol)
+            shift = cent[c] - tr["centroid"]
+            if tr["age"] == 0 and np.hypot(*(shift - pred)) > 0.5 * self.tol:
+                other = fit_shift_oracle(Q, tr["surface"], self.gap, shift, self.tol)
+                tie = 0.01 * self.tol ** 2
+                if other[1] + tie < fit[1] or (abs(other[1] - fit[1]) <= tie and np.hypot(*other[0]) < np.hypot(*fit[0])):
+                    fit = other
+            t, cost, H, sse, n_in = fit
+            if cost <= self.tol ** 2 and np.hypot(*t) <= self.gate:
+                raw = normal_shift_oracle(t, H, sse, n_in, Q, self.noise) / self.dt
+                vel[c] = raw if tr["age"] == 0 else self.smoothing * raw + (1 - self.smoothing) * tr["velocity"]
+                age[c] += 1
+        for c in range(k):
+            moving[c] = np.hypot(*vel[c]) > self.threshold
+        new = [{"surface": surfaces[c], "centroid": cent[c], "velocity": vel[c], "age": age[c], "missed": 0}
+               for c in range(k)]
+        for j, tr in enumerate(self.tracks):
+            if not used[j] and tr["missed"] < self.coast_steps:
+                step = tr["velocity"] * self.dt
+                new.append({**tr, "surface": tr["surface"] + step, "centroid": tr["centroid"] + step,
+                            "missed": tr["missed"] + 1})
+        self.tracks = new if len(points) else []
+        return TrackResult(labels, cent, vel, moving, moving[labels], False, True)

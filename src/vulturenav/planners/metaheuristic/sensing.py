@@ -9,10 +9,17 @@ Otherwise, the obstacle is dynamic." Here that test is made per cluster of lidar
   step (a coarse, dilated grid of past hits): a static surface stays where it was, whatever the
   viewpoint. That is the paper's test, and all ``avoa-paper`` uses: a cluster that is not
   persistent is moving.
-* layer ``tracking`` (ours): clusters are associated with the previous step's by nearest centroid
-  inside a gate, their velocity is the smoothed centroid displacement per step, and a cluster is
-  moving only when it was associated, is not persistent and is faster than a threshold; moving
-  points are then predicted at their velocity (and coasted when they leave a limited view).
+* layer ``tracking`` (ours) replaces that test: the persistence grid cannot see a body that moves
+  less than a cell per step (a crowd disc at 0.3 m/s moves 3 cm a step), so instead each cluster
+  (consecutive hits within ``LINK_BEAMS`` beam spacings at their range, at most ``gap``) is associated
+  with the nearest track's centroid inside a gate, and its shift is *fitted*: the translation that
+  lays the track's previous surface onto its points (point-to-line Gauss-Newton, :func:`fit_shift`).
+  A centroid would not do: the visible part of a wall slides with the robot. Motion along a straight
+  surface is not observable (the aperture problem) and is dropped, and so is a shift within three
+  standard deviations of the fit's residuals (:func:`normal_shift`). The velocity is the shift per
+  step, smoothed; a cluster is moving when it is faster than a threshold. Tracks no cluster takes
+  (occluded) coast for ``TRACK_COAST_S``. Moving points are predicted at their velocity (and coasted
+  when they leave a limited view).
 * layer ``memory`` (ours): static points go into :class:`StaticMemory`, a bounded grid; cells the
   current scan sees through are carved (forgotten).
 
@@ -32,6 +39,9 @@ from vulturenav.angles import wrap_angle
 
 MAX_CELLS = 4_000_000
 COAST_STEPS = 8  # steps a moving point that left a limited view is carried forward
+TRACK_SMOOTHING = 0.8  # weight of a new velocity measurement (a noise-free fit is exact; lag costs more)
+TRACK_COAST_S = 1.0  # s: a track that no cluster takes (an occluded body) is carried forward this long
+LINK_BEAMS = 5.0  # with tracking, consecutive hits farther apart than this many beam spacings (at their range) split
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
@@ -66,13 +76,20 @@ def _cell(x, x0, inv, lo, hi):
 @_jit
 def _cluster_labels(points, beams, seam_close, gap):
     """Labels of hit points (in beam order) into clusters, and their number (see cluster_scan)."""
+    return _linked_labels(points, beams, seam_close, np.full(points.shape[0], gap))
+
+
+@_jit
+def _linked_labels(points, beams, seam_close, link):
+    """Labels of hit points (in beam order) into clusters: consecutive beams' points are linked when closer
+    than the smaller of their ``link`` distances."""
     n = points.shape[0]
     labels = np.empty(n, dtype=np.intp)
     if n == 0:
         return labels, 0
     labels[0] = 0
     for i in range(1, n):
-        brk = np.hypot(points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]) > gap
+        brk = np.hypot(points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]) > min(link[i], link[i - 1])
         brk |= (beams[i] - beams[i - 1]) != 1
         labels[i] = labels[i - 1] + (1 if brk else 0)
     k = labels[n - 1] + 1
@@ -104,9 +121,11 @@ class TrackerParams(NamedTuple):
     dt: float  # s: one step
     gate: float  # m: a cluster is associated with a previous one whose centroid is this close
     smoothing: float  # exponential smoothing factor of the velocity
-    speed_threshold: float  # m/s: an associated, non-persistent cluster faster than this is moving
-    persistence: float  # fraction of a cluster's points where hits were before that makes it static
+    speed_threshold: float  # m/s: an associated cluster whose smoothed speed exceeds this is moving
+    persistence: float  # fraction of a cluster's points where hits were before that makes it static (no tracking)
     associate: bool  # layer 'tracking'; False = the paper's test alone (not persistent = moving)
+    fit_tolerance: float = 0.05  # m: residual beyond which a point's weight in the shift fit falls (Huber)
+    noise: float = 0.0  # m: the sensor's range noise (standard deviation)
 
 
 class HitGrid(NamedTuple):
@@ -122,15 +141,201 @@ class HitGrid(NamedTuple):
     ny: int
 
 
+class TrackState(NamedTuple):
+    """The previous scan's clusters, as the kernel reads them (layer ``tracking``)."""
+
+    points: np.ndarray  # (n, 2) its hit points grouped by cluster, each cluster's in beam order
+    start: np.ndarray  # (k + 1,) cluster c's points are points[start[c]:start[c + 1]]
+    centroids: np.ndarray  # (k, 2)
+    velocity: np.ndarray  # (k, 2) smoothed velocity estimate (m/s)
+    age: np.ndarray  # (k,) the track's velocity measurements so far (0 = none yet)
+    missed: np.ndarray  # (k,) scans since the track was last seen (0 = in the previous scan; coasted otherwise)
+
+
+def empty_track_state() -> TrackState:
+    """No previous clusters."""
+    return TrackState(np.zeros((0, 2)), np.zeros(1, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2)),
+                      np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
+
+
 ALL_SEEN, NO_CANDIDATE, TRACKED = 0, 1, 2  # track()'s outcomes
+FIT_POINTS = 24  # at most this many points of a cluster enter its shift fit (evenly spread)
+FIT_ITERATIONS = 4  # Gauss-Newton steps at most
+FIT_CONVERGED = 1e-4  # m: a smaller step ends the fit (1 mm/s at dt = 0.1)
+APERTURE = 0.1  # a shift direction constrained less than this fraction of the other is not observed
+SIGNIFICANCE = 3.0  # a fitted shift within this many of its standard deviations of zero is no motion
+MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keeps the track's velocity
 
 
 @_jit
-def track(points, beams, seam_close, grid, par, prev_c, prev_v):
-    """One scan through the tracker: (outcome, labels, centroids, velocity, moving, point_moving).
+def _nearest_on_polyline(qx, qy, P, a, b, gap_sq):
+    """Squared distance from q to the polyline P[a:b] (segments only between points closer than the gap), the
+    nearest point, and whether that point is one of the polyline's two ends (no correspondence: q may lie
+    on a part of the surface not seen before)."""
+    best, cx, cy, end = np.inf, 0.0, 0.0, False
+    for i in range(a, b):
+        dx, dy = qx - P[i, 0], qy - P[i, 1]
+        d = dx * dx + dy * dy
+        if d < best:
+            best, cx, cy, end = d, P[i, 0], P[i, 1], i == a or i == b - 1
+        if i + 1 < b:
+            ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
+            ll = ex * ex + ey * ey
+            if 0.0 < ll <= gap_sq:
+                t = (dx * ex + dy * ey) / ll
+                if 0.0 < t < 1.0:
+                    fx, fy = dx - t * ex, dy - t * ey
+                    d = fx * fx + fy * fy
+                    if d < best:
+                        best, cx, cy, end = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False
+    return best, cx, cy, end
 
-    Marks ``grid`` with this scan's hits (after looking every point up).
+
+@_jit
+def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
+    """The translation t that moves the previous surface P[a:b] onto the points Q (point-to-line fit, Huber).
+
+    Gauss-Newton from (tx, ty), at most FIT_ITERATIONS steps, ending after a step below FIT_CONVERGED: each point q - t is matched to its nearest point c on the previous
+    polyline, with normal n = (q - t - c)/|q - t - c|; the step δ solves (Σ w n nᵀ + λI) δ = Σ w |q - t - c| n,
+    so a direction the surface does not constrain (along a straight wall) keeps its starting value. A
+    point matched to an end of the polyline has no correspondence (a part of the surface not seen
+    before, e.g. a wall's end coming out from behind a corner): it costs tol² and does not pull.
+    Returns (tx, ty, mean cost of the points at t, Σ w n nᵀ at t as h00, h01, h11, and the residuals'
+    sum of squares with their number, ends excluded).
     """
+    m = Q.shape[0]
+    cost = 0.0
+    sse, n_in = 0.0, 0
+    converged = False
+    for it in range(FIT_ITERATIONS + 1):
+        h00 = h01 = h11 = b0 = b1 = 0.0
+        cost = 0.0
+        sse, n_in = 0.0, 0
+        for i in range(m):
+            x, y = Q[i, 0] - tx, Q[i, 1] - ty
+            d2, cx, cy, end = _nearest_on_polyline(x, y, P, a, b, gap_sq)
+            if end:
+                cost += tol * tol
+                continue
+            d = math.sqrt(d2)
+            sse += d2
+            n_in += 1
+            if d <= tol:
+                w = 1.0
+                cost += d2
+            else:
+                w = tol / d
+                cost += tol * (2.0 * d - tol)
+            if d < 1e-12:
+                continue
+            nx, ny = (x - cx) / d, (y - cy) / d
+            h00 += w * nx * nx
+            h01 += w * nx * ny
+            h11 += w * ny * ny
+            b0 += w * d * nx
+            b1 += w * d * ny
+        cost /= max(m, 1)
+        if it == FIT_ITERATIONS or converged:
+            break
+        lam = 1e-3 * m
+        h00 += lam
+        h11 += lam
+        det = h00 * h11 - h01 * h01
+        if det <= 0.0:
+            break
+        dx = (h11 * b0 - h01 * b1) / det
+        dy = (h00 * b1 - h01 * b0) / det
+        tx += dx
+        ty += dy
+        converged = dx * dx + dy * dy < FIT_CONVERGED ** 2  # one more pass for the cost at t, then stop
+    return tx, ty, cost, h00, h01, h11, sse, n_in
+
+
+@_jit
+def _minor_eigen(a00, a01, a11):
+    """(smaller, larger eigenvalue, unit eigenvector of the smaller) of the symmetric [[a00, a01], [a01, a11]]."""
+    half_tr = 0.5 * (a00 + a11)
+    root = math.sqrt(max(0.25 * (a00 - a11) ** 2 + a01 * a01, 0.0))
+    lo, hi = half_tr - root, half_tr + root
+    if abs(a01) > 1e-12 * max(abs(hi), 1e-300):
+        ex, ey = a01, lo - a00
+        norm = math.hypot(ex, ey)
+        return lo, hi, ex / norm, ey / norm
+    return (lo, hi, 1.0, 0.0) if a00 <= a11 else (lo, hi, 0.0, 1.0)
+
+
+@_jit
+def line_direction(Q, noise):
+    """Whether the points Q lie along a line (their spread across it within APERTURE of the spread along it
+    plus twice the sensor noise), and its unit direction."""
+    m = Q.shape[0]
+    mx = my = 0.0
+    for i in range(m):
+        mx += Q[i, 0]
+        my += Q[i, 1]
+    mx, my = mx / m, my / m
+    c00 = c01 = c11 = 0.0
+    for i in range(m):
+        dx, dy = Q[i, 0] - mx, Q[i, 1] - my
+        c00 += dx * dx
+        c01 += dx * dy
+        c11 += dy * dy
+    lo, hi, ex, ey = _minor_eigen(c00 / m, c01 / m, c11 / m)
+    across = math.sqrt(max(lo, 0.0))
+    return across <= APERTURE * math.sqrt(max(hi, 0.0)) + 2.0 * noise, -ey, ex
+
+
+@_jit
+def normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly):
+    """The shift without its component along a direction the surface hardly constrains (the aperture problem).
+
+    The eigenvector of Σ n nᵀ with the smaller eigenvalue, when that is below APERTURE of the larger, is a
+    direction along which the surface looks the same (a straight wall, a narrow arc): motion along it is
+    not observed, and a sliding visible part (occlusions, range) would pass for it, so it is dropped.
+    What is left is zero unless it exceeds SIGNIFICANCE standard deviations of the fit (residual variance
+    sse / (n - 2) over the kept eigenvalues): sensor noise alone does not make a surface move. Under noise
+    the normals of a straight surface scatter and Σ n nᵀ no longer shows it straight, so ``is_line`` (the
+    points' own spread, :func:`line_direction`) drops the component along (lx, ly) as well.
+    """
+    lo, hi, ex, ey = _minor_eigen(h00, h01, h11)
+    if hi <= 0.0:
+        return 0.0, 0.0
+    var = sse / max(n_in - 2, 1)
+    if is_line:
+        ex, ey = lx, ly
+    elif lo >= APERTURE * hi:
+        if tx * tx + ty * ty <= SIGNIFICANCE ** 2 * var * (1.0 / lo + 1.0 / hi):
+            return 0.0, 0.0
+        return tx, ty
+    along = tx * ex + ty * ey
+    tx, ty = tx - along * ex, ty - along * ey
+    if tx * tx + ty * ty <= SIGNIFICANCE ** 2 * var / hi:
+        return 0.0, 0.0
+    return tx, ty
+
+
+@_jit
+def _group_by_cluster(points, labels, k):
+    """The points grouped by cluster (stable: each cluster's in beam order) and the clusters' start offsets."""
+    n = points.shape[0]
+    start = np.zeros(k + 1, dtype=np.intp)
+    for i in range(n):
+        start[labels[i] + 1] += 1
+    for c in range(k):
+        start[c + 1] += start[c]
+    fill = start[:k].copy()
+    grouped = np.empty((n, 2))
+    for i in range(n):
+        c = labels[i]
+        grouped[fill[c], 0] = points[i, 0]
+        grouped[fill[c], 1] = points[i, 1]
+        fill[c] += 1
+    return grouped, start
+
+
+@_jit
+def _persistence(points, grid):
+    """Which points lie within a cell of an earlier hit; whether all do. Marks the grid with these hits."""
     n = points.shape[0]
     seen = np.empty(n, dtype=np.bool_)
     flat = np.empty(n, dtype=np.intp)
@@ -148,66 +353,119 @@ def track(points, beams, seam_close, grid, par, prev_c, prev_v):
             for di in range(-1, 2):
                 for dj in range(-1, 2):
                     grid.dilated[f + di * grid.ny + dj] = True
+    return seen, all_seen
+
+
+@_jit
+def _paper_test(points, beams, seam_close, grid, par):
+    """The paper's static/moving test alone (no tracking): a cluster that is not persistent is moving."""
+    n = points.shape[0]
+    seen, all_seen = _persistence(points, grid)
     if all_seen:  # every hit is where hits were before: nothing can be moving
-        return (ALL_SEEN, np.zeros(n, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2)),
-                np.zeros(0, dtype=np.bool_), np.zeros(n, dtype=np.bool_))
+        return (ALL_SEEN, np.zeros(n, dtype=np.intp), np.zeros((0, 2)), np.zeros(0, dtype=np.bool_),
+                np.zeros(n, dtype=np.bool_))
     labels, k = _cluster_labels(points, beams, seam_close, par.gap)
-    cnt = np.zeros(k, dtype=np.intp)
+    cnt = np.zeros(k)
     nseen = np.zeros(k)
     for i in range(n):
-        cnt[labels[i]] += 1
+        cnt[labels[i]] += 1.0
         nseen[labels[i]] += 1.0 if seen[i] else 0.0
-    candidate = np.empty(k, dtype=np.bool_)  # not persistent: the paper's "position changed"
-    any_candidate = False
+    moving = np.empty(k, dtype=np.bool_)
     for c in range(k):
-        candidate[c] = nseen[c] / cnt[c] < par.persistence
-        any_candidate |= candidate[c]
-    if not any_candidate:
-        return (NO_CANDIDATE, labels, np.zeros((0, 2)), np.zeros((k, 2)), np.zeros(k, dtype=np.bool_),
-                np.zeros(n, dtype=np.bool_))
-    cent = np.zeros((k, 2))
-    for i in range(n):
-        cent[labels[i], 0] += points[i, 0]
-        cent[labels[i], 1] += points[i, 1]
-    for c in range(k):
-        fc = float(cnt[c])
-        cent[c, 0] = cent[c, 0] / fc
-        cent[c, 1] = cent[c, 1] / fc
-    vel = np.zeros((k, 2))
-    moving = np.zeros(k, dtype=np.bool_)
-    m = prev_c.shape[0] if par.associate else 0
-    if not par.associate:
-        for c in range(k):
-            moving[c] = candidate[c]
-    if m:  # nearest previous centroid within the gate; smoothed displacement per step
-        for c in range(k):
-            j = 0
-            best = np.hypot(cent[c, 0] - prev_c[0, 0], cent[c, 1] - prev_c[0, 1])
-            if not np.isnan(best):
-                for q in range(1, m):
-                    d = np.hypot(cent[c, 0] - prev_c[q, 0], cent[c, 1] - prev_c[q, 1])
-                    if np.isnan(d):
-                        j, best = q, d
-                        break
-                    if d < best:
-                        j, best = q, d
-            if best <= par.gate:
-                rx = (cent[c, 0] - prev_c[j, 0]) / par.dt
-                ry = (cent[c, 1] - prev_c[j, 1]) / par.dt
-                pvx, pvy = prev_v[j, 0], prev_v[j, 1]
-                if pvx == 0.0 and pvy == 0.0:  # a new track starts from its first estimate
-                    vel[c, 0], vel[c, 1] = rx, ry
-                else:
-                    vel[c, 0] = par.smoothing * rx + (1 - par.smoothing) * pvx
-                    vel[c, 1] = par.smoothing * ry + (1 - par.smoothing) * pvy
-                moving[c] = candidate[c] and np.hypot(vel[c, 0], vel[c, 1]) > par.speed_threshold
-            if not candidate[c]:
-                vel[c, 0] = 0.0
-                vel[c, 1] = 0.0
+        moving[c] = nseen[c] / cnt[c] < par.persistence
+    cent = _centroids(points, labels, k)
     point_moving = np.empty(n, dtype=np.bool_)
     for i in range(n):
         point_moving[i] = moving[labels[i]]
-    return TRACKED, labels, cent, vel, moving, point_moving
+    return TRACKED, labels, cent, moving, point_moving
+
+
+@_jit
+def _centroids(points, labels, k):
+    """Mean point of each cluster."""
+    cent = np.zeros((k, 2))
+    cnt = np.zeros(k)
+    for i in range(points.shape[0]):
+        cent[labels[i], 0] += points[i, 0]
+        cent[labels[i], 1] += points[i, 1]
+        cnt[labels[i]] += 1.0
+    for c in range(k):
+        cent[c, 0] /= cnt[c]
+        cent[c, 1] /= cnt[c]
+    return cent
+
+
+@_jit
+def track(points, beams, seam_close, link, par, prev):
+    """One scan through the tracker (layer ``tracking``): (labels, centroids, velocity, moving, point_moving,
+    the next TrackState's points, start and age, which previous tracks were associated).
+
+    A cluster is associated with the previous cluster whose centroid is nearest, within the gate. Its
+    displacement is not its centroid's (the visible part of a wall slides with the robot) but the
+    translation that lays the previous cluster's surface onto its points (:func:`fit_shift`), fitted
+    from the track's predicted shift and from the centroid's; the smaller fit cost wins, ties going to
+    the smaller shift. Velocity = shift / dt, smoothed exponentially; moving = faster than the threshold.
+    A cluster or previous surface of fewer than MIN_FIT_POINTS points, or a fit whose mean cost exceeds
+    tol² (the surfaces do not agree: a partial view, a merge), gives no measurement: the track keeps its
+    velocity.
+    """
+    n = points.shape[0]
+    labels, k = _linked_labels(points, beams, seam_close, link)
+    grouped, start = _group_by_cluster(points, labels, k)
+    cent = _centroids(points, labels, k)
+    vel = np.zeros((k, 2))
+    age = np.zeros(k, dtype=np.intp)
+    moving = np.zeros(k, dtype=np.bool_)
+    m = prev.centroids.shape[0]
+    used = np.zeros(m, dtype=np.bool_)
+    gap_sq = par.gap * par.gap
+    tol = par.fit_tolerance
+    tie = 0.01 * tol * tol
+    for c in range(k):
+        if m == 0:
+            break
+        j, best = -1, par.gate
+        for q in range(m):
+            d = math.hypot(cent[c, 0] - prev.centroids[q, 0], cent[c, 1] - prev.centroids[q, 1])
+            if d <= best:
+                j, best = q, d
+        if j < 0:
+            continue
+        used[j] = True
+        a, b = start[c], start[c + 1]
+        cnt = b - a
+        pa, pb = prev.start[j], prev.start[j + 1]
+        px, py = prev.velocity[j, 0] * par.dt, prev.velocity[j, 1] * par.dt
+        vel[c, 0], vel[c, 1] = prev.velocity[j, 0], prev.velocity[j, 1]  # no measurement: the track's velocity
+        age[c] = prev.age[j]
+        if cnt >= MIN_FIT_POINTS and pb - pa >= MIN_FIT_POINTS:
+            nfit = min(cnt, FIT_POINTS)
+            Q = np.empty((nfit, 2))
+            for i in range(nfit):  # evenly spread over the cluster
+                src = a + (i * (cnt - 1)) // (nfit - 1)
+                Q[i, 0], Q[i, 1] = grouped[src, 0], grouped[src, 1]
+            tx, ty, cost, h00, h01, h11, sse, n_in = fit_shift(Q, prev.points, pa, pb, gap_sq, px, py, tol)
+            ox, oy = cent[c, 0] - prev.centroids[j, 0], cent[c, 1] - prev.centroids[j, 1]
+            if age[c] == 0 and math.hypot(ox - px, oy - py) > 0.5 * tol:  # a new track may be fast: try the centroid's
+                ux, uy, cost_o, g00, g01, g11, sse_o, n_o = fit_shift(Q, prev.points, pa, pb, gap_sq, ox, oy, tol)
+                better = cost_o + tie < cost or (abs(cost_o - cost) <= tie and math.hypot(ux, uy) < math.hypot(tx, ty))
+                if better:
+                    tx, ty, cost, h00, h01, h11, sse, n_in = ux, uy, cost_o, g00, g01, g11, sse_o, n_o
+            if cost <= tol * tol and math.hypot(tx, ty) <= par.gate:  # the surfaces agree: a measurement
+                is_line, lx, ly = line_direction(Q, par.noise)
+                tx, ty = normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly)
+                rx, ry = tx / par.dt, ty / par.dt
+                if age[c] == 0:  # a track's first measurement is its velocity
+                    vel[c, 0], vel[c, 1] = rx, ry
+                else:
+                    vel[c, 0] = par.smoothing * rx + (1 - par.smoothing) * prev.velocity[j, 0]
+                    vel[c, 1] = par.smoothing * ry + (1 - par.smoothing) * prev.velocity[j, 1]
+                age[c] += 1
+        moving[c] = math.hypot(vel[c, 0], vel[c, 1]) > par.speed_threshold
+    point_moving = np.empty(n, dtype=np.bool_)
+    for i in range(n):
+        point_moving[i] = moving[labels[i]]
+    return labels, cent, vel, moving, point_moving, grouped, start, age, used
 
 
 @dataclass
@@ -234,33 +492,64 @@ def _hit_grid(bounds, cell: float, pad: float) -> HitGrid:
 
 
 class Tracker:
-    """Clusters each scan, classifies clusters static or moving, and (layer ``tracking``) tracks them."""
+    """Clusters each scan and classifies clusters static or moving: the paper's persistence test alone, or
+    (layer ``tracking``) by tracking each cluster's motion."""
 
     def __init__(self, bounds, dt: float, gap: float, history_cell: float, gate: float,
                  speed_threshold: float, persistence: float = 0.5, smoothing: float = 0.5, pad: float = 6.0,
-                 associate: bool = True):
+                 associate: bool = True, fit_tolerance: float = 0.05, coast_steps: int = 0, noise: float = 0.0):
         self.params = TrackerParams(float(gap), float(dt), float(gate), float(smoothing), float(speed_threshold),
-                                    float(persistence), bool(associate))
-        self.grid = _hit_grid(bounds, history_cell, pad)
+                                    float(persistence), bool(associate), float(fit_tolerance), float(noise))
         self.associate = bool(associate)
-        self.prev_c = np.zeros((0, 2))
-        self.prev_v = np.zeros((0, 2))
+        self.grid = None if associate else _hit_grid(bounds, history_cell, pad)  # the paper's test only
+        self.state = empty_track_state()
+        self.coast_steps = int(coast_steps)  # a track not seen is carried at its velocity this many scans
 
-    def update(self, points: np.ndarray, beam_index: np.ndarray, n_beams: int, full_circle: bool) -> Clusters:
-        """Process one scan's hit points (in beam order)."""
+    @property
+    def prev_c(self) -> np.ndarray:
+        """The previous scan's cluster centroids (empty without tracking)."""
+        return self.state.centroids
+
+    def update(self, points: np.ndarray, beam_index: np.ndarray, n_beams: int, full_circle: bool,
+               link: np.ndarray | None = None) -> Clusters:
+        """Process one scan's hit points (in beam order).
+
+        ``link`` (layer ``tracking``): per point, the distance within which its neighbours along the scan
+        belong to its cluster (default: the gap); :class:`Sensing` scales it with the range.
+        """
         n = len(points)
         if n == 0:
-            self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
+            self.state = empty_track_state()
             z = np.zeros((0, 2))
             return Clusters(np.zeros(0, np.intp), z, z, np.zeros(0, bool), np.zeros(0, bool))
-        seam = _seam_close(points, beam_index, n_beams, self.params.gap, full_circle)
-        outcome, labels, cent, vel, moving, point_moving = track(
-            points, beam_index, seam, self.grid, self.params, self.prev_c, self.prev_v)
-        if outcome == TRACKED and self.associate:
-            self.prev_c, self.prev_v = cent, vel
-        else:
-            self.prev_c, self.prev_v = np.zeros((0, 2)), np.zeros((0, 2))
+        if not self.associate:
+            seam = _seam_close(points, beam_index, n_beams, self.params.gap, full_circle)
+            _, labels, cent, moving, point_moving = _paper_test(points, beam_index, seam, self.grid, self.params)
+            return Clusters(labels, cent, np.zeros((len(cent), 2)), moving, point_moving)
+        link = np.full(n, self.params.gap) if link is None else np.minimum(link, self.params.gap)
+        seam = _seam_close(points, beam_index, n_beams, float(min(link[0], link[-1])), full_circle)
+        labels, cent, vel, moving, point_moving, grouped, start, age, used = track(
+            points, beam_index, seam, link, self.params, self.state)
+        self.state = self._with_coasted(TrackState(grouped, start, cent, vel, age, np.zeros(len(cent), np.intp)),
+                                        used)
         return Clusters(labels, cent, vel, moving, point_moving)
+
+    def _with_coasted(self, state: TrackState, used: np.ndarray) -> TrackState:
+        """This scan's tracks, and the previous tracks no cluster took (occluded, say), moved on one step at
+        their velocity for up to ``coast_steps`` scans, so a body that reappears keeps its velocity."""
+        old = self.state
+        keep = ~used & (old.missed < self.coast_steps)
+        if not keep.any():
+            return state
+        idx = np.flatnonzero(keep)
+        shift = old.velocity[idx] * self.params.dt
+        sizes = old.start[idx + 1] - old.start[idx]
+        pts = [old.points[old.start[j]:old.start[j + 1]] + d for j, d in zip(idx, shift)]
+        start = np.concatenate((state.start, state.start[-1] + np.cumsum(sizes)))
+        return TrackState(np.concatenate([state.points, *pts]), start,
+                          np.concatenate((state.centroids, old.centroids[idx] + shift)),
+                          np.concatenate((state.velocity, old.velocity[idx])), np.concatenate((state.age, old.age[idx])),
+                          np.concatenate((state.missed, old.missed[idx] + 1)))
 
 
 # ----------------------------------------------------------------------------- static memory
@@ -477,16 +766,24 @@ class Sensing:
         self.memory = StaticMemory(task.bounds, memory_cell, pad=pad)
         self.tracker = Tracker(task.bounds, task.dt, gap=max(0.6, 4.0 * noise), history_cell=max(0.15, 1.5 * noise),
                                gate=2.0 * task.speed * task.dt + 0.5, speed_threshold=0.25 * task.speed, pad=pad,
-                               associate=tracking)
+                               associate=tracking, fit_tolerance=max(0.05, 3.0 * noise),
+                               coast_steps=math.ceil(TRACK_COAST_S / task.dt - 1e-9), noise=noise,
+                               smoothing=TRACK_SMOOTHING)
         self.carve_margin = 0.2 + 3.0 * noise
         self.full_circle = task.sensor.fov_deg >= 360.0
+        fov = math.radians(min(task.sensor.fov_deg, 360.0))
+        self.beam_spacing = fov / (task.sensor.beams if self.full_circle else max(task.sensor.beams - 1, 1))
+        self.link_floor = 4.0 * noise
         self._coasting = (_NONE, _NONE, np.zeros(0, int))
 
     def sense(self, obs) -> Percept:
         """Cluster and classify the scan, update the memory; return the points that can change the cost."""
         p = obs.position
         beams, pts = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1])
-        cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle)
+        link = None
+        if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
+            link = np.maximum(self.link_floor, (LINK_BEAMS * self.beam_spacing) * obs.ranges[beams])
+        cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle, link)
         moving = cl.point_moving
         any_moving = bool(moving.any())
         seen = pts[~moving] if any_moving else pts
