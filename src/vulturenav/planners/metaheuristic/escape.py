@@ -308,18 +308,27 @@ class MapGuidance:
 
 
 class EscapeMode:
-    """The state machine: normal → (stalled) escape → (closer than when trapped) normal, or give up."""
+    """The state machine: normal → escape (map path blocked or stalled) → normal, or give up.
+
+    ``enter``: ``blocked`` (as soon as the remembered map blocks the straight line to the target,
+    and on a stall) or ``stall`` (only on a stall). An escape entered because the line was blocked
+    (``cause == "blocked"``) ends when the line is clear again with the plan's first inflation; a
+    stall of the progress monitor (which keeps counting) or a closed plan turns it into a stall's
+    escape. One entered on a stall (``cause == "stall"``) ends as ``leave`` says.
+    """
 
     def __init__(self, guidance: MapGuidance, monitor: ProgressMonitor, leave_gain: float,
-                 lookahead: float, replan_every: int, leave: str = "gain"):
+                 lookahead: float, replan_every: int, leave: str = "gain", enter: str = "stall"):
         self.guidance, self.monitor = guidance, monitor
         self.leave_gain, self.lookahead, self.replan_every = float(leave_gain), float(lookahead), int(replan_every)
-        self.leave = leave
+        self.leave, self.enter = leave, enter
         self.active = False
+        self.cause = ""
         self.entered_at = np.inf
         self.planned_version = -1
         self.planned_step = -10**9
         self.escapes = 0
+        self.plans = 0
         self.closed = False
         self._along = (np.inf, 0)
 
@@ -327,34 +336,51 @@ class EscapeMode:
         """Start an episode."""
         self.monitor.reset(distance)
         self.active = False
+        self.cause = ""  # why the escape is active: "blocked" (map line) or "stall" (progress monitor)
         self.entered_at = np.inf
         self.planned_version, self.planned_step = -1, -10**9
         self.escapes = 0
+        self.plans = 0  # MapGuidance.plan calls this episode
         self.closed = False  # the last plan found the target enclosed
         self._along = (np.inf, 0)  # (least length left along the path (m), steps since)
         self.guidance.closed_cells.clear()
 
     def update(self, distance: float, target_shift: float, position: np.ndarray | None = None,
-               target: np.ndarray | None = None) -> None:
+               target: np.ndarray | None = None, line_blocked=None) -> None:
         """Feed the progress monitor; enter or leave escape.
 
+        ``line_blocked(radius)``: whether the remembered map has a point within ``radius`` of the
+        straight line from the robot to the target (with ``enter="blocked"``; asked with the
+        robot's radius to enter, with the plan's first inflation, r + margin, to leave: hysteresis).
         ``leave``: ``never`` (follow the map path to the target: leaving in front of the next thicket
         only traps the robot again), ``sight`` (the Bug-style gain and the target in straight sight
         on the map with the plan's clearance) or ``gain`` (the Bug-style gain alone).
         """
+        g = self.guidance
         stalled = self.monitor.update(distance, target_shift)
+        if self.active and self.cause == "blocked":
+            if stalled:  # the stall's escape from here on (leave as ``leave`` says)
+                self.cause, self.entered_at = "stall", min(self.monitor.best, distance)
+                self.escapes += 1
+            elif not line_blocked(g.radius + g.margin):
+                self.active, self.cause = False, ""
+            return
         if self.active:
             self.entered_at += target_shift
-            sight = (self.leave == "gain" or position is None or self.guidance.path is None
-                     or self.guidance.in_sight(position, target))
+            sight = (self.leave == "gain" or position is None or g.path is None
+                     or g.in_sight(position, target))
             if self.leave != "never" and distance < self.entered_at - self.leave_gain and sight:
-                self.active = False
+                self.active, self.cause = False, ""
                 self.monitor.reset(distance)
         elif stalled:
-            self.active = True
+            self.active, self.cause = True, "stall"
             self.entered_at = min(self.monitor.best, distance)
             self.planned_version = -1
             self.escapes += 1
+        elif self.enter == "blocked" and line_blocked is not None and line_blocked(g.radius):
+            self.active, self.cause = True, "blocked"
+            self.planned_version = -1
+            self._along = (np.inf, 0)
 
     def goal(self, occupied_fn, version: int, step: int, position: np.ndarray, target: np.ndarray,
              seen: np.ndarray, dynamic: bool = False):
@@ -366,7 +392,8 @@ class EscapeMode:
         step is classified static and remembered until carved), so the first closed plan does not
         give up: the target is aimed at, the plan retried after ``replan_every`` steps (carving has
         seen through the trails by then), and only a second closed plan gives up; never while
-        ``dynamic`` (moving obstacles sensed recently).
+        ``dynamic`` (moving obstacles sensed recently). An escape entered on a blocked line becomes a
+        stall's escape at its first closed plan (the give-up rule is the stall's).
         """
         g = self.guidance
         if g.path is None and self.planned_version >= 0 and step - self.planned_step < self.replan_every:
@@ -377,13 +404,18 @@ class EscapeMode:
                 or (version != self.planned_version and g.blocked(seen, position, 8.0)))
         if need:
             ok = g.plan(occupied_fn(), position, target)
+            self.plans += 1
             self.planned_version, self.planned_step = version, step
             if not ok:
+                if self.cause == "blocked":
+                    self.cause, self.entered_at = "stall", math.hypot(*(target - position))
+                    self.escapes += 1
                 closed_before, self.closed = self.closed, True
                 return None if closed_before and not dynamic else target
             self.closed = False
         if g.path is not None and self._stuck(position):
             g.close_ahead(position)  # the local test does not let the robot through here
+            self.plans += 1
             if not g.plan(occupied_fn(), position, target):
                 return None if not dynamic else target
             self.planned_version, self.planned_step = version, step
@@ -402,6 +434,41 @@ class EscapeMode:
             self._along = (np.inf, 0)
             return True
         return False
+
+
+@numba.njit(cache=True, nogil=True)
+def line_blocked(count, last, sum_x, sum_y, oldest, x0, y0, cell, ny, ax, ay, bx, by, radius):
+    """Whether a live cell of the static memory (the flat arrays of sensing.MemoryGrid; live = hit in
+    >= 2 steps, or once at or after step ``oldest``) has its mean hit point within ``radius`` of the
+    segment a -> b.
+
+    Visits the cells in squares of half-side radius + cell around samples at most one cell apart.
+    """
+    nx = count.shape[0] // ny
+    dx, dy = bx - ax, by - ay
+    length_sq = dx * dx + dy * dy
+    n = int(math.sqrt(length_sq) / cell) + 2
+    half = radius + cell
+    r2 = radius * radius
+    for k in range(n):
+        t = k / (n - 1)
+        sx, sy = ax + t * dx, ay + t * dy
+        i0 = min(max(int((sx - half - x0) / cell), 0), nx - 1)
+        i1 = min(max(int((sx + half - x0) / cell), 0), nx - 1)
+        j0 = min(max(int((sy - half - y0) / cell), 0), ny - 1)
+        j1 = min(max(int((sy + half - y0) / cell), 0), ny - 1)
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                f = i * ny + j
+                c = count[f]
+                if c == 0 or (c < 2 and last[f] < oldest):
+                    continue
+                qx, qy = sum_x[f] / c - ax, sum_y[f] / c - ay
+                u = 0.0 if length_sq == 0.0 else min(max((qx * dx + qy * dy) / length_sq, 0.0), 1.0)
+                ex, ey = qx - u * dx, qy - u * dy
+                if ex * ex + ey * ey < r2:
+                    return True
+    return False
 
 
 @numba.njit(cache=True, nogil=True)

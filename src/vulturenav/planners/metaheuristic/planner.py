@@ -33,7 +33,7 @@ from vulturenav.core import Command, Observation, Task
 from vulturenav.planners.base import WARM_UP_SCENARIO, Planner, PlannerOptionError, PlannerOptions
 from vulturenav.planners.metaheuristic import feasibility as feas
 from vulturenav.planners.metaheuristic.cost import PopulationCost, eq5_context
-from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, ProgressMonitor
+from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, ProgressMonitor, line_blocked
 from vulturenav.planners.metaheuristic.feasibility import PENALTY
 from vulturenav.planners.metaheuristic.sensing import Percept, Sensing
 
@@ -68,6 +68,7 @@ class MetaheuristicOptions(PlannerOptions):
     tracking: bool = Field(True, description="layer: associate clusters, estimate velocities, predict moving points; off = the paper's static/moving test only")
     intercept: bool = Field(False, description="layer: aim at the predicted interception point of a moving target")
     escape: Literal["map", "none"] = Field("map", description="layer: local-minimum escape: 'map' (free-space-assumption path) or 'none'")
+    enter: Literal["blocked", "stall"] = Field("blocked", description="enter escape: blocked (as soon as the remembered map blocks the straight line to the target, or on a stall) or stall (only after stall_steps without progress)")
     stall_steps: int = Field(16, ge=1, description="steps without progress that count as trapped")
     stall_gain: float = Field(0.25, ge=0, description="progress (m) that resets the stall counter")
     leave: Literal["never", "sight", "gain"] = Field("never", description="leave escape: never (follow the map path to the target), sight (gain and the target in straight sight on the map), gain (Bug-style gain alone)")
@@ -141,7 +142,7 @@ class MetaheuristicPlanner(Planner):
                                    self.plan_cell, task.robot_radius, self.margin)
             monitor = ProgressMonitor(o.stall_steps, o.stall_gain)
             self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every,
-                                     leave=o.leave)
+                                     leave=o.leave, enter=o.enter)
             self.escape.reset(float(np.hypot(*(task.target - task.start))))
 
     # ------------------------------------------------------------------ one step
@@ -162,7 +163,8 @@ class MetaheuristicPlanner(Planner):
         goal = self._intercept(p, target) if o.intercept else target
         mode = "optimize"
         if self.escape is not None:
-            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target)
+            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target,
+                               lambda radius: self._line_blocked(p, target, radius, obs.step))
             if self.escape.active:
                 sub = self.escape.goal(lambda: self.memory.occupied(obs.step), self.memory.version,
                                        obs.step, p, target, self._seen,
@@ -181,6 +183,13 @@ class MetaheuristicPlanner(Planner):
             info = {"mode": "straight", "goal": goal, "escape": mode == "escape"} if o.record else None
             return Command(heading=math.atan2(d[1], d[0]), info=info)
         return self._optimize(obs, goal, percept, near_bounds, mode)  # 3. optimise, 4. command
+
+    def _line_blocked(self, p: np.ndarray, target: np.ndarray, radius: float, step: int) -> bool:
+        """Whether a live remembered static point lies within ``radius`` of the segment p -> target."""
+        m = self.memory
+        g = m.grid
+        return line_blocked(g.count, g.last, g.sum_x, g.sum_y, step - m.recent, m.x0, m.y0, m.cell, m.ny,
+                            float(p[0]), float(p[1]), float(target[0]), float(target[1]), float(radius))
 
     def _hit_near(self, p: np.ndarray, percept: Percept) -> bool:
         """With the feasibility layer: whether a hit of this scan could touch this step's swept disc."""
@@ -263,7 +272,7 @@ def warm_up() -> None:
     from vulturenav.optim import avoa_kernels
 
     kernels = (sensing.track, cost.avoa_on_eq5, feasibility.swept_thresholds, avoa_kernels.step,
-               escape.farthest_in_sight)
+               escape.farthest_in_sight, escape.line_blocked)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
               file=sys.stderr, flush=True)
@@ -279,6 +288,8 @@ def warm_up() -> None:
     field = np.ones((2, 2))  # the escape's sight test, with the argument types its caller passes
     escape.farthest_in_sight(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, np.zeros((3, 2)), 0, 2)
     escape.segment_clear(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, 1.5, 1.5)
+    count, last, sums = np.zeros(4, np.int32), np.zeros(4, np.int32), np.zeros(4)  # the memory's dtypes
+    escape.line_blocked(count, last, sums, sums, 0, 0.0, 0.0, 1.0, 2, 0.5, 0.5, 1.5, 1.5, 0.5)
 
 
 def _has_numba_cache(kernel) -> bool:
