@@ -406,6 +406,8 @@ class EscapeMode:
             ok = g.plan(occupied_fn(), position, target)
             self.plans += 1
             self.planned_version, self.planned_step = version, step
+            if ok:
+                self._replanned(position)
             if not ok:
                 if self.cause == "blocked":
                     self.cause, self.entered_at = "stall", math.hypot(*(target - position))
@@ -421,6 +423,13 @@ class EscapeMode:
             self.planned_version, self.planned_step = version, step
         sub = g.subgoal(position, self.lookahead)
         return target if sub is None else sub
+
+    def _replanned(self, position: np.ndarray) -> None:
+        """A new path longer than the least length left so far is new knowledge, not a lack of
+        progress: the stuck count (``_stuck``) restarts from it."""
+        left = self.guidance.length_left(position)
+        if left > self._along[0] + self.monitor.min_gain:
+            self._along = (left, 0)
 
     def _stuck(self, position: np.ndarray) -> bool:
         """Whether the length left along the path did not shrink by ``min_gain`` for 2 x the monitor's window."""
