@@ -132,3 +132,50 @@ def test_compiled_sight_test_matches_the_sampled_definition():
         k = farthest_in_sight(field, need, x0, y0, cell, *a, path, 0, 5)
         assert k == 1 or segment_clear(field, need, x0, y0, cell, *a, *path[k])
         assert all(not segment_clear(field, need, x0, y0, cell, *a, *path[m]) for m in range(k + 1, 6))
+
+
+NARROW_U = scene("narrow-u", [-5, -12, 35, 12], [26, 0],
+                 [([20, -2], [20, 2]), ([20 - DEPTH, 2], [20, 2]), ([20 - DEPTH, -2], [20, -2])], 800)
+
+
+def test_blocked_line_enters_escape_before_the_u_stalls_the_robot():
+    """A U as deep as twice the sensor range, 3.6 m wide inside: enter=blocked turns back once the lidar
+    shows the back wall across the line to the target, still far from it; enter=stall drives on until
+    the progress monitor stalls at the wall. The path is shorter by about twice the difference."""
+    inside = Polygon([(20 - DEPTH, -2), (20, -2), (20, 2), (20 - DEPTH, 2)])
+    deepest = {}
+    length = {}
+    for enter in ("blocked", "stall"):
+        ep = simulate(NARROW_U, make_planner("avoa", {"enter": enter}), seed=0)
+        assert ep.outcome == "reached", (enter, ep.events)
+        deepest[enter] = max(x for x, y in ep.trajectory if inside.contains(Point(x, y)))
+        length[enter] = LineString(ep.trajectory).length
+    wall_face = 20 - 0.2  # the back wall's inner face
+    assert wall_face - deepest["blocked"] > 0.5 * SENSOR_RANGE  # turned back with the wall still half a range away
+    assert wall_face - deepest["stall"] < 2.0  # stalled near the wall (Eq. 5's clearance keeps it off)
+    assert length["blocked"] < length["stall"] - 1.5 * (deepest["stall"] - deepest["blocked"])
+
+
+def test_line_blocked_matches_shapely_on_the_memorys_points():
+    """escape.line_blocked against shapely: a live cell's mean point within the radius of the segment."""
+    from vulturenav.planners.metaheuristic.escape import line_blocked
+    from vulturenav.planners.metaheuristic.sensing import StaticMemory
+
+    rng = np.random.default_rng(3)
+    for trial in range(40):
+        mem = StaticMemory((0, 0, 10, 8), 0.2, pad=1.0)
+        for step in range(3):
+            mem.add(rng.uniform(-0.5, 10.5, (int(rng.integers(0, 12)), 2)), step)
+        step = int(rng.integers(2, 6))
+        live = mem.occupied(step).ravel()
+        g = mem.grid
+        pts = np.column_stack((g.sum_x[live] / g.count[live], g.sum_y[live] / g.count[live]))
+        a, b = rng.uniform(-1, 11, 2), rng.uniform(-1, 11, 2)
+        if trial % 5 == 0:
+            b = a.copy()  # a point, not a segment
+        radius = float(rng.uniform(0.05, 1.5))
+        seg = LineString([a, b]) if trial % 5 else Point(a)
+        want = bool(len(pts)) and min(seg.distance(Point(q)) for q in pts) < radius
+        got = line_blocked(g.count, g.last, g.sum_x, g.sum_y, step - mem.recent, mem.x0, mem.y0, mem.cell, mem.ny,
+                           *map(float, a), *map(float, b), radius)
+        assert got == want
