@@ -6,19 +6,24 @@ assumption* navigation (as in D*-style planning in unknown terrain):
 
 * :class:`ProgressMonitor` watches the best distance to the target; when it has not improved by
   ``min_gain`` for ``window`` steps the robot is trapped.
+* :class:`EscapeMode` enters the escape on that stall, and (``enter="blocked"``) as soon as the
+  remembered map blocks the straight line to the target (:func:`line_blocked`), so the robot
+  turns back when its lidar shows a U's back wall, not when it stalls at it.
 * :class:`MapGuidance` then plans a shortest path on a coarse grid built from the planner's own
   memory of static obstacle points, treating unseen cells as free. The planner keeps minimising
   Eq. 5, but towards a sub-goal on that path instead of the target (so obstacle avoidance stays
   the paper's). It replans as the memory grows.
-* The escape ends with a Bug-style leave condition: the robot is closer to the target than it
-  was when it got trapped, by at least ``leave_gain``.
+* An escape entered on a blocked line ends when the line is clear again. One entered on a stall
+  ends with a Bug-style leave condition (the robot is closer to the target than it was when it
+  got trapped, by at least ``leave_gain``), or never (follow the path to the target).
 * Unreachability is established when even the *strict* grid (only the cells that contain a
   remembered point are blocked, 4-connected, so no wall seen as a chain of points can be
   crossed) has no path: then the target is enclosed and the planner gives up.
 
 Completeness (static scenes, noise-free memory): every escape either ends in strict progress of
 the best distance, or discovers new obstacle cells, or proves unreachability; both the cells and
-the progress steps are finite in number.
+the progress steps are finite in number. Entering and leaving on a blocked line does not reset
+the progress monitor, so a lack of progress across such escapes still ends in a stall's escape.
 """
 
 from __future__ import annotations
