@@ -163,12 +163,13 @@ class MetaheuristicPlanner(Planner):
         goal = self._intercept(p, target) if o.intercept else target
         mode = "optimize"
         if self.escape is not None:
+            dynamic = obs.step - self._moving_step <= DYNAMIC_STEPS
+            oldest = obs.step - self.memory.recent if dynamic else -10**9  # the map's points (below)
             self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target,
-                               lambda radius: self._line_blocked(p, target, radius, obs.step))
+                               lambda radius: self._line_blocked(p, target, radius, oldest))
             if self.escape.active:
-                sub = self.escape.goal(lambda: self.memory.occupied(obs.step), self.memory.version,
-                                       obs.step, p, target, self._seen,
-                                       dynamic=obs.step - self._moving_step <= DYNAMIC_STEPS)
+                sub = self.escape.goal(lambda: self._map(obs.step, dynamic), self.memory.version,
+                                       obs.step, p, target, self._seen, dynamic=dynamic)
                 if sub is None:
                     return Command(heading=obs.heading, speed=0.0, give_up=True,
                                    info={"mode": "gave_up", "path": self.escape.guidance.path})
@@ -184,11 +185,21 @@ class MetaheuristicPlanner(Planner):
             return Command(heading=math.atan2(d[1], d[0]), info=info)
         return self._optimize(obs, goal, percept, near_bounds, mode)  # 3. optimise, 4. command
 
-    def _line_blocked(self, p: np.ndarray, target: np.ndarray, radius: float, step: int) -> bool:
-        """Whether a live remembered static point lies within ``radius`` of the segment p -> target."""
+    def _map(self, step: int, dynamic: bool) -> np.ndarray:
+        """The escape's occupancy (nx, ny): the memory's live cells while moving obstacles are about
+        (``dynamic``: a cell hit once is kept for ``recent`` steps only, so a mover leaves no wall),
+        otherwise every remembered (uncarved) cell: a wall seen once, at the edge of the range, stays
+        on the map (dropping it sent the robot back into a U it had just left)."""
+        if dynamic:
+            return self.memory.occupied(step)
+        return self.memory.grid.count.reshape(self.memory.nx, self.memory.ny) > 0
+
+    def _line_blocked(self, p: np.ndarray, target: np.ndarray, radius: float, oldest: int) -> bool:
+        """Whether a remembered static point (hit in >= 2 steps, or at or after ``oldest``) lies within
+        ``radius`` of the segment p -> target."""
         m = self.memory
         g = m.grid
-        return line_blocked(g.count, g.last, g.sum_x, g.sum_y, step - m.recent, m.x0, m.y0, m.cell, m.ny,
+        return line_blocked(g.count, g.last, g.sum_x, g.sum_y, oldest, m.x0, m.y0, m.cell, m.ny,
                             float(p[0]), float(p[1]), float(target[0]), float(target[1]), float(radius))
 
     def _hit_near(self, p: np.ndarray, percept: Percept) -> bool:
