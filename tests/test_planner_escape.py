@@ -179,3 +179,39 @@ def test_line_blocked_matches_shapely_on_the_memorys_points():
         got = line_blocked(g.count, g.last, g.sum_x, g.sum_y, step - mem.recent, mem.x0, mem.y0, mem.cell, mem.ny,
                            *map(float, a), *map(float, b), radius)
         assert got == want
+
+
+def test_progress_along_a_longer_new_path_is_not_taken_for_being_stuck():
+    """The stuck count restarts when a replan lengthens the path; standing still is still stuck."""
+    from vulturenav.planners.metaheuristic.escape import EscapeMode
+
+    g = MapGuidance((0, -5, 30, 5), 0.2, (0.0, -5.0), 0.4, radius=0.5)
+    mode = EscapeMode(g, ProgressMonitor(window=5, min_gain=0.25), 0.5, 2.0, 20)
+    g.path = np.column_stack((np.linspace(0, 10, 101), np.zeros(101)))
+    for x in np.arange(0.0, 4.0, 0.5):
+        assert not mode._stuck(np.array([x, 0.0]))
+    p = np.array([4.0, 0.0])  # a wall seen ahead: the new path is a 20 m detour
+    g.path = np.vstack((np.column_stack((np.full(51, 4.0), np.linspace(0, 5, 51)))[:-1],
+                        np.column_stack((np.linspace(4, 19, 151), np.full(151, 5.0)))))
+    mode._replanned(p)
+    for y in np.arange(0.0, 5.0, 0.3):  # 17 steps of progress along the new path, left > the old 6 m
+        assert not mode._stuck(np.array([4.0, y]))
+    assert any(mode._stuck(np.array([4.0, 4.8])) for _ in range(2 * 5))  # then standing still
+
+
+def test_escape_map_keeps_a_once_seen_wall_only_without_movers():
+    """A cell hit in one step is on the escape's map for good in a static scene, for `recent` steps with movers about."""
+    from vulturenav.core import SensorSpec, Task
+
+    task = Task(start=np.zeros(2), heading=0.0, target=np.array([8.0, 0.0]), target_tolerance=0.2, robot_radius=0.2,
+                speed=0.5, dt=0.1, max_turn_rate=None, bounds=(-1.0, -3.0, 9.0, 3.0),
+                sensor=SensorSpec(range=5.0, fov_deg=360.0, beams=360), max_steps=100)
+    planner = make_planner("avoa")
+    planner.reset(task)
+    wall = np.column_stack((np.full(30, 5.0), np.linspace(-1.5, 1.5, 30)))
+    planner.memory.add(wall, step=0)
+    later = 50
+    assert planner._map(later, dynamic=False).sum() == planner._map(0, dynamic=True).sum() > 0
+    assert not planner._map(later, dynamic=True).any()
+    assert planner._line_blocked(np.zeros(2), task.target, 0.2, -10**9)
+    assert not planner._line_blocked(np.zeros(2), task.target, 0.2, later - planner.memory.recent)
