@@ -42,6 +42,7 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
     "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
 }
 DYNAMIC_STEPS = 100  # no give-up within this many steps of sensing a moving point (escape.EscapeMode.goal)
+FINE_PLAN_CELLS = 128 * 128  # the escape plans at the memory's own resolution up to this many cells (docs/planner.md)
 LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
 
 
@@ -76,7 +77,7 @@ class MetaheuristicOptions(PlannerOptions):
     escape_alpha2: float | None = Field(None, ge=0, description="α2 while escaping (None = 2·α1·radius·margin: 0.1 for r 0.5 m; the path leads, feasibility keeps the robot safe)")
     lookahead: float = Field(2.0, gt=0, description="distance (m) of the escape sub-goal along the path")
     replan_every: int = Field(20, ge=1, description="while escaping, replan at least this often (steps) when the map changed")
-    plan_cell: float | None = Field(None, gt=0, description="cell (m) of the escape's path grid (None = min(0.4, radius))")
+    plan_cell: float | None = Field(None, gt=0, description="cell (m) of the escape's path grid (None = the memory's cell on a memory of at most FINE_PLAN_CELLS cells, else min(0.4, radius))")
     memory_cell: float | None = Field(None, gt=0, description="cell (m) of the static-point memory (None = min(0.2, radius / 2))")
     record: bool = Field(True, description="put the evaluated candidates and costs in Command.info")
 
@@ -119,7 +120,6 @@ class MetaheuristicPlanner(Planner):
         r = task.robot_radius
         self.margin = 0.2 * r if o.safety_margin is None else o.safety_margin
         self.memory_cell = min(0.2, 0.5 * r) if o.memory_cell is None else o.memory_cell
-        self.plan_cell = min(0.4, r) if o.plan_cell is None else o.plan_cell
         self.r_eff = task.robot_radius + self.margin
         self.alpha3 = 0.12 * task.speed * task.dt if o.alpha3 is None else o.alpha3
         self.escape_alpha2 = 2.0 * o.alpha1 * r * self.margin if o.escape_alpha2 is None else o.escape_alpha2
@@ -127,6 +127,12 @@ class MetaheuristicPlanner(Planner):
         self.sensing = Sensing(task, self.memory_cell, memory=o.memory, tracking=o.tracking,
                                keep_memory=o.memory or o.escape == "map", reach=self.reach, horizon=o.horizon)
         self.memory, self.tracker = self.sensing.memory, self.sensing.tracker
+        if o.plan_cell is not None:
+            self.plan_cell = o.plan_cell
+        elif self.memory.nx * self.memory.ny <= FINE_PLAN_CELLS:
+            self.plan_cell = self.memory.cell
+        else:
+            self.plan_cell = min(0.4, r)
         self._build_escape(task)
         self._seen = np.zeros((0, 2))
         self._moving_step = -10**9  # the last step in which a moving point was sensed
