@@ -162,7 +162,8 @@ def test_chosen_step_is_collision_free_when_few_headings_are(name):
     swept = LineString([tuple(p), tuple(end)]).buffer(task.robot_radius)
     assert not any(swept.intersects(w) for w in CORRIDOR)
     info = cmd.info
-    assert info["mode"].startswith("optimize") and len(info["candidates"]) == len(info["costs"]) >= 100
+    # optimised (towards the target, or an escape sub-goal: the dead end blocks the line to the target)
+    assert info["mode"].startswith(("optimize", "escape")) and len(info["candidates"]) == len(info["costs"]) >= 100
 
 
 def test_a_wall_seen_once_is_remembered_when_out_of_view():
