@@ -170,9 +170,10 @@ class MetaheuristicPlanner(Planner):
         mode = "optimize"
         if self.escape is not None:
             dynamic = obs.step - self._moving_step <= DYNAMIC_STEPS
-            oldest = obs.step - self.memory.recent if dynamic else -10**9  # the map's points (below)
+            # with movers about the map holds their trails: only a stall enters the escape then
             self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target,
-                               lambda radius: self._line_blocked(p, target, radius, oldest))
+                               (lambda radius: False) if dynamic else
+                               (lambda radius: self._line_blocked(p, target, radius, -10**9)))
             if self.escape.active:
                 sub = self.escape.goal(lambda: self._map(obs.step, dynamic), self.memory.version,
                                        obs.step, p, target, self._seen, dynamic=dynamic)
