@@ -109,3 +109,86 @@ def test_compiled_sight_test_matches_the_sampled_definition():
         k = farthest_in_sight(field, need, x0, y0, cell, *a, path, 0, 5)
         assert k == 1 or segment_clear(field, need, x0, y0, cell, *a, *path[k])
         assert all(not segment_clear(field, need, x0, y0, cell, *a, *path[m]) for m in range(k + 1, 6))
+
+
+NARROW_U = scene("narrow-u", [-5, -12, 35, 12], [26, 0],
+                 [([20, -2], [20, 2]), ([20 - DEPTH, 2], [20, 2]), ([20 - DEPTH, -2], [20, -2])], 800)
+
+
+def test_blocked_line_enters_escape_before_the_u_stalls_the_robot():
+    """A U as deep as twice the sensor range, 3.6 m wide inside: enter=blocked turns back once the lidar
+    shows the back wall across the line to the target, still far from it; enter=stall drives on until
+    the progress monitor stalls at the wall. The path is shorter by about twice the difference."""
+    inside = Polygon([(20 - DEPTH, -2), (20, -2), (20, 2), (20 - DEPTH, 2)])
+    deepest = {}
+    length = {}
+    for enter in ("blocked", "stall"):
+        ep = simulate(NARROW_U, make_planner("avoa", {"enter": enter}), seed=0)
+        assert ep.outcome == "reached", (enter, ep.events)
+        deepest[enter] = max(x for x, y in ep.trajectory if inside.contains(Point(x, y)))
+        length[enter] = LineString(ep.trajectory).length
+    wall_face = 20 - 0.2  # the back wall's inner face
+    assert wall_face - deepest["blocked"] > 0.5 * SENSOR_RANGE  # turned back with the wall still half a range away
+    assert wall_face - deepest["stall"] < 2.0  # stalled near the wall (Eq. 5's clearance keeps it off)
+    assert length["blocked"] < length["stall"] - 1.5 * (deepest["stall"] - deepest["blocked"])
+
+
+def test_line_blocked_matches_shapely_on_the_memorys_points():
+    """escape.line_blocked against shapely: a live cell's mean point within the radius of the segment."""
+    from vulturenav.planners.metaheuristic.escape import line_blocked
+    from vulturenav.planners.metaheuristic.sensing import StaticMemory
+
+    rng = np.random.default_rng(3)
+    for trial in range(40):
+        mem = StaticMemory((0, 0, 10, 8), 0.2, pad=1.0)
+        for step in range(3):
+            mem.add(rng.uniform(-0.5, 10.5, (int(rng.integers(0, 12)), 2)), step)
+        step = int(rng.integers(2, 6))
+        live = mem.occupied(step).ravel()
+        g = mem.grid
+        pts = np.column_stack((g.sum_x[live] / g.count[live], g.sum_y[live] / g.count[live]))
+        a, b = rng.uniform(-1, 11, 2), rng.uniform(-1, 11, 2)
+        if trial % 5 == 0:
+            b = a.copy()  # a point, not a segment
+        radius = float(rng.uniform(0.05, 1.5))
+        seg = LineString([a, b]) if trial % 5 else Point(a)
+        want = bool(len(pts)) and min(seg.distance(Point(q)) for q in pts) < radius
+        got = line_blocked(g.count, g.last, g.sum_x, g.sum_y, step - mem.recent, mem.x0, mem.y0, mem.cell, mem.ny,
+                           *map(float, a), *map(float, b), radius)
+        assert got == want
+
+
+def test_progress_along_a_longer_new_path_is_not_taken_for_being_stuck():
+    """The stuck count restarts when a replan lengthens the path; standing still is still stuck."""
+    from vulturenav.planners.metaheuristic.escape import EscapeMode
+
+    g = MapGuidance((0, -5, 30, 5), 0.2, (0.0, -5.0), 0.4, radius=0.5)
+    mode = EscapeMode(g, ProgressMonitor(window=5, min_gain=0.25), 0.5, 2.0, 20)
+    g.path = np.column_stack((np.linspace(0, 10, 101), np.zeros(101)))
+    for x in np.arange(0.0, 4.0, 0.5):
+        assert not mode._stuck(np.array([x, 0.0]))
+    p = np.array([4.0, 0.0])  # a wall seen ahead: the new path is a 20 m detour
+    g.path = np.vstack((np.column_stack((np.full(51, 4.0), np.linspace(0, 5, 51)))[:-1],
+                        np.column_stack((np.linspace(4, 19, 151), np.full(151, 5.0)))))
+    mode._replanned(p)
+    for y in np.arange(0.0, 5.0, 0.3):  # 17 steps of progress along the new path, left > the old 6 m
+        assert not mode._stuck(np.array([4.0, y]))
+    assert any(mode._stuck(np.array([4.0, 4.8])) for _ in range(2 * 5))  # then standing still
+
+
+def test_escape_map_keeps_a_once_seen_wall_only_without_movers():
+    """A cell hit in one step is on the escape's map for good in a static scene, for `recent` steps with movers about."""
+    from vulturenav.core import SensorSpec, Task
+
+    task = Task(start=np.zeros(2), heading=0.0, target=np.array([8.0, 0.0]), target_tolerance=0.2, robot_radius=0.2,
+                speed=0.5, dt=0.1, max_turn_rate=None, bounds=(-1.0, -3.0, 9.0, 3.0),
+                sensor=SensorSpec(range=5.0, fov_deg=360.0, beams=360), max_steps=100)
+    planner = make_planner("avoa")
+    planner.reset(task)
+    wall = np.column_stack((np.full(30, 5.0), np.linspace(-1.5, 1.5, 30)))
+    planner.memory.add(wall, step=0)
+    later = 50
+    assert planner._map(later, dynamic=False).sum() == planner._map(0, dynamic=True).sum() > 0
+    assert not planner._map(later, dynamic=True).any()
+    assert planner._line_blocked(np.zeros(2), task.target, 0.2, -10**9)
+    assert not planner._line_blocked(np.zeros(2), task.target, 0.2, later - planner.memory.recent)

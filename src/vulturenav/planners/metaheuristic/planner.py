@@ -33,7 +33,7 @@ from vulturenav.core import Command, Observation, Task
 from vulturenav.planners.base import WARM_UP_SCENARIO, Planner, PlannerOptionError, PlannerOptions
 from vulturenav.planners.metaheuristic import feasibility as feas
 from vulturenav.planners.metaheuristic.cost import PopulationCost, eq5_context
-from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, ProgressMonitor
+from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, ProgressMonitor, line_blocked
 from vulturenav.planners.metaheuristic.feasibility import PENALTY
 from vulturenav.planners.metaheuristic.sensing import Percept, Sensing
 
@@ -43,6 +43,7 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
 }
 DYNAMIC_STEPS = 100  # no give-up within this many steps of sensing a moving point (escape.EscapeMode.goal)
 HORIZON_S = 1.0  # s: the default contact horizon for moving obstacles (option horizon; docs/planner.md)
+FINE_PLAN_CELLS = 128 * 128  # the escape plans at the memory's own resolution up to this many cells (docs/planner.md)
 LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
 
 
@@ -69,6 +70,7 @@ class MetaheuristicOptions(PlannerOptions):
     tracking: bool = Field(True, description="layer: associate clusters, estimate velocities, predict moving points; off = the paper's static/moving test only")
     intercept: bool = Field(False, description="layer: aim at the predicted interception point of a moving target")
     escape: Literal["map", "none"] = Field("map", description="layer: local-minimum escape: 'map' (free-space-assumption path) or 'none'")
+    enter: Literal["blocked", "stall"] = Field("blocked", description="enter escape: blocked (as soon as the remembered map blocks the straight line to the target, or on a stall) or stall (only after stall_steps without progress)")
     stall_steps: int = Field(16, ge=1, description="steps without progress that count as trapped")
     stall_gain: float = Field(0.25, ge=0, description="progress (m) that resets the stall counter")
     leave: Literal["never", "sight", "gain"] = Field("never", description="leave escape: never (follow the map path to the target), sight (gain and the target in straight sight on the map), gain (Bug-style gain alone)")
@@ -76,7 +78,7 @@ class MetaheuristicOptions(PlannerOptions):
     escape_alpha2: float | None = Field(None, ge=0, description="α2 while escaping (None = 2·α1·radius·margin: 0.1 for r 0.5 m; the path leads, feasibility keeps the robot safe)")
     lookahead: float = Field(2.0, gt=0, description="distance (m) of the escape sub-goal along the path")
     replan_every: int = Field(20, ge=1, description="while escaping, replan at least this often (steps) when the map changed")
-    plan_cell: float | None = Field(None, gt=0, description="cell (m) of the escape's path grid (None = min(0.4, radius))")
+    plan_cell: float | None = Field(None, gt=0, description="cell (m) of the escape's path grid (None = the memory's cell on a memory of at most FINE_PLAN_CELLS cells, else min(0.4, radius))")
     memory_cell: float | None = Field(None, gt=0, description="cell (m) of the static-point memory (None = min(0.2, radius / 2))")
     record: bool = Field(True, description="put the evaluated candidates and costs in Command.info")
 
@@ -119,7 +121,6 @@ class MetaheuristicPlanner(Planner):
         r = task.robot_radius
         self.margin = 0.2 * r if o.safety_margin is None else o.safety_margin
         self.memory_cell = min(0.2, 0.5 * r) if o.memory_cell is None else o.memory_cell
-        self.plan_cell = min(0.4, r) if o.plan_cell is None else o.plan_cell
         self.r_eff = task.robot_radius + self.margin
         self.alpha3 = 0.12 * task.speed * task.dt if o.alpha3 is None else o.alpha3
         self.escape_alpha2 = 2.0 * o.alpha1 * r * self.margin if o.escape_alpha2 is None else o.escape_alpha2
@@ -128,6 +129,12 @@ class MetaheuristicPlanner(Planner):
         self.sensing = Sensing(task, self.memory_cell, memory=o.memory, tracking=o.tracking,
                                keep_memory=o.memory or o.escape == "map", reach=self.reach, horizon=self.horizon)
         self.memory, self.tracker = self.sensing.memory, self.sensing.tracker
+        if o.plan_cell is not None:
+            self.plan_cell = o.plan_cell
+        elif self.memory.nx * self.memory.ny <= FINE_PLAN_CELLS:
+            self.plan_cell = self.memory.cell
+        else:
+            self.plan_cell = min(0.4, r)
         self._build_escape(task)
         self._seen = np.zeros((0, 2))
         self._moving_step = -10**9  # the last step in which a moving point was sensed
@@ -143,7 +150,7 @@ class MetaheuristicPlanner(Planner):
                                    self.plan_cell, task.robot_radius, self.margin)
             monitor = ProgressMonitor(o.stall_steps, o.stall_gain)
             self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every,
-                                     leave=o.leave)
+                                     leave=o.leave, enter=o.enter)
             self.escape.reset(float(np.hypot(*(task.target - task.start))))
 
     # ------------------------------------------------------------------ one step
@@ -164,11 +171,14 @@ class MetaheuristicPlanner(Planner):
         goal = self._intercept(p, target) if o.intercept else target
         mode = "optimize"
         if self.escape is not None:
-            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target)
+            dynamic = obs.step - self._moving_step <= DYNAMIC_STEPS
+            # with movers about the map holds their trails: only a stall enters the escape then
+            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target,
+                               (lambda radius: False) if dynamic else
+                               (lambda radius: self._line_blocked(p, target, radius, -10**9)))
             if self.escape.active:
-                sub = self.escape.goal(lambda: self.memory.occupied(obs.step), self.memory.version,
-                                       obs.step, p, target, self._seen,
-                                       dynamic=obs.step - self._moving_step <= DYNAMIC_STEPS)
+                sub = self.escape.goal(lambda: self._map(obs.step, dynamic), self.memory.version,
+                                       obs.step, p, target, self._seen, dynamic=dynamic)
                 if sub is None:
                     return Command(heading=obs.heading, speed=0.0, give_up=True,
                                    info={"mode": "gave_up", "path": self.escape.guidance.path})
@@ -183,6 +193,23 @@ class MetaheuristicPlanner(Planner):
             info = {"mode": "straight", "goal": goal, "escape": mode == "escape"} if o.record else None
             return Command(heading=math.atan2(d[1], d[0]), info=info)
         return self._optimize(obs, goal, percept, near_bounds, mode)  # 3. optimise, 4. command
+
+    def _map(self, step: int, dynamic: bool) -> np.ndarray:
+        """The escape's occupancy (nx, ny): the memory's live cells while moving obstacles are about
+        (``dynamic``: a cell hit once is kept for ``recent`` steps only, so a mover leaves no wall),
+        otherwise every remembered (uncarved) cell: a wall seen once, at the edge of the range, stays
+        on the map (dropping it sent the robot back into a U it had just left)."""
+        if dynamic:
+            return self.memory.occupied(step)
+        return self.memory.grid.count.reshape(self.memory.nx, self.memory.ny) > 0
+
+    def _line_blocked(self, p: np.ndarray, target: np.ndarray, radius: float, oldest: int) -> bool:
+        """Whether a remembered static point (hit in >= 2 steps, or at or after ``oldest``) lies within
+        ``radius`` of the segment p -> target."""
+        m = self.memory
+        g = m.grid
+        return line_blocked(g.count, g.last, g.sum_x, g.sum_y, oldest, m.x0, m.y0, m.cell, m.ny,
+                            float(p[0]), float(p[1]), float(target[0]), float(target[1]), float(radius))
 
     def _hit_near(self, p: np.ndarray, percept: Percept) -> bool:
         """With the feasibility layer: whether a hit of this scan could touch this step's swept disc."""
@@ -265,7 +292,7 @@ def warm_up() -> None:
     from vulturenav.optim import avoa_kernels
 
     kernels = (sensing.track, cost.avoa_on_eq5, feasibility.swept_thresholds, avoa_kernels.step,
-               escape.farthest_in_sight)
+               escape.farthest_in_sight, escape.line_blocked)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
               file=sys.stderr, flush=True)
@@ -282,6 +309,8 @@ def warm_up() -> None:
     escape.farthest_in_sight(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, np.zeros((3, 2)), 0, 2)
     escape.segment_clear(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, 1.5, 1.5)
     feasibility.warm_up()  # the fallback's ranking against moving points, rarely reached in the episode above
+    count, last, sums = np.zeros(4, np.int32), np.zeros(4, np.int32), np.zeros(4)  # the memory's dtypes
+    escape.line_blocked(count, last, sums, sums, 0, 0.0, 0.0, 1.0, 2, 0.5, 0.5, 1.5, 1.5, 0.5)
 
 
 def _has_numba_cache(kernel) -> bool:
