@@ -401,14 +401,15 @@ def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
 
 def normal_shift_oracle(t, H, sse, n_in, Q, noise, aperture=0.1, significance=3.0):
     """The observed part of a fitted shift: without its component along a line the points Q follow (spread
-    across within ``aperture`` of the spread along, plus 2·noise) or along H's weak eigenvector (eigenvalue
+    across within ``aperture`` of the spread along, plus 2·noise, and at most half of it) or along H's weak eigenvector (eigenvalue
     below ``aperture`` of the other); zero when within ``significance`` standard deviations of zero."""
     w, V = np.linalg.eigh(H)
     if w[1] <= 0:
         return np.zeros(2)
     var = sse / max(n_in - 2, 1)
     cw, cV = np.linalg.eigh(np.cov(Q.T, bias=True))
-    line = math.sqrt(max(cw[0], 0)) <= aperture * math.sqrt(max(cw[1], 0)) + 2 * noise
+    across, along = math.sqrt(max(cw[0], 0)), math.sqrt(max(cw[1], 0))
+    line = across <= aperture * along + 2 * noise and along >= 2.0 * across  # sensing.ELONGATION
     if not line and w[0] >= aperture * w[1]:
         return np.zeros(2) if t @ t <= significance ** 2 * var * (1 / w[0] + 1 / w[1]) else t
     e = cV[:, 1] if line else V[:, 0]  # the line's direction, or H's weak one

@@ -164,6 +164,7 @@ FIT_ITERATIONS = 4  # Gauss-Newton steps at most
 FIT_CONVERGED = 1e-4  # m: a smaller step ends the fit (1 mm/s at dt = 0.1)
 APERTURE = 0.1  # a shift direction constrained less than this fraction of the other is not observed
 SIGNIFICANCE = 3.0  # a fitted shift within this many of its standard deviations of zero is no motion
+ELONGATION = 2.0  # points count as a line only if they spread this many times more along it than across
 MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keeps the track's velocity
 
 
@@ -267,7 +268,7 @@ def _minor_eigen(a00, a01, a11):
 @_jit
 def line_direction(Q, noise):
     """Whether the points Q lie along a line (their spread across it within APERTURE of the spread along it
-    plus twice the sensor noise), and its unit direction."""
+    plus twice the sensor noise, and at most 1/ELONGATION of it), and its unit direction."""
     m = Q.shape[0]
     mx = my = 0.0
     for i in range(m):
@@ -281,8 +282,9 @@ def line_direction(Q, noise):
         c01 += dx * dy
         c11 += dy * dy
     lo, hi, ex, ey = _minor_eigen(c00 / m, c01 / m, c11 / m)
-    across = math.sqrt(max(lo, 0.0))
-    return across <= APERTURE * math.sqrt(max(hi, 0.0)) + 2.0 * noise, -ey, ex
+    across, along = math.sqrt(max(lo, 0.0)), math.sqrt(max(hi, 0.0))
+    # a round cluster has no direction, however large the noise term
+    return across <= APERTURE * along + 2.0 * noise and along >= ELONGATION * across, -ey, ex
 
 
 @_jit
