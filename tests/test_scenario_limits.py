@@ -136,8 +136,8 @@ def test_a_file_above_the_size_limit_is_refused_before_it_is_parsed(tmp_path):
     assert one_line_error(tmp_path, text).endswith("the file is larger than the limit of 1,000,000 bytes (see Limits in docs/scenarios.md)")
 
 
-def test_an_endless_file_is_not_read_to_its_end():
-    with pytest.raises(ScenarioError, match=r"^/dev/zero: the file is larger than the limit"):
+def test_an_endless_device_is_not_read():
+    with pytest.raises(ScenarioError, match=r"^/dev/zero: is a device, not a regular file"):
         load_scenario("/dev/zero")
 
 

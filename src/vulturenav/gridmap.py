@@ -31,7 +31,11 @@ import numba
 import numpy as np
 import yaml
 
+from vulturenav import safe_yaml
+
 MAX_CELLS = 100_000_000  # a larger grid is refused (a 10^8-cell map already needs 100 MB)
+MAX_YAML_BYTES = 1_000_000  # a map_server YAML is a few lines
+MAX_MAP_BYTES = 2 * MAX_CELLS + 10_000  # a .map at MAX_CELLS: a character and at most a line end per cell, the header
 MAP_SERVER_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
 MODES = ("trinary", "scale", "raw")
 MOVINGAI_FREE = b".GS"  # passable terrain; '@' 'O' (out of bounds), 'T' (trees), 'W' (water) are occupied
@@ -382,12 +386,10 @@ def _number(value, file, field: str, low: float | None = None, high: float | Non
 
 def _read_yaml(path: Path) -> dict:
     """The mapping of a map_server YAML file."""
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise GridFileError(path, "", "file not found") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise GridFileError(path, "", f"cannot read the file ({e})") from None
+    try:  # a regular file (a FIFO would block), at most MAX_YAML_BYTES, with the YAML limits of scenario files
+        data = safe_yaml.load(safe_yaml.read_text(path, MAX_YAML_BYTES))
+    except safe_yaml.UnreadableFile as e:
+        raise GridFileError(path, "", e.problem) from None
     except yaml.YAMLError as e:
         raise GridFileError(path, "", f"not valid YAML: {str(e).splitlines()[0]}") from None
     if not isinstance(data, dict):
@@ -474,12 +476,10 @@ def _classify_map_server(f: dict, grey: np.ndarray, alpha, unknown_occupied: boo
 
 def _read_movingai(path: Path, file_label) -> np.ndarray:
     """Occupied cells (top row first) of a MovingAI ``.map`` file."""
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise GridFileError(file_label, "", "file not found") from None
-    except OSError as e:
-        raise GridFileError(file_label, "", f"cannot read the file ({e})") from None
+    try:  # a regular file of at most MAX_MAP_BYTES (a FIFO would block the read, /dev/zero never end)
+        raw = safe_yaml.read_bytes(path, MAX_MAP_BYTES)
+    except safe_yaml.UnreadableFile as e:
+        raise GridFileError(file_label, "", e.problem) from None
     lines = raw.replace(b"\r\n", b"\n").split(b"\n")
     header = {}
     for n, want in enumerate((b"type", b"height", b"width", b"map")):

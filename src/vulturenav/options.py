@@ -10,6 +10,9 @@ import yaml
 from vulturenav import safe_yaml
 
 
+MAX_CONFIG_BYTES = 1_000_000  # a planner config file is a few lines; a larger file is refused unread
+
+
 class OptionsError(ValueError):
     """A ``--set`` item or a config file that cannot be read as options."""
 
@@ -44,16 +47,11 @@ def load_config(path: str | Path) -> tuple[str | None, dict[str, Any]]:
     ``{planner: avoa, options: {alpha2: 5}}``. Returns (planner name or None, options).
     """
     p = Path(path)
-    if p.is_dir():
-        raise OptionsError(f"{p}: is a folder, not a config file")
-    try:
-        data = safe_yaml.load(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise OptionsError(f"{p}: no such file") from None
-    except UnicodeDecodeError as exc:
-        raise OptionsError(f"{p}: not UTF-8 text (byte {exc.start})") from None
-    except OSError as exc:
-        raise OptionsError(f"{p}: cannot read ({exc.strerror or exc})") from None
+    try:  # a regular file of at most MAX_CONFIG_BYTES: a FIFO or /dev/zero is refused, not read
+        data = safe_yaml.load(safe_yaml.read_text(p, MAX_CONFIG_BYTES))
+    except safe_yaml.UnreadableFile as exc:
+        problem = {"missing": "no such file", "folder": "is a folder, not a config file"}.get(exc.kind, exc.problem)
+        raise OptionsError(f"{p}: {problem}") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1})" if mark is not None else ""

@@ -11,7 +11,11 @@
 - a value that the constructor cannot build (an integer of more than 4300 digits, a date such as
   ``2021-13-45``, bad base64) is refused with its line.
 
-Every refusal is a ``yaml.MarkedYAMLError`` (a ``yaml.YAMLError``) whose ``problem`` is one line and
+``read_text(path, max_bytes)`` reads such a file: a regular file only (a FIFO, a device or a socket
+is refused before anything is read from it, so a named pipe without a writer cannot block the
+read), at most ``max_bytes``, UTF-8; every refusal is a one-line ``UnreadableFile``.
+
+Every refusal of ``load`` is a ``yaml.MarkedYAMLError`` (a ``yaml.YAMLError``) whose ``problem`` is one line and
 whose ``problem_mark`` is where it happened, so callers report it as they report a syntax error.
 The C parser of libyaml is used when PyYAML has it (about 3x faster); the composer, which enforces
 the limits, is always PyYAML's Python one.
@@ -20,7 +24,9 @@ the limits, is always PyYAML's Python one.
 from __future__ import annotations
 
 import math
+import os
 import reprlib
+import stat
 from typing import Any
 
 import yaml
@@ -40,6 +46,57 @@ else:  # pragma: no cover - PyYAML built without libyaml
     from yaml.parser import Parser as _Parser
     from yaml.reader import Reader
     from yaml.scanner import Scanner
+
+
+class UnreadableFile(ValueError):
+    """A file that ``read_text`` refuses; ``str()`` is one line (``problem``), without the file's name."""
+
+    def __init__(self, problem: str, kind: str):
+        self.problem, self.kind = problem, kind  # kind: missing, folder, special, too_large, not_utf8, os
+        super().__init__(problem)
+
+
+def read_bytes(path: str | os.PathLike, max_bytes: int) -> bytes:
+    """The bytes of a regular file of at most ``max_bytes``; a FIFO, device, socket or folder is refused unread."""
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
+    try:
+        fd = os.open(path, flags)  # O_NONBLOCK: opening a FIFO without a writer returns at once
+    except FileNotFoundError:
+        raise UnreadableFile("file not found", "missing") from None
+    except IsADirectoryError:
+        raise UnreadableFile("is a folder, not a file", "folder") from None
+    except (OSError, ValueError) as exc:  # ValueError: a NUL in the name
+        raise UnreadableFile(f"cannot read the file ({getattr(exc, 'strerror', None) or exc})", "os") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if stat.S_ISDIR(mode):
+            raise UnreadableFile("is a folder, not a file", "folder")
+        if not stat.S_ISREG(mode):
+            kind = ("a named pipe (FIFO)" if stat.S_ISFIFO(mode) else "a socket" if stat.S_ISSOCK(mode)
+                    else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else "not a regular file")
+            raise UnreadableFile(f"is {kind}, not a regular file: refused without reading it", "special")
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb") as f:
+            fd = -1  # closed by the file object from here on
+            raw = f.read(max_bytes + 1)  # never more than the limit, whatever the file claims to be
+    except OSError as exc:
+        raise UnreadableFile(f"cannot read the file ({exc.strerror or exc})", "os") from None
+    finally:
+        if fd >= 0:
+            os.close(fd)
+    if len(raw) > max_bytes:
+        raise UnreadableFile(f"the file is larger than the limit of {max_bytes:,} bytes", "too_large")
+    return raw
+
+
+def read_text(path: str | os.PathLike, max_bytes: int) -> str:
+    """The UTF-8 text of a regular file of at most ``max_bytes`` (``read_bytes``), refusing any other bytes."""
+    raw = read_bytes(path, max_bytes)
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise UnreadableFile(f"not UTF-8 text (byte {exc.start})", "not_utf8") from None
 
 
 class _LimitedComposer(Composer):

@@ -772,20 +772,13 @@ def _looks_like_path(source: str) -> bool:
 
 def _load_file(path: Path, label: str) -> Scenario:
     """Read, parse and validate one file; a missing ``name`` defaults to the file's stem."""
-    try:
-        with open(path, "rb") as f:  # read at most the limit: /dev/zero or a huge file are refused, not read
-            raw = f.read(MAX_FILE_BYTES + 1)
-        if len(raw) > MAX_FILE_BYTES:
-            raise ScenarioError(label, "", f"the file is larger than the limit of {MAX_FILE_BYTES:,} bytes (see Limits in docs/scenarios.md)")
-        text = raw.decode("utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(label, "", "file not found") from None
-    except UnicodeDecodeError:
-        raise ScenarioError(label, "", "not a text file (not UTF-8), so not YAML or JSON") from None
-    except IsADirectoryError:
-        raise ScenarioError(label, "", "is a folder, not a scenario file") from None
-    except OSError as e:
-        raise ScenarioError(label, "", f"cannot read the file ({e.strerror or e})") from None
+    try:  # a regular file only (a FIFO would block the read), read to at most the limit (/dev/zero is refused)
+        text = safe_yaml.read_text(path, MAX_FILE_BYTES)
+    except safe_yaml.UnreadableFile as e:
+        problem = {"folder": "is a folder, not a scenario file",
+                   "not_utf8": "not a text file (not UTF-8), so not YAML or JSON",
+                   "too_large": f"{e.problem} (see Limits in docs/scenarios.md)"}.get(e.kind, e.problem)
+        raise ScenarioError(label, "", problem) from None
     is_map = path.suffix.lower() == ".map"  # a MovingAI grid, or (below) a map_server YAML: not scenarios
     data = None if is_map else _parse_text(text, label, as_json=path.suffix.lower() == ".json")
     if is_map or (isinstance(data, dict) and "image" in data and "world" not in data):

@@ -34,7 +34,10 @@ from typing import Any
 
 import yaml
 
+from vulturenav import safe_yaml
 from vulturenav.scenario import Scenario, load_scenario, scenario_to_dict
+
+MAX_SUITE_BYTES = 1_000_000  # a suite file lists scenarios and planners: a few kB
 
 PAPER_SCENARIOS = (
     "paper-map1", "paper-map2", "paper-map3", "paper-map4", "paper-map5",
@@ -261,11 +264,13 @@ def load_suite(source: str | Path, seeds: int | list[int] | None = None, max_ste
 
         return families_suite(**({"seeds": seeds} if seeds else {}), max_steps=max_steps)
     path = Path(source)
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SuiteError(f"{path}: no such suite file (and not a named suite: paper, families)") from None
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
+    try:  # a regular file of at most MAX_SUITE_BYTES, with the YAML limits of scenario files
+        data = safe_yaml.load(safe_yaml.read_text(path, MAX_SUITE_BYTES))
+    except safe_yaml.UnreadableFile as exc:
+        if exc.kind == "missing":
+            raise SuiteError(f"{path}: no such suite file (and not a named suite: paper, families)") from None
+        raise SuiteError(f"{path}: {exc.problem}") from None
+    except yaml.YAMLError as exc:
         raise SuiteError(f"{path}: cannot read the suite ({' '.join(str(exc).split())})") from None
     if not isinstance(data, dict):
         raise SuiteError(f"{path}: a suite file must be a mapping with scenarios, planners and seeds")
