@@ -99,3 +99,124 @@ def test_read_text_bounds_the_read_and_names_the_problem(tmp_path):
     loop.symlink_to(loop)
     with pytest.raises(safe_yaml.UnreadableFile, match="cannot read the file"):
         safe_yaml.read_text(loop, 100)
+
+
+# ---------------------------------------------------------------------------------------- bounded loading
+TRICKY_YAML = [
+    "a: 1\nb: [1, 2.5, .nan, -.inf, 0x1f, 0o17, 1_000, 1:30, yes, no, on, ~, '', \"x\", 2021-01-02, 2021-01-02 10:00:00]\n",
+    "a: 1e5\nb: 1.0e+5\nc: +.5\nd: '1'\ne: \"2\"\nf: !!str 3\ng: !!float 4\nh: ! 5\ni: !!binary aGVsbG8=\n",
+    "- !!map {a: 1}\n- !!seq [1]\n- ! [1]\n- {}\n- []\n- [[], {}]\n", "", "# only a comment\n", "---\n...\n", "--- 1\n",
+    "? [a]\n: 1\n", "a: 1\na: 2\n", "{1: a, 1.0: b}\n", "{true: a, 1: b}\n", "a: =\n", "<<: {a: 1}\n",
+    "a: &x [1]\nb: *x\n", "--- 1\n--- 2\n", "x: !!set {a}\n", "x: !!omap [{a: 1}]\n", "x: !foo 1\n", "a: [1\n",
+    "[" * 64 + "]" * 64, "[" * 63 + "1" + "]" * 63, "[" * 64 + "1" + "]" * 64, "x: " + "9" * 4301 + "\n",
+    "x: 2021-13-45\n", "x: !!int abc\n", "\ufeffa: 1\n", "a:\n  - b: 1\n    c: [2, {d: 3}]\n",
+]
+
+
+def _same(a, b) -> bool:
+    """Equal data, NaN equal to NaN, keys in the same order, bools not ints."""
+    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
+        return True
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, dict):
+        return list(a) == list(b) and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+def _outcome(load, text):
+    try:
+        return "data", load(text)
+    except Exception as exc:  # noqa: BLE001 - what is compared
+        return type(exc).__name__, str(exc)
+
+
+def test_the_fast_yaml_path_gives_the_data_and_errors_of_the_full_one():
+    import fuzzing
+
+    texts = TRICKY_YAML + [p.read_text(encoding="utf-8") for p in fuzzing.SEED_FILES]
+    texts += [text for _, text in fuzzing.mutants(80, seed=29) if len(text) < 20_000]  # the small ones: quick
+    plain = 0
+    for text in texts:
+        full = _outcome(safe_yaml._load_full, text)
+        try:
+            fast = ("data", safe_yaml._load_plain(text))
+            plain += 1
+        except safe_yaml._NotPlain:
+            fast = None
+        assert fast is None or (full[0] == "data" and _same(fast[1], full[1])), text[:200]
+        both = _outcome(safe_yaml.load, text)
+        assert both[0] == full[0] and (_same(both[1], full[1]) if both[0] == "data" else both == full), text[:200]
+    assert plain >= 30  # the fast path is the usual one
+
+
+def test_every_builtin_scenario_takes_the_fast_yaml_path():
+    import fuzzing
+
+    for path in fuzzing.SEED_FILES[:8]:
+        assert isinstance(safe_yaml._load_plain(path.read_text(encoding="utf-8")), dict), path.name
+
+
+def _walls_around(point, n):
+    """n diagonal walls whose bounding boxes hold ``point`` but which keep 2 to 4 m from it."""
+    import math
+
+    walls = []
+    for i in range(n):
+        a = math.radians(45 + 90 * (i % 4) + (i // 4 % 20 - 10) * 0.5)
+        d = 2 + (i // 80 % 20) * 0.1
+        cx, cy, tx, ty = point[0] + d * math.cos(a), point[1] + d * math.sin(a), -math.sin(a), math.cos(a)
+        walls.append({"type": "wall", "from": [cx - 5 * tx, cy - 5 * ty], "to": [cx + 5 * tx, cy + 5 * ty],
+                      "thickness": 0.1})
+    return walls
+
+
+def test_ten_thousand_walls_around_the_start_load_and_are_checked_exactly():
+    # each wall's bounding box holds the start: the per-wall check took 8.5 s, now one vectorised query
+    from vulturenav.scenario import ScenarioError, scenario_from_dict
+
+    data = {"name": "ring", "world": {"bounds": [0, 0, 100, 100]}, "robot": {"start": [50, 50], "radius": 0.5},
+            "target": {"position": [50, 50.2], "tolerance": 0.1}, "obstacles": _walls_around((50, 50), 10_000)}
+    assert len(scenario_from_dict(data).obstacles) == 10_000
+    data["robot"]["radius"] = 2.2  # now the nearest walls (2 m away, 0.05 m thick) touch the disc
+    with pytest.raises(ScenarioError, match=r"^<dict>: robot\.start: the start \(50, 50\) is 1\.95 from obstacles\[0\] "
+                                            r"\(wall\).* \(and \d+ more\)$"):
+        scenario_from_dict(data)
+
+
+def test_start_and_target_clearances_match_shapely():
+    import numpy as np
+    from oracles import obstacle_shape
+    from shapely.geometry import Point
+
+    from vulturenav import scenario as sc
+
+    rng = np.random.default_rng(3)
+    obstacles = _walls_around((20, 20), 40)
+    for _ in range(30):
+        c = rng.uniform(5, 35, 2)
+        obstacles.append({"type": "circle", "center": c.tolist(), "radius": float(rng.uniform(0.2, 2))})
+        k = int(rng.integers(3, 9))
+        ang = np.sort(rng.uniform(0, 2 * np.pi, k))
+        pts = c + rng.uniform(0.5, 3) * np.column_stack((np.cos(ang), np.sin(ang)))
+        obstacles.append({"type": "polygon", "points": pts.tolist()})
+    scenario = sc.Scenario.model_construct(obstacles=[sc.WallObstacle.model_validate(o) if o["type"] == "wall" else
+                                                      sc.CircleObstacle.model_validate(o) if o["type"] == "circle" else
+                                                      sc.PolygonObstacle.model_validate(o) for o in obstacles])
+    points = [tuple(rng.uniform(0, 40, 2)) for _ in range(40)] + [(20.0, 20.0)]
+    r = 1.5
+    found = sc._clearances(points, r, scenario)
+    for p, got in zip(points, found):
+        want = {}
+        for i, ob in enumerate(scenario.obstacles):
+            shape = obstacle_shape(ob)
+            d = shape.exterior.distance(Point(p)) if ob.type != "wall" or ob.thickness > 0 else shape.distance(Point(p))
+            d = -d if shape.contains(Point(p)) else d
+            if d <= r:
+                want[i] = d
+        assert got.keys() == want.keys(), p
+        for i in want:  # the oracle's circles are 256-gons: within 1e-4 of the true circle
+            tol = 1e-4 * scenario.obstacles[i].radius if scenario.obstacles[i].type == "circle" else 1e-9
+            assert got[i] == pytest.approx(want[i], abs=tol), (p, i)

@@ -37,10 +37,9 @@ class Shapes:
     def from_parts(cls, circles=(), polygons=(), grid=None) -> "Shapes":
         """Build from (x, y, r) circles, (m, 2) vertex arrays (closed implicitly) and an optional occupancy grid."""
         circ = np.asarray(circles, dtype=float).reshape(-1, 3)
-        edges = [polygon_edges(np.asarray(p, dtype=float)) for p in polygons]
-        segs = np.concatenate(edges) if edges else np.zeros((0, 4))
-        owner = np.concatenate([np.full(len(e), i) for i, e in enumerate(edges)]) if edges else np.zeros(0, int)
-        return cls(circ, segs, owner.astype(int), len(edges), grid=grid)
+        polygons = list(polygons)
+        segs, owner = outline_edges(polygons)
+        return cls(circ, segs, owner, len(polygons), grid=grid)
 
     def with_circles(self, circles: np.ndarray) -> "Shapes":
         """The same polygons with another set of circles."""
@@ -59,16 +58,38 @@ class Shapes:
 
 def polygon_edges(polygon: np.ndarray) -> np.ndarray:
     """The closed outline's edges as rows (x0, y0, x1, y1)."""
-    p = np.asarray(polygon, dtype=float)
-    return np.hstack((p, np.roll(p, -1, axis=0)))
+    return outline_edges([polygon])[0]
+
+
+def outline_edges(polygons) -> tuple[np.ndarray, np.ndarray]:
+    """The edges (s, 4) of many closed outlines, each given as (m, 2) vertices, and the outline index (s,) of each.
+
+    One vectorised pass over all vertices (10,000 walls in milliseconds, not one numpy call per outline).
+    """
+    parts = [np.asarray(p, dtype=float).reshape(-1, 2) for p in polygons]
+    if not parts:
+        return np.zeros((0, 4)), np.zeros(0, dtype=int)
+    vertices = np.concatenate(parts)
+    sizes = np.fromiter((len(p) for p in parts), dtype=int, count=len(parts))
+    ends = np.cumsum(sizes)
+    following = np.arange(1, len(vertices) + 1)
+    following[ends[sizes > 0] - 1] = (ends - sizes)[sizes > 0]  # each outline's last vertex closes on its first
+    owner = np.repeat(np.arange(len(parts)), sizes)
+    return np.hstack((vertices, vertices[following])), owner
 
 
 def wall_polygon(start, end, thickness: float) -> np.ndarray:
     """The rectangle (4, 2) of a wall of ``thickness`` centred on the segment start→end."""
-    a, b = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+    return wall_polygons([start], [end], [thickness])[0]
+
+
+def wall_polygons(starts, ends, thickness) -> np.ndarray:
+    """The rectangles (k, 4, 2) of k walls (``wall_polygon`` of each, in one vectorised pass)."""
+    a, b = np.asarray(starts, dtype=float).reshape(-1, 2), np.asarray(ends, dtype=float).reshape(-1, 2)
     d = b - a
-    n = np.array([-d[1], d[0]]) / max(np.hypot(*d), _EPS) * (thickness / 2.0)
-    return np.array([a + n, b + n, b - n, a - n])
+    n = np.column_stack((-d[:, 1], d[:, 0])) / np.maximum(np.hypot(d[:, 0], d[:, 1]), _EPS)[:, None]
+    n = n * (np.asarray(thickness, dtype=float).reshape(-1, 1) / 2.0)
+    return np.stack((a + n, b + n, b - n, a - n), axis=1)
 
 
 def _cross(ax, ay, bx, by):

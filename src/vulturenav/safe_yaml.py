@@ -17,8 +17,12 @@ read), at most ``max_bytes``, UTF-8; every refusal is a one-line ``UnreadableFil
 
 Every refusal of ``load`` is a ``yaml.MarkedYAMLError`` (a ``yaml.YAMLError``) whose ``problem`` is one line and
 whose ``problem_mark`` is where it happened, so callers report it as they report a syntax error.
-The C parser of libyaml is used when PyYAML has it (about 3x faster); the composer, which enforces
-the limits, is always PyYAML's Python one.
+The C parser of libyaml is used when PyYAML has it (about 3x faster). A document without anchors,
+aliases, merge keys or tags on its lists and mappings (every scenario file we know) is built straight
+from the parser's events, with the same limits, the same scalar resolution and constructors, and
+each distinct scalar resolved once (``_load_plain``: 10,000 walls load about 5x faster); anything
+else, and any refusal, goes through PyYAML's Python composer with the limits above (``_load_full``),
+so both give the same data and the same errors.
 """
 
 from __future__ import annotations
@@ -32,8 +36,18 @@ from typing import Any
 import yaml
 from yaml.composer import Composer, ComposerError
 from yaml.constructor import ConstructorError, SafeConstructor
-from yaml.events import AliasEvent
-from yaml.resolver import Resolver
+from yaml.events import (
+    AliasEvent,
+    DocumentEndEvent,
+    MappingEndEvent,
+    MappingStartEvent,
+    ScalarEvent,
+    SequenceEndEvent,
+    SequenceStartEvent,
+    StreamEndEvent,
+)
+from yaml.nodes import ScalarNode
+from yaml.resolver import BaseResolver, Resolver
 
 MAX_DEPTH = 64  # a scenario file needs 7 levels (obstacles[i].motion.points[j][k])
 MAX_NODES = 250_000  # in one document, aliases expanded: 10,000 circle obstacles are 110,000
@@ -264,6 +278,14 @@ else:  # pragma: no cover - PyYAML built without libyaml
 
 def load(text: str) -> Any:
     """The data of one YAML document, refusing what a hostile file could do (module docstring)."""
+    try:
+        return _load_plain(text)
+    except _NotPlain:
+        return _load_full(text)
+
+
+def _load_full(text: str) -> Any:
+    """``load`` through PyYAML's composer and constructor with the limits (any document)."""
     loader = SafeLimitedLoader(text)
     try:
         return loader.get_single_data()
@@ -273,3 +295,94 @@ def load(text: str) -> Any:
         raise
     finally:
         loader.dispose()
+
+
+class _NotPlain(Exception):
+    """What ``_load_plain`` leaves to ``_load_full``: an anchor, alias, merge key or tag, or anything refused."""
+
+
+_SCALAR_TAGS = frozenset("tag:yaml.org,2002:" + t for t in ("null", "bool", "int", "float", "str", "binary", "timestamp"))
+_PLAIN_CONTAINER_TAGS = {SequenceStartEvent: (None, "!", BaseResolver.DEFAULT_SEQUENCE_TAG),
+                         MappingStartEvent: (None, "!", BaseResolver.DEFAULT_MAPPING_TAG)}
+_MISSING = object()
+
+
+def _load_plain(text: str) -> Any:
+    """``load`` of a plain document (no anchors, aliases, merge keys, container tags) from the parser's events.
+
+    Scalars are resolved and built by the loader's own resolver and constructors, once per distinct
+    (tag, text, style); the depth, value-count and repeated-key checks are those of the full path.
+    Raises _NotPlain for anything else, and for anything the full path refuses (it then says why).
+    """
+    loader = SafeLimitedLoader(text)
+    try:
+        return _build_plain(loader)
+    except (yaml.YAMLError, ValueError, TypeError, OverflowError):
+        raise _NotPlain from None
+    finally:
+        loader.dispose()
+
+
+def _build_plain(loader) -> Any:
+    """The events of ``loader`` as data (``_load_plain``)."""
+    constructors, resolve, get = loader.yaml_constructors, loader.resolve, loader.get_event
+    built: dict = {}  # (tag, text, implicit) -> value: scalars are immutable, so equal ones may be shared
+    open_: list = []  # the open lists and _OpenMappings, innermost last
+    nodes, result = 0, _MISSING
+    get()  # StreamStartEvent
+    if isinstance(loader.peek_event(), StreamEndEvent):
+        return None
+    get()  # DocumentStartEvent
+    while True:
+        event = get()
+        kind = type(event)
+        if kind is ScalarEvent or kind in _PLAIN_CONTAINER_TAGS:
+            nodes += 1
+            if event.anchor is not None or len(open_) >= MAX_DEPTH or nodes > MAX_NODES:
+                raise _NotPlain
+        if kind is ScalarEvent:
+            key = (event.tag, event.value, event.implicit)
+            value = built.get(key, _MISSING)
+            if value is _MISSING:
+                tag = event.tag
+                if tag is None or tag == "!":
+                    tag = resolve(ScalarNode, event.value, event.implicit)
+                if tag not in _SCALAR_TAGS:  # a merge key '<<', '=', or a tag for containers on a scalar
+                    raise _NotPlain
+                node = ScalarNode(tag, event.value, event.start_mark, event.end_mark, event.style)
+                value = built[key] = constructors[tag](loader, node)
+        elif kind in _PLAIN_CONTAINER_TAGS:
+            if event.tag not in _PLAIN_CONTAINER_TAGS[kind]:
+                raise _NotPlain
+            open_.append([] if kind is SequenceStartEvent else _OpenMapping())
+            continue
+        elif kind is SequenceEndEvent:
+            value = open_.pop()
+        elif kind is MappingEndEvent:
+            value = open_.pop().data
+        elif kind is DocumentEndEvent and result is not _MISSING and isinstance(loader.peek_event(), StreamEndEvent):
+            return result
+        else:  # an alias, or a second document
+            raise _NotPlain
+        if not open_:
+            result = value
+            continue
+        top = open_[-1]
+        if type(top) is list:
+            top.append(value)
+        elif top.key is _MISSING:
+            if value in top.data:  # a repeated key (or an unhashable one: TypeError)
+                raise _NotPlain
+            top.key = value
+        else:
+            top.data[top.key] = value
+            top.key = _MISSING
+
+
+class _OpenMapping:
+    """A mapping being built: its data and the key waiting for its value (_MISSING: none)."""
+
+    __slots__ = ("data", "key")
+
+    def __init__(self):
+        self.data, self.key = {}, _MISSING

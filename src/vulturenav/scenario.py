@@ -417,25 +417,6 @@ def _disc_in_box(p: Point, r: float, box: Box) -> str | None:
     return None
 
 
-def _shape_clearance(p: Point, obstacle: Any) -> float:
-    """Distance from point ``p`` to the obstacle's surface at t = 0 (negative inside)."""
-    import numpy as np
-
-    from vulturenav import geometry as geo
-
-    if obstacle.type == "circle":
-        return math.dist(p, initial_position(obstacle.center, obstacle.motion)) - obstacle.radius
-    if obstacle.type == "occupancy_grid":  # the nearest occupied square (gridmap.py)
-        from vulturenav.gridmap import load_obstacle
-
-        return float(load_obstacle(obstacle).signed_distance([p])[0])
-    if obstacle.type == "polygon":
-        poly = np.asarray(obstacle.points, dtype=float)
-    else:
-        poly = geo.wall_polygon(obstacle.start, obstacle.end, obstacle.thickness)
-    return float(geo.distance_to_shapes(np.asarray([p], dtype=float), geo.Shapes.from_parts([], [poly]))[0])
-
-
 def _box_near(p: Point, r: float, obstacle: Any) -> bool:
     """Whether ``p`` is within ``r`` of the obstacle's bounding box at t = 0 (a cheap test before the exact one)."""
     if obstacle.type == "circle":
@@ -452,22 +433,61 @@ def _box_near(p: Point, r: float, obstacle: Any) -> bool:
     return xmin - pad <= p[0] <= xmax + pad and ymin - pad <= p[1] <= ymax + pad
 
 
-def _disc_issues(p: Point, r: float, scenario: Scenario, what: str) -> list[str]:
-    """Problems of a robot disc at ``p``: crossing the bounds, overlapping an obstacle at t = 0."""
+def _clearances(points: list[Point], r: float, scenario: Scenario) -> list[dict[int, float]]:
+    """For each point: {obstacle index: distance to its surface at t = 0 (negative inside)} of the obstacles
+    within ``r`` of it; random_circles entries are drawn later and not included.
+
+    One vectorised distance query for all polygons and walls near either point (a bounding-box test
+    first), so 10,000 walls around the start cost milliseconds, not seconds.
+    """
+    import numpy as np
+
+    from vulturenav import geometry as geo
+
+    found: list[dict[int, float]] = [{} for _ in points]
+    polygons, walls = [], []  # the polygons and walls near a point, as (obstacle index, entry)
+    for i, ob in enumerate(scenario.obstacles):
+        if ob.type == "random_circles" or not any(_box_near(p, r, ob) for p in points):
+            continue
+        if ob.type in ("polygon", "wall"):
+            (polygons if ob.type == "polygon" else walls).append((i, ob))
+        else:
+            for k, p in enumerate(points):
+                if ob.type == "circle":
+                    found[k][i] = math.dist(p, initial_position(ob.center, ob.motion)) - ob.radius
+                else:  # occupancy_grid: the nearest occupied square (gridmap.py)
+                    from vulturenav.gridmap import load_obstacle
+
+                    found[k][i] = float(load_obstacle(ob).signed_distance([p])[0])
+    owners = [i for i, _ in polygons + walls]
+    outlines = [ob.points for _, ob in polygons]
+    if walls:
+        outlines += list(geo.wall_polygons([ob.start for _, ob in walls], [ob.end for _, ob in walls],
+                                           [ob.thickness for _, ob in walls]))
+    if outlines:
+        shapes = geo.Shapes.from_parts([], outlines)
+        starts = np.flatnonzero(np.r_[True, shapes.owner[1:] != shapes.owner[:-1]])
+        xy = np.asarray(points, dtype=float).reshape(-1, 2)
+        dist = np.minimum.reduceat(geo.point_segment_distance(xy, shapes.segments), starts, axis=1)  # per outline
+        inside = geo.points_in_polygons(xy, shapes.segments, shapes.owner, shapes.n_polygons)
+        signed = np.where(inside, -dist, dist)
+        for k in range(len(points)):
+            found[k].update((owners[j], float(signed[k, j])) for j in np.flatnonzero(signed[k] <= r))
+    return [{i: c for i, c in sorted(f.items()) if c <= r} for f in found]
+
+
+def _disc_issues(p: Point, r: float, scenario: Scenario, what: str, touching: dict[int, float]) -> list[str]:
+    """Problems of a robot disc at ``p``: crossing the bounds, overlapping an obstacle at t = 0 (``touching``)."""
     out = []
     bad = _disc_in_box(p, r, scenario.world.bounds)
     if bad:
         out.append(bad)
-    for i, ob in enumerate(scenario.obstacles):
-        if ob.type == "random_circles" or not _box_near(p, r, ob):
-            continue
-        c = _shape_clearance(p, ob)
-        if c <= r:
-            where = "inside" if c < 0 else f"{c:.3g} from"
-            out.append(
-                f"{what} {_fmt(p)} is {where} obstacles[{i}] ({ob.type}): "
-                f"the robot's disc (radius {r:g}) would overlap it at t=0"
-            )
+    for i, c in touching.items():
+        where = "inside" if c < 0 else f"{c:.3g} from"
+        out.append(
+            f"{what} {_fmt(p)} is {where} obstacles[{i}] ({scenario.obstacles[i].type}): "
+            f"the robot's disc (radius {r:g}) would overlap it at t=0"
+        )
     return out
 
 
@@ -496,9 +516,10 @@ def scenario_issues(scenario: Scenario) -> list[tuple[tuple, str]]:
     """All whole-scenario problems as (field path, problem): start, target, regions against the world."""
     issues: list[tuple[tuple, str]] = []
     r, bounds = scenario.robot.radius, scenario.world.bounds
-    issues += [(("robot", "start"), s) for s in _disc_issues(scenario.robot.start, r, scenario, "the start")]
     target0 = initial_position(scenario.target.position, scenario.target.motion)
-    issues += [(("target", "position"), s) for s in _disc_issues(target0, r, scenario, "the target")]
+    at_start, at_target = _clearances([scenario.robot.start, target0], r, scenario)
+    issues += [(("robot", "start"), s) for s in _disc_issues(scenario.robot.start, r, scenario, "the start", at_start)]
+    issues += [(("target", "position"), s) for s in _disc_issues(target0, r, scenario, "the target", at_target)]
     issues += _target_path_issues(scenario)
     issues += _size_issues(scenario)
     if any(ob.type == "occupancy_grid" for ob in scenario.obstacles):
