@@ -220,3 +220,55 @@ def test_start_and_target_clearances_match_shapely():
         for i in want:  # the oracle's circles are 256-gons: within 1e-4 of the true circle
             tol = 1e-4 * scenario.obstacles[i].radius if scenario.obstacles[i].type == "circle" else 1e-9
             assert got[i] == pytest.approx(want[i], abs=tol), (p, i)
+
+
+# ---------------------------------------------------------------------------------------- the optimizers' costs
+def _sphere(X):
+    return (X ** 2).sum(axis=1)
+
+
+@pytest.mark.parametrize("method", ["avoa", "apso", "pso", "gwo", "wdo", "random", "grid"])
+@pytest.mark.parametrize("cost, kind", [
+    (lambda X: _sphere(X) + 1e-3j, "complex128"),  # the imaginary part was dropped silently
+    (lambda X: [None] * len(X), "object"),  # was reported as NaN
+    (lambda X: ["1.5"] * len(X), "<U3"),  # was read as the number 1.5
+])
+def test_a_cost_that_is_not_real_numbers_is_refused(method, cost, kind):
+    from vulturenav.optim import minimize
+
+    with pytest.raises(ValueError, match=rf"^fun must return real numbers \(floats or integers\); got {kind} values$"):
+        minimize(cost, [(-1, 1)] * 2, method, pop_size=6, iterations=3, seed=0)
+
+
+@pytest.mark.parametrize("method", ["avoa", "apso", "pso", "gwo", "wdo", "random", "grid"])
+def test_infinite_costs_are_penalties_or_the_best_value_and_nan_is_refused(method):
+    import numpy as np
+
+    from vulturenav.optim import minimize
+
+    def penalised(X):  # +inf outside the unit disc: a penalty
+        v = _sphere(X)
+        return np.where(v > 1.0, np.inf, v)
+
+    res = minimize(penalised, [(-2, 2)] * 2, method, pop_size=8, iterations=10, seed=0)
+    assert np.isfinite(res.fun) and res.fun == pytest.approx(_sphere(res.x[None])[0])
+
+    def bottomless(X):  # -inf on the right half: the lowest value there is
+        return np.where(X[:, 0] > 0.5, -np.inf, _sphere(X))
+
+    res = minimize(bottomless, [(-1, 1)] * 2, method, pop_size=8, iterations=10, seed=0)
+    assert res.fun == -np.inf and res.x[0] > 0.5
+
+    with pytest.raises(ValueError, match=r"^fun returned NaN at point \["):
+        minimize(lambda X: np.where(X[:, 0] > 0, np.nan, 1.0), [(-1, 1)] * 2, method, pop_size=8, iterations=3, seed=0)
+
+
+def test_integer_boolean_and_narrow_float_costs_are_numbers():
+    import numpy as np
+
+    from vulturenav.optim import minimize
+
+    for cost in (lambda X: (X > 0).sum(axis=1), lambda X: X[:, 0] > 0, lambda X: _sphere(X).astype(np.float32),
+                 lambda X: list(_sphere(X)), lambda X: _sphere(X)[:, None]):
+        res = minimize(cost, [(-1, 1)] * 2, "avoa", pop_size=6, iterations=3, seed=0)
+        assert isinstance(res.fun, float)

@@ -34,6 +34,7 @@ _Generator = np.random.Generator
 _default_rng = np.random.default_rng
 _asarray = np.asarray
 _float = np.float64
+_REAL_KINDS = "biuf"  # numpy dtype kinds of real numbers: bool, int, unsigned, float
 
 
 @dataclass(frozen=True)
@@ -218,9 +219,12 @@ def evaluate(fun: Callable, X: np.ndarray, v=None) -> np.ndarray:
         v = fun(X)
     if v.__class__ is not np.ndarray or v.dtype != _float:
         try:
-            v = _asarray(v, dtype=_float)
+            v = _asarray(v)
         except (TypeError, ValueError):
             raise ValueError("fun must return n numbers for an (n, d) input") from None
+        if v.dtype.kind not in _REAL_KINDS:  # complex (its imaginary part would be dropped), objects, strings
+            raise ValueError(f"fun must return real numbers (floats or integers); got {v.dtype} values")
+        v = v.astype(_float)
     if v.shape != (X.shape[0],):
         if v.size == X.shape[0]:
             v = v.reshape(X.shape[0])
