@@ -272,3 +272,53 @@ def test_integer_boolean_and_narrow_float_costs_are_numbers():
                  lambda X: list(_sphere(X)), lambda X: _sphere(X)[:, None]):
         res = minimize(cost, [(-1, 1)] * 2, "avoa", pop_size=6, iterations=3, seed=0)
         assert isinstance(res.fun, float)
+
+
+# ---------------------------------------------------------------------------------------- names on terminals, pages, files
+def _scenario_file(tmp_path, name_yaml: str, extra: str = "") -> str:
+    path = tmp_path / "s.yaml"
+    path.write_text(f"name: {name_yaml}\n{extra}world: {{bounds: [0, 0, 10, 10], max_steps: 3}}\n"
+                    "robot: {start: [1, 1]}\ntarget: {position: [8, 8]}\n", encoding="utf-8")
+    return str(path)
+
+
+@pytest.mark.parametrize("name_yaml, shown", [
+    (r'"map\e[2J"', r"'\x1b' at character 4"),  # an escape sequence would clear the terminal
+    (r'"a\rb"', r"'\r' at character 2"),
+    (r'"abc\u202Efdp.exe"', r"'\u202e' at character 4"),  # a right-to-left override
+    (r'"x\u2028y"', r"'\u2028' at character 2"),
+    (r'"\0"', r"'\x00' at character 1"),
+])
+def test_a_scenario_name_with_control_characters_is_refused(tmp_path, name_yaml, shown):
+    line = one_line_error(run("run", _scenario_file(tmp_path, name_yaml), "-p", "straight"),
+                          "name: must not contain control or invisible format characters")
+    assert shown in line
+
+
+def test_a_blank_name_is_refused_and_a_description_keeps_its_lines(tmp_path):
+    one_line_error(run("run", _scenario_file(tmp_path, '"  "'), "-p", "straight"), "name: must not be empty or blank")
+    from vulturenav.scenario import load_scenario
+
+    scen = load_scenario(_scenario_file(tmp_path, "'村 ok 👩‍🔬 [v2]'", 'description: "two\\nlines\\tand a tab"\n'))
+    assert scen.name == "村 ok 👩‍🔬 [v2]" and scen.description == "two\nlines\tand a tab"
+    line = one_line_error(run("run", _scenario_file(tmp_path, "ok", 'description: "bell\\a"\n'), "-p", "straight"))
+    assert "description: must not contain control" in line
+
+
+def test_names_that_look_like_rich_markup_are_printed_as_they_are(tmp_path):
+    # '[/]' in a scenario name was read as rich markup by the run summary and the tables: a MarkupError traceback
+    path = _scenario_file(tmp_path, "'x[/]y [bold]z'")
+    res = run("run", path, "-p", "straight", "--json", tmp_path / "o.json")
+    assert res.exit_code == 0, res.output
+    assert res.output.startswith("x[/]y [bold]z · straight · seed 0")
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(f"scenarios: [{path}]\nplanners: [{{name: straight, label: 's[/]'}}]\nseeds: 1\n")
+    res = run("bench", "--suite", suite, "--db", tmp_path / "r.sqlite", "-j", "1")
+    assert res.exit_code == 0, res.output
+    assert "x[/]y [bold]z" in res.output and "s[/]" in res.output
+
+
+def test_error_lines_show_control_characters_as_escapes():
+    line = one_line_error(run("run", "evil\x1b[31m\x07\u202e"), "no such built-in scenario")
+    assert line.startswith(r"error: evil\x1b[31m\x07\u202e: ")
+    assert safe_yaml.printable("a\x1bb\n c\u200dd 中") == "a\\x1bb c\u200dd 中"  # joiners are kept

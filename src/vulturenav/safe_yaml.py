@@ -31,6 +31,7 @@ import math
 import os
 import reprlib
 import stat
+import unicodedata
 from typing import Any
 
 import yaml
@@ -60,6 +61,22 @@ else:  # pragma: no cover - PyYAML built without libyaml
     from yaml.parser import Parser as _Parser
     from yaml.reader import Reader
     from yaml.scanner import Scanner
+
+
+_JOINERS = "\u200c\u200d"  # zero-width (non-)joiners: format characters that some scripts and emoji need
+
+
+def unsafe_to_print(c: str) -> bool:
+    """Whether character ``c`` is a control, line-separator or invisible format character (an escape
+    sequence, a carriage return, a right-to-left override): text holding one rewrites what a terminal
+    or a page shows."""
+    return unicodedata.category(c) in ("Cc", "Cf", "Cs", "Zl", "Zp") and c not in _JOINERS
+
+
+def printable(text: str) -> str:
+    """``text`` on one line, each character ``unsafe_to_print`` shown as its escape (``\\x1b``)."""
+    text = " ".join(str(text).split())
+    return "".join(c.encode("unicode_escape").decode("ascii") if unsafe_to_print(c) else c for c in text)
 
 
 class UnreadableFile(ValueError):

@@ -370,6 +370,18 @@ class Scenario(_Model):
     target: TargetSpec
     obstacles: Annotated[list[Obstacle], Field(max_length=MAX_OBSTACLES)] = []
 
+    @field_validator("name")
+    @classmethod
+    def _printable_name(cls, v):
+        if not v.strip():
+            raise ValueError("must not be empty or blank (it names output files, tables and figures)")
+        return _printable(v, "")
+
+    @field_validator("description")
+    @classmethod
+    def _printable_description(cls, v):
+        return _printable(v, "\n\t")
+
     @model_validator(mode="after")
     def _consistent(self):
         issues = scenario_issues(self)
@@ -398,6 +410,18 @@ class Scenario(_Model):
     def random_obstacles(self) -> list:
         """The random_circles entries (drawn by the world from the episode seed)."""
         return [o for o in self.obstacles if o.type == "random_circles"]
+
+
+def _printable(text: str, allowed: str) -> str:
+    """``text`` unless it holds a control, line-separator or invisible format character (other than ``allowed``).
+
+    A name or description is printed on terminals and put into HTML and file names: an escape
+    sequence (ESC), a carriage return or a right-to-left override there would rewrite what is shown.
+    """
+    for i, c in enumerate(text):
+        if c not in allowed and safe_yaml.unsafe_to_print(c):
+            raise ValueError(f"must not contain control or invisible format characters (got {c!r} at character {i + 1})")
+    return text
 
 
 # ---------------------------------------------------------------------------------------- whole-scenario checks

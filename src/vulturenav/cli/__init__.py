@@ -27,6 +27,7 @@ from vulturenav.cli._common import (
     console,
     fail,
     parse_point,
+    plain,
     reported,
     writing,
 )
@@ -138,7 +139,7 @@ def _print_summary(d: dict) -> None:
     colour = "green" if d["success"] else "red"
     clear = "n/a" if d["min_clearance"] is None else f"{d['min_clearance']:.3f}"
     console.print(
-        f"{d['scenario']} · {d['planner']} · seed {d['seed']}: [bold {colour}]{d['outcome']}[/] "
+        f"{plain(d['scenario'])} · {plain(d['planner'])} · seed {d['seed']}: [bold {colour}]{d['outcome']}[/] "
         f"in {d['steps']} steps (t = {d['sim_time']:.2f} s), path {d['path_length']:.3f}, "
         f"min clearance {clear}, turning {d['total_turning']:.2f} rad, "
         f"planner {d['planner_ms_mean']:.3f} ms/step (p95 {d['planner_ms_p95']:.3f})",

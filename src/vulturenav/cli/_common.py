@@ -19,6 +19,8 @@ from rich.console import Console
 from rich.markup import escape
 from typer.core import TyperGroup
 
+from vulturenav.safe_yaml import printable
+
 console = Console()
 err_console = Console(stderr=True)
 
@@ -28,8 +30,13 @@ MAX_STEPS_LIMIT = 1_000_000  # the largest --max-steps: a step budget, not a way
 
 def fail(message: str) -> NoReturn:
     """Report a user's error in one line on stderr and exit with status 2."""
-    err_console.print(f"[bold red]error:[/] {escape(' '.join(message.split()))}", highlight=False, soft_wrap=True)
+    err_console.print(f"[bold red]error:[/] {plain(message)}", highlight=False, soft_wrap=True)
     raise typer.Exit(2)
+
+
+def plain(text) -> str:
+    """A user's text (a name, a path) for a rich print: on one line, unsafe characters escaped, no markup."""
+    return escape(printable(text))
 
 
 def user_errors() -> tuple[type[Exception], ...]:
@@ -152,7 +159,7 @@ def writing(path: Path, option: str) -> Iterator[None]:
         yield
     except OSError as exc:
         fail(f"{option} {path}: cannot write ({exc.strerror or exc})")
-    console.print(f"wrote {path}", highlight=False)
+    console.print(f"wrote {plain(path)}", highlight=False)
 
 
 def build_planner(planner: str | None, set_items: list[str], config: Path | None):

@@ -7,7 +7,7 @@ from typing import List, Optional
 
 import typer
 
-from vulturenav.cli._common import MAX_STEPS_LIMIT, check_folder, console, fail, reported, split_list
+from vulturenav.cli._common import MAX_STEPS_LIMIT, check_folder, console, fail, plain, reported, split_list
 
 
 def bench_cmd(
@@ -55,7 +55,7 @@ def _print_sweep(result, db: Path, cell_ids: set[str]) -> None:
         note += f"; {result.shared} left to another sweep running on this store"
     if result.stale:
         note += f"; note: {result.stale} of the skipped episodes were run by another version of the code"
-    console.print(f"{db}: ran {result.ran}, skipped {result.skipped} already recorded, "
+    console.print(f"{plain(db)}: ran {result.ran}, skipped {result.skipped} already recorded, "
                   f"{result.errors} errors, of {result.total} episodes{note}", highlight=False, soft_wrap=True)
     with reported(), Store.open(db) as store:
         rows = [r for r in store.rows() if r["cell_id"] in cell_ids]  # this suite's rows only
@@ -72,7 +72,7 @@ def _summary_table(summary: list[dict]) -> None:
                   box=None, caption="length, ratio: mean over episodes that reached the target")
     for r in summary:
         length = fmt(r["path_length_mean"], 2)
-        table.add_row(r["scenario"].removeprefix("paper-"), r["planner"], str(r["episodes"]), fmt(r["success_rate"], pct=True),
+        table.add_row(plain(r["scenario"].removeprefix("paper-")), plain(r["planner"]), str(r["episodes"]), fmt(r["success_rate"], pct=True),
                       fmt(r["collision_rate"], pct=True), length, fmt(r["path_ratio_mean"]),
                       fmt(r["planner_ms_mean"], 2), str(r["errors"]))
     console.print(table)
@@ -90,7 +90,8 @@ def report_cmd(
     check_folder(out, "--out")
     with reported():
         files = write_report(db, out, baseline=baseline, figures=figures)
-    console.print(f"wrote {len(files)} files to {out}/ ({', '.join(f.name for f in files[:4])}, ...)", highlight=False)
+    console.print(f"wrote {len(files)} files to {plain(out)}/ ({plain(', '.join(f.name for f in files[:4]))}, ...)",
+                  highlight=False)
 
 
 def reproduce_cmd(
@@ -106,4 +107,4 @@ def reproduce_cmd(
     check_folder(out, "--out")
     with reported():
         path = reproduce(out, seeds=seeds, executor=make_executor(workers, dask), console=console)
-    console.print(f"wrote {path}", highlight=False)
+    console.print(f"wrote {plain(path)}", highlight=False)

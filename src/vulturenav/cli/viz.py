@@ -13,6 +13,7 @@ from vulturenav.cli._common import (
     build_planner,
     check_output,
     console,
+    plain,
     reported,
     safe_file_name,
     writing,
@@ -40,7 +41,7 @@ def inspect_cmd(
     path = check_output(out or Path(safe_file_name(f"inspect-{scen.name}-{ins.planner}-step{ins.step}") + ".png"), "--out")
     evals = sum(len(v) for v in ins.values)
     console.print(
-        f"{ins.scenario} · {ins.planner} · seed {ins.seed} · step {ins.step} ({ins.mode}): "
+        f"{plain(ins.scenario)} · {plain(ins.planner)} · seed {ins.seed} · step {ins.step} ({ins.mode}): "
         f"{len(ins.samples)} iterations, {evals} evaluations, best cost {ins.best_cost:.6g} "
         f"(dense grid: {ins.grid_costs.min():.6g}), heading {math.degrees(ins.chosen_heading):.1f}°",
         highlight=False,
