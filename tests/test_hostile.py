@@ -322,3 +322,26 @@ def test_error_lines_show_control_characters_as_escapes():
     line = one_line_error(run("run", "evil\x1b[31m\x07\u202e"), "no such built-in scenario")
     assert line.startswith(r"error: evil\x1b[31m\x07\u202e: ")
     assert safe_yaml.printable("a\x1bb\n c\u200dd 中") == "a\\x1bb c\u200dd 中"  # joiners are kept
+
+
+# ---------------------------------------------------------------------------------------- occupancy-grid images
+def _png_header_only(path, width, height):
+    """A PNG that claims width x height grey pixels and holds almost none (a decompression bomb's header)."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0))
+                     + chunk(b"IDAT", zlib.compress(b"\0" * 100)) + chunk(b"IEND", b""))
+
+
+@pytest.mark.parametrize("width, height, needle", [
+    (20_000, 10_000, "bomb.png has more than 100,000,000 pixels"),  # was Pillow's DecompressionBombError traceback
+    (10_000, 9_000, "cannot read bomb.png as an image"),  # was Pillow's DecompressionBombWarning on stderr first
+])
+def test_an_image_bomb_is_one_line(tmp_path, width, height, needle):
+    _png_header_only(tmp_path / "bomb.png", width, height)
+    (tmp_path / "map.yaml").write_text("image: bomb.png\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    one_line_error(run("run", tmp_path / "map.yaml", "--start", "1,1", "--goal", "2,2"), "map.yaml: image: ", needle)

@@ -24,6 +24,7 @@ import functools
 import heapq
 import math
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -440,12 +441,16 @@ def _read_image(path: Path, yaml_file) -> tuple[np.ndarray, np.ndarray | None]:
     if not path.is_file():
         raise GridFileError(yaml_file, "image", f"image file not found: {path}")
     try:
-        with Image.open(path) as im:
-            if im.width * im.height > MAX_CELLS:
-                raise GridFileError(yaml_file, "image", f"{im.width}x{im.height} pixels is more than {MAX_CELLS}")
-            if im.mode in ("1", "P", "PA", "CMYK", "YCbCr", "HSV", "LAB"):
-                im = im.convert("RGBA" if "transparency" in im.info or im.mode == "PA" else "RGB")
-            a = np.asarray(im)
+        with warnings.catch_warnings():  # Pillow's decompression-bomb warning: MAX_CELLS below is the limit
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(path) as im:
+                if im.width * im.height > MAX_CELLS:
+                    raise GridFileError(yaml_file, "image", f"{im.width}x{im.height} pixels is more than {MAX_CELLS:,}")
+                if im.mode in ("1", "P", "PA", "CMYK", "YCbCr", "HSV", "LAB"):
+                    im = im.convert("RGBA" if "transparency" in im.info or im.mode == "PA" else "RGB")
+                a = np.asarray(im)
+    except Image.DecompressionBombError:  # above twice Pillow's own limit, which is above MAX_CELLS
+        raise GridFileError(yaml_file, "image", f"{path.name} has more than {MAX_CELLS:,} pixels") from None
     except (UnidentifiedImageError, OSError, ValueError) as e:
         raise GridFileError(yaml_file, "image", f"cannot read {path.name} as an image ({e})") from None
     if a.dtype != np.uint8:  # 16-bit or 32-bit grey

@@ -110,6 +110,7 @@ def run_suite(suite: Suite, db: str | Path, executor=None, *, resume: bool = Fal
     executor = executor or SerialExecutor()
     owner, since = new_owner(), time.time()
     bar = _Progress(console, executor) if progress else None  # from the start: references can take minutes
+    ok = False
     try:
         with Store.create(db) as store:
             store.configure_writer()
@@ -118,9 +119,10 @@ def run_suite(suite: Suite, db: str | Path, executor=None, *, resume: bool = Fal
             result = SweepResult(total=len(cells), skipped=skipped, stale=stale, shared=shared)
             if todo:
                 _sweep(store, todo, executor, result, bar, owner, since, lease)
+        ok = True
     finally:
         if bar is not None:
-            bar.stop()
+            bar.stop(keep=ok)  # a sweep refused or failed leaves its one-line error alone on the terminal
     return result
 
 
@@ -229,5 +231,7 @@ class _Progress:
         text = " ".join(f"{k} {v}" for k, v in sorted(self.counts.items()))
         self.bar.update(self.task, advance=1, counts=text)
 
-    def stop(self) -> None:
+    def stop(self, keep: bool = True) -> None:
+        """Stop the display; ``keep=False`` erases it."""
+        self.bar.live.transient = not keep
         self.bar.stop()
