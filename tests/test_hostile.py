@@ -345,3 +345,26 @@ def test_an_image_bomb_is_one_line(tmp_path, width, height, needle):
     _png_header_only(tmp_path / "bomb.png", width, height)
     (tmp_path / "map.yaml").write_text("image: bomb.png\nresolution: 0.05\norigin: [0, 0, 0]\n")
     one_line_error(run("run", tmp_path / "map.yaml", "--start", "1,1", "--goal", "2,2"), "map.yaml: image: ", needle)
+
+
+@pytest.mark.parametrize("field_yaml, where", [
+    ("world: {bounds: [0, 0, 10, 10], max_steps: yes}\nrobot: {start: [1, 1]}\n", "world.max_steps"),
+    ("world: {bounds: [0, 0, 10, 10]}\nrobot: {start: [1, 1], radius: on}\n", "robot.radius"),
+    ("world: {bounds: [false, 0, 10, 10]}\nrobot: {start: [1, 1]}\n", "world.bounds[0]"),
+    ("world: {bounds: [0, 0, 10, 10]}\nrobot: {start: [1, 1]}\nsensor: {beams: true}\n", "sensor.beams"),
+])
+def test_a_boolean_is_not_a_number(tmp_path, field_yaml, where):
+    # pydantic read true as 1 and YAML reads yes/on as true: `max_steps: yes` ran one step
+    path = tmp_path / "b.yaml"
+    path.write_text("name: b\n" + field_yaml + "target: {position: [8, 8]}\n")
+    one_line_error(run("run", path, "-p", "straight"), f"{where}: must be a number, not the boolean")
+
+
+def test_inspect_names_its_default_figure_within_file_name_limits(tmp_path, monkeypatch):
+    # 200 CJK characters are 600 bytes: the default name was 'File name too long' (the user gave no --out)
+    path = _scenario_file(tmp_path, "村" * 200, "obstacles: [{type: circle, center: [5, 5], radius: 1}]\n")
+    monkeypatch.chdir(tmp_path)
+    res = run("inspect", path)
+    assert res.exit_code == 0, res.output
+    (figure,) = tmp_path.glob("inspect-*.png")
+    assert len(figure.name.encode()) < 100 and figure.name.startswith("inspect-unnamed-")

@@ -38,16 +38,24 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from vulturenav import safe_yaml
 from vulturenav.safe_yaml import short_repr
 
+def _not_a_boolean(value: Any) -> Any:
+    """Refuse a boolean where a number belongs (pydantic would read true as 1, and YAML reads yes/on as true)."""
+    if isinstance(value, bool):
+        raise ValueError(f"must be a number, not the boolean {str(value).lower()} (YAML reads yes, no, on, off as booleans)")
+    return value
+
+
+NotBool = BeforeValidator(_not_a_boolean)
 MAX_MAGNITUDE = 1e9  # every number of a scenario: |x| <= 1e9 (docs/scenarios.md, "Limits")
-Number = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
+Number = Annotated[float, NotBool, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
 Point = tuple[Number, Number]
-PositiveFloat = Annotated[float, Field(gt=0, le=MAX_MAGNITUDE)]
-NonNegativeFloat = Annotated[float, Field(ge=0, le=MAX_MAGNITUDE)]
+PositiveFloat = Annotated[float, NotBool, Field(gt=0, le=MAX_MAGNITUDE)]
+NonNegativeFloat = Annotated[float, NotBool, Field(ge=0, le=MAX_MAGNITUDE)]
 Box = tuple[Number, Number, Number, Number]
 #: A scenario tag (a family, a folder): letters, digits, '_', '.', '-', at most 40 characters; at most 16 tags.
 Tag = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$")]
@@ -233,7 +241,7 @@ class RandomCircles(_Model):
     """``count`` discs with radii drawn in ``radius`` inside ``region``, moving at a speed drawn in ``speed``."""
 
     type: Literal["random_circles"]
-    count: Annotated[int, Field(ge=0, le=MAX_RANDOM_CIRCLES)]
+    count: Annotated[int, NotBool, Field(ge=0, le=MAX_RANDOM_CIRCLES)]
     radius: tuple[Number, Number]
     region: Box
     speed: tuple[Number, Number] = (0.0, 0.0)
@@ -317,7 +325,7 @@ class WorldSpec(_Model):
 
     bounds: Box
     dt: PositiveFloat = 1.0
-    max_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 2000
+    max_steps: Annotated[int, NotBool, Field(ge=1, le=MAX_STEPS)] = 2000
 
     @field_validator("bounds")
     @classmethod
@@ -339,8 +347,8 @@ class SensorConfig(_Model):
     """The 2-D lidar."""
 
     range: PositiveFloat = 5.0
-    fov_deg: Annotated[float, Field(gt=0, le=360)] = 360.0
-    beams: Annotated[int, Field(ge=1, le=MAX_BEAMS)] = 180
+    fov_deg: Annotated[float, NotBool, Field(gt=0, le=360)] = 360.0
+    beams: Annotated[int, NotBool, Field(ge=1, le=MAX_BEAMS)] = 180
     noise_std: NonNegativeFloat = 0.0
 
 

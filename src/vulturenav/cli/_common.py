@@ -9,7 +9,6 @@ from __future__ import annotations
 import contextlib
 import errno
 import math
-import re
 import tempfile
 from pathlib import Path
 from typing import Iterable, Iterator, NoReturn
@@ -174,11 +173,6 @@ def build_planner(planner: str | None, set_items: list[str], config: Path | None
     options.update(parse_set_items(set_items))
     name = planner if planner is not None else name_from_file if name_from_file is not None else "avoa"
     return make_planner(name, options)
-
-
-def safe_file_name(text: str) -> str:
-    """``text`` as one file name: letters, digits, '.', '-' and '_' kept, any other run of characters '_'."""
-    return re.sub(r"[^\w.-]+", "_", text).strip(".") or "_"
 
 
 def split_list(values: list[str]) -> list[str]:

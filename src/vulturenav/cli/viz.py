@@ -15,7 +15,6 @@ from vulturenav.cli._common import (
     console,
     plain,
     reported,
-    safe_file_name,
     writing,
 )
 
@@ -38,7 +37,10 @@ def inspect_cmd(
         scen = load_scenario(scenario)
         plan = build_planner(planner, set_, config)
         ins = inspect_step(scen, plan, step=step, seed=seed)
-    path = check_output(out or Path(safe_file_name(f"inspect-{scen.name}-{ins.planner}-step{ins.step}") + ".png"), "--out")
+    from vulturenav.bench.figures import safe_stem  # a bounded, plain file name for any scenario name
+
+    default = Path(f"inspect-{safe_stem(scen.name)}-{safe_stem(ins.planner)}-step{ins.step}.png")
+    path = check_output(out or default, "--out")
     evals = sum(len(v) for v in ins.values)
     console.print(
         f"{plain(ins.scenario)} · {plain(ins.planner)} · seed {ins.seed} · step {ins.step} ({ins.mode}): "
