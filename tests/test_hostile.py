@@ -361,10 +361,25 @@ def test_a_boolean_is_not_a_number(tmp_path, field_yaml, where):
 
 
 def test_inspect_names_its_default_figure_within_file_name_limits(tmp_path, monkeypatch):
-    # 200 CJK characters are 600 bytes: the default name was 'File name too long' (the user gave no --out)
-    path = _scenario_file(tmp_path, "村" * 200, "obstacles: [{type: circle, center: [5, 5], radius: 1}]\n")
+    # 200 accented letters are 400 bytes: the default name was 'File name too long' (the user gave no --out)
+    path = _scenario_file(tmp_path, "é" * 200, "obstacles: [{type: circle, center: [5, 5], radius: 1}]\n")
     monkeypatch.chdir(tmp_path)
     res = run("inspect", path)
     assert res.exit_code == 0, res.output
     (figure,) = tmp_path.glob("inspect-*.png")
     assert len(figure.name.encode()) < 100 and figure.name.startswith("inspect-unnamed-")
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--animate", "{tmp}/a.txt"], "animation format must be .gif or .mp4"),
+    (["--animate", "{tmp}/a.gif", "--stride", "0"], "--stride must be an integer"),
+    (["--animate", "{tmp}/a.gif", "--fps", "nan"], "--fps must be from 0.1 to 100 (got nan)"),
+    (["--animate", "{tmp}/missing/a.gif"], "does not exist"),
+    (["--animate", "{tmp}"], "is a folder"),
+    (["--animate", "{tmp}/a.gif", "--set", "alpah2=1"], "did you mean 'alpha2'"),
+    (["--animate", "{tmp}/" + "a" * 300 + ".gif"], "File name too long"),
+])
+def test_a_bad_animation_request_is_one_line_on_stderr(tmp_path, args, needle):
+    res = run("run", "paper-map1", "--max-steps", "3", *[a.format(tmp=tmp_path) for a in args])
+    one_line_error(res, needle)
+    assert res.stdout == "" and res.stderr.count("error:") == 1
