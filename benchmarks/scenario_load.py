@@ -4,7 +4,7 @@ Prints the median wall time of ``load_scenario`` for each file, and beside it th
 the plain-document path (``safe_yaml.load``) and by the full composer (``safe_yaml._load_full``, what
 every YAML file went through before). CPU time too, since the machine is usually shared.
 
-Usage: python benchmarks/scenario_load.py [--repeat 5]
+Usage: python benchmarks/scenario_load.py [--repeat 5]   (PYTHONPATH=<an older checkout>/src for "before")
 """
 
 from __future__ import annotations
@@ -78,7 +78,8 @@ def main() -> None:
         plain = full = ""
         if name.endswith(".yaml"):
             plain = f"{_median(lambda: safe_yaml.load(text), args.repeat)[0]:.3f}"
-            full = f"{_median(lambda: safe_yaml._load_full(text), args.repeat)[0]:.3f}"
+            full_path = getattr(safe_yaml, "_load_full", safe_yaml.load)  # before the plain path: load itself
+            full = f"{_median(lambda: full_path(text), args.repeat)[0]:.3f}"
         print(f"{label:36} {len(text.encode()):>9,} {wall:>9.3f} / {cpu:<7.3f} {plain:>11} {full:>10}")
 
 
