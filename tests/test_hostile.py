@@ -383,3 +383,23 @@ def test_a_bad_animation_request_is_one_line_on_stderr(tmp_path, args, needle):
     res = run("run", "paper-map1", "--max-steps", "3", *[a.format(tmp=tmp_path) for a in args])
     one_line_error(res, needle)
     assert res.stdout == "" and res.stderr.count("error:") == 1
+
+
+# ---------------------------------------------------------------------------------------- suite files
+@pytest.mark.parametrize("extra, needle", [
+    ("max_steps: 1e20\n", "max_steps: must be an integer from 1 to 1,000,000 (got '1e20')"),  # was a ValueError traceback
+    ("max_steps: abc\n", "max_steps: must be an integer from 1 to 1,000,000 (got 'abc')"),
+    ("max_steps: 99999999999\n", "max_steps: must be an integer from 1 to 1,000,000"),  # was accepted
+    ("max_steps: yes\n", "max_steps: must be an integer from 1 to 1,000,000 (got True)"),
+    ("imports: os\n", "imports: must be a list of module names"),  # was imported letter by letter ('o')
+    ("imports: ['..']\n", "imports: must be a list of module names"),
+    ("seeds: 10000\nplanners: [" + ", ".join(f"{{name: straight, label: s{i}}}" for i in range(13)) + "]\n"
+     "scenarios: [paper-map1, paper-map2, paper-map3, paper-map4, paper-map5, paper-dynamic-obstacles, "
+     "paper-dynamic-target, office-floor]\n", "8 scenarios x 13 planners x 10,000 seeds is more than 1,000,000 episodes"),
+])
+def test_a_suite_file_with_bad_values_is_one_line(tmp_path, extra, needle):
+    body = {k: v for k, v in (("scenarios", "[paper-map1]"), ("planners", "[straight]"), ("seeds", "1")) if k + ":" not in extra}
+    suite = tmp_path / "suite.yaml"
+    suite.write_text("".join(f"{k}: {v}\n" for k, v in body.items()) + extra)
+    one_line_error(run("bench", "--suite", suite, "--db", tmp_path / "r.sqlite", "-j", "1"), "suite.yaml: ", needle)
+    assert not (tmp_path / "r.sqlite").exists()

@@ -28,6 +28,8 @@ import glob
 import hashlib
 import importlib
 import json
+import numbers
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -35,7 +37,8 @@ from typing import Any
 import yaml
 
 from vulturenav import safe_yaml
-from vulturenav.scenario import Scenario, load_scenario, scenario_to_dict
+from vulturenav.safe_yaml import short_repr
+from vulturenav.scenario import MAX_STEPS, Scenario, load_scenario, scenario_to_dict
 
 MAX_SUITE_BYTES = 1_000_000  # a suite file lists scenarios and planners: a few kB
 
@@ -133,6 +136,9 @@ def _planner_config(p: PlannerSpec, strict: bool = True) -> dict:
 
 def import_modules(names) -> None:
     """Import the modules that register a suite's custom planners."""
+    if isinstance(names, str) or not isinstance(names, (list, tuple)) or not all(
+            isinstance(n, str) and _MODULE_NAME.fullmatch(n) for n in names):
+        raise SuiteError(f"imports: must be a list of module names, e.g. [my_planners] (got {short_repr(names)})")
     for name in names:
         try:
             importlib.import_module(name)
@@ -141,6 +147,9 @@ def import_modules(names) -> None:
 
 
 MAX_SEEDS = 10_000  # seeds of one suite: every cell is planned in memory before the sweep
+MAX_EPISODES = 1_000_000  # scenarios x planners x seeds of one suite (each cell is a dict in memory)
+MAX_SCENARIOS = 10_000  # scenarios of one suite, after folders and globs are expanded (each is loaded first)
+_MODULE_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*")
 
 
 def seed_list(seeds: int | list[int] | tuple[int, ...]) -> tuple[int, ...]:
@@ -169,8 +178,17 @@ def make_suite(name: str, scenarios, planners, seeds, max_steps: int | None = No
     """A suite from lists of scenario references (names, files, folders, globs) and planner entries."""
     import_modules(imports)
     if group_by not in GROUP_BY:
-        raise SuiteError(f"group_by: must be one of {', '.join(GROUP_BY)} (got {group_by!r})")
+        raise SuiteError(f"group_by: must be one of {', '.join(GROUP_BY)} (got {short_repr(group_by)})")
+    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, numbers.Integral)
+                                  or not 1 <= max_steps <= MAX_STEPS):
+        raise SuiteError(f"max_steps: must be an integer from 1 to {MAX_STEPS:,} (got {short_repr(max_steps)})")
+    seeds = seed_list(seeds)
     expanded = [item for ref in scenarios for item in expand_scenarios(ref, base)]
+    if len(expanded) > MAX_SCENARIOS:
+        raise SuiteError(f"scenarios: {len(expanded):,} files and names; the limit is {MAX_SCENARIOS:,}: split the suite")
+    if len(expanded) * len(planners) * len(seeds) > MAX_EPISODES:
+        raise SuiteError(f"{len(expanded):,} scenarios x {len(planners):,} planners x {len(seeds):,} seeds is more "
+                         f"than {MAX_EPISODES:,} episodes: split the suite")
     scens = tuple(_load_scenario(ref, base) for ref, _ in expanded)
     folders = tuple(folder for _, folder in expanded)
     specs = tuple(_planner_spec(p, i) for i, p in enumerate(planners))
@@ -184,9 +202,7 @@ def make_suite(name: str, scenarios, planners, seeds, max_steps: int | None = No
         raise SuiteError(f"scenarios: two scenarios are named '{same}'; give each file its own name")
     if not scens or not specs:
         raise SuiteError("a suite needs at least one scenario and one planner")
-    if max_steps is not None and int(max_steps) < 1:
-        raise SuiteError(f"max_steps: must be >= 1 (got {max_steps})")
-    return Suite(name, scens, specs, seed_list(seeds), None if max_steps is None else int(max_steps), tuple(imports),
+    return Suite(name, scens, specs, seeds, None if max_steps is None else int(max_steps), tuple(imports),
                  group_by=group_by, folders=folders)
 
 
@@ -284,7 +300,7 @@ def load_suite(source: str | Path, seeds: int | list[int] | None = None, max_ste
         return make_suite(str(data.get("name") or path.stem), data["scenarios"], data["planners"],
                           seeds if seeds is not None else data.get("seeds", DEFAULT_SEEDS),
                           max_steps if max_steps is not None else data.get("max_steps"),
-                          tuple(data.get("imports") or ()), base=path.parent,
+                          data.get("imports") or (), base=path.parent,
                           group_by=data.get("group_by", "tag"))
     except SuiteError as exc:
         raise SuiteError(f"{path}: {exc}") from None
