@@ -403,3 +403,12 @@ def test_a_suite_file_with_bad_values_is_one_line(tmp_path, extra, needle):
     suite.write_text("".join(f"{k}: {v}\n" for k, v in body.items()) + extra)
     one_line_error(run("bench", "--suite", suite, "--db", tmp_path / "r.sqlite", "-j", "1"), "suite.yaml: ", needle)
     assert not (tmp_path / "r.sqlite").exists()
+
+
+@needs_fifo
+def test_a_named_pipe_or_device_as_the_store_is_one_line(fifo, tmp_path):
+    suite = tmp_path / "suite.yaml"
+    suite.write_text("scenarios: [paper-map1]\nplanners: [straight]\nseeds: 1\nmax_steps: 2\n")
+    pipe = fifo("r.sqlite")
+    one_line_error(run("bench", "--suite", suite, "--db", pipe, "-j", "1"), "r.sqlite: not a regular file")
+    one_line_error(run("report", pipe, "--out", tmp_path / "rep"), "r.sqlite: no such result store")

@@ -190,6 +190,8 @@ class Store:
         path = Path(path)
         if path.is_dir():
             raise StoreError(f"{path}: is a folder, not a result store")
+        if path.exists() and not path.is_file():  # a FIFO, a device, a socket: SQLite cannot keep a store there
+            raise StoreError(f"{path}: not a regular file, so not a result store")
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             con = _connect(path)
