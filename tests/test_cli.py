@@ -92,14 +92,15 @@ def test_config_file_sets_the_planner(tmp_path):
 
 
 # ------------------------------------------------------------------ hostile input (issue 13, the command line)
-def assert_one_line_error(res, *needles):
-    """Exit status 2, one line on the terminal naming the problem, no traceback, nothing run."""
+def assert_one_line_error(res, *needles) -> str:
+    """Exit status 2, one line on the terminal naming the problem, no traceback, nothing run; the line."""
     assert res.exit_code == 2, res.output
     lines = [ln for ln in res.output.strip().splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("error:"), res.output
     for needle in needles:
         assert needle in lines[0], (needle, lines[0])
     assert res.exception is None or isinstance(res.exception, SystemExit)
+    return lines[0]
 
 
 @pytest.mark.parametrize("args, needles", [

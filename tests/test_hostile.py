@@ -5,9 +5,9 @@ answer must be one line naming the file, option or field, and (through the CLI) 
 """
 
 import os
-import sys
 
 import pytest
+from test_cli import assert_one_line_error as one_line_error
 from typer.testing import CliRunner
 
 from vulturenav import safe_yaml
@@ -20,17 +20,6 @@ needs_fifo = pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no named pipe
 def run(*args):
     """Invoke the CLI in-process."""
     return runner.invoke(app, [str(a) for a in args])
-
-
-def one_line_error(res, *needles) -> str:
-    """Exit status 2, one line starting 'error:' holding every needle, no traceback; the line."""
-    assert res.exit_code == 2, res.output
-    lines = [ln for ln in res.output.strip().splitlines() if ln.strip()]
-    assert len(lines) == 1 and lines[0].startswith("error:"), res.output
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-    assert res.exception is None or isinstance(res.exception, SystemExit)
-    return lines[0]
 
 
 @pytest.fixture
