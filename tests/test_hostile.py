@@ -401,3 +401,10 @@ def test_a_named_pipe_or_device_as_the_store_is_one_line(fifo, tmp_path):
     pipe = fifo("r.sqlite")
     one_line_error(run("bench", "--suite", suite, "--db", pipe, "-j", "1"), "r.sqlite: not a regular file")
     one_line_error(run("report", pipe, "--out", tmp_path / "rep"), "r.sqlite: no such result store")
+
+
+def test_a_negative_inspect_step_is_refused_before_the_episode_runs(monkeypatch):
+    import vulturenav.viz.inspect
+
+    monkeypatch.setattr(vulturenav.viz.inspect, "inspect_step", lambda *a, **k: pytest.fail("ran the episode"))
+    one_line_error(run("inspect", "paper-map3", "--step", "-1"), "--step", "greater than or equal to 0")

@@ -21,7 +21,7 @@ from vulturenav.cli._common import (
 
 def inspect_cmd(
     scenario: str = typer.Argument(..., help="A built-in scenario name or a YAML/JSON file."),
-    step: Optional[int] = typer.Option(None, "--step", "-k", help="The planning step to inspect (default: the first that optimised)."),
+    step: Optional[int] = typer.Option(None, "--step", "-k", min=0, help="The planning step to inspect, >= 0 (default: the first that optimised)."),
     planner: Optional[str] = typer.Option(None, "--planner", "-p", help="A metaheuristic planner (avoa, apso, pso, gwo, wdo, grid); default avoa."),
     seed: int = typer.Option(0, "--seed", "-s", min=0, help="Episode seed (>= 0)."),
     set_: List[str] = typer.Option([], "--set", help="Planner option KEY=VALUE (repeatable)."),
