@@ -408,3 +408,9 @@ def test_a_negative_inspect_step_is_refused_before_the_episode_runs(monkeypatch)
 
     monkeypatch.setattr(vulturenav.viz.inspect, "inspect_step", lambda *a, **k: pytest.fail("ran the episode"))
     one_line_error(run("inspect", "paper-map3", "--step", "-1"), "--step", "greater than or equal to 0")
+
+
+def test_an_animation_written_to_a_pipe_leaves_stderr_empty(tmp_path):
+    # off a terminal the progress bar is not drawn (rich left an empty line before an error or 'wrote')
+    res = run("run", "paper-map1", "-p", "straight", "--max-steps", "3", "--animate", tmp_path / "a.gif")
+    assert res.exit_code == 0 and res.stderr == "" and res.stdout.rstrip().endswith("a.gif"), res.output
