@@ -24,6 +24,7 @@ import functools
 import heapq
 import math
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,7 +32,11 @@ import numba
 import numpy as np
 import yaml
 
+from vulturenav import safe_yaml
+
 MAX_CELLS = 100_000_000  # a larger grid is refused (a 10^8-cell map already needs 100 MB)
+MAX_YAML_BYTES = 1_000_000  # a map_server YAML is a few lines
+MAX_MAP_BYTES = 2 * MAX_CELLS + 10_000  # a .map at MAX_CELLS: a character and at most a line end per cell, the header
 MAP_SERVER_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
 MODES = ("trinary", "scale", "raw")
 MOVINGAI_FREE = b".GS"  # passable terrain; '@' 'O' (out of bounds), 'T' (trees), 'W' (water) are occupied
@@ -382,12 +387,10 @@ def _number(value, file, field: str, low: float | None = None, high: float | Non
 
 def _read_yaml(path: Path) -> dict:
     """The mapping of a map_server YAML file."""
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise GridFileError(path, "", "file not found") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise GridFileError(path, "", f"cannot read the file ({e})") from None
+    try:  # a regular file (a FIFO would block), at most MAX_YAML_BYTES, with the YAML limits of scenario files
+        data = safe_yaml.load(safe_yaml.read_text(path, MAX_YAML_BYTES))
+    except safe_yaml.UnreadableFile as e:
+        raise GridFileError(path, "", e.problem) from None
     except yaml.YAMLError as e:
         raise GridFileError(path, "", f"not valid YAML: {str(e).splitlines()[0]}") from None
     if not isinstance(data, dict):
@@ -438,12 +441,16 @@ def _read_image(path: Path, yaml_file) -> tuple[np.ndarray, np.ndarray | None]:
     if not path.is_file():
         raise GridFileError(yaml_file, "image", f"image file not found: {path}")
     try:
-        with Image.open(path) as im:
-            if im.width * im.height > MAX_CELLS:
-                raise GridFileError(yaml_file, "image", f"{im.width}x{im.height} pixels is more than {MAX_CELLS}")
-            if im.mode in ("1", "P", "PA", "CMYK", "YCbCr", "HSV", "LAB"):
-                im = im.convert("RGBA" if "transparency" in im.info or im.mode == "PA" else "RGB")
-            a = np.asarray(im)
+        with warnings.catch_warnings():  # Pillow's decompression-bomb warning: MAX_CELLS below is the limit
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(path) as im:
+                if im.width * im.height > MAX_CELLS:
+                    raise GridFileError(yaml_file, "image", f"{im.width}x{im.height} pixels is more than {MAX_CELLS:,}")
+                if im.mode in ("1", "P", "PA", "CMYK", "YCbCr", "HSV", "LAB"):
+                    im = im.convert("RGBA" if "transparency" in im.info or im.mode == "PA" else "RGB")
+                a = np.asarray(im)
+    except Image.DecompressionBombError:  # above twice Pillow's own limit, which is above MAX_CELLS
+        raise GridFileError(yaml_file, "image", f"{path.name} has more than {MAX_CELLS:,} pixels") from None
     except (UnidentifiedImageError, OSError, ValueError) as e:
         raise GridFileError(yaml_file, "image", f"cannot read {path.name} as an image ({e})") from None
     if a.dtype != np.uint8:  # 16-bit or 32-bit grey
@@ -474,12 +481,10 @@ def _classify_map_server(f: dict, grey: np.ndarray, alpha, unknown_occupied: boo
 
 def _read_movingai(path: Path, file_label) -> np.ndarray:
     """Occupied cells (top row first) of a MovingAI ``.map`` file."""
-    try:
-        raw = path.read_bytes()
-    except FileNotFoundError:
-        raise GridFileError(file_label, "", "file not found") from None
-    except OSError as e:
-        raise GridFileError(file_label, "", f"cannot read the file ({e})") from None
+    try:  # a regular file of at most MAX_MAP_BYTES (a FIFO would block the read, /dev/zero never end)
+        raw = safe_yaml.read_bytes(path, MAX_MAP_BYTES)
+    except safe_yaml.UnreadableFile as e:
+        raise GridFileError(file_label, "", e.problem) from None
     lines = raw.replace(b"\r\n", b"\n").split(b"\n")
     header = {}
     for n, want in enumerate((b"type", b"height", b"width", b"map")):

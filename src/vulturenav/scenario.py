@@ -38,16 +38,24 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from vulturenav import safe_yaml
 from vulturenav.safe_yaml import short_repr
 
+def _not_a_boolean(value: Any) -> Any:
+    """Refuse a boolean where a number belongs (pydantic would read true as 1, and YAML reads yes/on as true)."""
+    if isinstance(value, bool):
+        raise ValueError(f"must be a number, not the boolean {str(value).lower()} (YAML reads yes, no, on, off as booleans)")
+    return value
+
+
+NotBool = BeforeValidator(_not_a_boolean)
 MAX_MAGNITUDE = 1e9  # every number of a scenario: |x| <= 1e9 (docs/scenarios.md, "Limits")
-Number = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
+Number = Annotated[float, NotBool, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
 Point = tuple[Number, Number]
-PositiveFloat = Annotated[float, Field(gt=0, le=MAX_MAGNITUDE)]
-NonNegativeFloat = Annotated[float, Field(ge=0, le=MAX_MAGNITUDE)]
+PositiveFloat = Annotated[float, NotBool, Field(gt=0, le=MAX_MAGNITUDE)]
+NonNegativeFloat = Annotated[float, NotBool, Field(ge=0, le=MAX_MAGNITUDE)]
 Box = tuple[Number, Number, Number, Number]
 #: A scenario tag (a family, a folder): letters, digits, '_', '.', '-', at most 40 characters; at most 16 tags.
 Tag = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$")]
@@ -233,7 +241,7 @@ class RandomCircles(_Model):
     """``count`` discs with radii drawn in ``radius`` inside ``region``, moving at a speed drawn in ``speed``."""
 
     type: Literal["random_circles"]
-    count: Annotated[int, Field(ge=0, le=MAX_RANDOM_CIRCLES)]
+    count: Annotated[int, NotBool, Field(ge=0, le=MAX_RANDOM_CIRCLES)]
     radius: tuple[Number, Number]
     region: Box
     speed: tuple[Number, Number] = (0.0, 0.0)
@@ -317,7 +325,7 @@ class WorldSpec(_Model):
 
     bounds: Box
     dt: PositiveFloat = 1.0
-    max_steps: Annotated[int, Field(ge=1, le=MAX_STEPS)] = 2000
+    max_steps: Annotated[int, NotBool, Field(ge=1, le=MAX_STEPS)] = 2000
 
     @field_validator("bounds")
     @classmethod
@@ -339,8 +347,8 @@ class SensorConfig(_Model):
     """The 2-D lidar."""
 
     range: PositiveFloat = 5.0
-    fov_deg: Annotated[float, Field(gt=0, le=360)] = 360.0
-    beams: Annotated[int, Field(ge=1, le=MAX_BEAMS)] = 180
+    fov_deg: Annotated[float, NotBool, Field(gt=0, le=360)] = 360.0
+    beams: Annotated[int, NotBool, Field(ge=1, le=MAX_BEAMS)] = 180
     noise_std: NonNegativeFloat = 0.0
 
 
@@ -369,6 +377,18 @@ class Scenario(_Model):
     sensor: SensorConfig = SensorConfig()
     target: TargetSpec
     obstacles: Annotated[list[Obstacle], Field(max_length=MAX_OBSTACLES)] = []
+
+    @field_validator("name")
+    @classmethod
+    def _printable_name(cls, v):
+        if not v.strip():
+            raise ValueError("must not be empty or blank (it names output files, tables and figures)")
+        return _printable(v, "")
+
+    @field_validator("description")
+    @classmethod
+    def _printable_description(cls, v):
+        return _printable(v, "\n\t")
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -400,6 +420,18 @@ class Scenario(_Model):
         return [o for o in self.obstacles if o.type == "random_circles"]
 
 
+def _printable(text: str, allowed: str) -> str:
+    """``text`` unless it holds a control, line-separator or invisible format character (other than ``allowed``).
+
+    A name or description is printed on terminals and put into HTML and file names: an escape
+    sequence (ESC), a carriage return or a right-to-left override there would rewrite what is shown.
+    """
+    for i, c in enumerate(text):
+        if c not in allowed and safe_yaml.unsafe_to_print(c):
+            raise ValueError(f"must not contain control or invisible format characters (got {c!r} at character {i + 1})")
+    return text
+
+
 # ---------------------------------------------------------------------------------------- whole-scenario checks
 def _fmt(p) -> str:
     """A point as ``(x, y)``."""
@@ -415,25 +447,6 @@ def _disc_in_box(p: Point, r: float, box: Box) -> str | None:
     if x - r < xmin or x + r > xmax or y - r < ymin or y + r > ymax:
         return f"the robot's disc (radius {r:g}) at {_fmt(p)} crosses world.bounds {list(box)}"
     return None
-
-
-def _shape_clearance(p: Point, obstacle: Any) -> float:
-    """Distance from point ``p`` to the obstacle's surface at t = 0 (negative inside)."""
-    import numpy as np
-
-    from vulturenav import geometry as geo
-
-    if obstacle.type == "circle":
-        return math.dist(p, initial_position(obstacle.center, obstacle.motion)) - obstacle.radius
-    if obstacle.type == "occupancy_grid":  # the nearest occupied square (gridmap.py)
-        from vulturenav.gridmap import load_obstacle
-
-        return float(load_obstacle(obstacle).signed_distance([p])[0])
-    if obstacle.type == "polygon":
-        poly = np.asarray(obstacle.points, dtype=float)
-    else:
-        poly = geo.wall_polygon(obstacle.start, obstacle.end, obstacle.thickness)
-    return float(geo.distance_to_shapes(np.asarray([p], dtype=float), geo.Shapes.from_parts([], [poly]))[0])
 
 
 def _box_near(p: Point, r: float, obstacle: Any) -> bool:
@@ -452,22 +465,61 @@ def _box_near(p: Point, r: float, obstacle: Any) -> bool:
     return xmin - pad <= p[0] <= xmax + pad and ymin - pad <= p[1] <= ymax + pad
 
 
-def _disc_issues(p: Point, r: float, scenario: Scenario, what: str) -> list[str]:
-    """Problems of a robot disc at ``p``: crossing the bounds, overlapping an obstacle at t = 0."""
+def _clearances(points: list[Point], r: float, scenario: Scenario) -> list[dict[int, float]]:
+    """For each point: {obstacle index: distance to its surface at t = 0 (negative inside)} of the obstacles
+    within ``r`` of it; random_circles entries are drawn later and not included.
+
+    One vectorised distance query for all polygons and walls near either point (a bounding-box test
+    first), so 10,000 walls around the start cost milliseconds, not seconds.
+    """
+    import numpy as np
+
+    from vulturenav import geometry as geo
+
+    found: list[dict[int, float]] = [{} for _ in points]
+    polygons, walls = [], []  # the polygons and walls near a point, as (obstacle index, entry)
+    for i, ob in enumerate(scenario.obstacles):
+        if ob.type == "random_circles" or not any(_box_near(p, r, ob) for p in points):
+            continue
+        if ob.type in ("polygon", "wall"):
+            (polygons if ob.type == "polygon" else walls).append((i, ob))
+        else:
+            for k, p in enumerate(points):
+                if ob.type == "circle":
+                    found[k][i] = math.dist(p, initial_position(ob.center, ob.motion)) - ob.radius
+                else:  # occupancy_grid: the nearest occupied square (gridmap.py)
+                    from vulturenav.gridmap import load_obstacle
+
+                    found[k][i] = float(load_obstacle(ob).signed_distance([p])[0])
+    owners = [i for i, _ in polygons + walls]
+    outlines = [ob.points for _, ob in polygons]
+    if walls:
+        outlines += list(geo.wall_polygons([ob.start for _, ob in walls], [ob.end for _, ob in walls],
+                                           [ob.thickness for _, ob in walls]))
+    if outlines:
+        shapes = geo.Shapes.from_parts([], outlines)
+        starts = np.flatnonzero(np.r_[True, shapes.owner[1:] != shapes.owner[:-1]])
+        xy = np.asarray(points, dtype=float).reshape(-1, 2)
+        dist = np.minimum.reduceat(geo.point_segment_distance(xy, shapes.segments), starts, axis=1)  # per outline
+        inside = geo.points_in_polygons(xy, shapes.segments, shapes.owner, shapes.n_polygons)
+        signed = np.where(inside, -dist, dist)
+        for k in range(len(points)):
+            found[k].update((owners[j], float(signed[k, j])) for j in np.flatnonzero(signed[k] <= r))
+    return [{i: c for i, c in sorted(f.items()) if c <= r} for f in found]
+
+
+def _disc_issues(p: Point, r: float, scenario: Scenario, what: str, touching: dict[int, float]) -> list[str]:
+    """Problems of a robot disc at ``p``: crossing the bounds, overlapping an obstacle at t = 0 (``touching``)."""
     out = []
     bad = _disc_in_box(p, r, scenario.world.bounds)
     if bad:
         out.append(bad)
-    for i, ob in enumerate(scenario.obstacles):
-        if ob.type == "random_circles" or not _box_near(p, r, ob):
-            continue
-        c = _shape_clearance(p, ob)
-        if c <= r:
-            where = "inside" if c < 0 else f"{c:.3g} from"
-            out.append(
-                f"{what} {_fmt(p)} is {where} obstacles[{i}] ({ob.type}): "
-                f"the robot's disc (radius {r:g}) would overlap it at t=0"
-            )
+    for i, c in touching.items():
+        where = "inside" if c < 0 else f"{c:.3g} from"
+        out.append(
+            f"{what} {_fmt(p)} is {where} obstacles[{i}] ({scenario.obstacles[i].type}): "
+            f"the robot's disc (radius {r:g}) would overlap it at t=0"
+        )
     return out
 
 
@@ -496,9 +548,10 @@ def scenario_issues(scenario: Scenario) -> list[tuple[tuple, str]]:
     """All whole-scenario problems as (field path, problem): start, target, regions against the world."""
     issues: list[tuple[tuple, str]] = []
     r, bounds = scenario.robot.radius, scenario.world.bounds
-    issues += [(("robot", "start"), s) for s in _disc_issues(scenario.robot.start, r, scenario, "the start")]
     target0 = initial_position(scenario.target.position, scenario.target.motion)
-    issues += [(("target", "position"), s) for s in _disc_issues(target0, r, scenario, "the target")]
+    at_start, at_target = _clearances([scenario.robot.start, target0], r, scenario)
+    issues += [(("robot", "start"), s) for s in _disc_issues(scenario.robot.start, r, scenario, "the start", at_start)]
+    issues += [(("target", "position"), s) for s in _disc_issues(target0, r, scenario, "the target", at_target)]
     issues += _target_path_issues(scenario)
     issues += _size_issues(scenario)
     if any(ob.type == "occupancy_grid" for ob in scenario.obstacles):
@@ -772,20 +825,13 @@ def _looks_like_path(source: str) -> bool:
 
 def _load_file(path: Path, label: str) -> Scenario:
     """Read, parse and validate one file; a missing ``name`` defaults to the file's stem."""
-    try:
-        with open(path, "rb") as f:  # read at most the limit: /dev/zero or a huge file are refused, not read
-            raw = f.read(MAX_FILE_BYTES + 1)
-        if len(raw) > MAX_FILE_BYTES:
-            raise ScenarioError(label, "", f"the file is larger than the limit of {MAX_FILE_BYTES:,} bytes (see Limits in docs/scenarios.md)")
-        text = raw.decode("utf-8")
-    except FileNotFoundError:
-        raise ScenarioError(label, "", "file not found") from None
-    except UnicodeDecodeError:
-        raise ScenarioError(label, "", "not a text file (not UTF-8), so not YAML or JSON") from None
-    except IsADirectoryError:
-        raise ScenarioError(label, "", "is a folder, not a scenario file") from None
-    except OSError as e:
-        raise ScenarioError(label, "", f"cannot read the file ({e.strerror or e})") from None
+    try:  # a regular file only (a FIFO would block the read), read to at most the limit (/dev/zero is refused)
+        text = safe_yaml.read_text(path, MAX_FILE_BYTES)
+    except safe_yaml.UnreadableFile as e:
+        problem = {"folder": "is a folder, not a scenario file",
+                   "not_utf8": "not a text file (not UTF-8), so not YAML or JSON",
+                   "too_large": f"{e.problem} (see Limits in docs/scenarios.md)"}.get(e.kind, e.problem)
+        raise ScenarioError(label, "", problem) from None
     is_map = path.suffix.lower() == ".map"  # a MovingAI grid, or (below) a map_server YAML: not scenarios
     data = None if is_map else _parse_text(text, label, as_json=path.suffix.lower() == ".json")
     if is_map or (isinstance(data, dict) and "image" in data and "world" not in data):

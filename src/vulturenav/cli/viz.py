@@ -13,15 +13,15 @@ from vulturenav.cli._common import (
     build_planner,
     check_output,
     console,
+    plain,
     reported,
-    safe_file_name,
     writing,
 )
 
 
 def inspect_cmd(
     scenario: str = typer.Argument(..., help="A built-in scenario name or a YAML/JSON file."),
-    step: Optional[int] = typer.Option(None, "--step", "-k", help="The planning step to inspect (default: the first that optimised)."),
+    step: Optional[int] = typer.Option(None, "--step", "-k", min=0, help="The planning step to inspect, >= 0 (default: the first that optimised)."),
     planner: Optional[str] = typer.Option(None, "--planner", "-p", help="A metaheuristic planner (avoa, apso, pso, gwo, wdo, grid); default avoa."),
     seed: int = typer.Option(0, "--seed", "-s", min=0, help="Episode seed (>= 0)."),
     set_: List[str] = typer.Option([], "--set", help="Planner option KEY=VALUE (repeatable)."),
@@ -37,10 +37,13 @@ def inspect_cmd(
         scen = load_scenario(scenario)
         plan = build_planner(planner, set_, config)
         ins = inspect_step(scen, plan, step=step, seed=seed)
-    path = check_output(out or Path(safe_file_name(f"inspect-{scen.name}-{ins.planner}-step{ins.step}") + ".png"), "--out")
+    from vulturenav.bench.figures import safe_stem  # a bounded, plain file name for any scenario name
+
+    default = Path(f"inspect-{safe_stem(scen.name)}-{safe_stem(ins.planner)}-step{ins.step}.png")
+    path = check_output(out or default, "--out")
     evals = sum(len(v) for v in ins.values)
     console.print(
-        f"{ins.scenario} · {ins.planner} · seed {ins.seed} · step {ins.step} ({ins.mode}): "
+        f"{plain(ins.scenario)} · {plain(ins.planner)} · seed {ins.seed} · step {ins.step} ({ins.mode}): "
         f"{len(ins.samples)} iterations, {evals} evaluations, best cost {ins.best_cost:.6g} "
         f"(dense grid: {ins.grid_costs.min():.6g}), heading {math.degrees(ins.chosen_heading):.1f}°",
         highlight=False,

@@ -1,0 +1,416 @@
+"""A hostile user: named pipes, devices and odd paths, bad values on every command, the Python API.
+
+Each test is a reproduction of something that once hung, printed a traceback or said too little; the
+answer must be one line naming the file, option or field, and (through the CLI) exit status 2.
+"""
+
+import os
+
+import pytest
+from test_cli import assert_one_line_error as one_line_error
+from typer.testing import CliRunner
+
+from vulturenav import safe_yaml
+from vulturenav.cli import app
+
+runner = CliRunner()
+needs_fifo = pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no named pipes on this system")
+
+
+def run(*args):
+    """Invoke the CLI in-process."""
+    return runner.invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture
+def fifo(tmp_path):
+    """A named pipe that no one writes to (opening it for reading the usual way blocks forever)."""
+    def make(name):
+        path = tmp_path / name
+        os.mkfifo(path)
+        return path
+    return make
+
+
+# ---------------------------------------------------------------------------------------- files that are not files
+@needs_fifo
+@pytest.mark.parametrize("name", ["scene.yaml", "scene.json"])
+def test_a_named_pipe_as_a_scenario_is_refused_unread(fifo, name):
+    from vulturenav.scenario import ScenarioError, load_scenario
+
+    path = fifo(name)
+    with pytest.raises(ScenarioError, match=r": is a named pipe \(FIFO\), not a regular file"):
+        load_scenario(str(path))
+    one_line_error(run("run", path), str(path), "named pipe")
+
+
+@needs_fifo
+def test_a_named_pipe_as_a_config_suite_or_map_is_refused_unread(fifo, tmp_path):
+    one_line_error(run("run", "paper-map1", "--config", fifo("opts.yaml")), "opts.yaml", "named pipe")
+    one_line_error(run("bench", "--suite", fifo("suite.yaml"), "--db", tmp_path / "r.sqlite"),
+                   "suite.yaml", "named pipe")
+    one_line_error(run("run", fifo("grid.map"), "--start", "1,1", "--goal", "2,2"), "grid.map", "named pipe")
+    one_line_error(run("run", fifo("grid.yaml"), "--start", "1,1", "--goal", "2,2"), "grid.yaml", "named pipe")
+
+
+@needs_fifo
+def test_a_scenario_naming_a_named_pipe_as_its_grid_is_refused(fifo):
+    from vulturenav.scenario import ScenarioError, scenario_from_dict
+
+    grid = fifo("g.map")
+    data = {"name": "g", "world": {"bounds": [0, 0, 10, 10]}, "robot": {"start": [1, 1]},
+            "target": {"position": [8, 8]}, "obstacles": [{"type": "occupancy_grid", "file": str(grid)}]}
+    with pytest.raises(ScenarioError, match=r"obstacles\[0\]\.file: .*named pipe"):
+        scenario_from_dict(data)
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="no /dev/zero")
+def test_a_device_is_refused_without_reading_it():
+    with pytest.raises(safe_yaml.UnreadableFile, match="^is a device, not a regular file"):
+        safe_yaml.read_text("/dev/zero", 10)
+    one_line_error(run("run", "paper-map1", "--config", "/dev/zero"), "/dev/zero", "device")
+
+
+def test_read_text_bounds_the_read_and_names_the_problem(tmp_path):
+    path = tmp_path / "f.txt"
+    path.write_bytes(b"x" * 11)
+    with pytest.raises(safe_yaml.UnreadableFile, match="larger than the limit of 10 bytes"):
+        safe_yaml.read_text(path, 10)
+    assert safe_yaml.read_text(path, 11) == "x" * 11
+    path.write_bytes(b"ok \xff")
+    with pytest.raises(safe_yaml.UnreadableFile, match=r"not UTF-8 text \(byte 3\)"):
+        safe_yaml.read_text(path, 100)
+    with pytest.raises(safe_yaml.UnreadableFile, match="is a folder"):
+        safe_yaml.read_text(tmp_path, 100)
+    with pytest.raises(safe_yaml.UnreadableFile, match="file not found"):
+        safe_yaml.read_text(tmp_path / "nowhere", 100)
+    loop = tmp_path / "loop.yaml"
+    loop.symlink_to(loop)
+    with pytest.raises(safe_yaml.UnreadableFile, match="cannot read the file"):
+        safe_yaml.read_text(loop, 100)
+
+
+# ---------------------------------------------------------------------------------------- bounded loading
+TRICKY_YAML = [
+    "a: 1\nb: [1, 2.5, .nan, -.inf, 0x1f, 0o17, 1_000, 1:30, yes, no, on, ~, '', \"x\", 2021-01-02, 2021-01-02 10:00:00]\n",
+    "a: 1e5\nb: 1.0e+5\nc: +.5\nd: '1'\ne: \"2\"\nf: !!str 3\ng: !!float 4\nh: ! 5\ni: !!binary aGVsbG8=\n",
+    "- !!map {a: 1}\n- !!seq [1]\n- ! [1]\n- {}\n- []\n- [[], {}]\n", "", "# only a comment\n", "---\n...\n", "--- 1\n",
+    "? [a]\n: 1\n", "a: 1\na: 2\n", "{1: a, 1.0: b}\n", "{true: a, 1: b}\n", "a: =\n", "<<: {a: 1}\n",
+    "a: &x [1]\nb: *x\n", "--- 1\n--- 2\n", "x: !!set {a}\n", "x: !!omap [{a: 1}]\n", "x: !foo 1\n", "a: [1\n",
+    "[" * 64 + "]" * 64, "[" * 63 + "1" + "]" * 63, "[" * 64 + "1" + "]" * 64, "x: " + "9" * 4301 + "\n",
+    "x: 2021-13-45\n", "x: !!int abc\n", "\ufeffa: 1\n", "a:\n  - b: 1\n    c: [2, {d: 3}]\n",
+]
+
+
+def _same(a, b) -> bool:
+    """Equal data, NaN equal to NaN, keys in the same order, bools not ints."""
+    if isinstance(a, float) and isinstance(b, float) and a != a and b != b:
+        return True
+    if type(a) is not type(b):
+        return False
+    if isinstance(a, dict):
+        return list(a) == list(b) and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    return a == b
+
+
+def _outcome(load, text):
+    try:
+        return "data", load(text)
+    except Exception as exc:  # noqa: BLE001 - what is compared
+        return type(exc).__name__, str(exc)
+
+
+def test_the_fast_yaml_path_gives_the_data_and_errors_of_the_full_one():
+    import fuzzing
+
+    texts = TRICKY_YAML + [p.read_text(encoding="utf-8") for p in fuzzing.SEED_FILES]
+    texts += [text for _, text in fuzzing.mutants(80, seed=29) if len(text) < 20_000]  # the small ones: quick
+    plain = 0
+    for text in texts:
+        full = _outcome(safe_yaml._load_full, text)
+        try:
+            fast = ("data", safe_yaml._load_plain(text))
+            plain += 1
+        except safe_yaml._NotPlain:
+            fast = None
+        assert fast is None or (full[0] == "data" and _same(fast[1], full[1])), text[:200]
+        both = _outcome(safe_yaml.load, text)
+        assert both[0] == full[0] and (_same(both[1], full[1]) if both[0] == "data" else both == full), text[:200]
+    assert plain >= 30  # the fast path is the usual one
+
+
+def test_every_builtin_scenario_takes_the_fast_yaml_path():
+    import fuzzing
+
+    for path in fuzzing.SEED_FILES[:8]:
+        assert isinstance(safe_yaml._load_plain(path.read_text(encoding="utf-8")), dict), path.name
+
+
+def _walls_around(point, n):
+    """n diagonal walls whose bounding boxes hold ``point`` but which keep 2 to 4 m from it."""
+    import math
+
+    walls = []
+    for i in range(n):
+        a = math.radians(45 + 90 * (i % 4) + (i // 4 % 20 - 10) * 0.5)
+        d = 2 + (i // 80 % 20) * 0.1
+        cx, cy, tx, ty = point[0] + d * math.cos(a), point[1] + d * math.sin(a), -math.sin(a), math.cos(a)
+        walls.append({"type": "wall", "from": [cx - 5 * tx, cy - 5 * ty], "to": [cx + 5 * tx, cy + 5 * ty],
+                      "thickness": 0.1})
+    return walls
+
+
+def test_ten_thousand_walls_around_the_start_load_and_are_checked_exactly():
+    # each wall's bounding box holds the start: the per-wall check took 8.5 s, now one vectorised query
+    from vulturenav.scenario import ScenarioError, scenario_from_dict
+
+    data = {"name": "ring", "world": {"bounds": [0, 0, 100, 100]}, "robot": {"start": [50, 50], "radius": 0.5},
+            "target": {"position": [50, 50.2], "tolerance": 0.1}, "obstacles": _walls_around((50, 50), 10_000)}
+    assert len(scenario_from_dict(data).obstacles) == 10_000
+    data["robot"]["radius"] = 2.2  # now the nearest walls (2 m away, 0.05 m thick) touch the disc
+    with pytest.raises(ScenarioError, match=r"^<dict>: robot\.start: the start \(50, 50\) is 1\.95 from obstacles\[0\] "
+                                            r"\(wall\).* \(and \d+ more\)$"):
+        scenario_from_dict(data)
+
+
+def test_start_and_target_clearances_match_shapely():
+    import numpy as np
+    from oracles import obstacle_shape
+    from shapely.geometry import Point
+
+    from vulturenav import scenario as sc
+
+    rng = np.random.default_rng(3)
+    obstacles = _walls_around((20, 20), 40)
+    for _ in range(30):
+        c = rng.uniform(5, 35, 2)
+        obstacles.append({"type": "circle", "center": c.tolist(), "radius": float(rng.uniform(0.2, 2))})
+        k = int(rng.integers(3, 9))
+        ang = np.sort(rng.uniform(0, 2 * np.pi, k))
+        pts = c + rng.uniform(0.5, 3) * np.column_stack((np.cos(ang), np.sin(ang)))
+        obstacles.append({"type": "polygon", "points": pts.tolist()})
+    scenario = sc.Scenario.model_construct(obstacles=[sc.WallObstacle.model_validate(o) if o["type"] == "wall" else
+                                                      sc.CircleObstacle.model_validate(o) if o["type"] == "circle" else
+                                                      sc.PolygonObstacle.model_validate(o) for o in obstacles])
+    points = [tuple(rng.uniform(0, 40, 2)) for _ in range(40)] + [(20.0, 20.0)]
+    r = 1.5
+    found = sc._clearances(points, r, scenario)
+    for p, got in zip(points, found):
+        want = {}
+        for i, ob in enumerate(scenario.obstacles):
+            shape = obstacle_shape(ob)
+            d = shape.exterior.distance(Point(p)) if ob.type != "wall" or ob.thickness > 0 else shape.distance(Point(p))
+            d = -d if shape.contains(Point(p)) else d
+            if d <= r:
+                want[i] = d
+        assert got.keys() == want.keys(), p
+        for i in want:  # the oracle's circles are 256-gons: within 1e-4 of the true circle
+            tol = 1e-4 * scenario.obstacles[i].radius if scenario.obstacles[i].type == "circle" else 1e-9
+            assert got[i] == pytest.approx(want[i], abs=tol), (p, i)
+
+
+# ---------------------------------------------------------------------------------------- the optimizers' costs
+def _sphere(X):
+    return (X ** 2).sum(axis=1)
+
+
+@pytest.mark.parametrize("method", ["avoa", "apso", "pso", "gwo", "wdo", "random", "grid"])
+@pytest.mark.parametrize("cost, kind", [
+    (lambda X: _sphere(X) + 1e-3j, "complex128"),  # the imaginary part was dropped silently
+    (lambda X: [None] * len(X), "object"),  # was reported as NaN
+    (lambda X: ["1.5"] * len(X), "<U3"),  # was read as the number 1.5
+])
+def test_a_cost_that_is_not_real_numbers_is_refused(method, cost, kind):
+    from vulturenav.optim import minimize
+
+    with pytest.raises(ValueError, match=rf"^fun must return real numbers \(floats or integers\); got {kind} values$"):
+        minimize(cost, [(-1, 1)] * 2, method, pop_size=6, iterations=3, seed=0)
+
+
+@pytest.mark.parametrize("method", ["avoa", "apso", "pso", "gwo", "wdo", "random", "grid"])
+def test_infinite_costs_are_penalties_or_the_best_value_and_nan_is_refused(method):
+    import numpy as np
+
+    from vulturenav.optim import minimize
+
+    def penalised(X):  # +inf outside the unit disc: a penalty
+        v = _sphere(X)
+        return np.where(v > 1.0, np.inf, v)
+
+    res = minimize(penalised, [(-2, 2)] * 2, method, pop_size=8, iterations=10, seed=0)
+    assert np.isfinite(res.fun) and res.fun == pytest.approx(_sphere(res.x[None])[0])
+
+    def bottomless(X):  # -inf on the right half: the lowest value there is
+        return np.where(X[:, 0] > 0.5, -np.inf, _sphere(X))
+
+    res = minimize(bottomless, [(-1, 1)] * 2, method, pop_size=8, iterations=10, seed=0)
+    assert res.fun == -np.inf and res.x[0] > 0.5
+
+    with pytest.raises(ValueError, match=r"^fun returned NaN at point \["):
+        minimize(lambda X: np.where(X[:, 0] > 0, np.nan, 1.0), [(-1, 1)] * 2, method, pop_size=8, iterations=3, seed=0)
+
+
+def test_integer_boolean_and_narrow_float_costs_are_numbers():
+    import numpy as np
+
+    from vulturenav.optim import minimize
+
+    for cost in (lambda X: (X > 0).sum(axis=1), lambda X: X[:, 0] > 0, lambda X: _sphere(X).astype(np.float32),
+                 lambda X: list(_sphere(X)), lambda X: _sphere(X)[:, None]):
+        res = minimize(cost, [(-1, 1)] * 2, "avoa", pop_size=6, iterations=3, seed=0)
+        assert isinstance(res.fun, float)
+
+
+# ---------------------------------------------------------------------------------------- names on terminals, pages, files
+def _scenario_file(tmp_path, name_yaml: str, extra: str = "") -> str:
+    path = tmp_path / "s.yaml"
+    path.write_text(f"name: {name_yaml}\n{extra}world: {{bounds: [0, 0, 10, 10], max_steps: 3}}\n"
+                    "robot: {start: [1, 1]}\ntarget: {position: [8, 8]}\n", encoding="utf-8")
+    return str(path)
+
+
+@pytest.mark.parametrize("name_yaml, shown", [
+    (r'"map\e[2J"', r"'\x1b' at character 4"),  # an escape sequence would clear the terminal
+    (r'"a\rb"', r"'\r' at character 2"),
+    (r'"abc\u202Efdp.exe"', r"'\u202e' at character 4"),  # a right-to-left override
+    (r'"x\u2028y"', r"'\u2028' at character 2"),
+    (r'"\0"', r"'\x00' at character 1"),
+])
+def test_a_scenario_name_with_control_characters_is_refused(tmp_path, name_yaml, shown):
+    line = one_line_error(run("run", _scenario_file(tmp_path, name_yaml), "-p", "straight"),
+                          "name: must not contain control or invisible format characters")
+    assert shown in line
+
+
+def test_a_blank_name_is_refused_and_a_description_keeps_its_lines(tmp_path):
+    one_line_error(run("run", _scenario_file(tmp_path, '"  "'), "-p", "straight"), "name: must not be empty or blank")
+    from vulturenav.scenario import load_scenario
+
+    scen = load_scenario(_scenario_file(tmp_path, "'村 ok 👩‍🔬 [v2]'", 'description: "two\\nlines\\tand a tab"\n'))
+    assert scen.name == "村 ok 👩‍🔬 [v2]" and scen.description == "two\nlines\tand a tab"
+    line = one_line_error(run("run", _scenario_file(tmp_path, "ok", 'description: "bell\\a"\n'), "-p", "straight"))
+    assert "description: must not contain control" in line
+
+
+def test_names_that_look_like_rich_markup_are_printed_as_they_are(tmp_path):
+    # '[/]' in a scenario name was read as rich markup by the run summary and the tables: a MarkupError traceback
+    path = _scenario_file(tmp_path, "'x[/]y [bold]z'")
+    res = run("run", path, "-p", "straight", "--json", tmp_path / "o.json")
+    assert res.exit_code == 0, res.output
+    assert res.output.startswith("x[/]y [bold]z · straight · seed 0")
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(f"scenarios: [{path}]\nplanners: [{{name: straight, label: 's[/]'}}]\nseeds: 1\n")
+    res = run("bench", "--suite", suite, "--db", tmp_path / "r.sqlite", "-j", "1")
+    assert res.exit_code == 0, res.output
+    assert "x[/]y [bold]z" in res.output and "s[/]" in res.output
+
+
+def test_error_lines_show_control_characters_as_escapes():
+    line = one_line_error(run("run", "evil\x1b[31m\x07\u202e"), "no such built-in scenario")
+    assert line.startswith(r"error: evil\x1b[31m\x07\u202e: ")
+    assert safe_yaml.printable("a\x1bb\n c\u200dd 中") == "a\\x1bb c\u200dd 中"  # joiners are kept
+
+
+# ---------------------------------------------------------------------------------------- occupancy-grid images
+def _png_header_only(path, width, height):
+    """A PNG that claims width x height grey pixels and holds almost none (a decompression bomb's header)."""
+    import struct
+    import zlib
+
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0))
+                     + chunk(b"IDAT", zlib.compress(b"\0" * 100)) + chunk(b"IEND", b""))
+
+
+@pytest.mark.parametrize("width, height, needle", [
+    (20_000, 10_000, "bomb.png has more than 100,000,000 pixels"),  # was Pillow's DecompressionBombError traceback
+    (10_000, 9_000, "cannot read bomb.png as an image"),  # was Pillow's DecompressionBombWarning on stderr first
+])
+def test_an_image_bomb_is_one_line(tmp_path, width, height, needle):
+    _png_header_only(tmp_path / "bomb.png", width, height)
+    (tmp_path / "map.yaml").write_text("image: bomb.png\nresolution: 0.05\norigin: [0, 0, 0]\n")
+    one_line_error(run("run", tmp_path / "map.yaml", "--start", "1,1", "--goal", "2,2"), "map.yaml: image: ", needle)
+
+
+@pytest.mark.parametrize("field_yaml, where", [
+    ("world: {bounds: [0, 0, 10, 10], max_steps: yes}\nrobot: {start: [1, 1]}\n", "world.max_steps"),
+    ("world: {bounds: [0, 0, 10, 10]}\nrobot: {start: [1, 1], radius: on}\n", "robot.radius"),
+    ("world: {bounds: [false, 0, 10, 10]}\nrobot: {start: [1, 1]}\n", "world.bounds[0]"),
+    ("world: {bounds: [0, 0, 10, 10]}\nrobot: {start: [1, 1]}\nsensor: {beams: true}\n", "sensor.beams"),
+])
+def test_a_boolean_is_not_a_number(tmp_path, field_yaml, where):
+    # pydantic read true as 1 and YAML reads yes/on as true: `max_steps: yes` ran one step
+    path = tmp_path / "b.yaml"
+    path.write_text("name: b\n" + field_yaml + "target: {position: [8, 8]}\n")
+    one_line_error(run("run", path, "-p", "straight"), f"{where}: must be a number, not the boolean")
+
+
+def test_inspect_names_its_default_figure_within_file_name_limits(tmp_path, monkeypatch):
+    # 200 accented letters are 400 bytes: the default name was 'File name too long' (the user gave no --out)
+    path = _scenario_file(tmp_path, "é" * 200, "obstacles: [{type: circle, center: [5, 5], radius: 1}]\n")
+    monkeypatch.chdir(tmp_path)
+    res = run("inspect", path)
+    assert res.exit_code == 0, res.output
+    (figure,) = tmp_path.glob("inspect-*.png")
+    assert len(figure.name.encode()) < 100 and figure.name.startswith("inspect-unnamed-")
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--animate", "{tmp}/a.txt"], "animation format must be .gif or .mp4"),
+    (["--animate", "{tmp}/a.gif", "--stride", "0"], "--stride must be an integer"),
+    (["--animate", "{tmp}/a.gif", "--fps", "nan"], "--fps must be from 0.1 to 100 (got nan)"),
+    (["--animate", "{tmp}/missing/a.gif"], "does not exist"),
+    (["--animate", "{tmp}"], "is a folder"),
+    (["--animate", "{tmp}/a.gif", "--set", "alpah2=1"], "did you mean 'alpha2'"),
+    (["--animate", "{tmp}/" + "a" * 300 + ".gif"], "File name too long"),
+])
+def test_a_bad_animation_request_is_one_line_on_stderr(tmp_path, args, needle):
+    res = run("run", "paper-map1", "--max-steps", "3", *[a.format(tmp=tmp_path) for a in args])
+    one_line_error(res, needle)
+    assert res.stdout == "" and res.stderr.count("error:") == 1
+
+
+# ---------------------------------------------------------------------------------------- suite files
+@pytest.mark.parametrize("extra, needle", [
+    ("max_steps: 1e20\n", "max_steps: must be an integer from 1 to 1,000,000 (got '1e20')"),  # was a ValueError traceback
+    ("max_steps: abc\n", "max_steps: must be an integer from 1 to 1,000,000 (got 'abc')"),
+    ("max_steps: 99999999999\n", "max_steps: must be an integer from 1 to 1,000,000"),  # was accepted
+    ("max_steps: yes\n", "max_steps: must be an integer from 1 to 1,000,000 (got True)"),
+    ("imports: os\n", "imports: must be a list of module names"),  # was imported letter by letter ('o')
+    ("imports: ['..']\n", "imports: must be a list of module names"),
+    ("seeds: 10000\nplanners: [" + ", ".join(f"{{name: straight, label: s{i}}}" for i in range(13)) + "]\n"
+     "scenarios: [paper-map1, paper-map2, paper-map3, paper-map4, paper-map5, paper-dynamic-obstacles, "
+     "paper-dynamic-target, office-floor]\n", "8 scenarios x 13 planners x 10,000 seeds is more than 1,000,000 episodes"),
+])
+def test_a_suite_file_with_bad_values_is_one_line(tmp_path, extra, needle):
+    body = {k: v for k, v in (("scenarios", "[paper-map1]"), ("planners", "[straight]"), ("seeds", "1")) if k + ":" not in extra}
+    suite = tmp_path / "suite.yaml"
+    suite.write_text("".join(f"{k}: {v}\n" for k, v in body.items()) + extra)
+    one_line_error(run("bench", "--suite", suite, "--db", tmp_path / "r.sqlite", "-j", "1"), "suite.yaml: ", needle)
+    assert not (tmp_path / "r.sqlite").exists()
+
+
+@needs_fifo
+def test_a_named_pipe_or_device_as_the_store_is_one_line(fifo, tmp_path):
+    suite = tmp_path / "suite.yaml"
+    suite.write_text("scenarios: [paper-map1]\nplanners: [straight]\nseeds: 1\nmax_steps: 2\n")
+    pipe = fifo("r.sqlite")
+    one_line_error(run("bench", "--suite", suite, "--db", pipe, "-j", "1"), "r.sqlite: not a regular file")
+    one_line_error(run("report", pipe, "--out", tmp_path / "rep"), "r.sqlite: no such result store")
+
+
+def test_a_negative_inspect_step_is_refused_before_the_episode_runs(monkeypatch):
+    import vulturenav.viz.inspect
+
+    monkeypatch.setattr(vulturenav.viz.inspect, "inspect_step", lambda *a, **k: pytest.fail("ran the episode"))
+    one_line_error(run("inspect", "paper-map3", "--step", "-1"), "--step", "greater than or equal to 0")
+
+
+def test_an_animation_written_to_a_pipe_leaves_stderr_empty(tmp_path):
+    # off a terminal the progress bar is not drawn (rich left an empty line before an error or 'wrote')
+    res = run("run", "paper-map1", "-p", "straight", "--max-steps", "3", "--animate", tmp_path / "a.gif")
+    assert res.exit_code == 0 and res.stderr == "" and res.stdout.rstrip().endswith("a.gif"), res.output
