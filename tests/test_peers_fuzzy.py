@@ -1,7 +1,9 @@
-"""Fuzzy-WDO on moving obstacles and in clutter (issue 14): the approach rate, the speed rules, outcomes.
+"""Fuzzy-WDO on moving obstacles and in clutter (issue 14): the approach rate, the speed rules, the local
+target, outcomes.
 
 The clutter family (tests/peer_scenes.py) is not among the tuning scenes
-(src/vulturenav/data/fuzzy_wdo_training/), nor is paper-dynamic-obstacles.
+(src/vulturenav/data/fuzzy_wdo_training/), nor is paper-dynamic-obstacles, nor are the generated
+scenes of generation seed 5 (the training holds generation seed 11's).
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ import pytest
 
 from peer_scenes import clutter
 from vulturenav.core import Observation, SensorSpec, Task
+from vulturenav.generate import generate
 from vulturenav.planners import fuzzy_wdo, make_planner
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
@@ -40,6 +43,45 @@ def test_no_circling_in_place_in_clutter():
     assert [e.outcome for e in eps] == ["reached"] * 6
     stalls = [longest_stall(e.poses) for e in eps]
     assert sum(n > 0 for n in stalls) <= 1, stalls
+
+
+def test_generated_clutter_is_crossed_without_circling_or_contact():
+    # the generator's clutter (robot r 0.2 m at 0.5 m/s, 720 beams, cylinders r 0.075 m in 10 m x 6 m, clumped),
+    # generation seed 5: before the fix (commit 008a655) scene 1 circled to a timeout and scene 2 crept into a cylinder
+    eps = [simulate(load_scenario(d), make_planner("fuzzy-wdo"), seed=0, record_infos=False)
+           for d in generate("clutter", n=3, seed=5)]
+    assert [e.outcome for e in eps] == ["reached"] * 3
+    assert [longest_stall(e.poses) for e in eps] == [0, 0, 0]
+
+
+def test_local_target_after_a_stall_and_back_on_progress():
+    task = _task()  # target 10 m ahead, dt 0.5 s: stall_s = 10 s is 20 steps
+    planner = make_planner("fuzzy-wdo", {"stall_s": 10.0, "escape_s": 4.0})
+    planner.reset(task)
+    wall = np.array([[1.0 + 0.1 * k, y] for k in range(3) for y in np.arange(-3.0, 0.05, 0.1)])  # blocks the right
+    goals = []
+    for k in range(25):  # standing still: no progress
+        obs = _observation(k, (0.0, 0.0), (30.0, 30.0))
+        goals.append(planner.steering_target(obs, wall))
+    assert np.allclose(goals[0], task.target) and np.allclose(goals[19], task.target)  # t = 9.5 s
+    assert np.allclose(goals[20], (0.0, 4.0)) and np.allclose(goals[24], (0.0, 4.0))  # square to the target's bearing, on the freer (left) side, 4 s ahead
+    # progress (one robot radius nearer than the best before the switch) gives the target back
+    back = planner.steering_target(_observation(26, (0.6, 0.0), (30.0, 30.0)), wall)
+    assert np.allclose(back, task.target)
+
+
+def test_turning_side_is_kept_only_while_avoiding():
+    u = np.linspace(-1.0, 1.0, 201)
+    agg = np.where(u > 0.3, 0.3, 0.0) + np.where(u < -0.3, 0.5, 0.0)  # left 0.3, right 0.5: the right is stronger
+    assert fuzzy_wdo.defuzzify(agg, u, 0.1, prefer=1) > 0  # avoiding and turning left: kept (0.5 < 2 x 0.3)
+    assert fuzzy_wdo.defuzzify(agg, u, 0.1, prefer=0) < 0  # not avoiding: the stronger side
+
+
+def test_parallel_tuning_gives_the_same_result():
+    scenes = [s for s in fuzzy_wdo.training_scenes() if s.name == "train-wall-gap"]
+    a = fuzzy_wdo.tune(seed=2, pop_size=3, iterations=1, scenes=scenes, write=False)
+    b = fuzzy_wdo.tune(seed=2, pop_size=3, iterations=1, scenes=scenes, write=False, workers=2)
+    assert a == b
 
 
 def test_stall_detector_sees_circling():
