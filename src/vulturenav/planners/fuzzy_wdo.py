@@ -11,8 +11,12 @@ offline by Wind Driven Optimization (Bayraktar et al. 2010, ``vulturenav.optim``
 scenes. Added, as fuzzy navigators for dynamic scenes do (e.g. Pandey & Parhi's own dynamic
 experiments, which slow or stop for an approaching obstacle): the approach rate of obstacles
 from two successive scans, and a second rule base that sets the speed from it and from the
-front distance. The rule bases, the membership shapes and the tuning objective are our choices
-where the paper's text is not available to us (docs/baselines.md lists them).
+front distance. Added against limit cycles (circling in clutter): local target switching after
+W. L. Xu and S. K. Tso, "Sensor-based fuzzy reactive navigation of a mobile robot through local
+target switching", IEEE Trans. SMC-C 29(3):451-459, 1999 -- the rules steer for a local target
+while the distance to the target has stopped shrinking. The rule bases, the membership shapes,
+the switching trigger and the tuning objective are our choices where the papers' text is not
+available to us (docs/baselines.md lists them).
 
 Inference is vectorised: the 135 steering rules' firing strengths are one numpy min over gathered
 membership degrees, the Mamdani max-min aggregation and the centroid are array reductions over
@@ -59,8 +63,8 @@ PARAM_BOUNDS = (
     (0.05, 0.6), (0.1, 1.0), (0.1, 1.5),
     (0.05, 0.5), (0.3, 0.9),
 )
-HYSTERESIS = float(__import__("os").environ.get("FZH", 2.0))
-GUARD_MARGIN = 0.05  # the step guard stops this fraction of the robot's radius short of a sensed point  # how much stronger the other turn must be to leave the current turning side
+HYSTERESIS = 2.0  # how much stronger the other turn must be to leave the current turning side (while avoiding)
+GUARD_MARGIN = 0.05  # the step guard stops this fraction of the robot's radius short of a sensed point
 DEFAULT_PARAMS = dict(zip(PARAM_NAMES, (0.6, 0.9, 1.2, 0.3, 0.5, 0.8, 0.25, 0.6, 0.2, 0.4, 0.15, 0.4, 0.5, 0.2, 0.6)))
 
 
@@ -162,8 +166,9 @@ def defuzzify(agg: np.ndarray, universe: np.ndarray, dead: float, prefer: int) -
 
     Two opposite avoidance turns (an obstacle straight ahead, equally open left and right) would
     otherwise cancel in the centroid and steer the robot into the obstacle. The side ``prefer``
-    (the one last turned to) is kept unless the other is HYSTERESIS times stronger, so that the
-    robot does not swing left-right in a corner.
+    (the one last turned to, +1 / -1) is kept unless the other is HYSTERESIS times stronger, so that
+    the robot does not swing left-right in a corner; ``prefer`` = 0 (no obstacle ahead) keeps the
+    stronger side.
     """
     pos, neg = agg * (universe > dead), agg * (universe < -dead)
     mp, mn = pos.sum(), neg.sum()
