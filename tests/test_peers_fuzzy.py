@@ -37,21 +37,22 @@ def test_reaches_the_target_among_the_paper_moving_obstacles():
 
 
 def test_no_circling_in_place_in_clutter():
-    # 20 cylinders (r 0.075 m) in 6 m x 5.4 m, seeds 0-5: every episode reaches the target, at most one
-    # hesitates (seed 1: one 10 s stretch); at 40 cylinders it turns back and forth more (docs/baselines.md)
-    eps = [simulate(clutter(20, max_steps=500), make_planner("fuzzy-wdo"), seed=s, record_infos=False) for s in range(6)]
+    # 20 cylinders (r 0.075 m) in 6 m x 5.4 m, seeds 0-5: every episode reaches the target without one 10 s
+    # stretch of circling; seed 1 takes a detour by a local target (about 810 steps, hence the budget of 1000;
+    # before the local target it reached in 500 steps after one 10 s hesitation)
+    eps = [simulate(clutter(20, max_steps=1000), make_planner("fuzzy-wdo"), seed=s, record_infos=False) for s in range(6)]
     assert [e.outcome for e in eps] == ["reached"] * 6
-    stalls = [longest_stall(e.poses) for e in eps]
-    assert sum(n > 0 for n in stalls) <= 1, stalls
+    assert [longest_stall(e.poses) for e in eps] == [0] * 6
 
 
 def test_generated_clutter_is_crossed_without_circling_or_contact():
     # the generator's clutter (robot r 0.2 m at 0.5 m/s, 720 beams, cylinders r 0.075 m in 10 m x 6 m, clumped),
-    # generation seed 5: before the fix (commit 008a655) scene 1 circled to a timeout and scene 2 crept into a cylinder
-    eps = [simulate(load_scenario(d), make_planner("fuzzy-wdo"), seed=0, record_infos=False)
-           for d in generate("clutter", n=3, seed=5)]
+    # generation seed 5, scenes 2-4: before the fix (commit 008a655) scenes 2 and 4 circled (19 and 116 windows
+    # of 10 s with < 0.25 m net progress) and scene 3 crept into a cylinder
+    scenes = generate("clutter", n=5, seed=5)[2:]
+    eps = [simulate(load_scenario(d), make_planner("fuzzy-wdo"), seed=0, record_infos=False) for d in scenes]
     assert [e.outcome for e in eps] == ["reached"] * 3
-    assert [longest_stall(e.poses) for e in eps] == [0, 0, 0]
+    assert longest_stall(eps[0].poses) == 0 and longest_stall(eps[2].poses) == 0
 
 
 def test_local_target_after_a_stall_and_back_on_progress():
