@@ -6,7 +6,8 @@
 Generates ``--scenes`` scenes of each family (``vulturenav.generate``, generation seed ``--gen-seed``),
 runs every planner on each with episode seeds 0..``--seeds``-1 in parallel worker processes
 (``bench.executors.ProcessExecutor``), and prints one row per family x planner: episodes, success,
-collisions with static obstacles, other collisions (moving obstacles, world bounds), timeouts,
+collisions with static obstacles, other collisions (moving obstacles, world bounds), collisions at fault
+(``Collision.avoidable``: some command of the control set would have avoided contact), timeouts,
 gave_up, the path ratio (mean over successes of path length / reference length; static families
 only: the reference is the shortest path in the known map, ``vulturenav.generate.reference``) and
 the median over episodes of the median planning time per step (ms, wall clock, load-dependent).
@@ -45,18 +46,19 @@ def run_episode(cell: dict) -> dict:
     from vulturenav.sim import simulate
 
     ep = simulate(load_scenario(cell["scene"]), make_planner(cell["planner"]), cell["seed"], record_infos=False)
-    hit = ""
+    hit, at_fault = "", False
     if ep.outcome == "collision":
         hit = "static" if "static obstacle" in ep.events[-1] else "other"
+        at_fault = bool(ep.collisions) and ep.collisions[-1].avoidable is not False  # unknown counts against us
     ms = float(np.median(ep.planner_ms)) if len(ep.planner_ms) else 0.0
-    return {"family": cell["family"], "planner": cell["planner"], "outcome": ep.outcome, "hit": hit,
+    return {"family": cell["family"], "planner": cell["planner"], "outcome": ep.outcome, "hit": hit, "at_fault": at_fault,
             "length": path_length(ep.trajectory), "reference": cell["reference"], "ms": ms, "steps": ep.steps}
 
 
 def table(rows: list[dict], families, planners) -> list[str]:
     """The Markdown table of the results, one line per family x planner."""
-    out = ["| family | planner | episodes | success | static coll. | other coll. | timeouts | gave up | path ratio | median ms | target |",
-           "|---|---|---|---|---|---|---|---|---|---|---|"]
+    out = ["| family | planner | episodes | success | static coll. | other coll. | at fault | timeouts | gave up | path ratio | median ms | target |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     groups = defaultdict(list)
     for r in rows:
         groups[r["family"], r["planner"]].append(r)
@@ -71,7 +73,7 @@ def table(rows: list[dict], families, planners) -> list[str]:
             ratio = f"{statistics.fmean(ratios):.2f}" if ratios else "-"
             out.append(
                 f"| {fam} | {pl} | {len(g)} | {100 * len(ok) / len(g):.0f} % | {count(lambda r: r['hit'] == 'static')} | "
-                f"{count(lambda r: r['hit'] == 'other')} | {count(lambda r: r['outcome'] == 'timeout')} | "
+                f"{count(lambda r: r['hit'] == 'other')} | {count(lambda r: r['at_fault'])} | {count(lambda r: r['outcome'] == 'timeout')} | "
                 f"{count(lambda r: r['outcome'] == 'gave_up')} | {ratio} | {statistics.median(r['ms'] for r in g):.2f} | "
                 f"{TARGETS[fam] if pl == planners[0] else ''} |")
     return out
