@@ -192,3 +192,31 @@ def test_escape_map_keeps_a_once_seen_wall_only_without_movers():
     assert not planner._map(later, dynamic=True).any()
     assert planner._line_blocked(np.zeros(2), task.target, 0.2, -10**9)
     assert not planner._line_blocked(np.zeros(2), task.target, 0.2, later - planner.memory.recent)
+
+
+@pytest.mark.xfail(strict=True, reason="review: carving visits live cells only (sensing.memory_query), so a cell hit "
+                                       "once and expired is never carved, yet the escape's static map keeps it")
+def test_a_hit_seen_once_and_later_seen_through_leaves_the_escape_map():
+    """A phantom (a noise outlier, a mover's first glimpse) hit once, then seen through from within reach, is
+    forgotten as a point hit twice is: it neither blocks the line to the target nor keeps the escape active."""
+    from vulturenav.core import Observation, SensorSpec, Task
+
+    def after_seeing_through(hit_steps):
+        sensor = SensorSpec(range=5.0, fov_deg=360.0, beams=180)
+        task = Task(start=np.zeros(2), heading=0.0, target=np.array([10.0, 0.0]), target_tolerance=0.5,
+                    robot_radius=0.5, speed=1.0, dt=0.5, max_turn_rate=None, bounds=(-5.0, -5.0, 15.0, 5.0),
+                    sensor=sensor, max_steps=100)
+        planner = make_planner("avoa")
+        planner.reset(task, np.random.default_rng(0))
+        angles = sensor.relative_angles
+        ahead = int(np.argmin(np.abs(angles)))
+        for step in range(12):  # 6 steps 3 m from the phantom (beyond reach), then 6 steps 1.5 m from it
+            p = np.zeros(2) if step < 6 else np.array([1.5, 0.0])
+            ranges, hit = np.full(len(angles), sensor.range), np.zeros(len(angles), dtype=bool)
+            if step in hit_steps:
+                ranges[ahead], hit[ahead] = 3.0, True
+            planner.plan(Observation(step, 0.5 * step, p, 0.0, angles.copy(), ranges, hit, task.target.copy()))
+        return planner.memory.grid.count.sum(), planner._line_blocked(p, task.target, 0.5, -10**9), planner.escape.active
+
+    assert after_seeing_through({0, 1}) == (0, False, False)  # hit twice: carved
+    assert after_seeing_through({0}) == (0, False, False)  # hit once: today kept, line blocked, escape active
