@@ -13,7 +13,7 @@ answer does not need:
   is a shortest one) interleaved step for step with a breadth-first flood from the goal. When the
   goal's component is exhausted without reaching the start, the two are disconnected, so a
   disconnected plan costs about twice the smaller of the two components, not the larger one.
-  Its work arrays (:func:`work_buffers`, 6 int32 + 3 words per cell) are kept between calls.
+  Its work arrays (:func:`work_buffers`, 8 int32 + 2 float64, 48 bytes per cell) are kept between calls.
 
 tests/test_gridsearch.py checks both against the readable references of tests/oracles.py (scipy's
 distance transform, scipy.sparse.csgraph.dijkstra on the grid's graph).
@@ -188,7 +188,7 @@ def search_buffers(n: int) -> SearchBuffers:
 
 
 _THREAD = threading.local()
-_KEEP_CELLS = 1 << 20  # larger grids (36 MiB of work arrays and more) get fresh arrays, not kept
+_KEEP_CELLS = 1 << 20  # larger grids (48 MiB of work arrays and more: 48 bytes a cell) get fresh arrays, not kept
 
 
 def work_buffers(n: int) -> SearchBuffers:
