@@ -220,3 +220,35 @@ def test_a_hit_seen_once_and_later_seen_through_leaves_the_escape_map():
 
     assert after_seeing_through({0, 1}) == (0, False, False)  # hit twice: carved
     assert after_seeing_through({0}) == (0, False, False)  # hit once: today kept, line blocked, escape active
+
+
+def test_line_blocked_matches_shapely_on_dense_memories_and_lines_leaving_the_grid():
+    """escape.line_blocked against shapely on dense memories, steep, flat and axis-parallel segments, segments
+    that leave the grid and points stored in its edge cells from beyond it, radius 0 included."""
+    import shapely
+    from vulturenav.planners.metaheuristic.escape import line_blocked
+    from vulturenav.planners.metaheuristic.sensing import StaticMemory
+
+    rng = np.random.default_rng(11)
+    for trial in range(300):
+        w, h = rng.uniform(0.5, 20, 2)
+        mem = StaticMemory((0, 0, w, h), float(rng.choice([0.05, 0.2, 0.37])), pad=float(rng.choice([0.0, 1.0])))
+        for step in range(3):
+            mem.add(rng.uniform(-2, max(w, h) + 2, (int(rng.integers(0, 200)), 2)), step)
+        step = int(rng.integers(2, 6))
+        live = mem.occupied(step).ravel()
+        g = mem.grid
+        pts = np.column_stack((g.sum_x[live] / g.count[live], g.sum_y[live] / g.count[live]))
+        a, b = rng.uniform(-3, max(w, h) + 3, (2, 2))
+        if trial % 4 == 1:
+            b[0] = a[0]  # vertical
+        elif trial % 4 == 2:
+            b[1] = a[1]  # horizontal
+        elif trial % 8 == 3:
+            b = a.copy()  # a point
+        radius = 0.0 if trial % 10 == 0 else float(rng.uniform(0.01, 2.0))
+        seg = Point(a) if (a == b).all() else LineString([a, b])
+        want = bool(len(pts)) and float(shapely.distance(seg, shapely.points(pts)).min()) < radius
+        got = line_blocked(g.count, g.last, g.sum_x, g.sum_y, step - mem.recent, mem.x0, mem.y0, mem.cell, mem.ny,
+                           *map(float, a), *map(float, b), radius)
+        assert got == want, trial

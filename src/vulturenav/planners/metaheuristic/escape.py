@@ -396,32 +396,46 @@ def line_blocked(count, last, sum_x, sum_y, oldest, x0, y0, cell, ny, ax, ay, bx
     >= 2 steps, or once at or after step ``oldest``) has its mean hit point within ``radius`` of the
     segment a -> b.
 
-    Visits the cells in squares of half-side radius + cell around samples at most one cell apart.
+    Visits each cell that can hold such a point once: the columns along the segment's longer axis
+    within ``radius`` of it, and in each the rows of the segment's part within ``radius`` of that
+    column, widened by ``radius`` (the band, not squares around samples: those overlapped, and a
+    427 m line cost 150 us). The grid's edge columns and rows also hold the points beyond it.
     """
     nx = count.shape[0] // ny
     dx, dy = bx - ax, by - ay
     length_sq = dx * dx + dy * dy
-    n = int(math.sqrt(length_sq) / cell) + 2
-    half = radius + cell
     r2 = radius * radius
-    for k in range(n):
-        t = k / (n - 1)
-        sx, sy = ax + t * dx, ay + t * dy
-        i0 = min(max(int((sx - half - x0) / cell), 0), nx - 1)
-        i1 = min(max(int((sx + half - x0) / cell), 0), nx - 1)
-        j0 = min(max(int((sy - half - y0) / cell), 0), ny - 1)
-        j1 = min(max(int((sy + half - y0) / cell), 0), ny - 1)
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
-                f = i * ny + j
-                c = count[f]
-                if c == 0 or (c < 2 and last[f] < oldest):
-                    continue
-                qx, qy = sum_x[f] / c - ax, sum_y[f] / c - ay
-                u = 0.0 if length_sq == 0.0 else min(max((qx * dx + qy * dy) / length_sq, 0.0), 1.0)
-                ex, ey = qx - u * dx, qy - u * dy
-                if ex * ex + ey * ey < r2:
-                    return True
+    steep = abs(dy) > abs(dx)  # u: the longer axis, v: the other
+    au, av, du, dv = (ay, ax, dy, dx) if steep else (ax, ay, dx, dy)
+    u0, v0, nu, nv = (y0, x0, ny, nx) if steep else (x0, y0, nx, ny)
+    eps = 1e-9 * cell  # index ranges a hair wider than exact, against rounding
+    i0 = min(max(int(math.floor((min(au, au + du) - radius - eps - u0) / cell)), 0), nu - 1)
+    i1 = min(max(int(math.floor((max(au, au + du) + radius + eps - u0) / cell)), 0), nu - 1)
+    for i in range(i0, i1 + 1):
+        lo = -math.inf if i == 0 else u0 + i * cell - radius - eps  # the column, widened by the radius
+        hi = math.inf if i == nu - 1 else u0 + (i + 1) * cell + radius + eps
+        if du == 0.0:
+            va, vb = av, av + dv
+        else:
+            t0, t1 = (lo - au) / du, (hi - au) / du
+            if t0 > t1:
+                t0, t1 = t1, t0
+            t0, t1 = max(t0, 0.0), min(t1, 1.0)
+            if t0 > t1:
+                continue
+            va, vb = av + t0 * dv, av + t1 * dv
+        j0 = min(max(int(math.floor((min(va, vb) - radius - eps - v0) / cell)), 0), nv - 1)
+        j1 = min(max(int(math.floor((max(va, vb) + radius + eps - v0) / cell)), 0), nv - 1)
+        for j in range(j0, j1 + 1):
+            f = j * ny + i if steep else i * ny + j
+            c = count[f]
+            if c == 0 or (c < 2 and last[f] < oldest):
+                continue
+            qx, qy = sum_x[f] / c - ax, sum_y[f] / c - ay
+            t = 0.0 if length_sq == 0.0 else min(max((qx * dx + qy * dy) / length_sq, 0.0), 1.0)
+            ex, ey = qx - t * dx, qy - t * dy
+            if ex * ex + ey * ey < r2:
+                return True
     return False
 
 
