@@ -9,10 +9,10 @@ assumption* navigation (as in D*-style planning in unknown terrain):
 * :class:`EscapeMode` enters the escape on that stall, and (``enter="blocked"``) as soon as the
   remembered map blocks the straight line to the target (:func:`line_blocked`), so the robot
   turns back when its lidar shows a U's back wall, not when it stalls at it.
-* :class:`MapGuidance` then plans a shortest path on a coarse grid built from the planner's own
-  memory of static obstacle points, treating unseen cells as free. The planner keeps minimising
-  Eq. 5, but towards a sub-goal on that path instead of the target (so obstacle avoidance stays
-  the paper's). It replans as the memory grows.
+* :class:`MapGuidance` then plans a shortest path on a grid (``plan_cell``: the memory's own cells,
+  or those pooled) built from the planner's own memory of static obstacle points, treating unseen
+  cells as free. The planner keeps minimising Eq. 5, but towards a sub-goal on that path instead
+  of the target (so obstacle avoidance stays the paper's). It replans as the memory grows.
 * An escape entered on a blocked line ends when the line is clear again. One entered on a stall
   ends with a Bug-style leave condition (the robot is closer to the target than it was when it
   got trapped, by at least ``leave_gain``), or never (follow the path to the target).
