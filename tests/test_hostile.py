@@ -414,3 +414,28 @@ def test_an_animation_written_to_a_pipe_leaves_stderr_empty(tmp_path):
     # off a terminal the progress bar is not drawn (rich left an empty line before an error or 'wrote')
     res = run("run", "paper-map1", "-p", "straight", "--max-steps", "3", "--animate", tmp_path / "a.gif")
     assert res.exit_code == 0 and res.stderr == "" and res.stdout.rstrip().endswith("a.gif"), res.output
+
+
+@pytest.mark.parametrize("options", [{"horizon": True}, {"stall_steps": True}, {"alpha1": False}])
+def test_a_boolean_where_a_planner_option_wants_a_number_is_refused(options):
+    from vulturenav.planners import PlannerOptionError, make_planner
+
+    with pytest.raises(PlannerOptionError, match=f"option '{next(iter(options))}': .*boolean"):
+        make_planner("avoa", options)
+    make_planner("avoa", {"memory": False, "intercept": True})  # boolean options stay booleans
+
+
+@pytest.mark.parametrize("name, options, says", [(None, None, "name must be a string"),
+                                                ("avoa", {1: 2}, "key that is not a string"),
+                                                ("avoa", [("alpha1", 1.0)], "got list")])
+def test_a_planner_asked_for_with_the_wrong_types_is_one_clear_error(name, options, says):
+    from vulturenav.planners import PlannerOptionError, make_planner
+
+    with pytest.raises(PlannerOptionError, match=says):
+        make_planner(name, options)
+
+
+def test_a_boolean_planner_option_on_the_command_line_is_one_line(tmp_path):
+    result = CliRunner().invoke(app, ["run", "paper-map1", "--set", "horizon=true"])
+    assert result.exit_code == 2
+    assert "horizon" in result.output and "boolean" in result.output

@@ -9,7 +9,8 @@ answers one :class:`~vulturenav.core.Observation` per step with a
 from __future__ import annotations
 
 import difflib
-from typing import Any, Callable, ClassVar, Mapping
+import types
+from typing import Any, Callable, ClassVar, Literal, Mapping, Union, get_args, get_origin
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, ValidationError
@@ -63,12 +64,28 @@ def parse_options(planner: str, model: type[PlannerOptions], options: Mapping[st
             raise PlannerOptionError(
                 f"planner '{planner}': unknown option '{key}'{extra}; known: {', '.join(known) or 'none'}"
             )
+    for key, value in options.items():
+        if isinstance(value, bool) and not _admits_bool(model.model_fields[key].annotation):
+            raise PlannerOptionError(f"planner '{planner}': option '{key}': expected a number or a name, got the "
+                                     f"boolean {value!r}")  # pydantic would read true/yes as 1
     try:
         return model(**options)
     except ValidationError as exc:
         err = exc.errors()[0]
         where = ".".join(str(p) for p in err["loc"]) or "options"
         raise PlannerOptionError(f"planner '{planner}': option '{where}': {err['msg']}") from None
+
+
+def _admits_bool(annotation: Any) -> bool:
+    """Whether an option's type annotation accepts a boolean as such (bool, Any, a union or literal of them)."""
+    if annotation is bool or annotation is Any:
+        return True
+    origin = get_origin(annotation)
+    if origin is Literal:
+        return any(isinstance(a, bool) for a in get_args(annotation))
+    if origin is Union or origin is types.UnionType:
+        return any(_admits_bool(a) for a in get_args(annotation))
+    return False
 
 
 # Filled as planner modules are imported; the built-ins always are: importing this module first runs
@@ -101,13 +118,15 @@ def available() -> list[tuple[str, str]]:
 
 def make_planner(name: str, options: Mapping[str, Any] | None = None) -> Planner:
     """Build the planner registered as ``name`` with ``options``; PlannerOptionError if unknown."""
+    if not isinstance(name, str):
+        raise PlannerOptionError(f"the planner's name must be a string (got {type(name).__name__})")
     if name not in _REGISTRY:
         hint = difflib.get_close_matches(name, list(_REGISTRY), n=1)
         extra = f" (did you mean '{hint[0]}'?)" if hint else ""
         raise PlannerOptionError(f"unknown planner '{name}'{extra}; known: {', '.join(sorted(_REGISTRY))}")
     if options is not None and not (isinstance(options, Mapping) and all(isinstance(k, str) for k in options)):
-        raise PlannerOptionError(f"planner '{name}': options must be a mapping of option names to values "
-                                 f"(got {type(options).__name__})")
+        what = "a mapping with a key that is not a string" if isinstance(options, Mapping) else type(options).__name__
+        raise PlannerOptionError(f"planner '{name}': options must be a mapping of option names to values (got {what})")
     return _REGISTRY[name](**dict(options or {}))
 
 
