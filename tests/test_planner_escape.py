@@ -163,7 +163,7 @@ def test_progress_along_a_longer_new_path_is_not_taken_for_being_stuck():
     from vulturenav.planners.metaheuristic.escape import EscapeMode
 
     g = MapGuidance((0, -5, 30, 5), 0.2, (0.0, -5.0), 0.4, radius=0.5)
-    mode = EscapeMode(g, ProgressMonitor(window=5, min_gain=0.25), 0.5, 2.0, 20)
+    mode = EscapeMode(g, ProgressMonitor(window=5, min_gain=0.25), 0.5, 2.0, 20, leave="gain", enter="stall")
     g.path = np.column_stack((np.linspace(0, 10, 101), np.zeros(101)))
     for x in np.arange(0.0, 4.0, 0.5):
         assert not mode._stuck(np.array([x, 0.0]))

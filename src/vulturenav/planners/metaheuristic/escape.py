@@ -263,7 +263,7 @@ class EscapeMode:
     """
 
     def __init__(self, guidance: MapGuidance, monitor: ProgressMonitor, leave_gain: float,
-                 lookahead: float, replan_every: int, leave: str = "gain", enter: str = "stall"):
+                 lookahead: float, replan_every: int, *, leave: str, enter: str):
         self.guidance, self.monitor = guidance, monitor
         self.leave_gain, self.lookahead, self.replan_every = float(leave_gain), float(lookahead), int(replan_every)
         self.leave, self.enter = leave, enter
