@@ -1,0 +1,80 @@
+"""The ``avoa`` planner makes the same decisions as before its step overhead was cut (issue 12).
+
+tests/data/avoa_episodes.json holds short episodes (poses and commands) recorded at commit 5d3d4a5,
+before the speed-up: generated clutter, maze, utrap and crowd scenes, paper-map3 and the paper's
+dynamic map, with ``record`` on and off, and ``avoa-paper``. Every episode must come out the same
+again, to 1e-9. Regenerate the file only on purpose:
+``PYTHONPATH=src:tests python tests/test_planner_same_decisions.py --record``.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vulturenav.generate import generate
+from vulturenav.planners import make_planner
+from vulturenav.scenario import load_scenario
+from vulturenav.sim import simulate
+
+FIXTURE = Path(__file__).parent / "data" / "avoa_episodes.json"
+STEPS = 120  # per episode: enough for memory, tracking, escape and the fallback to act, cheap to run
+
+
+def scenes() -> dict:
+    """The recorded cases by key: (scene, planner, options, seed)."""
+    gen = {fam: generate(fam, 1, 0)[0] for fam in ("clutter", "maze", "utrap", "crowd")}
+    return {
+        "clutter/avoa": (gen["clutter"], "avoa", {}, 0),
+        "clutter/avoa-norecord": (gen["clutter"], "avoa", {"record": False}, 1),
+        "maze/avoa": (gen["maze"], "avoa", {}, 0),
+        "utrap/avoa": (gen["utrap"], "avoa", {"record": False}, 0),
+        "crowd/avoa": (gen["crowd"], "avoa", {}, 0),
+        "crowd/avoa-norecord": (gen["crowd"], "avoa", {"record": False}, 2),
+        "map3/avoa": ("paper-map3", "avoa", {"record": False}, 0),
+        "dynamic/avoa": ("paper-dynamic-obstacles", "avoa", {}, 0),
+        "map3/avoa-paper": ("paper-map3", "avoa-paper", {}, 0),
+        "clutter/grid": (gen["clutter"], "avoa", {"optimizer": "grid", "record": False}, 0),
+    }
+
+
+def episode(scene, planner: str, options: dict, seed: int) -> dict:
+    """The decisions of one episode (at most STEPS steps): outcome, poses, commands (heading, speed)."""
+    ep = simulate(load_scenario(scene), make_planner(planner, options), seed=seed, max_steps=STEPS,
+                  record_infos=False)
+    return {"outcome": ep.outcome, "poses": ep.poses.tolist(), "commands": ep.commands.tolist()}
+
+
+def record() -> None:
+    """Write the fixture from the current code."""
+    out = {key: episode(*case) for key, case in scenes().items()}
+    FIXTURE.write_text(json.dumps(out, separators=(",", ":")) + "\n")
+
+
+@pytest.fixture(scope="module")
+def recorded():
+    return json.loads(FIXTURE.read_text())
+
+
+@pytest.fixture(scope="module")
+def cases():
+    return scenes()
+
+
+@pytest.mark.parametrize("key", list(scenes()))
+def test_same_episode_as_before_the_speed_up(recorded, cases, key):
+    want = recorded[key]
+    got = episode(*cases[key])
+    assert got["outcome"] == want["outcome"]
+    assert len(got["commands"]) == len(want["commands"])
+    np.testing.assert_allclose(got["commands"], want["commands"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(got["poses"], want["poses"], rtol=0, atol=1e-9)
+
+
+if __name__ == "__main__":
+    if "--record" in sys.argv:
+        record()
