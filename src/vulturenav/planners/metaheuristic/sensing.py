@@ -540,18 +540,61 @@ class Tracker:
         """This scan's tracks, and the previous tracks no cluster took (occluded, say), moved on one step at
         their velocity for up to ``coast_steps`` scans, so a body that reappears keeps its velocity."""
         old = self.state
-        keep = ~used & (old.missed < self.coast_steps)
-        if not keep.any():
+        if not len(old.missed):
             return state
-        idx = np.flatnonzero(keep)
-        shift = old.velocity[idx] * self.params.dt
-        sizes = old.start[idx + 1] - old.start[idx]
-        pts = [old.points[old.start[j]:old.start[j + 1]] + d for j, d in zip(idx, shift)]
-        start = np.concatenate((state.start, state.start[-1] + np.cumsum(sizes)))
-        return TrackState(np.concatenate([state.points, *pts]), start,
-                          np.concatenate((state.centroids, old.centroids[idx] + shift)),
-                          np.concatenate((state.velocity, old.velocity[idx])), np.concatenate((state.age, old.age[idx])),
-                          np.concatenate((state.missed, old.missed[idx] + 1)))
+        return TrackState(*_coasted(*state, *old, used, self.coast_steps, self.params.dt))
+
+
+@_jit
+def _coasted(points, start, centroids, velocity, age, missed, o_points, o_start, o_centroids, o_velocity, o_age,
+             o_missed, used, coast_steps, dt):
+    """:meth:`Tracker._with_coasted` as one kernel: this scan's tracks (the first six arrays), then the previous
+    tracks (``o_*``) not ``used`` and missed fewer than ``coast_steps`` times, shifted by velocity · dt."""
+    m = o_missed.shape[0]
+    nk = 0
+    npts = 0
+    for j in range(m):
+        if not used[j] and o_missed[j] < coast_steps:
+            nk += 1
+            npts += o_start[j + 1] - o_start[j]
+    k = centroids.shape[0]
+    n = points.shape[0]
+    P = np.empty((n + npts, 2))
+    P[:n] = points
+    S = np.empty(k + nk + 1, dtype=start.dtype)
+    S[:k + 1] = start
+    C = np.empty((k + nk, 2))
+    C[:k] = centroids
+    V = np.empty((k + nk, 2))
+    V[:k] = velocity
+    A = np.empty(k + nk, dtype=age.dtype)
+    A[:k] = age
+    M = np.empty(k + nk, dtype=missed.dtype)
+    M[:k] = missed
+    q, c = n, k
+    for j in range(m):
+        if used[j] or o_missed[j] >= coast_steps:
+            continue
+        sx = o_velocity[j, 0] * dt
+        sy = o_velocity[j, 1] * dt
+        for i in range(o_start[j], o_start[j + 1]):
+            P[q, 0] = o_points[i, 0] + sx
+            P[q, 1] = o_points[i, 1] + sy
+            q += 1
+        S[c + 1] = S[c] + (o_start[j + 1] - o_start[j])
+        C[c, 0] = o_centroids[j, 0] + sx
+        C[c, 1] = o_centroids[j, 1] + sy
+        V[c, 0], V[c, 1] = o_velocity[j, 0], o_velocity[j, 1]
+        A[c] = o_age[j]
+        M[c] = o_missed[j] + 1
+        c += 1
+    return P, S, C, V, A, M
+
+
+def warm_up() -> None:
+    """Compile (or load) :func:`_coasted` with the argument types :meth:`Tracker._with_coasted` passes."""
+    e = empty_track_state()
+    _coasted(*e, *e, np.zeros(0, dtype=np.bool_), 1, 0.1)
 
 
 # ----------------------------------------------------------------------------- static memory
