@@ -20,6 +20,7 @@ from __future__ import annotations
 import functools
 import inspect
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -54,7 +55,6 @@ _BRANCHES = kernels.Branches(
     w_p2a=np.array([0.0, 0.0, 0.0, 0.0, -0.5, 0.0]),                  # weight of the Eq. 20 term
 )
 _SCHEDULES: dict = {}
-_THRESHOLDS: dict = {}
 
 
 def _schedule(t0, t1, T, gamma):
@@ -84,49 +84,98 @@ def levy_steps(rng, m, d, levy_beta, sigma):
     return step
 
 
-def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.8, beta=0.2,
-         gamma=2.5, levy_beta=1.5, variant="authors"):
-    """AVOA solver (see module docstring); called through ``minimize(..., method="avoa")``."""
+class _Setup(NamedTuple):
+    """What avoa() derives from its arguments alone (cached: the planner solves the same shape every step)."""
+
+    thresholds: np.ndarray  # (p1, p3, p2) of Eq. 9, by |F| region
+    p_best1: float  # roulette wheel over [alpha, beta]
+    sigma: float  # Mantegna's sigma (Eq. 22)
+    guides0: np.ndarray  # (3, d): the code's origin, clipped into the box (read-only)
+    box: kernels.Box
+    block: int  # iterations whose randomness is drawn at once
+    values0: np.ndarray  # (3,) inf (read-only)
+
+
+_SETUPS: dict = {}
+
+
+def _setup(lb, ub, n, T, p1, p2, p3, alpha, beta, levy_beta, variant) -> _Setup:
+    """avoa()'s option checks and constants (cached by value)."""
+    try:
+        key = (lb.tobytes(), ub.tobytes(), n, T, p1, p2, p3, alpha, beta, levy_beta, variant)
+        hit = _SETUPS.get(key)
+    except TypeError:  # an unhashable option value: checked below, never cached
+        key = hit = None
+    if hit is not None:
+        return hit
     if variant not in ("authors", "mealpy"):
         raise ValueError(f"avoa: variant must be 'authors' or 'mealpy'; got {variant!r}")
     if not (alpha >= 0 and beta >= 0 and alpha + beta > 0):
         raise ValueError("avoa: alpha and beta must be >= 0 with alpha + beta > 0")
-    thresholds = _THRESHOLDS.get((p1, p3, p2))
-    if thresholds is None:
-        thresholds = _THRESHOLDS.setdefault((p1, p3, p2), np.array([p1, p3, p2]))
-    p_best1 = alpha / (alpha + beta)                                   # roulette wheel over [alpha, beta]
-    sigma = levy_sigma(levy_beta)
+    d = lb.shape[0]
+    guides0 = np.empty((3, d))                                         # guide 1, guide 2, best ever (mealpy)
+    guides0[:] = np.minimum(np.maximum(np.zeros(d), lb), ub)           # the code's origin, clipped into the box
+    values0 = np.full(3, _INF)
+    thresholds = np.array([p1, p3, p2])
+    for a in (guides0, values0, thresholds):
+        a.flags.writeable = False
+    out = _Setup(thresholds, alpha / (alpha + beta), levy_sigma(levy_beta), guides0, kernels.Box(lb, ub),
+                 max(1, min(T, 65536 // (n * d))), values0)
+    if key is not None:
+        if len(_SETUPS) >= 64:
+            _SETUPS.clear()
+        _SETUPS[key] = out
+    return out
+
+
+def _fold_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup):
+    """Draw and fold the randomness of iterations t0 <= t < t1 (Eqs. 8-9, 22) into a kernels.Block."""
+    nb = t1 - t0
+    U = rng.random((6, nb, n, 1))
+    F = np.empty((nb, n))
+    code = np.empty((nb, n), dtype=np.int8)
+    count = kernels.codes(U, _schedule(t0, t1, T, gamma), setup.thresholds, F, code)   # Eqs. 8-9
+    step = levy_steps(rng, count, d, levy_beta, setup.sigma) if count else np.empty((0, d))   # Eq. 22
+    r1, r2 = U[3], U[4]
+    draws = kernels.Draws(U, F, code, step, np.hypot(r1, r2), np.arctan2(r2, r1))
+    co = np.empty((6, nb, n))
+    gs = np.empty((2, nb, n, d))
+    folded = kernels.Block(code, kernels.Coefficients(co[0], co[1], co[2], co[3], co[4], co[5]), gs[0], gs[1],
+                           np.empty(nb, dtype=np.int64))
+    kernels.fold(draws, setup.box, setup.p_best1, _BRANCHES, folded)
+    return folded
+
+
+def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.8, beta=0.2,
+         gamma=2.5, levy_beta=1.5, variant="authors"):
+    """AVOA solver (see module docstring); called through ``minimize(..., method="avoa")``."""
+    setup = _setup(lb, ub, n, T, p1, p2, p3, alpha, beta, levy_beta, variant)
     d = lb.shape[0]
     X = initial_population(rng, lb, ub, n, x0)
-    guides = np.empty((3, d))                                          # guide 1, guide 2, best ever (mealpy)
-    guides[:] = np.minimum(np.maximum(np.zeros(d), lb), ub)            # the code's origin, clipped into the box
-    archive = kernels.Archive(guides, np.full(3, _INF), variant == "mealpy")
-    box = kernels.Box(lb, ub)
+    guides = setup.guides0.copy()
+    archive = kernels.Archive(guides, setup.values0.copy(), variant == "mealpy")
+    box = setup.box
     history = np.empty(T)
+    best = 2 if variant == "mealpy" else 0
+    # a compiled objective may run every iteration itself (the planner's Eq. 5 does)
+    fused = None if record else getattr(fun, "avoa_fused", None)
+    if fused is not None and setup.block >= T:                         # the whole run in one compiled call
+        bad, pops, values = fused(X, archive, _fold_block(rng, 0, T, T, n, d, gamma, levy_beta, setup), box, history)
+        if bad >= 0:
+            raise nan_error(values[bad], pops[bad])
+        return OptimizeResult(guides[best].copy(), float(archive.values[best]), n * T, T, history, "avoa")
     pop_hist = [] if record else None
     val_hist = [] if record else None
-    block = max(1, min(T, 65536 // (n * d)))
+    block = setup.block
     shape = (n,)
     t0 = t1 = 0
     last = T - 1
-    # a compiled objective may run every iteration itself (the planner's Eq. 5 does)
-    fused = None if record else getattr(fun, "avoa_fused", None)
     for t in range(T):
         if t == t1:                                                    # draw and fold the randomness of a block
             t0, t1 = t, min(T, t + block)
-            nb = t1 - t0
-            U = rng.random((6, nb, n, 1))
-            F = np.empty((nb, n))
-            code = np.empty((nb, n), dtype=np.int8)
-            count = kernels.codes(U, _schedule(t0, t1, T, gamma), thresholds, F, code)   # Eqs. 8-9
-            step = levy_steps(rng, count, d, levy_beta, sigma) if count else np.empty((0, d))   # Eq. 22
-            r1, r2 = U[3], U[4]
-            draws = kernels.Draws(U, F, code, step, np.hypot(r1, r2), np.arctan2(r2, r1))
-            coeff = kernels.Coefficients(*(np.empty((nb, n)) for _ in kernels.Coefficients._fields))
-            folded = kernels.Block(code, coeff, np.empty((nb, n, d)), np.empty((nb, n, d)), np.empty(nb, dtype=np.int64))
-            kernels.fold(draws, box, p_best1, _BRANCHES, folded)
-            if fused is not None and t1 == T:                          # the whole run in one compiled call
-                bad, pops, values = fused(X, archive, folded, box, history)
+            folded = _fold_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup)
+            if fused is not None and t1 == T:                          # the rest of the run in one compiled call
+                bad, pops, values = fused(X, archive, folded, box, history[t0:])
                 if bad >= 0:
                     raise nan_error(values[bad], pops[bad])
                 break
@@ -142,7 +191,6 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
             raise nan_error(v, X)
         history[t] = archive.values[0]
         X = Y
-    best = 2 if variant == "mealpy" else 0
     return OptimizeResult(guides[best].copy(), float(archive.values[best]), n * T, T, history, "avoa", pop_hist,
                           val_hist)
 
