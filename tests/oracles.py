@@ -363,6 +363,28 @@ def surface_shape(surface, gap):
     return unary_union([MultiPoint([tuple(s) for s in surface])] + ([MultiLineString(segs)] if segs else []))
 
 
+def nearest_on_polyline_scan(qx, qy, P, a, b, gap_sq):
+    """The full scan of sensing._nearest_on_polyline, in order, first nearest kept: (squared distance, nearest
+    point x, y, whether it is an end point of P[a:b], index of its point or segment)."""
+    best, cx, cy, end, at = math.inf, 0.0, 0.0, False, a
+    for i in range(a, b):
+        dx, dy = qx - P[i, 0], qy - P[i, 1]
+        d = dx * dx + dy * dy
+        if d < best:
+            best, cx, cy, end, at = d, P[i, 0], P[i, 1], i in (a, b - 1), i
+        if i + 1 < b:
+            ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
+            ll = ex * ex + ey * ey
+            if 0.0 < ll <= gap_sq:
+                t = (dx * ex + dy * ey) / ll
+                if 0.0 < t < 1.0:
+                    fx, fy = dx - t * ex, dy - t * ey
+                    d = fx * fx + fy * fy
+                    if d < best:
+                        best, cx, cy, end, at = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False, i
+    return best, cx, cy, end, at
+
+
 def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
     """The translation laying ``surface`` onto the points Q: Gauss-Newton on the point-to-line residuals, Huber
     weights beyond ``tol``, damping 1e-3 per point, ending after a step below 1e-4 m; a point whose nearest surface point is one of the

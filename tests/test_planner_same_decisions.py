@@ -2,7 +2,7 @@
 
 tests/data/avoa_episodes.json holds short episodes (poses and commands) recorded at commit 5d3d4a5,
 before the speed-up: generated clutter, maze, utrap and crowd scenes, paper-map3 and the paper's
-dynamic map, with ``record`` on and off, and ``avoa-paper``. Every episode must come out the same
+dynamic map, with ``record`` on and off, ``avoa-paper`` and the grid optimizer. Every episode must come out the same
 again, to 1e-9. Regenerate the file only on purpose:
 ``PYTHONPATH=src:tests python tests/test_planner_same_decisions.py --record``.
 """
@@ -73,6 +73,28 @@ def test_same_episode_as_before_the_speed_up(recorded, cases, key):
     assert len(got["commands"]) == len(want["commands"])
     np.testing.assert_allclose(got["commands"], want["commands"], rtol=0, atol=1e-9)
     np.testing.assert_allclose(got["poses"], want["poses"], rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_nearest_on_polyline_skips_change_nothing(seed):
+    """The tracker's nearest-point search with its arc-length skips is the full scan, bit for bit."""
+    from oracles import nearest_on_polyline_scan
+    from vulturenav.planners.metaheuristic.sensing import _arc_lengths, _nearest_on_polyline
+
+    rng = np.random.default_rng(seed)
+    for _ in range(40):
+        n = int(rng.integers(2, 120))
+        walk = rng.normal(0.0, float(rng.choice([0.01, 0.05, 0.3])), (n, 2))
+        if rng.random() < 0.3:  # the seam-closed clusters: a jump in the middle of the chain
+            walk[n // 2] += rng.normal(0.0, 3.0, 2)
+        P = np.cumsum(walk, axis=0) + rng.uniform(-50.0, 50.0, 2)
+        a, b = int(rng.integers(0, n - 1)), n
+        S = _arc_lengths(P, a, b)
+        for _ in range(15):
+            q = P[int(rng.integers(a, b))] + rng.normal(0.0, float(rng.choice([0.0, 0.02, 0.5, 5.0])), 2)
+            hint = int(rng.integers(a, b))
+            got = _nearest_on_polyline(float(q[0]), float(q[1]), P, a, b, 0.36, S, hint)
+            assert got == nearest_on_polyline_scan(float(q[0]), float(q[1]), P, a, b, 0.36)
 
 
 if __name__ == "__main__":

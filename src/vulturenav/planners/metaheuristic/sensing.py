@@ -169,27 +169,63 @@ MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keep
 
 
 @_jit
-def _nearest_on_polyline(qx, qy, P, a, b, gap_sq):
-    """Squared distance from q to the polyline P[a:b] (segments only between points closer than the gap), the
-    nearest point, and whether that point is one of the polyline's two ends (no correspondence: q may lie
-    on a part of the surface not seen before)."""
-    best, cx, cy, end = np.inf, 0.0, 0.0, False
+def _arc_lengths(P, a, b):
+    """S[i - a] = the length of the chain P[a] -> ... -> P[i] (for :func:`_nearest_on_polyline`'s skips)."""
+    S = np.empty(b - a)
+    acc = 0.0
     for i in range(a, b):
+        if i > a:
+            acc += math.hypot(P[i, 0] - P[i - 1, 0], P[i, 1] - P[i - 1, 1])
+        S[i - a] = acc
+    return S
+
+
+@_jit
+def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
+    """Squared distance from q to the polyline P[a:b] (segments only between points closer than the gap), the
+    nearest point, whether that point is one of the polyline's two ends (no correspondence: q may lie
+    on a part of the surface not seen before), and the index of the point or segment it lies on.
+
+    The scan goes through the points and segments in order and keeps the first nearest. ``S`` (the chain's
+    arc lengths, :func:`_arc_lengths`) and ``hint`` (an index in [a, b), say the nearest of a nearby q) only
+    speed it up: from a point farther from q than the best distance so far (or q's distance to P[hint])
+    by more than the chain's length to a later point, nothing in between can be nearer, so it is skipped
+    (with margins far above the rounding: 1e-9 relative, 1e-9 m per metre of |q|); the result is the
+    full scan's.
+    """
+    best, cx, cy, end, at = np.inf, 0.0, 0.0, False, a
+    margin = 1e-9 * (1.0 + abs(qx) + abs(qy))
+    hx, hy = qx - P[hint, 0], qy - P[hint, 1]
+    bound = hx * hx + hy * hy
+    i = a
+    while i < b:
         dx, dy = qx - P[i, 0], qy - P[i, 1]
         d = dx * dx + dy * dy
         if d < best:
-            best, cx, cy, end = d, P[i, 0], P[i, 1], i == a or i == b - 1
-        if i + 1 < b:
-            ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
-            ll = ex * ex + ey * ey
-            if 0.0 < ll <= gap_sq:
-                t = (dx * ex + dy * ey) / ll
-                if 0.0 < t < 1.0:
-                    fx, fy = dx - t * ex, dy - t * ey
-                    d = fx * fx + fy * fy
-                    if d < best:
-                        best, cx, cy, end = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False
-    return best, cx, cy, end
+            best, cx, cy, end, at = d, P[i, 0], P[i, 1], i == a or i == b - 1, i
+        if i + 1 >= b:
+            break
+        bound = min(bound, best)
+        slack = math.sqrt(d) * (1.0 - 1e-9) - math.sqrt(bound) * (1.0 + 1e-9) - margin
+        if slack > 0.0:  # every point or segment within arc length `slack` of P[i] is farther than the bound
+            lim = S[i - a] + slack * (1.0 - 1e-9) - margin
+            j = i
+            while j + 1 < b and S[j + 1 - a] < lim:
+                j += 1
+            if j > i:  # segments i .. j-1 and points i+1 .. j-1 skipped; point j is scanned (it cannot win)
+                i = j
+                continue
+        ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
+        ll = ex * ex + ey * ey
+        if 0.0 < ll <= gap_sq:
+            t = (dx * ex + dy * ey) / ll
+            if 0.0 < t < 1.0:
+                fx, fy = dx - t * ex, dy - t * ey
+                d = fx * fx + fy * fy
+                if d < best:
+                    best, cx, cy, end, at = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False, i
+        i += 1
+    return best, cx, cy, end, at
 
 
 @_jit
@@ -208,13 +244,15 @@ def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
     cost = 0.0
     sse, n_in = 0.0, 0
     converged = False
+    S = _arc_lengths(P, a, b)
+    hints = np.full(m, a)  # each point's nearest in the previous iteration (a speed-up only)
     for it in range(FIT_ITERATIONS + 1):
         h00 = h01 = h11 = b0 = b1 = 0.0
         cost = 0.0
         sse, n_in = 0.0, 0
         for i in range(m):
             x, y = Q[i, 0] - tx, Q[i, 1] - ty
-            d2, cx, cy, end = _nearest_on_polyline(x, y, P, a, b, gap_sq)
+            d2, cx, cy, end, hints[i] = _nearest_on_polyline(x, y, P, a, b, gap_sq, S, hints[i])
             if end:
                 cost += tol * tol
                 continue
