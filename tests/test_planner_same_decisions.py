@@ -75,6 +75,32 @@ def test_same_episode_as_before_the_speed_up(recorded, cases, key):
     np.testing.assert_allclose(got["poses"], want["poses"], rtol=0, atol=1e-9)
 
 
+@pytest.mark.parametrize(("pop_size", "iterations"), [(10, 10), (700, 120)])
+def test_fused_avoa_is_the_general_path(pop_size, iterations):
+    """AVOA fused with Eq. 5 finds what the general path (fun called per iteration) finds, also when the run
+    spans several blocks of random draws (700 x 120: 93 iterations a block)."""
+    from vulturenav.optim import minimize
+
+    planner = make_planner("avoa", {"record": False})
+    captured, reset = [], planner.reset
+
+    def watched_reset(task, rng=None):  # reset() sets the minimizer: watch it after
+        reset(task, rng)
+        planner.minimizer = lambda fun, *args, **kwargs: captured.append(fun) or minimize(fun, *args, **kwargs)
+
+    planner.reset = watched_reset
+    simulate(load_scenario(generate("clutter", 1, 0)[0]), planner, seed=0, max_steps=40, record_infos=False)
+    fun = captured[-1]
+    assert hasattr(fun, "avoa_fused")
+    for seed in range(3):
+        fused = minimize(fun, [(-np.pi, np.pi)], "avoa", pop_size=pop_size, iterations=iterations, seed=seed)
+        plain = minimize(lambda X: fun(X), [(-np.pi, np.pi)], "avoa", pop_size=pop_size, iterations=iterations,
+                         seed=seed)
+        assert fused.fun == plain.fun
+        np.testing.assert_array_equal(fused.x, plain.x)
+        np.testing.assert_array_equal(fused.history, plain.history)
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_nearest_on_polyline_skips_change_nothing(seed):
     """The tracker's nearest-point search with its arc-length skips is the full scan, bit for bit."""
