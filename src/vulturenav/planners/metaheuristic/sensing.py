@@ -103,8 +103,10 @@ def _linked_labels(points, beams, seam_close, link):
 
 def _seam_close(points: np.ndarray, beams: np.ndarray, n_beams: int, gap: float, full_circle: bool) -> bool:
     """Whether a full-circle scan's first and last hits (on its first and last beams) are one run."""
-    return bool(full_circle and len(points) and beams[0] == 0 and beams[-1] == n_beams - 1
-                and math.dist(points[0], points[-1]) <= gap)
+    if not (full_circle and len(points) and beams[0] == 0 and beams[-1] == n_beams - 1):
+        return False
+    (x0, y0), (x1, y1) = points[0].tolist(), points[-1].tolist()
+    return math.hypot(x0 - x1, y0 - y1) <= gap  # math.dist's arithmetic, without its per-element conversion
 
 
 def cluster_scan(points: np.ndarray, beam_index: np.ndarray, n_beams: int, gap: float,
