@@ -144,6 +144,37 @@ def escape_order(headings, f, radius):
     return out
 
 
+@_jit
+def near_points(columns, offsets, dist_sq, hits, px, py, nsq, s, r_eff2):
+    """The swept-step test's (near_columns, near_thresholds): the remembered static points within one step
+    (the cost's first columns, rho2 < nsq), then this scan's hits within one step (world coordinates)."""
+    K1 = swept_thresholds(offsets, dist_sq, nsq, s, r_eff2)
+    mn = K1.shape[0]
+    nh = 0
+    for i in range(hits.shape[0]):
+        hx, hy = hits[i, 0] - px, hits[i, 1] - py
+        if hx * hx + hy * hy < nsq:
+            nh += 1
+    H = np.empty((nh, 2))
+    H2 = np.empty(nh)
+    j = 0
+    for i in range(hits.shape[0]):
+        hx, hy = hits[i, 0] - px, hits[i, 1] - py
+        h2 = hx * hx + hy * hy
+        if h2 < nsq:
+            H[j, 0], H[j, 1], H2[j] = hx, hy, h2
+            j += 1
+    K2 = swept_thresholds(H, H2, nsq, s, r_eff2)
+    near = np.empty((2, mn + nh))
+    K = np.empty(mn + nh)
+    for q in range(mn):
+        near[0, q], near[1, q], K[q] = columns[0, q], columns[1, q], K1[q]
+    s2 = 2.0 * s
+    for q in range(nh):
+        near[0, mn + q], near[1, mn + q], K[mn + q] = s2 * H[q, 0], s2 * H[q, 1], K2[q]
+    return near, K
+
+
 _EMPTY = np.zeros(0)
 _EMPTY2 = np.zeros((2, 0))
 
@@ -162,24 +193,17 @@ def feasibility(enabled: bool, columns: np.ndarray, offsets: np.ndarray, dist_sq
         return Feasibility(False, _EMPTY2, _EMPTY, _EMPTY, _EMPTY, _EMPTY, _EMPTY, _EMPTY, 0.0, step, x, y,
                            False, 0.0, 0.0, 0.0, 0.0)
     r_eff2 = r_eff * r_eff
-    nsq = near_sq(step, r_eff)
-    K = swept_thresholds(offsets, dist_sq, nsq, step, r_eff2)
-    near = np.ascontiguousarray(columns[:, :len(K)])
-    if len(hits):
-        h = hits - position
-        h2 = h[:, 0] * h[:, 0] + h[:, 1] * h[:, 1]
-        sel = h2 < nsq
-        if sel.any():
-            h, h2 = h[sel], h2[sel]
-            K = np.concatenate((K, swept_thresholds(h, h2, nsq, step, r_eff2)))
-            near = np.ascontiguousarray(np.hstack((near, (2.0 * step) * h.T)))
-    rel = moving - position
-    dx, dy = moving_velocity[:, 0] * dt, moving_velocity[:, 1] * dt
-    contact = np.minimum(r_eff2, (rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]) * (1.0 - 1e-9))
+    near, K = near_points(columns, offsets, dist_sq, hits, x, y, near_sq(step, r_eff), step, r_eff2)
+    if len(moving):
+        rel = moving - position
+        rx, ry = np.ascontiguousarray(rel[:, 0]), np.ascontiguousarray(rel[:, 1])
+        dx, dy = moving_velocity[:, 0] * dt, moving_velocity[:, 1] * dt
+        contact = np.minimum(r_eff2, (rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]) * (1.0 - 1e-9))
+    else:
+        rx = ry = dx = dy = contact = _EMPTY
     check = bounds is not None
     xmin, ymin, xmax, ymax = bounds if check else (0.0, 0.0, 0.0, 0.0)
-    return Feasibility(True, near, K, np.ascontiguousarray(rel[:, 0]), np.ascontiguousarray(rel[:, 1]),
-                       dx, dy, contact, float(horizon), step, x, y, check,
+    return Feasibility(True, near, K, rx, ry, dx, dy, contact, float(horizon), step, x, y, check,
                        xmin + r_eff, ymin + r_eff, xmax - r_eff, ymax - r_eff)
 
 

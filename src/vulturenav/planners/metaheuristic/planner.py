@@ -291,7 +291,7 @@ def warm_up() -> None:
     from vulturenav.planners.metaheuristic import cost, escape, feasibility, sensing
     from vulturenav.optim import avoa_kernels
 
-    kernels = (sensing.track, sensing._coasted, cost.avoa_on_eq5, feasibility.swept_thresholds, avoa_kernels.step,
+    kernels = (sensing.track, sensing._coasted, cost.avoa_on_eq5, feasibility.near_points, avoa_kernels.step,
                escape.farthest_in_sight, escape.line_blocked)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
