@@ -103,8 +103,10 @@ def _linked_labels(points, beams, seam_close, link):
 
 def _seam_close(points: np.ndarray, beams: np.ndarray, n_beams: int, gap: float, full_circle: bool) -> bool:
     """Whether a full-circle scan's first and last hits (on its first and last beams) are one run."""
-    return bool(full_circle and len(points) and beams[0] == 0 and beams[-1] == n_beams - 1
-                and math.dist(points[0], points[-1]) <= gap)
+    if not (full_circle and len(points) and beams[0] == 0 and beams[-1] == n_beams - 1):
+        return False
+    (x0, y0), (x1, y1) = points[0].tolist(), points[-1].tolist()
+    return math.hypot(x0 - x1, y0 - y1) <= gap  # math.dist's arithmetic, without its per-element conversion
 
 
 def cluster_scan(points: np.ndarray, beam_index: np.ndarray, n_beams: int, gap: float,
@@ -169,27 +171,63 @@ MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keep
 
 
 @_jit
-def _nearest_on_polyline(qx, qy, P, a, b, gap_sq):
-    """Squared distance from q to the polyline P[a:b] (segments only between points closer than the gap), the
-    nearest point, and whether that point is one of the polyline's two ends (no correspondence: q may lie
-    on a part of the surface not seen before)."""
-    best, cx, cy, end = np.inf, 0.0, 0.0, False
+def _arc_lengths(P, a, b):
+    """S[i - a] = the length of the chain P[a] -> ... -> P[i] (for :func:`_nearest_on_polyline`'s skips)."""
+    S = np.empty(b - a)
+    acc = 0.0
     for i in range(a, b):
+        if i > a:
+            acc += math.hypot(P[i, 0] - P[i - 1, 0], P[i, 1] - P[i - 1, 1])
+        S[i - a] = acc
+    return S
+
+
+@_jit
+def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
+    """Squared distance from q to the polyline P[a:b] (segments only between points closer than the gap), the
+    nearest point, whether that point is one of the polyline's two ends (no correspondence: q may lie
+    on a part of the surface not seen before), and the index of the point or segment it lies on.
+
+    The scan goes through the points and segments in order and keeps the first nearest. ``S`` (the chain's
+    arc lengths, :func:`_arc_lengths`) and ``hint`` (an index in [a, b), say the nearest of a nearby q) only
+    speed it up: from a point farther from q than the best distance so far (or q's distance to P[hint])
+    by more than the chain's length to a later point, nothing in between can be nearer, so it is skipped
+    (with margins far above the rounding: 1e-9 relative, 1e-9 m per metre of |q|); the result is the
+    full scan's.
+    """
+    best, cx, cy, end, at = np.inf, 0.0, 0.0, False, a
+    margin = 1e-9 * (1.0 + abs(qx) + abs(qy))
+    hx, hy = qx - P[hint, 0], qy - P[hint, 1]
+    bound = hx * hx + hy * hy
+    i = a
+    while i < b:
         dx, dy = qx - P[i, 0], qy - P[i, 1]
         d = dx * dx + dy * dy
         if d < best:
-            best, cx, cy, end = d, P[i, 0], P[i, 1], i == a or i == b - 1
-        if i + 1 < b:
-            ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
-            ll = ex * ex + ey * ey
-            if 0.0 < ll <= gap_sq:
-                t = (dx * ex + dy * ey) / ll
-                if 0.0 < t < 1.0:
-                    fx, fy = dx - t * ex, dy - t * ey
-                    d = fx * fx + fy * fy
-                    if d < best:
-                        best, cx, cy, end = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False
-    return best, cx, cy, end
+            best, cx, cy, end, at = d, P[i, 0], P[i, 1], i == a or i == b - 1, i
+        if i + 1 >= b:
+            break
+        bound = min(bound, best)
+        slack = math.sqrt(d) * (1.0 - 1e-9) - math.sqrt(bound) * (1.0 + 1e-9) - margin
+        if slack > 0.0:  # every point or segment within arc length `slack` of P[i] is farther than the bound
+            lim = S[i - a] + slack * (1.0 - 1e-9) - margin
+            j = i
+            while j + 1 < b and S[j + 1 - a] < lim:
+                j += 1
+            if j > i:  # segments i .. j-1 and points i+1 .. j-1 skipped; point j is scanned (it cannot win)
+                i = j
+                continue
+        ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
+        ll = ex * ex + ey * ey
+        if 0.0 < ll <= gap_sq:
+            t = (dx * ex + dy * ey) / ll
+            if 0.0 < t < 1.0:
+                fx, fy = dx - t * ex, dy - t * ey
+                d = fx * fx + fy * fy
+                if d < best:
+                    best, cx, cy, end, at = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False, i
+        i += 1
+    return best, cx, cy, end, at
 
 
 @_jit
@@ -208,13 +246,15 @@ def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
     cost = 0.0
     sse, n_in = 0.0, 0
     converged = False
+    S = _arc_lengths(P, a, b)
+    hints = np.full(m, a)  # each point's nearest in the previous iteration (a speed-up only)
     for it in range(FIT_ITERATIONS + 1):
         h00 = h01 = h11 = b0 = b1 = 0.0
         cost = 0.0
         sse, n_in = 0.0, 0
         for i in range(m):
             x, y = Q[i, 0] - tx, Q[i, 1] - ty
-            d2, cx, cy, end = _nearest_on_polyline(x, y, P, a, b, gap_sq)
+            d2, cx, cy, end, hints[i] = _nearest_on_polyline(x, y, P, a, b, gap_sq, S, hints[i])
             if end:
                 cost += tol * tol
                 continue
@@ -540,18 +580,61 @@ class Tracker:
         """This scan's tracks, and the previous tracks no cluster took (occluded, say), moved on one step at
         their velocity for up to ``coast_steps`` scans, so a body that reappears keeps its velocity."""
         old = self.state
-        keep = ~used & (old.missed < self.coast_steps)
-        if not keep.any():
+        if not len(old.missed):
             return state
-        idx = np.flatnonzero(keep)
-        shift = old.velocity[idx] * self.params.dt
-        sizes = old.start[idx + 1] - old.start[idx]
-        pts = [old.points[old.start[j]:old.start[j + 1]] + d for j, d in zip(idx, shift)]
-        start = np.concatenate((state.start, state.start[-1] + np.cumsum(sizes)))
-        return TrackState(np.concatenate([state.points, *pts]), start,
-                          np.concatenate((state.centroids, old.centroids[idx] + shift)),
-                          np.concatenate((state.velocity, old.velocity[idx])), np.concatenate((state.age, old.age[idx])),
-                          np.concatenate((state.missed, old.missed[idx] + 1)))
+        return TrackState(*_coasted(*state, *old, used, self.coast_steps, self.params.dt))
+
+
+@_jit
+def _coasted(points, start, centroids, velocity, age, missed, o_points, o_start, o_centroids, o_velocity, o_age,
+             o_missed, used, coast_steps, dt):
+    """:meth:`Tracker._with_coasted` as one kernel: this scan's tracks (the first six arrays), then the previous
+    tracks (``o_*``) not ``used`` and missed fewer than ``coast_steps`` times, shifted by velocity · dt."""
+    m = o_missed.shape[0]
+    nk = 0
+    npts = 0
+    for j in range(m):
+        if not used[j] and o_missed[j] < coast_steps:
+            nk += 1
+            npts += o_start[j + 1] - o_start[j]
+    k = centroids.shape[0]
+    n = points.shape[0]
+    P = np.empty((n + npts, 2))
+    P[:n] = points
+    S = np.empty(k + nk + 1, dtype=start.dtype)
+    S[:k + 1] = start
+    C = np.empty((k + nk, 2))
+    C[:k] = centroids
+    V = np.empty((k + nk, 2))
+    V[:k] = velocity
+    A = np.empty(k + nk, dtype=age.dtype)
+    A[:k] = age
+    M = np.empty(k + nk, dtype=missed.dtype)
+    M[:k] = missed
+    q, c = n, k
+    for j in range(m):
+        if used[j] or o_missed[j] >= coast_steps:
+            continue
+        sx = o_velocity[j, 0] * dt
+        sy = o_velocity[j, 1] * dt
+        for i in range(o_start[j], o_start[j + 1]):
+            P[q, 0] = o_points[i, 0] + sx
+            P[q, 1] = o_points[i, 1] + sy
+            q += 1
+        S[c + 1] = S[c] + (o_start[j + 1] - o_start[j])
+        C[c, 0] = o_centroids[j, 0] + sx
+        C[c, 1] = o_centroids[j, 1] + sy
+        V[c, 0], V[c, 1] = o_velocity[j, 0], o_velocity[j, 1]
+        A[c] = o_age[j]
+        M[c] = o_missed[j] + 1
+        c += 1
+    return P, S, C, V, A, M
+
+
+def warm_up() -> None:
+    """Compile (or load) :func:`_coasted` with the argument types :meth:`Tracker._with_coasted` passes."""
+    e = empty_track_state()
+    _coasted(*e, *e, np.zeros(0, dtype=np.bool_), 1, 0.1)
 
 
 # ----------------------------------------------------------------------------- static memory
