@@ -194,8 +194,6 @@ def test_escape_map_keeps_a_once_seen_wall_only_without_movers():
     assert not planner._line_blocked(np.zeros(2), task.target, 0.2, later - planner.memory.recent)
 
 
-@pytest.mark.xfail(strict=True, reason="review: carving visits live cells only (sensing.memory_query), so a cell hit "
-                                       "once and expired is never carved, yet the escape's static map keeps it")
 def test_a_hit_seen_once_and_later_seen_through_leaves_the_escape_map():
     """A phantom (a noise outlier, a mover's first glimpse) hit once, then seen through from within reach, is
     forgotten as a point hit twice is: it neither blocks the line to the target nor keeps the escape active."""
@@ -219,7 +217,7 @@ def test_a_hit_seen_once_and_later_seen_through_leaves_the_escape_map():
         return planner.memory.grid.count.sum(), planner._line_blocked(p, task.target, 0.5, -10**9), planner.escape.active
 
     assert after_seeing_through({0, 1}) == (0, False, False)  # hit twice: carved
-    assert after_seeing_through({0}) == (0, False, False)  # hit once: today kept, line blocked, escape active
+    assert after_seeing_through({0}) == (0, False, False)  # hit once: carved as well (it was kept, blocking the line)
 
 
 def test_line_blocked_matches_shapely_on_dense_memories_and_lines_leaving_the_grid():

@@ -682,26 +682,30 @@ def memory_add(g, points, step):
 
 
 @_jit
-def memory_query(g, x, y, radius, step, recent):
-    """The live cells' mean points in the square of half-side ``radius`` around (x, y), row-major order."""
+def memory_query(g, x, y, radius, step, recent, every):
+    """The cells' mean points in the square of half-side ``radius`` around (x, y), row-major order, and which
+    are live (confirmed or hit recently): the live cells only, or with ``every`` every remembered cell."""
     i0 = min(max(np.intp((x - radius - g.x0) * g.inv_cell), 0), g.nx - 1)
     i1 = min(max(np.intp((x + radius - g.x0) * g.inv_cell), 0), g.nx - 1)
     j0 = min(max(np.intp((y - radius - g.y0) * g.inv_cell), 0), g.ny - 1)
     j1 = min(max(np.intp((y + radius - g.y0) * g.inv_cell), 0), g.ny - 1)
     k = np.empty((i1 - i0 + 1) * (j1 - j0 + 1), dtype=np.intp)
+    live = np.empty(k.shape[0], dtype=np.bool_)
     m = 0
     oldest = step - recent
     for i in range(i0, i1 + 1):
         for j in range(j0, j1 + 1):
             f = i * g.ny + j
-            if g.occupied[f] and (g.count[f] >= 2 or g.last[f] >= oldest):  # confirmed, or hit recently
-                k[m] = f
-                m += 1
+            if g.occupied[f]:
+                is_live = g.count[f] >= 2 or g.last[f] >= oldest
+                if every or is_live:
+                    k[m], live[m] = f, is_live
+                    m += 1
     pts = np.empty((m, 2))
     for q in range(m):
         pts[q, 0] = g.sum_x[k[q]] / g.count[k[q]]
         pts[q, 1] = g.sum_y[k[q]] / g.count[k[q]]
-    return pts, k[:m].copy()
+    return pts, k[:m].copy(), live[:m].copy()
 
 
 class StaticMemory:
@@ -734,8 +738,14 @@ class StaticMemory:
             self.version += 1
 
     def query(self, center: np.ndarray, radius: float, step: int) -> tuple[np.ndarray, np.ndarray]:
-        """Remembered points within the square around ``center``: (points (m, 2), flat cell indices)."""
-        return memory_query(self.grid, float(center[0]), float(center[1]), float(radius), step, self.recent)
+        """Live remembered points within the square around ``center``: (points (m, 2), flat cell indices)."""
+        pts, cells, _ = memory_query(self.grid, float(center[0]), float(center[1]), float(radius), step, self.recent,
+                                     False)
+        return pts, cells
+
+    def query_all(self, center: np.ndarray, radius: float, step: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Every remembered point within the square around ``center``: (points, flat cell indices, live mask)."""
+        return memory_query(self.grid, float(center[0]), float(center[1]), float(radius), step, self.recent, True)
 
     def clear(self, k: np.ndarray) -> None:
         """Forget the given cells (flat indices)."""
@@ -796,8 +806,8 @@ def carve(points: np.ndarray, position: np.ndarray, angles: np.ndarray, ranges: 
 
 
 @_jit
-def _carve_keep(points, cells, d, bearing, a0, a_last, ranges, max_range, margin, full_circle, reach):
-    """carve, then (carved cells, kept points, their offsets, squared distances): kept = not carved, < reach."""
+def _carve_keep(points, cells, live, d, bearing, a0, a_last, ranges, max_range, margin, full_circle, reach):
+    """carve, then (carved cells, kept points, their offsets, squared distances): kept = live, not carved, < reach."""
     cut, dist = carve_mask(d, bearing, a0, a_last, ranges, max_range, margin, full_circle)
     m = points.shape[0]
     n_cut = 0
@@ -805,7 +815,7 @@ def _carve_keep(points, cells, d, bearing, a0, a_last, ranges, max_range, margin
     for i in range(m):
         if cut[i]:
             n_cut += 1
-        elif dist[i] < reach:
+        elif live[i] and dist[i] < reach:
             n_keep += 1
     cut_cells = np.empty(n_cut, dtype=cells.dtype)
     kept = np.empty((n_keep, 2))
@@ -816,7 +826,7 @@ def _carve_keep(points, cells, d, bearing, a0, a_last, ranges, max_range, margin
         if cut[i]:
             cut_cells[a] = cells[i]
             a += 1
-        elif dist[i] < reach:
+        elif live[i] and dist[i] < reach:
             kept[b, 0], kept[b, 1] = points[i, 0], points[i, 1]
             rel[b, 0], rel[b, 1] = d[i, 0], d[i, 1]
             rho2[b] = dist[i] * dist[i]
@@ -894,12 +904,14 @@ class Sensing:
             rho2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
             keep = rho2 < self.reach * self.reach
             return seen[keep], rel[keep], rho2[keep]
-        mem, cells = self.memory.query(p, self.reach, obs.step)
+        # every remembered cell is carved when seen through, a cell hit once and expired too (the escape's
+        # map keeps those); only the live ones enter Eq. 5
+        mem, cells, live = self.memory.query_all(p, self.reach, obs.step)
         if not len(mem):
             return mem, _NONE, np.zeros(0)
         rel = mem - p
         cut_cells, mem, rel, rho2 = _carve_keep(
-            mem, cells, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1], obs.ranges,
+            mem, cells, live, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1], obs.ranges,
             self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
         self.memory.clear(cut_cells)
         return mem, rel, rho2
