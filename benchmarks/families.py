@@ -51,7 +51,7 @@ def run_episode(cell: dict) -> dict:
         hit = "static" if "static obstacle" in ep.events[-1] else "other"
         at_fault = bool(ep.collisions) and ep.collisions[-1].avoidable is not False  # unknown counts against us
     ms = float(np.median(ep.planner_ms)) if len(ep.planner_ms) else 0.0
-    return {"family": cell["family"], "planner": cell["planner"], "outcome": ep.outcome, "hit": hit, "at_fault": at_fault,
+    return {"scene": cell["scene"]["name"], "family": cell["family"], "planner": cell["planner"], "outcome": ep.outcome, "hit": hit, "at_fault": at_fault, "seed": cell["seed"],
             "length": path_length(ep.trajectory), "reference": cell["reference"], "ms": ms, "steps": ep.steps}
 
 
@@ -111,6 +111,10 @@ def main(argv=None) -> int:
           f"generation {t_gen:.0f} s, total {wall:.0f} s; load average {load0[0]:.1f} at the start, "
           f"{os.getloadavg()[0]:.1f} at the end ({os.cpu_count()} cores)\n")
     print("\n".join(table(rows, families, planners)))
+    failed = sorted(f"{r['planner']} {r['scene']} (seed {r['seed']}): {r['outcome']}{' at fault' if r['at_fault'] else ''}"
+                    for r in rows if r["outcome"] != "reached")
+    if failed:
+        print("\nnot reached: " + "; ".join(failed))
     return 0
 
 
