@@ -439,3 +439,17 @@ def test_a_boolean_planner_option_on_the_command_line_is_one_line(tmp_path):
     result = CliRunner().invoke(app, ["run", "paper-map1", "--set", "horizon=true"])
     assert result.exit_code == 2
     assert "horizon" in result.output and "boolean" in result.output
+
+
+def test_report_with_a_baseline_not_in_the_store_is_one_line_and_status_2(tmp_path):
+    from vulturenav.bench.runner import run_suite
+    from vulturenav.bench.suite import make_suite
+
+    db = tmp_path / "r.sqlite"
+    run_suite(make_suite("b", ["paper-map1"], ["straight"], 1, max_steps=5), db)
+    result = CliRunner().invoke(app, ["report", str(db), "--out", str(tmp_path / "rep"), "--baseline", "nope",
+                                      "--no-figures"])
+    assert result.exit_code == 2
+    assert "--baseline 'nope'" in result.output and "straight" in result.output
+    ok = CliRunner().invoke(app, ["report", str(db), "--out", str(tmp_path / "rep"), "--no-figures"])
+    assert ok.exit_code == 0, ok.output  # the default baseline (avoa) may be absent

@@ -237,7 +237,7 @@ def test_hostile_scenario_and_planner_names_stay_inside_out_and_inert(tmp_path):
     db = tmp_path / "h.sqlite"
     run_suite(make_suite("hostile", specs, planners, 1, max_steps=5), db)
     out = tmp_path / "deep" / "out"
-    files = write_report(db, out, baseline="straight")
+    files = write_report(db, out, baseline="<svg onload=alert(4)>")  # rows carry the label, so it names the baseline
     assert all(f.resolve().is_relative_to(out.resolve()) for f in files)
     written = {p.resolve() for p in tmp_path.rglob("*")}
     assert not any("escaped_by_name" in p.name for p in written if not p.is_relative_to(out.resolve()))

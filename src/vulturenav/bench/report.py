@@ -11,7 +11,7 @@ from vulturenav.bench.summary import paired_tests, summarize, summarize_groups
 
 
 class ReportError(ValueError):
-    """Nothing to report (an empty store): one line."""
+    """Nothing to report (an empty store) or a bad request (a baseline not in it): one line."""
 
 
 def fmt(x, digits: int = 3, pct: bool = False) -> str:
@@ -22,10 +22,11 @@ def fmt(x, digits: int = 3, pct: bool = False) -> str:
 
 
 def md_text(text) -> str:
-    """Text for a Markdown table cell: '|', '<', '>', '&' and newlines cannot break the table or add markup."""
+    """Text for Markdown: '|', '<', '>', '&', brackets and newlines cannot break a table or add markup or links."""
     import html
 
-    return html.escape(" ".join(str(text).split())).replace("|", "&#124;")
+    return (html.escape(" ".join(str(text).split())).replace("|", "&#124;")
+            .replace("[", "&#91;").replace("]", "&#93;"))  # no Markdown links or images from a name
 
 
 def _interval(mean, lo, hi, digits: int = 2, pct: bool = False) -> str:
@@ -128,10 +129,19 @@ def load_results(db: str | Path, cell_ids=None) -> tuple[Store, list[dict]]:
     return store, rows
 
 
-def write_report(db: str | Path, out: str | Path, baseline: str = "avoa", figures: bool = True,
+def write_report(db: str | Path, out: str | Path, baseline: str | None = None, figures: bool = True,
                  cell_ids=None) -> list[Path]:
-    """Write summary.{md,csv,json}, groups.csv, paired.csv and (optionally) figures into ``out``; return the files."""
+    """Write summary.{md,csv,json}, groups.csv, paired.csv and (optionally) figures into ``out``; return the files.
+
+    ``baseline`` names the planner compared with every other; None means ``avoa``, and no paired
+    comparison when the results have none. A named baseline missing from the results is a ReportError.
+    """
     store, rows = load_results(db, cell_ids)
+    planners = sorted({r["planner"] for r in rows})
+    if baseline is not None and baseline not in planners:
+        store.close()
+        raise ReportError(f"--baseline {baseline!r}: no such planner in {db} (its planners: {', '.join(planners)})")
+    baseline = "avoa" if baseline is None else baseline
     out = Path(out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -160,7 +170,7 @@ def write_report(db: str | Path, out: str | Path, baseline: str = "avoa", figure
               groups_markdown(groups),
               "\n## Per scenario and planner\n",
               summary_markdown(summary),
-              f"\n## Paired comparison: {baseline} against the others (Wilcoxon signed-rank, path length)\n",
+              f"\n## Paired comparison: {md_text(baseline)} against the others (Wilcoxon signed-rank, path length)\n",
               "Over the seeds on which both reached the target. Effect size: matched-pairs rank-biserial "
               "correlation r (> 0: the baseline's paths are shorter).\n",
               paired_markdown(tests)]

@@ -81,7 +81,7 @@ def _summary_table(summary: list[dict]) -> None:
 def report_cmd(
     db: Path = typer.Argument(..., help="A result store written by `vulturenav bench`."),
     out: Path = typer.Option(Path("report"), "--out", "-o", help="Directory for the Markdown, CSV, JSON and figures."),
-    baseline: str = typer.Option("avoa", "--baseline", help="The planner compared with every other (Wilcoxon)."),
+    baseline: Optional[str] = typer.Option(None, "--baseline", help="The planner compared with every other (Wilcoxon; default avoa, if present)."),
     figures: bool = typer.Option(True, "--figures/--no-figures", help="Draw bar charts and path overlays."),
 ) -> None:
     """Summarise a result store per scenario × planner, with paired tests and figures."""
