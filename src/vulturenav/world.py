@@ -98,7 +98,7 @@ class World:
     # ----------------------------------------------------------------------------- building
     def _build_obstacles(self) -> None:
         """Split the scenario's obstacles into static shapes and moving discs; draw random circles."""
-        static_circles, polygons, moving, grid = [], [], [], None
+        static_circles, polygons, moving, grid, walls = [], [], [], None, []
         sources = ([], [], [])  # index in scenario.obstacles of each static circle, polygon and mover
         for index, ob in enumerate(self.scenario.obstacles):
             counts = len(static_circles), len(polygons), len(moving)
@@ -107,8 +107,9 @@ class World:
                 (static_circles.append((*ob.center, ob.radius)) if ob.motion.type == "static" else moving.append(item))
             elif ob.type == "polygon":
                 polygons.append(np.array(ob.points, dtype=float))
-            elif ob.type == "wall":
-                polygons.append(geo.wall_polygon(ob.start, ob.end, ob.thickness))
+            elif ob.type == "wall":  # its rectangle below, all walls in one vectorised pass
+                walls.append((len(polygons), ob.start, ob.end, ob.thickness))
+                polygons.append(None)
             elif ob.type == "occupancy_grid":  # at most one per scenario (validated); loaded once, cached
                 from vulturenav.gridmap import load_obstacle
 
@@ -121,6 +122,10 @@ class World:
                         static_circles.append((c[0], c[1], rad))
             for src, parts, n in zip(sources, (static_circles, polygons, moving), counts):
                 src.extend([index] * (len(parts) - n))
+        if walls:
+            at, starts, ends, thickness = zip(*walls)
+            for k, rect in zip(at, geo.wall_polygons(starts, ends, thickness)):
+                polygons[k] = rect
         self._circle_source, self._polygon_source, self._mover_source = (np.array(s, dtype=int) for s in sources)
         self.static = geo.Shapes.from_parts(static_circles, polygons, grid)
         self.movers = _Movers(moving, self.bounds, self.rng)
