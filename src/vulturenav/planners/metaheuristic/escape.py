@@ -267,15 +267,7 @@ class EscapeMode:
         self.guidance, self.monitor = guidance, monitor
         self.leave_gain, self.lookahead, self.replan_every = float(leave_gain), float(lookahead), int(replan_every)
         self.leave, self.enter = leave, enter
-        self.active = False
-        self.cause = ""
-        self.entered_at = np.inf
-        self.planned_version = -1
-        self.planned_step = -10**9
-        self.escapes = 0
-        self.plans = 0
-        self.closed = False
-        self._along = (np.inf, 0)
+        self.reset(np.inf)
 
     def reset(self, distance: float) -> None:
         """Start an episode."""
@@ -353,7 +345,7 @@ class EscapeMode:
             self.planned_version, self.planned_step = version, step
             if ok:
                 self._replanned(position)
-            if not ok:
+            else:
                 if self.cause == "blocked":
                     self.cause, self.entered_at = "stall", math.hypot(*(target - position))
                     self.escapes += 1

@@ -41,6 +41,7 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
     "default": (10, 10, (-math.pi, math.pi), "target"),
     "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
 }
+NEVER = -10**9  # a step before any episode's first: "no moving point sensed yet", "every remembered cell"
 DYNAMIC_STEPS = 100  # no give-up within this many steps of sensing a moving point (escape.EscapeMode.goal)
 HORIZON_S = 1.0  # s: the default contact horizon for moving obstacles (option horizon; docs/planner.md)
 FINE_PLAN_CELLS = 128 * 128  # the escape plans at the memory's own resolution up to this many cells (docs/planner.md)
@@ -137,7 +138,7 @@ class MetaheuristicPlanner(Planner):
             self.plan_cell = min(0.4, r)
         self._build_escape(task)
         self._seen = np.zeros((0, 2))
-        self._moving_step = -10**9  # the last step in which a moving point was sensed
+        self._moving_step = NEVER  # the last step in which a moving point was sensed
         self.prev_target = np.asarray(task.target, dtype=float).copy()
         self.target_vel = np.zeros(2)
 
@@ -175,7 +176,7 @@ class MetaheuristicPlanner(Planner):
             # with movers about the map holds their trails: only a stall enters the escape then
             self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target,
                                (lambda radius: False) if dynamic else
-                               (lambda radius: self._line_blocked(p, target, radius, -10**9)))
+                               (lambda radius: self._line_blocked(p, target, radius, NEVER)))
             if self.escape.active:
                 sub = self.escape.goal(lambda: self._map(obs.step, dynamic), self.memory.version,
                                        obs.step, p, target, self._seen, dynamic=dynamic)
