@@ -55,6 +55,27 @@ def _connect(path: Path) -> sqlite3.Connection:
     return con
 
 
+CREATE_WAIT_S = 30.0  # how long Store.create waits for another sweep that is creating the same store
+
+
+def _make_tables(con: sqlite3.Connection) -> None:
+    """WAL, then the tables of an empty database in one immediate transaction (nothing if it has some)."""
+    con.execute("PRAGMA journal_mode = WAL")
+    con.execute("BEGIN IMMEDIATE")
+    empty = con.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()[0] == 0
+    if empty and con.execute("PRAGMA application_id").fetchone()[0] == 0:
+        cols = ", ".join(f"{n} {t}" for n, t in COLUMNS)
+        for sql in (f"PRAGMA application_id = {APPLICATION_ID}",
+                    "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)",
+                    "CREATE TABLE scenarios (hash TEXT PRIMARY KEY, name TEXT, spec TEXT, reference_length REAL)",
+                    f"CREATE TABLE episodes ({cols})",
+                    "CREATE INDEX episodes_by_cell ON episodes (scenario, planner, seed)",
+                    *filter(None, (q.strip() for q in _AUX_TABLES.split(";"))),
+                    f"INSERT INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}')"):
+            con.execute(sql)
+    con.execute("COMMIT")
+
+
 def _damaged(path: Path, exc: sqlite3.DatabaseError) -> StoreError:
     """A one-line StoreError for an SQLite error on ``path`` (corrupt page, locked, not a database)."""
     return StoreError(f"{path}: cannot use the result store ({' '.join(str(exc).split())})")
@@ -197,24 +218,21 @@ class Store:
             con = _connect(path)
         except (OSError, sqlite3.DatabaseError) as exc:
             raise StoreError(f"{path}: cannot create the result store ({' '.join(str(exc).split())})") from None
-        try:
-            con.execute("PRAGMA journal_mode = WAL")
-            con.execute("BEGIN IMMEDIATE")
-            empty = con.execute("SELECT COUNT(*) FROM sqlite_master").fetchone()[0] == 0
-            if empty and con.execute("PRAGMA application_id").fetchone()[0] == 0:
-                cols = ", ".join(f"{n} {t}" for n, t in COLUMNS)
-                for sql in (f"PRAGMA application_id = {APPLICATION_ID}",
-                            "CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)",
-                            "CREATE TABLE scenarios (hash TEXT PRIMARY KEY, name TEXT, spec TEXT, reference_length REAL)",
-                            f"CREATE TABLE episodes ({cols})",
-                            "CREATE INDEX episodes_by_cell ON episodes (scenario, planner, seed)",
-                            *filter(None, (q.strip() for q in _AUX_TABLES.split(";"))),
-                            f"INSERT INTO meta VALUES ('schema_version', '{SCHEMA_VERSION}')"):
-                    con.execute(sql)
-            con.execute("COMMIT")
-        except sqlite3.DatabaseError as exc:
-            con.close()
-            raise StoreError(f"{path}: not a SQLite database ({' '.join(str(exc).split())})") from None
+        deadline = time.monotonic() + CREATE_WAIT_S
+        while True:
+            try:
+                _make_tables(con)
+                break
+            except sqlite3.OperationalError as exc:  # another sweep is creating it: SQLite may not wait on its own
+                if con.in_transaction:
+                    con.execute("ROLLBACK")
+                if "locked" not in str(exc) or time.monotonic() > deadline:
+                    con.close()
+                    raise StoreError(f"{path}: cannot create the result store ({' '.join(str(exc).split())})") from None
+                time.sleep(0.05)
+            except sqlite3.DatabaseError as exc:
+                con.close()
+                raise StoreError(f"{path}: not a SQLite database ({' '.join(str(exc).split())})") from None
         con.close()
         return cls.open(path)
 
