@@ -5,6 +5,7 @@ from __future__ import annotations
 import html
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -101,6 +102,18 @@ def test_animate_mp4(dyn, tmp_path):
     info = next(meta)
     assert info["fps"] == pytest.approx(10) and info["size"][0] == 242  # padded to even width
     assert sum(1 for _ in meta) == len(range(0, ep.steps + 1, 10)) + (ep.steps % 10 != 0)
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full (a device that is always full)")
+def test_mp4_to_a_full_disk_is_an_error_not_wrote(dyn, tmp_path):
+    """ffmpeg failing only at the end (a full disk, here /dev/full) is an OSError naming the cause, not success."""
+    pytest.importorskip("imageio_ffmpeg", reason="MP4 needs the viz extra (imageio-ffmpeg)")
+    scen, ep = dyn
+    target = tmp_path / "full.mp4"
+    target.symlink_to("/dev/full")
+    with pytest.raises(OSError, match="No space left on device"):
+        animate_episode(ep, scen, target, stride=100_000, progress=False, width_px=200)  # two frames: ffmpeg fails late
+    assert target.is_symlink()  # the user's link is left as it was
 
 
 def test_animate_rejects_bad_arguments(dyn, tmp_path):

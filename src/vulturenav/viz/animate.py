@@ -8,7 +8,10 @@ one (a red arrow).
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import math
+import re
 from pathlib import Path
 
 import matplotlib
@@ -25,6 +28,7 @@ from vulturenav.viz.replay import Frame, frames, load  # noqa: E402
 from vulturenav.world import World  # noqa: E402
 
 PENALTY_FLOOR = 1.0e5  # a cost at least this large marks an infeasible heading (the planner adds 1e6)
+MP4_CRF = 15  # H.264 constant rate factor: visually lossless for flat-colour plots
 COST_CMAP = matplotlib.colormaps["viridis"].with_extremes(bad="0.6")  # NaN (infeasible) drawn grey
 
 
@@ -213,22 +217,43 @@ def _write_gif(images, path: Path, fps: float) -> None:
 
 
 def _write_mp4(images, path: Path, fps: float) -> None:
-    """Write frames as H.264 MP4 with the ffmpeg binary shipped by imageio-ffmpeg (the ``viz`` extra)."""
+    """Write frames as H.264 MP4 with the ffmpeg binary shipped by imageio-ffmpeg (the ``viz`` extra).
+
+    ffmpeg runs as our own subprocess so that its exit status is checked: a full disk often shows only
+    when ffmpeg writes the file's index at the end, after every frame was accepted.
+    """
+    import subprocess
+    import tempfile
+
     import imageio_ffmpeg
 
-    writer = None
-    try:
-        for img in images:
-            img = _pad_even(img)
-            if writer is None:
-                h, w = img.shape[:2]
-                writer = imageio_ffmpeg.write_frames(str(path), (w, h), fps=fps, codec="libx264",
-                                                     pix_fmt_out="yuv420p", macro_block_size=1, quality=7)
-                writer.send(None)
-            writer.send(np.ascontiguousarray(img))
-    finally:
-        if writer is not None:
-            writer.close()
+    proc = None
+    with tempfile.TemporaryFile() as log:
+        try:
+            for img in images:
+                img = np.ascontiguousarray(_pad_even(img))
+                if proc is None:
+                    h, w = img.shape[:2]
+                    cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-v", "error", "-f", "rawvideo",
+                           "-pix_fmt", "rgb24", "-s", f"{w}x{h}", "-r", f"{fps:g}", "-i", "-", "-an",
+                           "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", str(MP4_CRF), str(path)]
+                    proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log)
+                try:
+                    proc.stdin.write(img.tobytes())
+                except BrokenPipeError:
+                    break  # ffmpeg stopped; its exit status and message say why
+        finally:
+            if proc is not None:
+                with contextlib.suppress(BrokenPipeError):
+                    proc.stdin.close()
+                status = proc.wait()
+        if proc is not None and status != 0:
+            log.seek(0)
+            lines = log.read().decode(errors="replace").strip().splitlines()
+            first = re.sub(r"^\[[^\]]*\]\s*", "", lines[0]) if lines else "no message"  # drop "[out#0/mp4 @ 0x..]"
+            if path.is_file() and not path.is_symlink():
+                path.unlink()  # a broken video is not left behind as if it were the result
+            raise OSError(errno.EIO, f"ffmpeg failed (exit status {status}): {first[:200]}")
 
 
 def _pad_even(img: np.ndarray) -> np.ndarray:
