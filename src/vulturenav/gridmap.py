@@ -36,6 +36,7 @@ from vulturenav import safe_yaml
 
 MAX_CELLS = 100_000_000  # a larger grid is refused (a 10^8-cell map already needs 100 MB)
 MAX_YAML_BYTES = 1_000_000  # a map_server YAML is a few lines
+IMAGE_BLOCK_ROWS = 256  # rows of an image classified at once: the float grey copy stays small (10^8 RGB pixels: peak 2.2 -> 1.1 GB)
 MAX_MAP_BYTES = 2 * MAX_CELLS + 10_000  # a .map at MAX_CELLS: a character and at most a line end per cell, the header
 MAP_SERVER_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh", "mode")
 MODES = ("trinary", "scale", "raw")
@@ -434,8 +435,8 @@ def map_server_fields(path) -> dict:
             "origin": (x, y), "negate": bool(negate), "occupied_thresh": occ, "free_thresh": free, "mode": mode}
 
 
-def _read_image(path: Path, yaml_file) -> tuple[np.ndarray, np.ndarray | None]:
-    """(grey 0..255 float (rows, cols) top row first, alpha 0..255 or None) of an image, by Pillow."""
+def _read_image(path: Path, yaml_file) -> np.ndarray:
+    """An image's pixels as decoded by Pillow, (rows, cols) or (rows, cols, channels), top row first."""
     from PIL import Image, UnidentifiedImageError
 
     if not path.is_file():
@@ -453,13 +454,24 @@ def _read_image(path: Path, yaml_file) -> tuple[np.ndarray, np.ndarray | None]:
         raise GridFileError(yaml_file, "image", f"{path.name} has more than {MAX_CELLS:,} pixels") from None
     except (UnidentifiedImageError, OSError, ValueError) as e:
         raise GridFileError(yaml_file, "image", f"cannot read {path.name} as an image ({e})") from None
-    if a.dtype != np.uint8:  # 16-bit or 32-bit grey
-        a = a.astype(float) * (255.0 / (65535.0 if a.max(initial=0) > 255 else 255.0))
-    if a.ndim == 2:
-        return a.astype(float), None
-    colour = a[..., :3] if a.shape[2] >= 3 else a[..., :1]
-    alpha = a[..., 3] if a.shape[2] == 4 else (a[..., 1] if a.shape[2] == 2 else None)
-    return colour.mean(axis=2), alpha
+    return a
+
+
+def _image_occupancy(f: dict, a: np.ndarray, unknown_occupied: bool) -> np.ndarray:
+    """map_server's classification of an image's pixels, a block of rows at a time (bounded memory)."""
+    scale = 1.0 if a.dtype == np.uint8 else 255.0 / (65535.0 if a.max(initial=0) > 255 else 255.0)  # 16/32-bit grey
+    out = np.empty(a.shape[:2], dtype=bool)
+    for r0 in range(0, a.shape[0], IMAGE_BLOCK_ROWS):
+        block = a[r0:r0 + IMAGE_BLOCK_ROWS]
+        if block.ndim == 2:
+            grey, alpha = block.astype(np.float64), None
+        else:  # the mean of the colour channels, as map_server does; alpha (RGBA, LA) marks unknown in scale mode
+            grey = block[..., :3 if block.shape[2] >= 3 else 1].mean(axis=2, dtype=np.float64)
+            alpha = block[..., 3] if block.shape[2] == 4 else (block[..., 1] if block.shape[2] == 2 else None)
+        out[r0:r0 + IMAGE_BLOCK_ROWS] = _classify_map_server(f, grey * scale, alpha, unknown_occupied)
+    return out
+
+
 
 
 def _classify_map_server(f: dict, grey: np.ndarray, alpha, unknown_occupied: bool) -> np.ndarray:
@@ -549,8 +561,7 @@ def _load_cached(path: str, version, resolution, origin, unknown: str) -> Occupa
         org = (0.0, 0.0) if origin is None else origin
     else:
         f = map_server_fields(p)
-        grey, alpha = _read_image(f["image"], path)
-        occupied = _classify_map_server(f, grey, alpha, unknown == "occupied")
+        occupied = _image_occupancy(f, _read_image(f["image"], path), unknown == "occupied")
         res, org = f["resolution"], f["origin"]
     occupied = np.ascontiguousarray(occupied[::-1])  # images and .map rows run top to bottom
     occupied.setflags(write=False)
