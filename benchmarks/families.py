@@ -55,8 +55,8 @@ def run_episode(cell: dict) -> dict:
             "length": path_length(ep.trajectory), "reference": cell["reference"], "ms": ms, "steps": ep.steps}
 
 
-def table(rows: list[dict], families, planners) -> list[str]:
-    """The Markdown table of the results, one line per family x planner."""
+def table(rows: list[dict], families, planners, static=STATIC, targets=TARGETS) -> list[str]:
+    """The Markdown table of the results, one line per family x planner (``static``: the rows with a path ratio)."""
     out = ["| family | planner | episodes | success | static coll. | other coll. | at fault | timeouts | gave up | path ratio | median ms | target |",
            "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     groups = defaultdict(list)
@@ -69,14 +69,37 @@ def table(rows: list[dict], families, planners) -> list[str]:
                 continue
             count = lambda pred: sum(1 for r in g if pred(r))  # noqa: E731
             ok = [r for r in g if r["outcome"] == "reached"]
-            ratios = [r["length"] / r["reference"] for r in ok if fam in STATIC and r["reference"]]
+            ratios = [r["length"] / r["reference"] for r in ok if fam in static and r["reference"]]
             ratio = f"{statistics.fmean(ratios):.2f}" if ratios else "-"
             out.append(
                 f"| {fam} | {pl} | {len(g)} | {100 * len(ok) / len(g):.0f} % | {count(lambda r: r['hit'] == 'static')} | "
                 f"{count(lambda r: r['hit'] == 'other')} | {count(lambda r: r['at_fault'])} | {count(lambda r: r['outcome'] == 'timeout')} | "
                 f"{count(lambda r: r['outcome'] == 'gave_up')} | {ratio} | {statistics.median(r['ms'] for r in g):.2f} | "
-                f"{TARGETS[fam] if pl == planners[0] else ''} |")
+                f"{targets.get(fam, '') if pl == planners[0] else ''} |")
     return out
+
+
+def family_cells(label: str, family: str, scenes: int, gen_seed: int, planners, seeds: int,
+                 params: dict | None = None) -> list[dict]:
+    """The episodes of ``scenes`` scenes of ``family`` (generator ``params``) x planners x episode seeds, labelled ``label``."""
+    cells = []
+    for scene in generate(family, scenes, gen_seed, params):
+        length = reference(scene) if family in STATIC else math.nan
+        cells += [{"family": label, "scene": scene, "planner": pl, "seed": s, "reference": length}
+                  for pl in planners for s in range(seeds)]
+    return cells
+
+
+def run_cells(cells: list[dict], workers: int) -> list[dict]:
+    """Every cell's episode (long ones first, for the load balance), in ``workers`` processes."""
+    cells = sorted(cells, key=lambda c: -c["scene"]["world"]["max_steps"])
+    rows = []
+    with (SerialExecutor() if workers == 1 else ProcessExecutor(workers)) as ex:
+        for row in ex.run(cells, fn=run_episode):
+            rows.append(row)
+            print(f"\r{len(rows)}/{len(cells)} episodes", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+    return rows
 
 
 def main(argv=None) -> int:
@@ -91,20 +114,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     families, planners = args.families.split(","), args.planners.split(",")
     started, load0, t0 = datetime.now(timezone.utc), os.getloadavg(), time.perf_counter()
-    cells = []
-    for fam in families:
-        for scene in generate(fam, args.scenes, args.gen_seed):
-            length = reference(scene) if fam in STATIC else math.nan
-            cells += [{"family": fam, "scene": scene, "planner": pl, "seed": s, "reference": length}
-                      for pl in planners for s in range(args.seeds)]
+    cells = [c for fam in families for c in family_cells(fam, fam, args.scenes, args.gen_seed, planners, args.seeds)]
     t_gen = time.perf_counter() - t0
-    cells.sort(key=lambda c: -c["scene"]["world"]["max_steps"])  # long episodes first: better load balance
-    rows = []
-    with (SerialExecutor() if args.workers == 1 else ProcessExecutor(args.workers)) as ex:
-        for row in ex.run(cells, fn=run_episode):
-            rows.append(row)
-            print(f"\r{len(rows)}/{len(cells)} episodes", end="", file=sys.stderr, flush=True)
-    print(file=sys.stderr)
+    rows = run_cells(cells, args.workers)
     wall = time.perf_counter() - t0
     print(f"generated scene families, {started:%Y-%m-%d %H:%M} UTC: {args.scenes} scenes per family (generation seed "
           f"{args.gen_seed}, default parameters) x episode seeds 0..{args.seeds - 1}, {args.workers} workers; "

@@ -1,0 +1,116 @@
+"""Planners on variants of the generated families: the generator's parameters beyond our defaults.
+
+    python benchmarks/variants.py [--variants all|NAME,...] [--add NAME=FAMILY:KEY=VALUE;KEY=VALUE]
+                                  [--scenes 6] [--gen-seeds 100] [--seeds 1] [--planners avoa] [--workers 2]
+                                  [--json rows.json]
+
+A variant is a family with generator parameters (``vulturenav.generate``, values read as YAML like
+``vulturenav generate --set``): denser clutter and narrower gaps, other robot radii, speeds, steps and
+lidars, maze cells near the robot's diameter, U-traps of other shapes, faster targets, sensor noise
+(``VARIANTS`` below; ``--add`` gives one more on the command line). Each runs ``--scenes`` scenes per
+generation seed (never 7, 11 or 13: those are held out) through ``families.py``'s episode and table:
+success, collisions by kind and at fault, timeouts, gave up, path ratio, median ms per step.
+``--json`` writes every episode's row, to compare two versions of the planner. Nothing is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from datetime import datetime, timezone
+
+import yaml
+
+from families import STATIC, family_cells, run_cells, table
+
+HELD_OUT = (7, 11, 13)  # generation seeds of the held-out measurement: never probed here
+VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator parameters)
+    "clutter-packed": ("clutter", {"density": 1.0, "open_density": 0.3}),
+    "clutter-gap1.05": ("clutter", {"density": 1.0, "gap": 1.05}),
+    "clutter-thin": ("clutter", {"cylinder_radius": 0.03, "density": 1.0}),
+    "clutter-fat": ("clutter", {"cylinder_radius": 0.25}),
+    "clutter-r0.1": ("clutter", {"robot_radius": 0.1, "density": 1.0}),
+    "clutter-r0.35": ("clutter", {"robot_radius": 0.35, "width": 12.0, "height": 8.0}),
+    "clutter-fast": ("clutter", {"speed": 1.0, "density": 1.0}),
+    "clutter-dt0.2": ("clutter", {"dt": 0.2, "density": 1.0}),
+    "clutter-dt0.05": ("clutter", {"dt": 0.05}),
+    "clutter-lidar3": ("clutter", {"sensor_range": 3.0, "beams": 360, "density": 1.0}),
+    "clutter-lidar8": ("clutter", {"sensor_range": 8.0, "beams": 1080, "density": 1.0}),
+    "clutter-noise": ("clutter", {"noise_std": 0.01, "density": 1.0}),
+    "clutter-big": ("clutter", {"width": 15.0, "height": 10.0}),
+    "utrap-narrow": ("utrap", {"width_range": [1.0, 1.6]}),
+    "utrap-wide": ("utrap", {"width_range": [5.0, 8.0]}),
+    "utrap-shallow": ("utrap", {"depth_range": [0.4, 1.0]}),
+    "utrap-lidar3": ("utrap", {"sensor_range": 3.0, "beams": 360}),
+    "utrap-lidar8": ("utrap", {"sensor_range": 8.0, "beams": 1080, "depth_range": [1.2, 2.0]}),
+    "utrap-thin": ("utrap", {"thickness": 0.05, "noise_std": 0.01}),
+    "maze-0.6": ("maze", {"cell_sizes": [0.6]}),
+    "maze-0.7": ("maze", {"cell_sizes": [0.7, 0.8]}),
+    "maze-big": ("maze", {"width": 16.0, "height": 12.0}),
+    "maze-r0.1": ("maze", {"robot_radius": 0.1, "cell_sizes": [0.5, 0.6]}),
+    "maze-fast": ("maze", {"speed": 1.0, "dt": 0.1}),
+    "maze-noise": ("maze", {"noise_std": 0.01, "cell_sizes": [0.7, 1.0]}),
+    "chase-fast": ("chase", {"speed_range": [0.8, 1.2]}),
+    "chase-dense": ("chase", {"count_range": [15, 25], "radius_range": [0.2, 0.6]}),
+    "crowd-fast": ("crowd", {"speed_range": [1.0, 1.5], "count_range": [8, 12]}),
+}
+
+
+def parse_add(text: str) -> tuple[str, tuple[str, dict]]:
+    """``NAME=FAMILY:KEY=VALUE;KEY=VALUE`` (values as YAML) -> (NAME, (FAMILY, params))."""
+    name, _, rest = text.partition("=")
+    family, _, sets = rest.partition(":")
+    params = {}
+    for item in filter(None, sets.split(";")):
+        key, _, value = item.partition("=")
+        params[key.strip()] = yaml.safe_load(value)
+    return name, (family, params)
+
+
+def main(argv=None) -> int:
+    """Generate each variant's scenes, run them in parallel, print the table and the failures."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--variants", default="all")
+    ap.add_argument("--add", action="append", default=[], help="NAME=FAMILY:KEY=VALUE;KEY=VALUE")
+    ap.add_argument("--scenes", type=int, default=6, help="scenes per variant and generation seed")
+    ap.add_argument("--gen-seeds", default="100", help="comma-separated generation seeds (not 7, 11, 13)")
+    ap.add_argument("--seeds", type=int, default=1, help="episode seeds per scene and planner")
+    ap.add_argument("--planners", default="avoa")
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--json", help="write every episode's row to this file")
+    args = ap.parse_args(argv)
+    variants = dict(VARIANTS)
+    added = dict(parse_add(a) for a in args.add)
+    variants.update(added)
+    names = list(variants) if args.variants == "all" else [v for v in args.variants.split(",") if v] + list(added)
+    names = list(dict.fromkeys(names))
+    gen_seeds = [int(s) for s in args.gen_seeds.split(",")]
+    if set(gen_seeds) & set(HELD_OUT):
+        sys.exit(f"error: --gen-seeds: {sorted(set(gen_seeds) & set(HELD_OUT))} are held out (7, 11, 13)")
+    planners = args.planners.split(",")
+    started, load0, t0 = datetime.now(timezone.utc), os.getloadavg(), time.perf_counter()
+    cells = [c for name in names for g in gen_seeds
+             for c in family_cells(name, variants[name][0], args.scenes, g, planners, args.seeds, variants[name][1])]
+    rows = run_cells(cells, args.workers)
+    print(f"family variants, {started:%Y-%m-%d %H:%M} UTC: {args.scenes} scenes x generation seeds {gen_seeds} x "
+          f"episode seeds 0..{args.seeds - 1}, {args.workers} workers, {time.perf_counter() - t0:.0f} s; load average "
+          f"{load0[0]:.1f} at the start, {os.getloadavg()[0]:.1f} at the end\n")
+    for name in names:
+        print(f"- {name}: {variants[name][0]} {json.dumps(variants[name][1])}")
+    static = {n for n in names if variants[n][0] in STATIC}
+    print("\n" + "\n".join(table(rows, names, planners, static=static, targets={})))
+    failed = sorted(f"{r['planner']} {r['family']} {r['scene']} (seed {r['seed']}): {r['outcome']}"
+                    f"{' at fault' if r['at_fault'] else ''}" for r in rows if r["outcome"] != "reached")
+    if failed:
+        print("\nnot reached: " + "; ".join(failed))
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(rows, fh, indent=0)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
