@@ -56,6 +56,19 @@ VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator paramete
     "chase-fast": ("chase", {"speed_range": [0.8, 1.2]}),
     "chase-dense": ("chase", {"count_range": [15, 25], "radius_range": [0.2, 0.6]}),
     "crowd-fast": ("crowd", {"speed_range": [1.0, 1.5], "count_range": [8, 12]}),
+    "clutter-full": ("clutter", {"density": 1.0, "open_density": 1.0}),
+    "clutter-full-r0.1": ("clutter", {"density": 1.0, "open_density": 1.0, "robot_radius": 0.1}),
+    "clutter-full-noise": ("clutter", {"density": 1.0, "open_density": 1.0, "noise_std": 0.01}),
+    "clutter-sparse-lidar": ("clutter", {"cylinder_radius": 0.03, "density": 1.0, "sensor_range": 8.0, "beams": 360}),
+    "clutter-leap": ("clutter", {"speed": 1.5, "dt": 0.2, "density": 1.0}),
+    "clutter-r0.05": ("clutter", {"robot_radius": 0.05, "cylinder_radius": 0.03, "width": 6.0, "height": 4.0}),
+    "maze-0.55": ("maze", {"cell_sizes": [0.55]}),
+    "maze-big-small": ("maze", {"width": 20.0, "height": 15.0, "cell_sizes": [0.7, 1.0]}),
+    "maze-lidar3": ("maze", {"sensor_range": 3.0, "beams": 360}),
+    "maze-r0.35": ("maze", {"robot_radius": 0.35, "cell_sizes": [1.0, 1.5]}),
+    "utrap-r0.5": ("utrap", {"robot_radius": 0.5, "speed": 1.0, "width_range": [1.5, 3.0]}),
+    "utrap-deep": ("utrap", {"depth_range": [3.0, 4.0], "sensor_range": 3.0}),
+    "chase-faster": ("chase", {"speed_range": [1.0, 1.5], "count_range": [10, 16]}),
 }
 
 
