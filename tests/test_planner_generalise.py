@@ -4,40 +4,42 @@ there, rebuilt as a small scene, that the escape layer must not repeat."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from shapely.geometry import LineString, Point
 
 from vulturenav.planners import make_planner
-from vulturenav.planners.metaheuristic.escape import MapGuidance, pool_all
+from vulturenav.planners.metaheuristic.escape import MapGuidance
+from vulturenav.planners.metaheuristic.planner import FINE_PLAN_CELLS
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 
 
-def test_pool_all_blocks_a_plan_cell_only_when_every_memory_cell_in_it_is_blocked():
-    fine = np.ones((5, 4), bool)
-    fine[0, 1] = fine[4, 3] = False
-    assert pool_all(fine, 2).tolist() == [[False, True], [True, True], [True, False]]
-
-
-def test_the_pooled_plan_keeps_every_passage_of_the_memorys_own_grid():
-    """Random memories: wherever the plan at the memory's cell finds a path at some inflation, the
-    plan on cells twice as large finds one at that inflation or a larger one (never a smaller one)."""
-    rng = np.random.default_rng(5)
-    cell, r, margin = 0.1, 0.2, 0.04
-    for _ in range(30):
-        occ = rng.random((60, 40)) < rng.uniform(0.02, 0.12)
-        start, goal = np.array([0.35, 0.35]), np.array([5.65, 3.65])
-        occ[:6, :6] = occ[-6:, -6:] = False
-        fine = MapGuidance((0, 0, 6, 4), cell, (0.0, 0.0), cell, r, margin)
-        coarse = MapGuidance((0, 0, 6, 4), cell, (0.0, 0.0), 2 * cell, r, margin)
-        assert coarse.factor == 2
-        if fine.plan(occ, start, goal) and fine.inflation_used > 0:
-            assert coarse.plan(occ, start, goal)
-            assert coarse.inflation_used >= fine.inflation_used - 1e-12
+@pytest.mark.parametrize("offset", [0.0, 0.013, 0.025, 0.037])  # the gap's place against the cells
+def test_the_memorys_own_grid_keeps_a_gap_of_1_5_diameters_that_the_pooled_grid_closes(offset):
+    """Why the escape plans at the memory's own cell (up to planner.FINE_PLAN_CELLS cells): block-max
+    pooling to cells of r closes the 1.1-2 diameter gaps of a clutter field at the clearance the local
+    test keeps, so the plan went round the field."""
+    r, margin, cell, cylinder, gap = 0.1, 0.02, 0.05, 0.075, 0.3
+    n = 120  # a 6 x 6 m memory
+    xs = (np.arange(n) + 0.5) * cell
+    occ = np.zeros((n, n), bool)
+    half = gap / 2 + cylinder
+    for cy in (3.0 + offset - half, 3.0 + offset + half):  # two cylinders' rims, 0.3 m apart at x = 3 ...
+        occ |= np.abs(np.hypot(xs[:, None] - 3.0, xs[None, :] - cy) - cylinder) < 0.5 * cell
+    wall = np.abs(xs - 3.0) < 0.5 * cell  # ... in a fence with no other gap
+    occ[np.ix_(wall, (xs < 3.0 + offset - half) | (xs > 3.0 + offset + half))] = True
+    start, goal = np.array([1.0, 3.0]), np.array([5.0, 3.0])
+    fine = MapGuidance((0, 0, 6, 6), cell, (0.0, 0.0), cell, r, margin)
+    pooled = MapGuidance((0, 0, 6, 6), cell, (0.0, 0.0), 2 * cell, r, margin)
+    assert fine.plan(occ, start, goal) and pooled.plan(occ, start, goal)
+    assert fine.inflation_used == pytest.approx(r + margin)  # with the clearance the local test keeps
+    assert pooled.inflation_used < r + margin - 1e-9  # the pooled grid needed less
+    assert LineString(fine.path).distance(Point(3.0, 3.0 + offset)) < 0.1  # through the gap
 
 
 def fence_scene(robot_radius=0.1, gap=0.3, cylinder=0.075):
-    """A 12 x 8 m world (larger than the fine plan grid's limit for a 0.1 m robot) split by a fence of
-    small cylinders at x ~ 6, surface gaps of ``gap`` (1.5 robot diameters), a way round its ends."""
+    """A 12 x 8 m world split by a fence of small cylinders at x ~ 6 (surface gaps of ``gap``: 1.5
+    diameters of a 0.1 m robot), with a way round its ends."""
     ys = np.arange(1.0, 7.0 + 1e-9, 2 * cylinder + gap)
     obstacles = [{"type": "circle", "center": [6.0 + (0.2 if k % 2 else 0.0), float(y)], "radius": cylinder}
                  for k, y in enumerate(ys)]
@@ -49,12 +51,14 @@ def fence_scene(robot_radius=0.1, gap=0.3, cylinder=0.075):
 
 
 def test_a_small_robot_goes_through_a_fence_of_cylinders_not_round_it():
-    """Found on clutter with robot_radius 0.1 (path 2.6x the reference): the coarse plan grid closed
-    every 1.1-2 diameter gap, so the escape went round whole thickets."""
+    """Found on clutter with robot_radius 0.1 (path 2.6x the reference): its memory (0.05 m cells) had
+    more cells than the fine plan grid's limit of 128 x 128, so the escape planned on the pooled grid,
+    which closed every 1.1-2 diameter gap, and went round whole thickets."""
     scenario = fence_scene()
     planner = make_planner("avoa")
     ep = simulate(scenario, planner, seed=0)
-    assert planner.plan_cell > planner.memory.cell  # the pooled plan grid is the one under test
+    assert 128 * 128 < planner.memory.nx * planner.memory.ny <= FINE_PLAN_CELLS
+    assert planner.plan_cell == planner.memory.cell
     assert ep.outcome == "reached"
     length = LineString(ep.trajectory).length
     assert length < 1.15 * 10.0  # the straight line is 10 m; round the fence's end is >= 12.5 m

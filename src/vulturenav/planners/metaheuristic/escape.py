@@ -74,14 +74,6 @@ def _warm_up() -> None:
     any_within(px[1:], px[1:], np.zeros((2, 2)), 0.25)
 
 
-def pool_all(fine: np.ndarray, factor: int) -> np.ndarray:
-    """The grid pooled by ``factor`` where a block is True only when all its cells are (cells beyond the grid count as True)."""
-    nx, ny = -(-fine.shape[0] // factor), -(-fine.shape[1] // factor)
-    padded = np.ones((nx * factor, ny * factor), dtype=bool)
-    padded[:fine.shape[0], :fine.shape[1]] = fine
-    return padded.reshape(nx, factor, ny, factor).all(axis=(1, 3))
-
-
 class MapGuidance:
     """Shortest paths on the remembered map under the free-space assumption."""
 
@@ -103,7 +95,6 @@ class MapGuidance:
         self._ahead = None  # (path, nearest index, lookahead, sub-goal index) of the last sub-goal
         self._field = ClearanceField(self.memory_cell, self.radius + max(self.margin, 0.0))  # refilled by every plan
         self._outside = {}  # (shape, shrink, cell) -> the cells outside the shrunk bounds
-        self._no_cells = np.zeros((0, 0), dtype=bool)  # an all-False memory grid, for the pooled plans
         _warm_up()  # compile or load the kernels here (in the planner's reset), not in a timed plan()
 
     def _cell_of(self, p: np.ndarray, shape, cell: float) -> tuple[int, int]:
@@ -157,14 +148,10 @@ class MapGuidance:
     def plan(self, occupied: np.ndarray, position: np.ndarray, goal: np.ndarray) -> bool:
         """Plan from ``position`` to ``goal`` on the memory's occupancy; False = provably unreachable.
 
-        A memory cell is blocked when it lies closer than the inflation to a remembered cell (centre
-        to centre, Euclidean distance) or to a passage the robot failed to pass (``closed_cells``); a
-        plan cell (``factor`` x ``factor`` memory cells) is blocked when every memory cell in it is,
-        or when its centre lies outside the bounds shrunk by the inflation. So the pooled grid keeps
-        every passage the memory's own grid has (a path of memory cells is one of plan cells);
-        block-max pooling closed gaps of 1.1-2 robot diameters and sent a small robot round whole
-        clutter fields. Inflations r + margin (what the local feasibility test keeps), r, r/2; the
-        first with a path is kept.
+        A plan cell is blocked when a memory cell in it lies closer than the inflation to a remembered
+        cell (centre to centre, Euclidean distance), or to a passage the robot failed to pass
+        (``closed_cells``), or outside the bounds shrunk by the inflation; inflations r + margin (what
+        the local feasibility test keeps), r, r/2. The first inflation with a path is kept.
         """
         occ_m = occupied
         if self.closed_cells:
@@ -175,19 +162,12 @@ class MapGuidance:
         if self._field.reach != max(inflations) or self._field.cell != self.memory_cell:
             self._field = ClearanceField(self.memory_cell, max(inflations))
         field = self._field
-        if self._no_cells.shape != occupied.shape:
-            self._no_cells = np.zeros(occupied.shape, dtype=bool)
         clearance = field.update(occ_m) if occ_m.any() else None  # exact below the largest inflation, inf beyond
         shape = tuple(-(-k // self.factor) for k in occupied.shape)  # the memory grid pooled by factor
         start, gcell = self._cell_of(position, shape, self.cell), self._cell_of(goal, shape, self.cell)
         for inflation in inflations:
             outside = self._outside_of(shape, inflation, self.cell)
-            if clearance is None:
-                blocked = outside.copy()
-            elif self.factor == 1:
-                blocked = field.blocked(1, inflation, outside)
-            else:  # a plan cell is free when any of its memory cells is: pooling closes no passage
-                blocked = pool_all(field.blocked(1, inflation, self._no_cells), self.factor) | outside
+            blocked = outside.copy() if clearance is None else field.blocked(self.factor, inflation, outside)
             path = self._search(blocked, start, gcell, diagonal=True, cell=self.cell)
             if path is not None:
                 self.path, self.inflation_used = path, inflation
