@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 from shapely.geometry import LineString, Point
 
+from oracles import static_shapes
+
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic.escape import MapGuidance
 from vulturenav.planners.metaheuristic.planner import FINE_PLAN_CELLS
@@ -66,3 +68,40 @@ def test_a_small_robot_goes_through_a_fence_of_cylinders_not_round_it():
     assert abs(crossing[1] - 4.1) < 1.5  # through a gap near the line, not past the fence's ends (y 1, 7)
     for ob in scenario.obstacles:  # and without touching a cylinder (shapely as the oracle)
         assert LineString(ep.trajectory).distance(Point(ob.center)) > ob.radius + scenario.robot.radius
+
+
+def corridor_scene(width: float, length: float = 1.0):
+    """A wall across a 6 x 4 m world with one corridor of ``width`` x ``length`` through it (walls 0.1 m thick)."""
+    lo, hi, a, b = 2.0 - width / 2 - 0.05, 2.0 + width / 2 + 0.05, 3.0 - length / 2, 3.0 + length / 2
+    walls = [([a, lo], [b, lo]), ([a, hi], [b, hi]), ([a, -0.5], [a, lo]), ([a, hi], [a, 4.5])]
+    return load_scenario({
+        "name": "corridor", "world": {"bounds": [0, 0, 6, 4], "dt": 0.1, "max_steps": 600},
+        "robot": {"start": [1, 2.3], "radius": 0.2, "speed": 0.5},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 720},
+        "target": {"position": [5, 1.8], "tolerance": 0.25},
+        "obstacles": [{"type": "wall", "from": p, "to": q, "thickness": 0.1} for p, q in walls]})
+
+
+def test_the_escape_takes_a_corridor_of_1_15_diameters_with_a_smaller_margin():
+    """Found on mazes of 0.55 m cells (corridors 0.45 m for a 0.4 m robot): every episode timed out,
+    as the local test keeps r + margin (0.24 m) from every point and a corridor narrower than
+    2 (r + margin) can then never be entered. On a path that the plan found only below that
+    inflation the escape keeps a quarter of the margin (and scales its α2 with it)."""
+    scenario = corridor_scene(0.46)
+    planner = make_planner("avoa")
+    ep = simulate(scenario, planner, seed=0)
+    assert ep.outcome == "reached"
+    track = LineString(ep.trajectory)
+    for shape in static_shapes(scenario):  # shapely as the oracle: the robot never touched a wall
+        assert track.distance(shape) > scenario.robot.radius
+    assert ep.steps < 200  # 4 m as the crow flies at 5 cm a step
+
+
+def test_a_corridor_wide_enough_for_the_full_margin_keeps_it():
+    scenario = corridor_scene(0.7)
+    planner = make_planner("avoa")
+    margins = []
+    inner = planner.plan
+    planner.plan = lambda obs: (lambda c: (margins.append(planner.step_margin), c)[1])(inner(obs))
+    ep = simulate(scenario, planner, seed=0)
+    assert ep.outcome == "reached" and set(margins) == {planner.margin}

@@ -11,6 +11,9 @@ With the layer ``feasibility`` on, whatever the other options:
   few σ of the surface and the robot keeps the margin from it (a smaller margin is checked against
   the sensed points only).
 
+"margin" is the margin the step kept (``planner.step_margin``): the option's, or a quarter of it on an
+escape path through a passage narrower than 2 (r + margin) (escape.EscapeMode.margin).
+
 The true-obstacle part needs a margin > 0: with ``safety_margin=0`` the robot keeps r from every hit
 point but may touch the surface between two beams' hits (hypothesis found that case), so margins of
 0.02 m, 0.1 m and the default (0.2·r) are drawn. Shrinking is skipped to keep the run bounded: a
@@ -78,6 +81,19 @@ OPTIONS = st.fixed_dictionaries({}, optional={
 })
 
 
+class MarginRecorder(Recorder):
+    """The Recorder, also keeping the margin each step kept (less on an escape path through a narrow passage)."""
+
+    def reset(self, task, rng=None):
+        self.margins = []
+        super().reset(task, rng)
+
+    def plan(self, observation):
+        command = super().plan(observation)
+        self.margins.append(self.inner.step_margin)
+        return command
+
+
 def _scene(d):
     """The scenario of a drawn dict, or None when start or target is blocked (rejected)."""
     try:
@@ -95,7 +111,7 @@ def test_no_step_into_a_sensed_static_obstacle(scene, options, seed):
     if sc is None:
         return
     options = dict(options, feasibility=True, record=False)
-    rec = Recorder(make_planner("avoa", options))
+    rec = MarginRecorder(make_planner("avoa", options))
     ep = simulate(sc, rec, seed, record_infos=False)
     traj = np.asarray(ep.trajectory)
     shapes = static_shapes(sc)
@@ -106,7 +122,7 @@ def test_no_step_into_a_sensed_static_obstacle(scene, options, seed):
         p1 = traj[k + 1] if k + 1 < len(traj) else p
         path = LineString([p, p1]) if not np.allclose(p, p1) else Point(p)
         for h in hits:  # against the sensed points, exactly
-            need = min(RADIUS + rec.inner.margin, math.dist(p, h))
+            need = min(RADIUS + rec.margins[k], math.dist(p, h))
             assert path.distance(Point(h)) >= need - 1e-9, (step, p, p1, h)
         if len(hits):
             pts = [Point(h) for h in hits]
@@ -114,8 +130,8 @@ def test_no_step_into_a_sensed_static_obstacle(scene, options, seed):
             for i, shape in enumerate(shapes):
                 if i not in seen and any(shape.distance(q) <= tol for q in pts):
                     seen.add(i)
-        if sigma == 0.0 or rec.inner.margin >= 4.0 * sigma:  # against the true obstacles shown so far
+        if sigma == 0.0 or rec.margins[k] >= 4.0 * sigma:  # against the true obstacles shown so far
             for i in seen:
                 assert path.distance(shapes[i]) > RADIUS, (step, i, p, p1, ep.outcome)
-    if sigma == 0.0 or rec.inner.margin >= 4.0 * sigma:
+    if sigma == 0.0 or min(rec.margins, default=rec.inner.margin) >= 4.0 * sigma:
         assert not (ep.outcome == "collision" and "static obstacle" in ep.events[-1]), ep.events[-1]

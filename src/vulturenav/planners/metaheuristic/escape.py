@@ -252,6 +252,9 @@ class MapGuidance:
         return self._nearest(position)[1]
 
 
+NARROW_SHARE = 0.25  # share of the safety margin kept on an escape path through a narrow passage (docs/planner.md)
+
+
 class EscapeMode:
     """The state machine: normal → escape (map path blocked or stalled) → normal, or give up.
 
@@ -281,6 +284,15 @@ class EscapeMode:
         self.closed = False  # the last plan found the target enclosed
         self._along = (np.inf, 0)  # (least length left along the path (m), steps since)
         self.guidance.closed_cells.clear()
+
+    def margin(self, margin: float) -> float:
+        """The safety margin the local test keeps on the escape path: ``margin``, or NARROW_SHARE x
+        ``margin`` while the current plan was found only below the inflation r + margin: its path leads
+        through a passage narrower than 2 (r + margin), which the full margin never lets the robot enter."""
+        used = self.guidance.inflation_used
+        if self.active and used is not None and used < self.guidance.radius + self.guidance.margin - 1e-12:
+            return NARROW_SHARE * margin
+        return margin
 
     def update(self, distance: float, target_shift: float, position: np.ndarray | None = None,
                target: np.ndarray | None = None, line_blocked=None) -> None:

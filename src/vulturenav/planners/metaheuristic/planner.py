@@ -123,6 +123,7 @@ class MetaheuristicPlanner(Planner):
         self.margin = 0.2 * r if o.safety_margin is None else o.safety_margin
         self.memory_cell = min(0.2, 0.5 * r) if o.memory_cell is None else o.memory_cell
         self.r_eff = task.robot_radius + self.margin
+        self.step_margin = self.margin
         self.alpha3 = 0.12 * task.speed * task.dt if o.alpha3 is None else o.alpha3
         self.escape_alpha2 = 2.0 * o.alpha1 * r * self.margin if o.escape_alpha2 is None else o.escape_alpha2
         self.reach = self.step_len + self.r_eff + o.clearance_cap  # points beyond cannot change the cost
@@ -161,6 +162,7 @@ class MetaheuristicPlanner(Planner):
             raise RuntimeError("plan() called before reset()")
         obs, o = observation, self.options
         p = obs.position
+        self.step_margin = self.margin  # the margin this step keeps (less on a narrow escape path: cost_function)
         percept = self.sensing.sense(obs)  # 1. sense
         self._seen = percept.seen_static
         if len(percept.moving):
@@ -249,10 +251,16 @@ class MetaheuristicPlanner(Planner):
         g = goal - p
         gb = math.atan2(g[1], g[0])
         origin = obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0)
+        margin, escape_alpha2 = self.margin, self.escape_alpha2
+        if escaping:  # a path through a narrow passage keeps less margin, and α2 with it (escape.EscapeMode.margin)
+            margin = self.escape.margin(self.margin)
+            if margin < self.margin and self.options.escape_alpha2 is None:
+                escape_alpha2 *= margin / self.margin  # 2·α1·r·margin with the margin kept
+        self.step_margin = margin
         ctx = eq5_context(o, percept, p, goal, obs.heading, origin, s, self.task.dt, self.r, escaping,
-                          margin=self.margin, alpha3=self.alpha3, escape_alpha2=self.escape_alpha2)
+                          margin=margin, alpha3=self.alpha3, escape_alpha2=escape_alpha2)
         f = feas.feasibility(o.feasibility, ctx.columns, percept.static_offsets, percept.static_dist_sq,
-                             percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r_eff, self.horizon,
+                             percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r + margin, self.horizon,
                              self.task.bounds if near_bounds else None, percept.hits)
         return PopulationCost(ctx, f, [] if o.record else None)
 
