@@ -86,7 +86,7 @@ def parse_add(text: str) -> tuple[str, tuple[str, dict]]:
 def main(argv=None) -> int:
     """Generate each variant's scenes, run them in parallel, print the table and the failures."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--variants", default="all")
+    ap.add_argument("--variants", default="all", help="all, or comma-separated names ('' = only those of --add)")
     ap.add_argument("--add", action="append", default=[], help="NAME=FAMILY:KEY=VALUE;KEY=VALUE")
     ap.add_argument("--scenes", type=int, default=6, help="scenes per variant and generation seed")
     ap.add_argument("--gen-seeds", default="100", help="comma-separated generation seeds (not 7, 11, 13)")
@@ -100,6 +100,9 @@ def main(argv=None) -> int:
     variants.update(added)
     names = list(variants) if args.variants == "all" else [v for v in args.variants.split(",") if v] + list(added)
     names = list(dict.fromkeys(names))
+    unknown = [n for n in names if n not in variants]
+    if unknown:
+        sys.exit(f"error: --variants: no variant {unknown[0]!r} (known: {', '.join(variants)})")
     gen_seeds = [int(s) for s in args.gen_seeds.split(",")]
     if set(gen_seeds) & set(HELD_OUT):
         sys.exit(f"error: --gen-seeds: {sorted(set(gen_seeds) & set(HELD_OUT))} are held out (7, 11, 13)")
