@@ -252,10 +252,10 @@ class MetaheuristicPlanner(Planner):
         gb = math.atan2(g[1], g[0])
         origin = obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0)
         margin, escape_alpha2 = self.margin, self.escape_alpha2
-        if escaping:  # a path through a narrow passage keeps less margin, and α2 with it (escape.EscapeMode.margin)
-            margin = self.escape.margin(self.margin)
-            if margin < self.margin and self.options.escape_alpha2 is None:
-                escape_alpha2 *= margin / self.margin  # 2·α1·r·margin with the margin kept
+        if escaping and obs.step - self._moving_step > DYNAMIC_STEPS:  # not with movers about: it keeps them off too
+            margin = self.escape.margin(self.margin)  # less on a path through a narrow passage (escape.py) ...
+            if margin < self.margin and o.escape_alpha2 is None:
+                escape_alpha2 *= margin / self.margin  # ... and α2 with it: 2·α1·r·margin with the margin kept
         self.step_margin = margin
         ctx = eq5_context(o, percept, p, goal, obs.heading, origin, s, self.task.dt, self.r, escaping,
                           margin=margin, alpha3=self.alpha3, escape_alpha2=escape_alpha2)
