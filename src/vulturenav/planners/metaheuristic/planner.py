@@ -252,7 +252,7 @@ class MetaheuristicPlanner(Planner):
         gb = math.atan2(g[1], g[0])
         origin = obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0)
         margin, escape_alpha2 = self.margin, self.escape_alpha2
-        if escaping and obs.step - self._moving_step > DYNAMIC_STEPS:  # not with movers about: it keeps them off too
+        if escaping and not len(percept.moving):  # not with a mover in sight: the margin keeps it off too
             margin = self.escape.margin(self.margin)  # less on a path through a narrow passage (escape.py) ...
             if margin < self.margin and o.escape_alpha2 is None:
                 escape_alpha2 *= margin / self.margin  # ... and α2 with it: 2·α1·r·margin with the margin kept
