@@ -13,6 +13,9 @@ assumption* navigation (as in D*-style planning in unknown terrain):
   or those pooled) built from the planner's own memory of static obstacle points, treating unseen
   cells as free. The planner keeps minimising Eq. 5, but towards a sub-goal on that path instead
   of the target (so obstacle avoidance stays the paper's). It replans as the memory grows.
+* A path found only below the inflation r + margin leads through a passage narrower than
+  2 (r + margin), which the local test would never let the robot enter: on it the planner keeps
+  ``NARROW_SHARE`` of the margin (:meth:`EscapeMode.margin`).
 * An escape entered on a blocked line ends when the line is clear again. One entered on a stall
   ends with a Bug-style leave condition (the robot is closer to the target than it was when it
   got trapped, by at least ``leave_gain``), or never (follow the path to the target).
