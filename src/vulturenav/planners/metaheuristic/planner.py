@@ -44,7 +44,7 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
 NEVER = -10**9  # a step before any episode's first: "no moving point sensed yet", "every remembered cell"
 DYNAMIC_STEPS = 100  # no give-up within this many steps of sensing a moving point (escape.EscapeMode.goal)
 HORIZON_S = 1.0  # s: the default contact horizon for moving obstacles (option horizon; docs/planner.md)
-FINE_PLAN_CELLS = 128 * 128  # the escape plans at the memory's own resolution up to this many cells (docs/planner.md)
+FINE_PLAN_CELLS = 256 * 256  # the escape plans at the memory's own resolution up to this many cells (docs/planner.md)
 LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
 
 
@@ -123,6 +123,7 @@ class MetaheuristicPlanner(Planner):
         self.margin = 0.2 * r if o.safety_margin is None else o.safety_margin
         self.memory_cell = min(0.2, 0.5 * r) if o.memory_cell is None else o.memory_cell
         self.r_eff = task.robot_radius + self.margin
+        self.step_margin = self.margin
         self.alpha3 = 0.12 * task.speed * task.dt if o.alpha3 is None else o.alpha3
         self.escape_alpha2 = 2.0 * o.alpha1 * r * self.margin if o.escape_alpha2 is None else o.escape_alpha2
         self.reach = self.step_len + self.r_eff + o.clearance_cap  # points beyond cannot change the cost
@@ -161,6 +162,7 @@ class MetaheuristicPlanner(Planner):
             raise RuntimeError("plan() called before reset()")
         obs, o = observation, self.options
         p = obs.position
+        self.step_margin = self.margin  # the margin this step keeps (less on a narrow escape path: cost_function)
         percept = self.sensing.sense(obs)  # 1. sense
         self._seen = percept.seen_static
         if len(percept.moving):
@@ -249,10 +251,16 @@ class MetaheuristicPlanner(Planner):
         g = goal - p
         gb = math.atan2(g[1], g[0])
         origin = obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0)
+        margin, escape_alpha2 = self.margin, self.escape_alpha2
+        if escaping and not len(percept.moving):  # not with a mover in sight: the margin keeps it off too
+            margin = self.escape.margin(self.margin)  # less on a path through a narrow passage (escape.py) ...
+            if margin < self.margin and o.escape_alpha2 is None:
+                escape_alpha2 *= margin / self.margin  # ... and α2 with it: 2·α1·r·margin with the margin kept
+        self.step_margin = margin
         ctx = eq5_context(o, percept, p, goal, obs.heading, origin, s, self.task.dt, self.r, escaping,
-                          margin=self.margin, alpha3=self.alpha3, escape_alpha2=self.escape_alpha2)
+                          margin=margin, alpha3=self.alpha3, escape_alpha2=escape_alpha2)
         f = feas.feasibility(o.feasibility, ctx.columns, percept.static_offsets, percept.static_dist_sq,
-                             percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r_eff, self.horizon,
+                             percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r + margin, self.horizon,
                              self.task.bounds if near_bounds else None, percept.hits)
         return PopulationCost(ctx, f, [] if o.record else None)
 
