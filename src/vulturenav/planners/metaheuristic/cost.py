@@ -5,8 +5,9 @@
 at p' = p + V·dt·(cos θ, sin θ) (Eqs. 1-2): dRG (Eq. 3) the distance from p' to the goal, dRO
 (Eq. 4) the clearance from the robot's surface at p' to the nearest obstacle point, clamped to
 [0.001, clearance_cap]. With the layer ``feasibility`` an infeasible heading costs ``PENALTY`` more
-(feasibility.py). Every Eq. 5 quantity of a step is derived in :func:`eq5_context` from the options
-and the percept, and evaluated in :func:`eq5`: a change to one term of Eq. 5 is made in cost.py.
+and a feasible one the contact look-ahead term (feasibility.step_cost). Every Eq. 5 quantity of a
+step is derived in :func:`eq5_context` from the options and the percept, and evaluated in
+:func:`eq5`: a change to one term of Eq. 5 is made in cost.py.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ import numba
 import numpy as np
 
 from vulturenav.optim.avoa_kernels import step as avoa_step
-from vulturenav.planners.metaheuristic.feasibility import PENALTY, Feasibility, infeasible
+from vulturenav.planners.metaheuristic.feasibility import PENALTY, Feasibility, step_cost
 from vulturenav.planners.metaheuristic.feasibility import near_sq as near_sq_of
 
 _TWO_PI = 2.0 * math.pi
@@ -136,8 +137,8 @@ def population_cost(X, c, f, th_out, cost_out):
         u0 = math.cos(th)  # Eqs. 1-2: p' = p + V·dt·u
         u1 = math.sin(th)
         cost = eq5(u0, u1, th, c)
-        if f.enabled and infeasible(u0, u1, f):
-            cost += PENALTY
+        if f.enabled:
+            cost += step_cost(u0, u1, f)  # PENALTY if infeasible, else the contact look-ahead
         th_out[i] = th
         cost_out[i] = cost
 

@@ -8,6 +8,11 @@ headings get ``PENALTY`` added to their Eq. 5 cost; when the optimizer found non
 :func:`fallback` searches a dense fan; if moving points make every heading of the fan meet one
 within the horizon (the planner's default: 1 s), it takes the statically feasible heading, or the
 stop, whose predicted contact comes latest (:func:`escape_order`); else it turns in place or stops.
+
+Beyond the horizon, the look-ahead (:func:`step_cost`, option ``contact_lookahead``) adds to a
+feasible heading's cost a term that grows as its predicted contact with a moving point comes sooner
+than ``lookahead`` steps: among the feasible headings the robot prefers those that keep it clear
+longer, before a disc closing in leaves it no way out (issue 12).
 """
 
 from __future__ import annotations
@@ -48,6 +53,8 @@ class Feasibility(NamedTuple):
     y_lo: float
     x_hi: float
     y_hi: float
+    lookahead: float = 0.0  # steps: feasible headings meeting a moving point sooner cost more (0 = off)
+    lookahead_weight: float = 0.0  # the look-ahead term of a heading whose contact is immediate
 
 
 @_jit
@@ -106,22 +113,50 @@ def infeasible(u0, u1, f):
 
 
 @_jit
+def contact_time(qx, qy, wx, wy, radius_sq):
+    """The earliest time (inf if never) at which a point at (qx, qy) from the robot, the robot moving by (wx, wy)
+    relative to it per time unit, comes within sqrt(radius_sq); 0 if it is already within."""
+    c = qx * qx + qy * qy - radius_sq
+    if c <= 0.0:
+        return 0.0
+    a = wx * wx + wy * wy
+    b = -2.0 * (qx * wx + qy * wy)
+    disc = b * b - 4.0 * a * c
+    if a > 1e-18 and b < 0.0 and disc >= 0.0:
+        return (-b - math.sqrt(disc)) / (2.0 * a)
+    return np.inf
+
+
+@_jit
 def moving_contact_steps(v0, v1, f, radius_sq):
     """The earliest time (in steps, inf if never) at which a moving point comes within sqrt(radius_sq) of
     the robot driving at (v0, v1) per step, every point moving on at its estimated velocity."""
     first = np.inf
     for k in range(f.moving_x.shape[0]):
-        wx, wy = v0 - f.moving_dx[k], v1 - f.moving_dy[k]  # the robot's motion relative to the point, per step
-        qx, qy = f.moving_x[k], f.moving_y[k]
-        c = qx * qx + qy * qy - radius_sq
-        if c <= 0.0:
-            return 0.0
-        a = wx * wx + wy * wy
-        b = -2.0 * (qx * wx + qy * wy)
-        disc = b * b - 4.0 * a * c
-        if a > 1e-18 and b < 0.0 and disc >= 0.0:
-            first = min(first, (-b - math.sqrt(disc)) / (2.0 * a))
+        first = min(first, contact_time(f.moving_x[k], f.moving_y[k], v0 - f.moving_dx[k], v1 - f.moving_dy[k],
+                                        radius_sq))
+        if first == 0.0:
+            break
     return first
+
+
+@_jit
+def step_cost(u0, u1, f):
+    """What the layer adds to the Eq. 5 cost of the heading (u0, u1): ``PENALTY`` if it is infeasible, else the
+    look-ahead term ``lookahead_weight · (1 − t/lookahead)²`` for a first predicted contact at t < lookahead
+    steps (each moving point's contact distance as in :func:`infeasible`), else 0."""
+    if infeasible(u0, u1, f):
+        return PENALTY
+    L = f.lookahead
+    if L <= 0.0 or f.moving_x.shape[0] == 0:
+        return 0.0
+    v0, v1 = f.step * u0, f.step * u1
+    first = L
+    for k in range(f.moving_x.shape[0]):
+        first = min(first, contact_time(f.moving_x[k], f.moving_y[k], v0 - f.moving_dx[k], v1 - f.moving_dy[k],
+                                        f.moving_contact_sq[k]))
+    short = 1.0 - first / L
+    return f.lookahead_weight * short * short
 
 
 @_jit
@@ -181,8 +216,10 @@ _EMPTY2 = np.zeros((2, 0))
 
 def feasibility(enabled: bool, columns: np.ndarray, offsets: np.ndarray, dist_sq: np.ndarray,
                 moving: np.ndarray, moving_velocity: np.ndarray, position: np.ndarray, dt: float, step: float,
-                r_eff: float, horizon: int, bounds, hits: np.ndarray = _EMPTY2.T) -> Feasibility:
-    """This step's :class:`Feasibility` (``columns``: the cost's, near static points first).
+                r_eff: float, horizon: int, bounds, hits: np.ndarray = _EMPTY2.T, lookahead: int = 0,
+                lookahead_weight: float = 0.0) -> Feasibility:
+    """This step's :class:`Feasibility` (``columns``: the cost's, near static points first; ``lookahead``
+    steps and ``lookahead_weight``: :func:`step_cost`'s look-ahead term, 0 = off).
 
     The swept step is tested against the near remembered points *and* against every hit point of this
     scan (``hits``, world coordinates, as sensed): a remembered point is the mean of a cell's hits over
@@ -204,7 +241,7 @@ def feasibility(enabled: bool, columns: np.ndarray, offsets: np.ndarray, dist_sq
     check = bounds is not None
     xmin, ymin, xmax, ymax = bounds if check else (0.0, 0.0, 0.0, 0.0)
     return Feasibility(True, near, K, rx, ry, dx, dy, contact, float(horizon), step, x, y, check,
-                       xmin + r_eff, ymin + r_eff, xmax - r_eff, ymax - r_eff)
+                       xmin + r_eff, ymin + r_eff, xmax - r_eff, ymax - r_eff, float(lookahead), float(lookahead_weight))
 
 
 def near_sq(step: float, r_eff: float) -> float:

@@ -44,6 +44,7 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
 NEVER = -10**9  # a step before any episode's first: "no moving point sensed yet", "every remembered cell"
 DYNAMIC_STEPS = 100  # no give-up within this many steps of sensing a moving point (escape.EscapeMode.goal)
 HORIZON_S = 1.0  # s: the default contact horizon for moving obstacles (option horizon; docs/planner.md)
+LOOKAHEAD_S = 3.0  # s: the default contact look-ahead beyond it (option contact_lookahead; docs/planner.md)
 FINE_PLAN_CELLS = 128 * 128  # the escape plans at the memory's own resolution up to this many cells (docs/planner.md)
 LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
 
@@ -66,6 +67,8 @@ class MetaheuristicOptions(PlannerOptions):
     clearance_cap: float = Field(1.5, gt=0, description="dRO saturates here (m): farther points do not matter")
     safety_margin: float | None = Field(None, ge=0, description="clearance (m) kept beyond the robot's radius in the feasibility test (None = 0.2 x radius)")
     horizon: int | None = Field(None, ge=1, description="steps over which moving obstacles are checked for contact (None = 1 s: ceil(1 s / dt))")
+    contact_lookahead: float = Field(LOOKAHEAD_S, ge=0, le=60, description="with feasibility: feasible headings whose predicted contact with a moving obstacle comes within this many seconds cost more (0 = off)")
+    contact_weight: float = Field(4.0, ge=0, le=1000, description="the look-ahead's cost of an immediate contact, in units of α1·V·dt (the goal term's change over one step)")
     memory: bool = Field(True, description="layer: remember static points (grid with carving); off = the current scan's points only")
     feasibility: bool = Field(True, description="layer: swept-step, bounds and moving-contact filter with the fallback fan and stop/turn")
     tracking: bool = Field(True, description="layer: associate clusters, estimate velocities, predict moving points; off = the paper's static/moving test only")
@@ -127,8 +130,11 @@ class MetaheuristicPlanner(Planner):
         self.escape_alpha2 = 2.0 * o.alpha1 * r * self.margin if o.escape_alpha2 is None else o.escape_alpha2
         self.reach = self.step_len + self.r_eff + o.clearance_cap  # points beyond cannot change the cost
         self.horizon = max(1, math.ceil(HORIZON_S / task.dt - 1e-9)) if o.horizon is None else o.horizon
+        self.lookahead = math.ceil(o.contact_lookahead / task.dt - 1e-9) if o.feasibility else 0  # steps, 0 = off
+        self.lookahead_weight = o.contact_weight * o.alpha1 * self.step_len
         self.sensing = Sensing(task, self.memory_cell, memory=o.memory, tracking=o.tracking,
-                               keep_memory=o.memory or o.escape == "map", reach=self.reach, horizon=self.horizon)
+                               keep_memory=o.memory or o.escape == "map", reach=self.reach,
+                               horizon=max(self.horizon, self.lookahead))
         self.memory, self.tracker = self.sensing.memory, self.sensing.tracker
         if o.plan_cell is not None:
             self.plan_cell = o.plan_cell
@@ -253,7 +259,8 @@ class MetaheuristicPlanner(Planner):
                           margin=self.margin, alpha3=self.alpha3, escape_alpha2=self.escape_alpha2)
         f = feas.feasibility(o.feasibility, ctx.columns, percept.static_offsets, percept.static_dist_sq,
                              percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r_eff, self.horizon,
-                             self.task.bounds if near_bounds else None, percept.hits)
+                             self.task.bounds if near_bounds else None, percept.hits, self.lookahead,
+                             self.lookahead_weight)
         return PopulationCost(ctx, f, [] if o.record else None)
 
     def _optimize(self, obs, goal, percept: Percept, near_bounds: bool, mode: str) -> Command:
