@@ -2,8 +2,9 @@
 
 tests/data/avoa_episodes.json holds short episodes (poses and commands) recorded at commit 5d3d4a5,
 before the speed-up: generated clutter, maze, utrap and crowd scenes, paper-map3 and the paper's
-dynamic map, with ``record`` on and off, ``avoa-paper`` and the grid optimizer. Every episode must come out the same
-again, to 1e-9. Regenerate the file only on purpose:
+dynamic map, with ``record`` on and off, ``avoa-paper`` and the grid optimizer; re-recorded when the contact
+look-ahead (option ``contact_lookahead``) came in, which changed the crowd and dynamic cases on purpose (with
+``contact_lookahead=0`` all ten came out as recorded before). Every episode must come out the same again, to 1e-9. Regenerate the file only on purpose:
 ``PYTHONPATH=src:tests python tests/test_planner_same_decisions.py --record``.
 """
 

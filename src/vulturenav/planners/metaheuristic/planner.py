@@ -44,7 +44,7 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
 NEVER = -10**9  # a step before any episode's first: "no moving point sensed yet", "every remembered cell"
 DYNAMIC_STEPS = 100  # no give-up within this many steps of sensing a moving point (escape.EscapeMode.goal)
 HORIZON_S = 1.0  # s: the default contact horizon for moving obstacles (option horizon; docs/planner.md)
-LOOKAHEAD_S = 3.0  # s: the default contact look-ahead beyond it (option contact_lookahead; docs/planner.md)
+LOOKAHEAD_S = 4.0  # s: the default contact look-ahead beyond it (option contact_lookahead; docs/planner.md)
 FINE_PLAN_CELLS = 128 * 128  # the escape plans at the memory's own resolution up to this many cells (docs/planner.md)
 LAYERS = ("memory", "feasibility", "tracking", "intercept", "escape")  # our additions, each switchable
 
