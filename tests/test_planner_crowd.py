@@ -1,6 +1,7 @@
 """Crowds (issue 12): slow discs are tracked as moving with their true velocity, walls stay static, the contact
-horizon's fallback takes the latest predicted contact, and generated crowds that once ended in an at-fault
-collision are crossed. The world's truth (positions, velocities, the collision verdict) is the oracle.
+horizon's fallback takes the latest predicted contact, the look-ahead beyond the horizon keeps the robot out of
+spots with no way out, and generated crowds that once ended in an at-fault collision are crossed. The world's
+truth (positions, velocities, the collision verdict) and shapely (tests/oracles.py) are the oracles.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from oracles import step_is_contact_free
 from vulturenav.generate import generate
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import feasibility as feas
@@ -116,3 +118,62 @@ def test_generated_crowds_once_hit_at_fault_are_crossed(gen_seed, scene):
                   record_infos=False)
     assert not any(c.avoidable for c in ep.collisions), ep.events
     assert ep.outcome == "reached", ep.events
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_look_ahead_term_follows_the_sampled_contact_time_and_infeasible_headings_keep_the_penalty(seed):
+    rng = np.random.default_rng(seed)
+    k, step, horizon, lookahead, weight = 5, 0.05, 10.0, 40.0, 0.2
+    rel = rng.uniform(-2.5, 2.5, (k, 2))
+    rel[np.hypot(*rel.T) < 0.5] *= 3.0
+    vel = rng.uniform(-0.075, 0.075, (k, 2))
+    f = feas.Feasibility(True, np.zeros((2, 0)), np.zeros(0), rel[:, 0].copy(), rel[:, 1].copy(), vel[:, 0].copy(),
+                         vel[:, 1].copy(), np.full(k, 0.24 ** 2), horizon, step, 0.0, 0.0, False, 0.0, 0.0, 0.0, 0.0,
+                         lookahead, weight)
+    for heading in np.linspace(-math.pi, math.pi, 8, endpoint=False):
+        u = np.array([math.cos(heading), math.sin(heading)])
+        got = feas.step_cost(u[0], u[1], f)
+        first = min(contact_steps_oracle(q, v - step * u, 0.24) for q, v in zip(rel, vel))
+        if feas.infeasible(u[0], u[1], f):
+            assert got == feas.PENALTY and first <= horizon + 1e-3
+        else:
+            want = weight * (1.0 - min(first, lookahead) / lookahead) ** 2
+            assert got == pytest.approx(want, abs=2e-4)
+    off = f._replace(lookahead=0.0)
+    assert all(feas.step_cost(math.cos(h), math.sin(h), off) in (0.0, feas.PENALTY) for h in np.linspace(-3, 3, 7))
+
+
+def two_discs_closing() -> Scenario:
+    """Two discs at 1.3-1.5x the robot's speed converging on its route from either side (found by a random
+    search over small crowds: with the 1 s horizon alone the robot waits until both are close, then has no way out)."""
+    return Scenario.model_validate({
+        "name": "two-discs-closing", "world": {"bounds": [-2, -5, 10, 5], "dt": 0.1, "max_steps": 400},
+        "robot": {"start": [0, 0], "radius": 0.2, "speed": 0.5},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 720},
+        "target": {"position": [8, 0], "tolerance": 0.25},
+        "obstacles": [{"type": "circle", "center": [5.59, 2.72], "radius": 0.34,
+                       "motion": {"type": "linear", "velocity": [-0.457, -0.502], "bounce": True}},
+                      {"type": "circle", "center": [4.19, -3.48], "radius": 0.33,
+                       "motion": {"type": "linear", "velocity": [-0.32, 0.661], "bounce": True}}]})
+
+
+def contact_free_steps(ep) -> list[bool]:
+    """Per step, whether the robot's swept disc keeps clear of every disc (shapely oracle, true positions)."""
+    r, radii = 0.2, ep.obstacle_radii
+    return [step_is_contact_free(ep.poses[i, :2], ep.poses[i + 1, :2], r,
+                                 movers=[(ep.obstacles[i, j], ep.obstacles[i + 1, j], radii[j]) for j in range(len(radii))])
+            for i in range(ep.steps)]
+
+
+def test_discs_closing_beyond_the_contact_horizon_are_avoided_before_the_robot_is_boxed_in():
+    scene = two_discs_closing()
+    before = simulate(scene, make_planner("avoa", {"contact_lookahead": 0.0}), 0, record_infos=False)
+    assert before.outcome == "collision" and before.collisions[-1].avoidable is False
+    p0, dt = before.poses[-2, :2], scene.world.dt  # boxed in: from the last step's start no command is safe
+    velocity = [np.array(ob.motion.velocity) for ob in scene.obstacles]
+    movers = [(c, c + v * dt, ob.radius) for c, v, ob in zip(before.obstacles[-2], velocity, scene.obstacles)]
+    ends = [p0] + [p0 + 0.05 * np.array([math.cos(h), math.sin(h)]) for h in np.linspace(-math.pi, math.pi, 73)]
+    assert not any(step_is_contact_free(p0, p1, 0.2, movers=movers) for p1 in ends)
+    after = simulate(scene, make_planner("avoa"), 0, record_infos=False)
+    assert after.outcome == "reached" and not after.collisions, after.events
+    assert all(contact_free_steps(after))
