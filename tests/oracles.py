@@ -277,11 +277,13 @@ def carve_oracle(points, position, angles, ranges, max_range, margin, full_circl
 
 # ----------------------------------------------------------------------------- Eq. 5
 def eq5_oracle(theta, p, goal, heading_ref, static, moving, moving_velocity, *, dt, step, r, margin,
-               alpha, cap, horizon, bounds=None, feasibility=True):
+               alpha, cap, horizon, bounds=None, feasibility=True, lookahead=0, lookahead_weight=0.0):
     """Eq. 5 of one heading and whether it is feasible, from the definitions (no matrix tricks).
 
     cost = α1·|p' − goal| + α2 / clamp(dist(p', obstacles) − r, 0.001, cap) + α3·|wrap(θ − θ_ref)|,
-    obstacles = the static points and the moving points one step ahead.
+    obstacles = the static points and the moving points one step ahead; a feasible heading adds the
+    contact look-ahead ``lookahead_weight · (1 − t / lookahead)²``, t (steps, at most ``lookahead``) the
+    first time a moving point comes within its contact distance of the robot driving on along θ.
     """
     u = np.array([math.cos(theta), math.sin(theta)])
     p1 = p + step * u
@@ -311,6 +313,16 @@ def eq5_oracle(theta, p, goal, heading_ref, static, moving, moving_velocity, *, 
         xmin, ymin, xmax, ymax = bounds
         if not (xmin + r_eff <= p1[0] <= xmax - r_eff and ymin + r_eff <= p1[1] <= ymax - r_eff):
             return cost, False
+    if lookahead > 0:
+        first = lookahead
+        for q, v in zip(moving, moving_velocity):  # |rel + τ·(v·dt − step·u)| = contact: the smaller real root
+            rel, w = q - p, v * dt - step * u
+            contact = min(r_eff, math.hypot(*rel) * (1 - 1e-9) ** 0.5)
+            roots = np.roots([float(w @ w), 2.0 * float(rel @ w), float(rel @ rel) - contact * contact])
+            real = [t.real for t in roots if abs(t.imag) < 1e-12 and t.real >= 0]
+            if real:
+                first = min(first, min(real))
+        cost += lookahead_weight * (1.0 - first / lookahead) ** 2
     return cost, True
 
 

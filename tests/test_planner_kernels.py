@@ -251,7 +251,8 @@ def test_population_cost_matches_the_eq5_oracle(seed):
         ref, ok = eq5_oracle(theta, p, goal, ref_heading, static, moving, velocity, dt=planner.task.dt,
                              step=planner.step_len, r=planner.r, margin=planner.margin,
                              alpha=(o.alpha1, o.alpha2, planner.alpha3), cap=o.clearance_cap, horizon=planner.horizon,
-                             bounds=planner.task.bounds if near_bounds else None, feasibility=feasible)
+                             bounds=planner.task.bounds if near_bounds else None, feasibility=feasible,
+                             lookahead=planner.lookahead, lookahead_weight=planner.lookahead_weight)
         assert (c >= PENALTY) == (not ok)
         assert c - (0 if ok else PENALTY) == pytest.approx(ref, rel=1e-9, abs=1e-9)
 
