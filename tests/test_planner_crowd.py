@@ -145,16 +145,17 @@ def test_the_look_ahead_term_follows_the_sampled_contact_time_and_infeasible_hea
 
 def two_discs_closing() -> Scenario:
     """Two discs at 1.3-1.5x the robot's speed converging on its route from either side (found by a random
-    search over small crowds: with the 1 s horizon alone the robot waits until both are close, then has no way out)."""
+    search over small crowds, searched again after the 256 x 256 plan grid came in, which changed the
+    escape's moves in the first scene found: with the 1 s horizon alone the robot waits until both are close, then has no way out)."""
     return Scenario.model_validate({
         "name": "two-discs-closing", "world": {"bounds": [-2, -5, 10, 5], "dt": 0.1, "max_steps": 400},
         "robot": {"start": [0, 0], "radius": 0.2, "speed": 0.5},
         "sensor": {"range": 5.0, "fov_deg": 360, "beams": 720},
         "target": {"position": [8, 0], "tolerance": 0.25},
-        "obstacles": [{"type": "circle", "center": [5.59, 2.72], "radius": 0.34,
-                       "motion": {"type": "linear", "velocity": [-0.457, -0.502], "bounce": True}},
-                      {"type": "circle", "center": [4.19, -3.48], "radius": 0.33,
-                       "motion": {"type": "linear", "velocity": [-0.32, 0.661], "bounce": True}}]})
+        "obstacles": [{"type": "circle", "center": [4.68, 2.94], "radius": 0.3,
+                       "motion": {"type": "linear", "velocity": [-0.392, -0.558], "bounce": True}},
+                      {"type": "circle", "center": [3.82, -3.44], "radius": 0.33,
+                       "motion": {"type": "linear", "velocity": [0.182, 0.704], "bounce": True}}]})
 
 
 def contact_free_steps(ep) -> list[bool]:
@@ -169,9 +170,9 @@ def test_discs_closing_beyond_the_contact_horizon_are_avoided_before_the_robot_i
     scene = two_discs_closing()
     before = simulate(scene, make_planner("avoa", {"contact_lookahead": 0.0}), 0, record_infos=False)
     assert before.outcome == "collision" and before.collisions[-1].avoidable is False
-    p0, dt = before.poses[-2, :2], scene.world.dt  # boxed in: from the last step's start no command is safe
-    velocity = [np.array(ob.motion.velocity) for ob in scene.obstacles]
-    movers = [(c, c + v * dt, ob.radius) for c, v, ob in zip(before.obstacles[-2], velocity, scene.obstacles)]
+    p0 = before.poses[-2, :2]  # boxed in: from the last step's start no command is safe
+    shift = before.obstacles[-2] - before.obstacles[-3]  # each disc's true motion over a step (after its bounces)
+    movers = [(c, c + d, ob.radius) for c, d, ob in zip(before.obstacles[-2], shift, scene.obstacles)]
     ends = [p0] + [p0 + 0.05 * np.array([math.cos(h), math.sin(h)]) for h in np.linspace(-math.pi, math.pi, 73)]
     assert not any(step_is_contact_free(p0, p1, 0.2, movers=movers) for p1 in ends)
     after = simulate(scene, make_planner("avoa"), 0, record_infos=False)
