@@ -199,6 +199,7 @@ def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
     margin = 1e-9 * (1.0 + abs(qx) + abs(qy))
     hx, hy = qx - P[hint, 0], qy - P[hint, 1]
     bound = hx * hx + hy * hy
+    root = math.sqrt(bound) * (1.0 + 1e-9)  # of the bound, recomputed when the bound falls
     i = a
     while i < b:
         dx, dy = qx - P[i, 0], qy - P[i, 1]
@@ -207,13 +208,22 @@ def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
             best, cx, cy, end, at = d, P[i, 0], P[i, 1], i == a or i == b - 1, i
         if i + 1 >= b:
             break
-        bound = min(bound, best)
-        slack = math.sqrt(d) * (1.0 - 1e-9) - math.sqrt(bound) * (1.0 + 1e-9) - margin
-        if slack > 0.0:  # every point or segment within arc length `slack` of P[i] is farther than the bound
+        if best < bound:
+            bound = best
+            root = math.sqrt(bound) * (1.0 + 1e-9)
+        # every point or segment within arc length `slack` of P[i] is farther than the bound (d <= bound: none)
+        slack = math.sqrt(d) * (1.0 - 1e-9) - root - margin if d > bound else 0.0
+        if slack > 0.0:
             lim = S[i - a] + slack * (1.0 - 1e-9) - margin
-            j = i
-            while j + 1 < b and S[j + 1 - a] < lim:
-                j += 1
+            # the last j >= i with S[j - a] < lim (S does not decrease): bisection, not a walk along the chain
+            lo, hi = i, b - 1
+            while lo < hi:
+                mid = (lo + hi + 1) // 2
+                if S[mid - a] < lim:
+                    lo = mid
+                else:
+                    hi = mid - 1
+            j = lo
             if j > i:  # segments i .. j-1 and points i+1 .. j-1 skipped; point j is scanned (it cannot win)
                 i = j
                 continue
@@ -247,14 +257,17 @@ def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
     sse, n_in = 0.0, 0
     converged = False
     S = _arc_lengths(P, a, b)
-    hints = np.full(m, a)  # each point's nearest in the previous iteration (a speed-up only)
+    # each point's nearest in the previous iteration, in the first its predecessor's (the points follow the
+    # scan, so do their nearest): a speed-up only (from the first point alone, the first pass walked the chain)
+    hints = np.full(m, a)
     for it in range(FIT_ITERATIONS + 1):
         h00 = h01 = h11 = b0 = b1 = 0.0
         cost = 0.0
         sse, n_in = 0.0, 0
         for i in range(m):
             x, y = Q[i, 0] - tx, Q[i, 1] - ty
-            d2, cx, cy, end, hints[i] = _nearest_on_polyline(x, y, P, a, b, gap_sq, S, hints[i])
+            hint = hints[i - 1] if it == 0 and i > 0 else hints[i]
+            d2, cx, cy, end, hints[i] = _nearest_on_polyline(x, y, P, a, b, gap_sq, S, hint)
             if end:
                 cost += tol * tol
                 continue
