@@ -314,6 +314,16 @@ def eq5_oracle(theta, p, goal, heading_ref, static, moving, moving_velocity, *, 
     return cost, True
 
 
+def eq5_contenders_oracle(offsets, step):
+    """Which obstacle points can be the nearest to p' = p + step·u for some unit u: by the triangle inequality
+    |q − p'| lies in [ρ − step, ρ + step] (ρ = |q − p|), so a point whose nearest possible distance exceeds
+    another's farthest can never be it. Returns the mask of the points that can (ties kept)."""
+    rho = np.hypot(offsets[:, 0], offsets[:, 1])
+    if not len(rho):
+        return np.zeros(0, dtype=bool)
+    return np.abs(rho - step) <= (rho + step).min() * (1 + 1e-6)
+
+
 # ----------------------------------------------------------------------------- the escape's grid search
 def grid_graph_oracle(free, diagonal: bool):
     """The graph of a grid's free cells as a scipy sparse matrix: an edge of length 1 between 4-neighbours,

@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from oracles import MemoryOracle, MotionTrackerOracle, TrackerOracle, carve_oracle, eq5_oracle
+from oracles import MemoryOracle, MotionTrackerOracle, TrackerOracle, carve_oracle, eq5_contenders_oracle, eq5_oracle
 from vulturenav.optim import minimize
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import PENALTY, MetaheuristicPlanner
@@ -254,6 +254,30 @@ def test_population_cost_matches_the_eq5_oracle(seed):
                              bounds=planner.task.bounds if near_bounds else None, feasibility=feasible)
         assert (c >= PENALTY) == (not ok)
         assert c - (0 if ok else PENALTY) == pytest.approx(ref, rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_eq5_reads_only_the_points_that_can_be_nearest_and_finds_the_same_minimum(seed):
+    """cost.contenders drops the columns that are never the nearest point (the oracle's triangle inequality)
+    and leaves the minimum over the columns the same float for every heading."""
+    from vulturenav.planners.metaheuristic.cost import columns
+
+    rng = np.random.default_rng(seed)
+    s = (0.05, 0.5, 1.0, 3.0)[seed % 4]
+    d = rng.uniform(-3, 3, (int(rng.integers(1, 300)), 2))
+    if seed % 3 == 0:  # ties and duplicates: the same point twice, and two at the same distance
+        d = np.concatenate((d, d[:5], -d[:5]))
+    rho2 = (d * d).sum(axis=1)
+    B, R, C, CR = columns(d, rho2, 0.0, np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(2), np.array([4.0, -1.0]),
+                          0.1, s)
+    kept = np.isin(R[:-1], CR[:-1])
+    assert kept.sum() == len(CR) - 1 and (C[:, -1] == B[:, -1]).all() and CR[-1] == R[-1]
+    oracle = eq5_contenders_oracle(d, s)
+    assert (oracle <= kept).all()  # every point the oracle says can be nearest is kept
+    assert kept.sum() <= oracle.sum() + 2 * (seed % 3 == 0) * 5  # and (up to the ties) no other
+    for th in np.linspace(-math.pi, math.pi, 721):
+        u0, u1 = math.cos(th), math.sin(th)
+        assert (CR[:-1] - (u0 * C[0, :-1] + u1 * C[1, :-1])).min() == (R[:-1] - (u0 * B[0, :-1] + u1 * B[1, :-1])).min()
 
 
 def test_avoa_on_the_compiled_cost_equals_avoa_on_the_same_cost_as_a_python_callable():

@@ -23,6 +23,9 @@ from vulturenav.planners.metaheuristic.feasibility import near_sq as near_sq_of
 
 _TWO_PI = 2.0 * math.pi
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+# inlined into their compiled callers: a call that passes a record of arrays (Eq5Context, Feasibility) costs
+# ~0.2-0.4 us (measured), more than Eq. 5 of one heading
+_jit_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")
 
 
 class Eq5Context(NamedTuple):
@@ -31,12 +34,17 @@ class Eq5Context(NamedTuple):
     For a candidate's unit heading u, ``columns_sq[j] − u · columns[:, j]`` is ``|q_j − p'|²`` for
     every obstacle point q_j (the static points within one step first, then the other static
     points, then the moving points predicted one step ahead) and, in the last column, dRG².
+    ``contenders`` / ``contenders_sq`` are the same columns without those that can never be the
+    nearest (:func:`columns`): :func:`eq5` reads these, the feasibility layer the full ``columns``.
     Built by :func:`eq5_context`.
     """
 
     columns: np.ndarray  # (2, m + 1): 2·s·(q − p) per point; last 2·s·(goal − p)
     columns_sq: np.ndarray  # (m + 1,): |q − p|² + s²; last |goal − p|² + s²
     n_obstacles: int  # m
+    contenders: np.ndarray  # (2, k + 1): the columns of the points that can be nearest to some p', in order; last the goal's
+    contenders_sq: np.ndarray  # (k + 1,)
+    n_contenders: int  # k (>= 1 when m >= 1)
     search_origin: float  # the optimised variable x is the heading θ = x + search_origin
     heading_ref: float  # θ_ref − π: Eq. 5's |wrap(θ − θ_ref)| = |(θ − heading_ref) mod 2π − π|
     robot_radius: float
@@ -50,8 +58,51 @@ class Eq5Context(NamedTuple):
 
 @_jit
 def columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s):
-    """Eq5Context's (columns, columns_sq): static offsets ``d`` (those with rho2 < near_sq first, in order),
-    moving points predicted one step ahead, the goal offset ``g``."""
+    """Eq5Context's (columns, columns_sq, contenders, contenders_sq): static offsets ``d`` (those with
+    rho2 < near_sq first, in order), moving points predicted one step ahead, the goal offset ``g``; then
+    :func:`contenders` of them."""
+    B, R = _all_columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s)
+    C, CR = contenders(B, R)
+    return B, R, C, CR
+
+
+@_jit
+def contenders(B, R):
+    """The columns (goal last) without those that cannot be the nearest point for any unit heading u.
+
+    Over |u| = 1, ``R_j − u·B_j`` (= |q_j − p'|²) lies in [R_j − |B_j|, R_j + |B_j|] = [(ρ_j − s)², (ρ_j + s)²].
+    A column whose least value exceeds the smallest greatest value of any column, by a margin (1e-9 of their upper
+    ends) far above the rounding of either, is never the minimum, so Eq. 5's min over the rest is the same float.
+    The kept columns keep their order. In clutter, of a few hundred remembered points within reach, those
+    within 2·V·dt of the nearest remain: Eq. 5's inner loop shrinks as much.
+    """
+    m = R.shape[0] - 1
+    lo = np.empty(m)
+    hi = np.empty(m)
+    top = math.inf
+    for j in range(m):
+        b = math.sqrt(B[0, j] * B[0, j] + B[1, j] * B[1, j])
+        lo[j], hi[j] = R[j] - b, R[j] + b
+        top = min(top, hi[j])
+    keep = np.empty(m, dtype=np.bool_)
+    k = 0
+    for j in range(m):
+        keep[j] = lo[j] <= top + 1e-9 * (hi[j] + top)  # the rounding of R - u·B is ~1e-16 of R + |B|
+        k += keep[j]
+    C = np.empty((2, k + 1))
+    CR = np.empty(k + 1)
+    i = 0
+    for j in range(m):
+        if keep[j]:
+            C[0, i], C[1, i], CR[i] = B[0, j], B[1, j], R[j]
+            i += 1
+    C[0, k], C[1, k], CR[k] = B[0, m], B[1, m], R[m]
+    return C, CR
+
+
+@_jit
+def _all_columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s):
+    """Every column of Eq5Context (see :func:`columns`)."""
     nd = d.shape[0]
     k = mov_pts.shape[0]
     cols = nd + k + 1
@@ -97,27 +148,29 @@ def eq5_context(options, percept, position: np.ndarray, goal: np.ndarray, headin
     o, r = options, robot_radius
     g = np.asarray(goal, dtype=float) - position
     near_sq = near_sq_of(step_len, r + margin) if o.feasibility else 0.0  # feasibility's points first
-    B, R = columns(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
-                   percept.moving_velocity, position, g, dt, step_len)
+    B, R, C, CR = columns(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
+                          percept.moving_velocity, position, g, dt, step_len)
     cap_sq = (r + o.clearance_cap) ** 2
     alpha2 = escape_alpha2 if escaping else o.alpha2
     ref = heading if o.heading_term == "turn" else math.atan2(g[1], g[0])  # Eq. 5's θ_ref (Eq. 6 with "bearing")
     return Eq5Context(
-        columns=B, columns_sq=R, n_obstacles=len(R) - 1, search_origin=search_origin,
+        columns=B, columns_sq=R, n_obstacles=len(R) - 1, contenders=C, contenders_sq=CR, n_contenders=len(CR) - 1,
+        search_origin=search_origin,
         heading_ref=ref - math.pi, robot_radius=r, clearance_floor_sq=(r + 1e-3) ** 2, clearance_cap_sq=cap_sq,
         alpha1=o.alpha1, alpha2=alpha2, alpha3=alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - r))
 
 
-@_jit
+@_jit_inline
 def eq5(u0, u1, th, c):
     """Eq. 5 of one heading th with unit vector (u0, u1)."""
-    m = c.n_obstacles
-    e = c.columns_sq[m] - (u0 * c.columns[0, m] + u1 * c.columns[1, m])
+    m = c.n_contenders  # the columns that can be nearest: their min is the min over every column
+    B, R = c.contenders, c.contenders_sq
+    e = R[m] - (u0 * B[0, m] + u1 * B[1, m])
     cost = c.alpha1 * math.sqrt(max(e, 0.0))  # α1·dRG (Eq. 3)
     if m > 0:
         cmin = math.inf
         for q in range(m):
-            cmin = min(cmin, c.columns_sq[q] - (u0 * c.columns[0, q] + u1 * c.columns[1, q]))
+            cmin = min(cmin, R[q] - (u0 * B[0, q] + u1 * B[1, q]))
         clear = min(max(cmin, c.clearance_floor_sq), c.clearance_cap_sq)
         clear = math.sqrt(clear) - c.robot_radius  # dRO (Eq. 4), saturated
         cost += c.alpha2 / clear
@@ -128,15 +181,18 @@ def eq5(u0, u1, th, c):
     return cost
 
 
-@_jit
+@_jit_inline
 def population_cost(X, c, f, th_out, cost_out):
     """Costs of the candidates X[:, 0] (offsets from c.search_origin) into cost_out, their headings into th_out."""
+    # with no moving point, no near point and the bounds out of reach every heading is feasible: the test is
+    # skipped (a call of it costs ~0.1 us, as much as Eq. 5)
+    test = f.enabled and (f.moving_x.shape[0] > 0 or f.near_thresholds.shape[0] > 0 or f.check_bounds)
     for i in range(X.shape[0]):
         th = X[i, 0] + c.search_origin
         u0 = math.cos(th)  # Eqs. 1-2: p' = p + V·dt·u
         u1 = math.sin(th)
         cost = eq5(u0, u1, th, c)
-        if f.enabled and infeasible(u0, u1, f):
+        if test and infeasible(u0, u1, f):
             cost += PENALTY
         th_out[i] = th
         cost_out[i] = cost

@@ -75,7 +75,7 @@ def swept_thresholds(d, rho2, near_sq, s, r_eff2):
     return K
 
 
-@_jit
+@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate: a call costs 0.2-0.4 us
 def static_infeasible(u0, u1, f):
     """Whether the step along (u0, u1) touches a near static point or leaves the shrunk bounds."""
     for q in range(f.near_thresholds.shape[0]):  # swept step against the near static points
@@ -89,7 +89,7 @@ def static_infeasible(u0, u1, f):
     return False
 
 
-@_jit
+@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate: a call costs 0.2-0.4 us
 def infeasible(u0, u1, f):
     """Whether the step along (u0, u1) is infeasible (see the module docstring)."""
     h, s = f.horizon, f.step
