@@ -30,7 +30,6 @@ from .result import OptimizeResult
 
 __all__ = ["avoa", "levy_sigma"]
 
-_TWO_PI = 2.0 * math.pi
 _INF = math.inf
 
 
@@ -41,19 +40,6 @@ def levy_sigma(beta: float = 1.5) -> float:
             / (math.gamma((1 + beta) / 2) * beta * 2 ** ((beta - 1) / 2))) ** (1 / beta)   # Eq. 22
 
 
-# branch codes: 0 E1 (Eq. 10), 1 E2 (Eq. 12), 2 P3a (Eq. 14), 3 P3b (Eq. 16), 4 P2a (Eq. 19), 5 P2b (Eq. 21)
-# per-code constants, read by kernels.fold by name
-#                                E1    E2    P3a   P3b          P2a   P2b
-_BRANCHES = kernels.Branches(
-    alpha=np.array([1.0, 1.0, -1.0, 1.0, 1.0, 1.0]),                  # coefficient of R
-    g_f=np.array([-1.0, 0.0, 1.0, 0.0, 0.0, -1.0]),                   # G = g_f F + g_r r2
-    g_r=np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),                     #   (times Levy for P2b)
-    c_r=np.array([2.0, 0.0, 2.0, 0.0, 0.0, 0.0]),                     # c = c_r r1 + c_1 in |c R - X|
-    c_1=np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0]),
-    w_e2=np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),                    # weight of the Eq. 12 term
-    w_p3b=np.array([0.0, 0.0, 0.0, -1.0 / _TWO_PI, 0.0, 0.0]),        # weight of the Eq. 17 term
-    w_p2a=np.array([0.0, 0.0, 0.0, 0.0, -0.5, 0.0]),                  # weight of the Eq. 20 term
-)
 _SCHEDULES: dict = {}
 
 
@@ -128,8 +114,8 @@ def _setup(lb, ub, n, T, p1, p2, p3, alpha, beta, levy_beta, variant) -> _Setup:
     return out
 
 
-def _fold_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup):
-    """Draw and fold the randomness of iterations t0 <= t < t1 (Eqs. 8-9, 22) into a kernels.Block."""
+def _draw_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup) -> kernels.Draws:
+    """Draw the randomness of iterations t0 <= t < t1 (Eqs. 8-9, 22), to be folded by kernels.folded."""
     nb = t1 - t0
     U = rng.random((6, nb, n, 1))
     F = np.empty((nb, n))
@@ -137,13 +123,7 @@ def _fold_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup):
     count = kernels.codes(U, _schedule(t0, t1, T, gamma), setup.thresholds, F, code)   # Eqs. 8-9
     step = levy_steps(rng, count, d, levy_beta, setup.sigma) if count else np.empty((0, d))   # Eq. 22
     r1, r2 = U[3], U[4]
-    draws = kernels.Draws(U, F, code, step, np.hypot(r1, r2), np.arctan2(r2, r1))
-    co = np.empty((6, nb, n))
-    gs = np.empty((2, nb, n, d))
-    folded = kernels.Block(code, kernels.Coefficients(co[0], co[1], co[2], co[3], co[4], co[5]), gs[0], gs[1],
-                           np.empty(nb, dtype=np.int64))
-    kernels.fold(draws, setup.box, setup.p_best1, _BRANCHES, folded)
-    return folded
+    return kernels.Draws(U, F, code, step, np.hypot(r1, r2), np.arctan2(r2, r1))
 
 
 def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.8, beta=0.2,
@@ -160,7 +140,8 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
     # a compiled objective may run every iteration itself (the planner's Eq. 5 does)
     fused = None if record else getattr(fun, "avoa_fused", None)
     if fused is not None and setup.block >= T:                         # the whole run in one compiled call
-        bad, pops, values = fused(X, archive, _fold_block(rng, 0, T, T, n, d, gamma, levy_beta, setup), box, history)
+        bad, pops, values = fused(X, archive, _draw_block(rng, 0, T, T, n, d, gamma, levy_beta, setup), box,
+                                  setup.p_best1, history)
         if bad >= 0:
             raise nan_error(values[bad], pops[bad])
         return OptimizeResult(guides[best].copy(), float(archive.values[best]), n * T, T, history, "avoa")
@@ -173,12 +154,13 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
     for t in range(T):
         if t == t1:                                                    # draw and fold the randomness of a block
             t0, t1 = t, min(T, t + block)
-            folded = _fold_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup)
+            draws = _draw_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup)
             if fused is not None and t1 == T:                          # the rest of the run in one compiled call
-                bad, pops, values = fused(X, archive, folded, box, history[t0:])
+                bad, pops, values = fused(X, archive, draws, box, setup.p_best1, history[t0:])
                 if bad >= 0:
                     raise nan_error(values[bad], pops[bad])
                 break
+            folded = kernels.folded(draws, box, setup.p_best1)
         v = fun(X)
         if not isinstance(v, np.ndarray) or v.dtype != np.float64 or v.shape != shape:
             v = evaluate(fun, X, v)

@@ -12,7 +12,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["Archive", "Block", "Box", "Branches", "Coefficients", "Draws", "Schedule", "codes", "fold", "step"]
+__all__ = ["BRANCHES", "Archive", "Block", "Box", "Branches", "Coefficients", "Draws", "Schedule", "codes", "fold", "folded",
+           "step"]
 
 
 class Archive(NamedTuple):
@@ -83,6 +84,20 @@ class Box(NamedTuple):
     lower: np.ndarray  # (d,)
     upper: np.ndarray  # (d,)
 
+
+# branch codes: 0 E1 (Eq. 10), 1 E2 (Eq. 12), 2 P3a (Eq. 14), 3 P3b (Eq. 16), 4 P2a (Eq. 19), 5 P2b (Eq. 21)
+# per-code constants, read by fold by name (a constant of the compiled code: folded() reads it as a global)
+#                                E1    E2    P3a   P3b          P2a   P2b
+BRANCHES = Branches(
+    alpha=np.array([1.0, 1.0, -1.0, 1.0, 1.0, 1.0]),                  # coefficient of R
+    g_f=np.array([-1.0, 0.0, 1.0, 0.0, 0.0, -1.0]),                   # G = g_f F + g_r r2
+    g_r=np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0]),                     #   (times Levy for P2b)
+    c_r=np.array([2.0, 0.0, 2.0, 0.0, 0.0, 0.0]),                     # c = c_r r1 + c_1 in |c R - X|
+    c_1=np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0]),
+    w_e2=np.array([0.0, 1.0, 0.0, 0.0, 0.0, 0.0]),                    # weight of the Eq. 12 term
+    w_p3b=np.array([0.0, 0.0, 0.0, -0.5 / math.pi, 0.0, 0.0]),         # weight of the Eq. 17 term: -1/(2 pi)
+    w_p2a=np.array([0.0, 0.0, 0.0, 0.0, -0.5, 0.0]),                  # weight of the Eq. 20 term
+)
 
 _TINY = np.finfo(np.float64).tiny  # guards Eq. 20's denominator: moves only an exact 0
 
@@ -157,6 +172,19 @@ def fold(draws, box, p_best1, tables, out):
             CO.guide[t, i] = 1.0 if U[1, t, i, 0] >= p_best1 else 0.0
             b |= 1 << c
         bits[t] = b
+
+
+@_jit
+def folded(draws, box, p_best1):
+    """A new :class:`Block` of the draws, folded with :data:`BRANCHES` (:func:`fold` into fresh arrays)."""
+    nb, n = draws.code.shape
+    d = box.lower.shape[0]
+    co = np.empty((6, nb, n))
+    gs = np.empty((2, nb, n, d))
+    out = Block(draws.code, Coefficients(co[0], co[1], co[2], co[3], co[4], co[5]), gs[0], gs[1],
+                np.empty(nb, dtype=np.int64))
+    fold(draws, box, p_best1, BRANCHES, out)
+    return out
 
 
 @_jit

@@ -17,6 +17,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from vulturenav.optim.avoa_kernels import folded as avoa_folded
 from vulturenav.optim.avoa_kernels import step as avoa_step
 from vulturenav.planners.metaheuristic.feasibility import PENALTY, Feasibility, infeasible
 from vulturenav.planners.metaheuristic.feasibility import near_sq as near_sq_of
@@ -199,11 +200,13 @@ def population_cost(X, c, f, th_out, cost_out):
 
 
 @_jit
-def avoa_on_eq5(pops, archive, block, box, history, th_log, cost_log, c, f):
-    """Every AVOA iteration on this cost in one call: pops[t] is evaluated into cost_log[t], moved into pops[t+1].
+def avoa_on_eq5(pops, archive, draws, box, p_best1, history, th_log, cost_log, c, f):
+    """Every AVOA iteration on this cost in one call: the draws folded, then pops[t] is evaluated into
+    cost_log[t] and moved into pops[t+1].
 
     Returns the first iteration whose costs hold a NaN, else -1.
     """
+    block = avoa_folded(draws, box, p_best1)
     T = pops.shape[0]
     for t in range(T):
         population_cost(pops[t], c, f, th_log[t], cost_log[t])
@@ -232,14 +235,14 @@ class PopulationCost:
             self.log.append((th, cost))
         return cost
 
-    def avoa_fused(self, X0, archive, block, box, history):
-        """All of AVOA's iterations from population X0 (records of vulturenav.optim.avoa_kernels)."""
+    def avoa_fused(self, X0, archive, draws, box, p_best1, history):
+        """All of AVOA's iterations from population X0 and their draws (records of vulturenav.optim.avoa_kernels)."""
         T = history.shape[0]
         n, d = X0.shape
         pops = np.empty((T, n, d))
         pops[0] = X0
         th, cost = np.empty((T, n)), np.empty((T, n))
-        bad = avoa_on_eq5(pops, archive, block, box, history, th, cost, self.context, self.feasibility)
+        bad = avoa_on_eq5(pops, archive, draws, box, p_best1, history, th, cost, self.context, self.feasibility)
         if self.log is not None:
             self.log.append((th.ravel(), cost.ravel()))
         return bad, pops, cost

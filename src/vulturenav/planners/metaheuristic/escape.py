@@ -471,10 +471,20 @@ def nearest_point(px, py, x, y):
 
 @numba.njit(cache=True, nogil=True)
 def any_within(px, py, points, tol_sq):
-    """Whether some point (m, 2) lies closer than sqrt(tol_sq) to some (px, py) (squared distances)."""
-    for i in range(px.shape[0]):
-        for k in range(points.shape[0]):
-            dx, dy = px[i] - points[k, 0], py[i] - points[k, 1]
+    """Whether some point (m, 2) lies closer than sqrt(tol_sq) to some (px, py) (squared distances).
+
+    Points outside the path's bounding box grown by sqrt(tol_sq) (plus 1e-9 relative, beyond rounding) cannot
+    be, and are passed over without the inner loop: a scan's hundreds of points against a path's tens."""
+    if px.shape[0] == 0:
+        return False
+    tol = math.sqrt(tol_sq) * (1.0 + 1e-9) + 1e-12
+    x_lo, x_hi, y_lo, y_hi = px.min() - tol, px.max() + tol, py.min() - tol, py.max() + tol
+    for k in range(points.shape[0]):
+        x, y = points[k, 0], points[k, 1]
+        if x < x_lo or x > x_hi or y < y_lo or y > y_hi:
+            continue
+        for i in range(px.shape[0]):
+            dx, dy = px[i] - x, py[i] - y
             if dx * dx + dy * dy < tol_sq:
                 return True
     return False
