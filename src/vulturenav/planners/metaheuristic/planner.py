@@ -292,7 +292,7 @@ def warm_up() -> None:
     from vulturenav.planners.metaheuristic import cost, escape, feasibility, sensing
     from vulturenav.optim import avoa_kernels
 
-    kernels = (sensing.track, sensing._coasted, cost.avoa_on_eq5, feasibility.near_points, avoa_kernels.step,
+    kernels = (sensing.track_and_coast, cost.avoa_on_eq5, feasibility.near_points, avoa_kernels.step,
                escape.farthest_in_sight, escape.line_blocked)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
@@ -309,7 +309,6 @@ def warm_up() -> None:
     field = np.ones((2, 2))  # the escape's sight test, with the argument types its caller passes
     escape.farthest_in_sight(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, np.zeros((3, 2)), 0, 2)
     escape.segment_clear(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, 1.5, 1.5)
-    sensing.warm_up()  # the tracker's coasting, not reached in an episode without occlusions
     feasibility.warm_up()  # the fallback's ranking against moving points, rarely reached in the episode above
     count, last, sums = np.zeros(4, np.int32), np.zeros(4, np.int32), np.zeros(4)  # the memory's dtypes
     escape.line_blocked(count, last, sums, sums, 0, 0.0, 0.0, 1.0, 2, 0.5, 0.5, 1.5, 1.5, 0.5)

@@ -581,21 +581,30 @@ class Tracker:
             seam = _seam_close(points, beam_index, n_beams, self.params.gap, full_circle)
             _, labels, cent, moving, point_moving = _paper_test(points, beam_index, seam, self.grid, self.params)
             return Clusters(labels, cent, np.zeros((len(cent), 2)), moving, point_moving)
-        link = np.full(n, self.params.gap) if link is None else np.minimum(link, self.params.gap)
-        seam = _seam_close(points, beam_index, n_beams, float(min(link[0], link[-1])), full_circle)
-        labels, cent, vel, moving, point_moving, grouped, start, age, used = track(
-            points, beam_index, seam, link, self.params, self.state)
-        self.state = self._with_coasted(TrackState(grouped, start, cent, vel, age, np.zeros(len(cent), np.intp)),
-                                        used)
+        gap = self.params.gap
+        link = np.full(n, gap) if link is None else link
+        seam = _seam_close(points, beam_index, n_beams, float(min(link[0], link[-1], gap)), full_circle)
+        labels, cent, vel, moving, point_moving, *state = track_and_coast(
+            points, beam_index, seam, link, self.params, self.state, self.coast_steps)
+        self.state = TrackState(*state)
         return Clusters(labels, cent, vel, moving, point_moving)
 
-    def _with_coasted(self, state: TrackState, used: np.ndarray) -> TrackState:
-        """This scan's tracks, and the previous tracks no cluster took (occluded, say), moved on one step at
-        their velocity for up to ``coast_steps`` scans, so a body that reappears keeps its velocity."""
-        old = self.state
-        if not len(old.missed):
-            return state
-        return TrackState(*_coasted(*state, *old, used, self.coast_steps, self.params.dt))
+
+@_jit
+def track_and_coast(points, beams, seam_close, link, par, prev, coast_steps):
+    """:meth:`Tracker.update`'s compiled part in one call: ``link`` clipped to the gap, :func:`track`, then the
+    next TrackState: this scan's tracks, and the previous tracks no cluster took (occluded, say), moved on
+    one step at their velocity for up to ``coast_steps`` scans, so a body that reappears keeps its velocity
+    (:func:`_coasted`). Returns (labels, centroids, velocity, moving, point_moving, the TrackState's six arrays)."""
+    link = np.minimum(link, par.gap)
+    labels, cent, vel, moving, point_moving, grouped, start, age, used = track(points, beams, seam_close, link,
+                                                                                par, prev)
+    missed = np.zeros(cent.shape[0], dtype=np.intp)
+    if prev.missed.shape[0] == 0:
+        return labels, cent, vel, moving, point_moving, grouped, start, cent, vel, age, missed
+    P, S, C, V, A, M = _coasted(grouped, start, cent, vel, age, missed, prev.points, prev.start, prev.centroids,
+                                prev.velocity, prev.age, prev.missed, used, coast_steps, par.dt)
+    return labels, cent, vel, moving, point_moving, P, S, C, V, A, M
 
 
 @_jit
@@ -642,12 +651,6 @@ def _coasted(points, start, centroids, velocity, age, missed, o_points, o_start,
         M[c] = o_missed[j] + 1
         c += 1
     return P, S, C, V, A, M
-
-
-def warm_up() -> None:
-    """Compile (or load) :func:`_coasted` with the argument types :meth:`Tracker._with_coasted` passes."""
-    e = empty_track_state()
-    _coasted(*e, *e, np.zeros(0, dtype=np.bool_), 1, 0.1)
 
 
 # ----------------------------------------------------------------------------- static memory
