@@ -215,17 +215,21 @@ def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
         slack = math.sqrt(d) * (1.0 - 1e-9) - root - margin if d > bound else 0.0
         if slack > 0.0:
             lim = S[i - a] + slack * (1.0 - 1e-9) - margin
-            # the last j >= i with S[j - a] < lim (S does not decrease): bisection, not a walk along the chain
-            lo, hi = i, b - 1
-            while lo < hi:
-                mid = (lo + hi + 1) // 2
-                if S[mid - a] < lim:
-                    lo = mid
-                else:
-                    hi = mid - 1
-            j = lo
-            if j > i:  # segments i .. j-1 and points i+1 .. j-1 skipped; point j is scanned (it cannot win)
-                i = j
+            if i + 1 < b and S[i + 1 - a] < lim:
+                # the last j > i with S[j - a] < lim (S does not decrease): galloping, then bisection, not a walk
+                lo, width = i + 1, 1
+                while lo + width < b and S[lo + width - a] < lim:
+                    lo += width
+                    width *= 2
+                hi = min(lo + width, b) - 1
+                while lo < hi:
+                    mid = (lo + hi + 1) // 2
+                    if S[mid - a] < lim:
+                        lo = mid
+                    else:
+                        hi = mid - 1
+                # segments i .. lo-1 and points i+1 .. lo-1 skipped; point lo is scanned (it cannot win)
+                i = lo
                 continue
         ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
         ll = ex * ex + ey * ey
