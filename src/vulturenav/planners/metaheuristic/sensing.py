@@ -89,8 +89,15 @@ def _linked_labels(points, beams, seam_close, link):
         return labels, 0
     labels[0] = 0
     for i in range(1, n):
-        brk = np.hypot(points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]) > min(link[i], link[i - 1])
-        brk |= (beams[i] - beams[i - 1]) != 1
+        brk = (beams[i] - beams[i - 1]) != 1
+        if not brk:
+            dx, dy = points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]
+            lim = min(link[i], link[i - 1])
+            dd, ll = dx * dx + dy * dy, lim * lim
+            if dd > ll * (1.0 + 1e-9):  # hypot is within an ulp of the root: only near the limit is it asked
+                brk = True
+            elif dd >= ll * (1.0 - 1e-9):
+                brk = np.hypot(dx, dy) > lim
         labels[i] = labels[i - 1] + (1 if brk else 0)
     k = labels[n - 1] + 1
     if seam_close and k > 1:  # the run crosses the scan's seam: its two ends are one cluster
@@ -172,12 +179,14 @@ MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keep
 
 @_jit
 def _arc_lengths(P, a, b):
-    """S[i - a] = the length of the chain P[a] -> ... -> P[i] (for :func:`_nearest_on_polyline`'s skips)."""
+    """S[i - a] = the length of the chain P[a] -> ... -> P[i] (for :func:`_nearest_on_polyline`'s skips, whose
+    margins are far above the rounding of a sum of roots: no hypot needed)."""
     S = np.empty(b - a)
     acc = 0.0
     for i in range(a, b):
         if i > a:
-            acc += math.hypot(P[i, 0] - P[i - 1, 0], P[i, 1] - P[i - 1, 1])
+            dx, dy = P[i, 0] - P[i - 1, 0], P[i, 1] - P[i - 1, 1]
+            acc += math.sqrt(dx * dx + dy * dy)
         S[i - a] = acc
     return S
 
@@ -485,7 +494,10 @@ def track(points, beams, seam_close, link, par, prev):
             break
         j, best = -1, par.gate
         for q in range(m):
-            d = math.hypot(cent[c, 0] - prev.centroids[q, 0], cent[c, 1] - prev.centroids[q, 1])
+            dx, dy = cent[c, 0] - prev.centroids[q, 0], cent[c, 1] - prev.centroids[q, 1]
+            if dx * dx + dy * dy > best * best * (1.0 + 1e-9):  # farther than best, whatever hypot's last bit
+                continue
+            d = math.hypot(dx, dy)
             if d <= best:
                 j, best = q, d
         if j < 0:
