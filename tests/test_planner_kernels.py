@@ -168,7 +168,8 @@ def test_memory_kernels_match_the_oracle(seed, cell, recent, n):
 @settings(max_examples=20, deadline=None)
 @given(seed=st.integers(0, 2**31), fov=st.sampled_from([360.0, 120.0]), noise=st.sampled_from([0.0, 0.05]))
 def test_the_planners_memory_path_matches_the_oracle(seed, fov, noise):
-    """Sensing._static_points with memory: query within reach -> carve -> clear the carved cells (via _carve_keep)."""
+    """Sensing._remembered_points: add the scan's static points -> query within reach -> carve -> clear the carved
+    cells (remember_and_query, then _carve_keep)."""
     scen = load_scenario("paper-dynamic-obstacles").model_dump(mode="json", by_alias=True)
     scen["sensor"] = {**scen["sensor"], "fov_deg": fov, "noise_std": noise}
     task = World(load_scenario(scen), seed=0).task()
@@ -182,9 +183,8 @@ def test_the_planners_memory_path_matches_the_oracle(seed, fov, noise):
         ranges = np.minimum(ranges * (max_range / 10.0), max_range)  # the sensor's range
         obs = type("Obs", (), {"position": p, "step": step, "angles": angles, "ranges": ranges, "hit": hit})()
         seen = pts[rng_keep(seed, step, len(pts))]
-        sensing.memory.add(seen, step)
         oracle.add(seen, step)
-        static, rel, rho2 = sensing._static_points(obs, seen)
+        static, rel, rho2 = sensing._remembered_points(obs, seen)
         mem, cells = oracle.query(p, reach, step)
         cut = carve_oracle(mem, p, angles, ranges, max_range, margin, full)
         oracle.clear(cells[cut])

@@ -67,6 +67,16 @@ def hit_points(hit, angles, ranges, px, py):
 
 
 @_jit
+def linked_hit_points(hit, angles, ranges, px, py, link_scale, link_floor):
+    """:func:`hit_points` and each hit's link distance max(link_floor, link_scale · range) (layer ``tracking``)."""
+    beams, pts = hit_points(hit, angles, ranges, px, py)
+    link = np.empty(beams.shape[0])
+    for j in range(beams.shape[0]):
+        link[j] = max(link_floor, link_scale * ranges[beams[j]])
+    return beams, pts, link
+
+
+@_jit
 def _cell(x, x0, inv, lo, hi):
     """One grid coordinate: int((x - x0) * inv) clipped to [lo, hi]."""
     return min(max(np.intp((x - x0) * inv), lo), hi)
@@ -740,6 +750,26 @@ def memory_query(g, x, y, radius, step, recent, every):
     return pts, k[:m].copy(), live[:m].copy()
 
 
+@_jit
+def memory_clear(g, cells):
+    """Forget the given cells (flat indices); whether there were any."""
+    for f in cells:
+        g.count[f] = 0
+        g.occupied[f] = False
+        g.sum_x[f] = 0.0
+        g.sum_y[f] = 0.0
+    return cells.shape[0] > 0
+
+
+@_jit
+def remember_and_query(g, points, step, x, y, radius, recent):
+    """:func:`memory_add` of static points (if any), then :func:`memory_query` of every remembered cell around
+    (x, y): (whether a cell became occupied, points, flat cells, live mask)."""
+    new = memory_add(g, points, step) if points.shape[0] else False
+    pts, cells, live = memory_query(g, x, y, radius, step, recent, True)
+    return new, pts, cells, live
+
+
 class StaticMemory:
     """Bounded memory of static obstacle points: a coarse occupancy grid over the world's bounds.
 
@@ -781,12 +811,7 @@ class StaticMemory:
 
     def clear(self, k: np.ndarray) -> None:
         """Forget the given cells (flat indices)."""
-        if len(k):
-            g = self.grid
-            g.count[k] = 0
-            g.occupied[k] = False
-            g.sum_x[k] = 0.0
-            g.sum_y[k] = 0.0
+        if len(k) and memory_clear(self.grid, np.asarray(k, dtype=np.intp)):
             self.version += 1
 
     def occupied(self, step: int) -> np.ndarray:
@@ -838,8 +863,9 @@ def carve(points: np.ndarray, position: np.ndarray, angles: np.ndarray, ranges: 
 
 
 @_jit
-def _carve_keep(points, cells, live, d, bearing, a0, a_last, ranges, max_range, margin, full_circle, reach):
-    """carve, then (carved cells, kept points, their offsets, squared distances): kept = live, not carved, < reach."""
+def _carve_keep(g, points, cells, live, d, bearing, a0, a_last, ranges, max_range, margin, full_circle, reach):
+    """carve, clear the carved cells from the memory ``g``, then (whether any was, kept points, their offsets,
+    squared distances): kept = live, not carved, < reach."""
     cut, dist = carve_mask(d, bearing, a0, a_last, ranges, max_range, margin, full_circle)
     m = points.shape[0]
     n_cut = 0
@@ -863,7 +889,7 @@ def _carve_keep(points, cells, live, d, bearing, a0, a_last, ranges, max_range, 
             rel[b, 0], rel[b, 1] = d[i, 0], d[i, 1]
             rho2[b] = dist[i] * dist[i]
             b += 1
-    return cut_cells, kept, rel, rho2
+    return memory_clear(g, cut_cells), kept, rel, rho2
 
 
 # ----------------------------------------------------------------------------- one step's percept
@@ -906,17 +932,21 @@ class Sensing:
     def sense(self, obs) -> Percept:
         """Cluster and classify the scan, update the memory; return the points that can change the cost."""
         p = obs.position
-        beams, pts = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1])
-        link = None
         if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
-            link = np.maximum(self.link_floor, (LINK_BEAMS * self.beam_spacing) * obs.ranges[beams])
+            beams, pts, link = linked_hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1],
+                                                 LINK_BEAMS * self.beam_spacing, self.link_floor)
+        else:
+            (beams, pts), link = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1]), None
         cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle, link)
         moving = cl.point_moving
         any_moving = bool(moving.any())
         seen = pts[~moving] if any_moving else pts
-        if self.keep_memory:
-            self.memory.add(seen, obs.step)
-        static, rel, rho2 = self._static_points(obs, seen)
+        if self.use_memory:
+            static, rel, rho2 = self._remembered_points(obs, seen)
+        else:
+            if self.keep_memory:
+                self.memory.add(seen, obs.step)
+            static, rel, rho2 = self._scan_points(obs, seen)
         mpts = pts[moving] if any_moving else _NONE
         mvel = cl.velocity[cl.labels[moving]] if any_moving else _NONE
         if self.tracking and not self.full_circle:
@@ -928,24 +958,31 @@ class Sensing:
             mpts, mvel = mpts[keep], mvel[keep]
         return Percept(static, rel, rho2, mpts, mvel, seen, pts)
 
-    def _static_points(self, obs, seen: np.ndarray):
-        """The static points within reach with their offsets and squared distances (memory carved first)."""
-        p = obs.position
-        if not self.use_memory:  # this scan's static points only
-            rel = seen - p
-            rho2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
-            keep = rho2 < self.reach * self.reach
-            return seen[keep], rel[keep], rho2[keep]
-        # every remembered cell is carved when seen through, a cell hit once and expired too (the escape's
-        # map keeps those); only the live ones enter Eq. 5
-        mem, cells, live = self.memory.query_all(p, self.reach, obs.step)
+    def _scan_points(self, obs, seen: np.ndarray):
+        """Without the memory: this scan's static points within reach, their offsets and squared distances."""
+        rel = seen - obs.position
+        rho2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
+        keep = rho2 < self.reach * self.reach
+        return seen[keep], rel[keep], rho2[keep]
+
+    def _remembered_points(self, obs, seen: np.ndarray):
+        """This scan's static points into the memory, then the remembered points within reach, carved, with
+        their offsets and squared distances.
+
+        Every remembered cell is carved when seen through, a cell hit once and expired too (the escape's
+        map keeps those); only the live ones enter Eq. 5.
+        """
+        p, m = obs.position, self.memory
+        new, mem, cells, live = remember_and_query(m.grid, seen, obs.step, float(p[0]), float(p[1]), self.reach,
+                                                   m.recent)
+        m.version += new
         if not len(mem):
             return mem, _NONE, np.zeros(0)
         rel = mem - p
-        cut_cells, mem, rel, rho2 = _carve_keep(
-            mem, cells, live, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1], obs.ranges,
-            self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
-        self.memory.clear(cut_cells)
+        cut, mem, rel, rho2 = _carve_keep(
+            m.grid, mem, cells, live, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1],
+            obs.ranges, self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
+        m.version += cut
         return mem, rel, rho2
 
     def _coast(self, obs, mpts: np.ndarray, mvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
