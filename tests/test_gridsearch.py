@@ -131,6 +131,13 @@ def test_path_kernels_match_their_numpy_definitions():
         tol_sq = float(rng.uniform(0, 1))
         d2 = np.subtract.outer(path[:, 0], points[:, 0]) ** 2 + np.subtract.outer(path[:, 1], points[:, 1]) ** 2
         assert any_within(path[:, 0].copy(), path[:, 1].copy(), points, tol_sq) == bool(d2.min() < tol_sq)
+    for _ in range(300):  # paths as the escape has them (chains of cells) and scan points near them (its skips)
+        path = np.cumsum(rng.choice([-0.1, 0.0, 0.1], (int(rng.integers(1, 60)), 2)), axis=0)
+        points = path[rng.integers(0, len(path), 40)] + rng.normal(0, 0.3, (40, 2))
+        tol_sq = float(rng.uniform(0, 0.1))
+        d2 = np.subtract.outer(path[:, 0], points[:, 0]) ** 2 + np.subtract.outer(path[:, 1], points[:, 1]) ** 2
+        tol_sq = float(np.sort(d2.ravel())[0]) * (1 + (-1e-15, 0.0, 1e-15)[_ % 3]) if _ % 2 else tol_sq  # at the edge
+        assert any_within(path[:, 0].copy(), path[:, 1].copy(), points, tol_sq) == bool(d2.min() < tol_sq)
 
 
 def test_work_buffers_grow_for_larger_grids_and_are_not_kept_above_the_limit():

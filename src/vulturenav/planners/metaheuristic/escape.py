@@ -473,10 +473,33 @@ def nearest_point(px, py, x, y):
 def any_within(px, py, points, tol_sq):
     """Whether some point (m, 2) lies closer than sqrt(tol_sq) to some (px, py) (squared distances).
 
-    Points outside the path's bounding box grown by sqrt(tol_sq) (plus 1e-9 relative, beyond rounding) cannot
-    be, and are passed over without the inner loop: a scan's hundreds of points against a path's tens."""
-    if px.shape[0] == 0:
+    The path's points are walked with skips: from a path point at distance d from a point, the path points
+    less than d - tol further along the path (its arc length) are farther than tol too (triangle inequality,
+    with margins of 1e-9 relative beyond the rounding), so a scan's hundreds of points cost a few tests each,
+    not one per path point."""
+    n = px.shape[0]
+    if n == 0:
         return False
+    arc = np.empty(n)
+    arc[0] = 0.0
+    for i in range(1, n):
+        dx, dy = px[i] - px[i - 1], py[i] - py[i - 1]
+        arc[i] = arc[i - 1] + math.sqrt(dx * dx + dy * dy)
+    tol = math.sqrt(tol_sq) * (1.0 + 1e-9)
+    for k in range(points.shape[0]):
+        x, y = points[k, 0], points[k, 1]
+        margin = 1e-9 * (1.0 + abs(x) + abs(y) + arc[n - 1])
+        i = 0
+        while i < n:
+            dx, dy = px[i] - x, py[i] - y
+            d2 = dx * dx + dy * dy
+            if d2 < tol_sq:
+                return True
+            lim = arc[i] + math.sqrt(d2) * (1.0 - 1e-9) - tol - margin  # path points before lim are too far
+            i += 1
+            while i < n and arc[i] < lim:
+                i += 1
+    return False
     tol = math.sqrt(tol_sq) * (1.0 + 1e-9) + 1e-12
     x_lo, x_hi, y_lo, y_hi = px.min() - tol, px.max() + tol, py.min() - tol, py.max() + tol
     for k in range(points.shape[0]):
