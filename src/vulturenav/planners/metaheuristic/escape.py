@@ -382,6 +382,9 @@ class EscapeMode:
         return False
 
 
+ANY_WITHIN_RUN = 8  # path points per bounding box in any_within
+
+
 @numba.njit(cache=True, nogil=True)
 def line_blocked(count, last, sum_x, sum_y, oldest, x0, y0, cell, ny, ax, ay, bx, by, radius):
     """Whether a live cell of the static memory (the flat arrays of sensing.MemoryGrid; live = hit in
@@ -473,32 +476,29 @@ def nearest_point(px, py, x, y):
 def any_within(px, py, points, tol_sq):
     """Whether some point (m, 2) lies closer than sqrt(tol_sq) to some (px, py) (squared distances).
 
-    The path's points are walked with skips: from a path point at distance d from a point, the path points
-    less than d - tol further along the path (its arc length) are farther than tol too (triangle inequality,
-    with margins of 1e-9 relative beyond the rounding), so a scan's hundreds of points cost a few tests each,
-    not one per path point."""
+    The path is cut into runs of ``ANY_WITHIN_RUN`` points, each with its bounding box grown by the tolerance
+    (plus 1e-9 relative, beyond the rounding): a point outside a run's box is passed over without the run's
+    distances (a scan's 720 points against an 82-point path: 30 -> 10 us)."""
     n = px.shape[0]
     if n == 0:
         return False
-    arc = np.empty(n)
-    arc[0] = 0.0
-    for i in range(1, n):
-        dx, dy = px[i] - px[i - 1], py[i] - py[i - 1]
-        arc[i] = arc[i - 1] + math.sqrt(dx * dx + dy * dy)
-    tol = math.sqrt(tol_sq) * (1.0 + 1e-9)
+    tol = math.sqrt(tol_sq) * (1.0 + 1e-9) + 1e-12
+    w = ANY_WITHIN_RUN
+    runs = (n + w - 1) // w
+    box = np.empty((runs, 4))
+    for c in range(runs):
+        lo, hi = c * w, min(n, c * w + w)
+        box[c, 0], box[c, 1] = px[lo:hi].min() - tol, px[lo:hi].max() + tol
+        box[c, 2], box[c, 3] = py[lo:hi].min() - tol, py[lo:hi].max() + tol
     for k in range(points.shape[0]):
         x, y = points[k, 0], points[k, 1]
-        margin = 1e-9 * (1.0 + abs(x) + abs(y) + arc[n - 1])
-        i = 0
-        while i < n:
-            dx, dy = px[i] - x, py[i] - y
-            d2 = dx * dx + dy * dy
-            if d2 < tol_sq:
-                return True
-            lim = arc[i] + math.sqrt(d2) * (1.0 - 1e-9) - tol - margin  # path points before lim are too far
-            i += 1
-            while i < n and arc[i] < lim:
-                i += 1
+        for c in range(runs):
+            if x < box[c, 0] or x > box[c, 1] or y < box[c, 2] or y > box[c, 3]:
+                continue
+            for i in range(c * w, min(n, c * w + w)):
+                dx, dy = px[i] - x, py[i] - y
+                if dx * dx + dy * dy < tol_sq:
+                    return True
     return False
     tol = math.sqrt(tol_sq) * (1.0 + 1e-9) + 1e-12
     x_lo, x_hi, y_lo, y_hi = px.min() - tol, px.max() + tol, py.min() - tol, py.max() + tol
