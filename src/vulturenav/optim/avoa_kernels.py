@@ -12,8 +12,8 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-__all__ = ["BRANCHES", "Archive", "Block", "Box", "Branches", "Coefficients", "Draws", "Schedule", "codes", "fold", "folded",
-           "step"]
+__all__ = ["BRANCHES", "Archive", "Block", "Box", "Branches", "Coefficients", "Draws", "Schedule", "codes", "fold",
+           "folded", "step"]
 
 
 class Archive(NamedTuple):

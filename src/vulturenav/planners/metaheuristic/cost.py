@@ -43,7 +43,7 @@ class Eq5Context(NamedTuple):
     columns: np.ndarray  # (2, m + 1): 2·s·(q − p) per point; last 2·s·(goal − p)
     columns_sq: np.ndarray  # (m + 1,): |q − p|² + s²; last |goal − p|² + s²
     n_obstacles: int  # m
-    contenders: np.ndarray  # (2, k + 1): the columns of the points that can be nearest to some p', in order; last the goal's
+    contenders: np.ndarray  # (2, k + 1): the columns of the points that can be nearest to some p', in order; goal last
     contenders_sq: np.ndarray  # (k + 1,)
     n_contenders: int  # k (>= 1 when m >= 1)
     search_origin: float  # the optimised variable x is the heading θ = x + search_origin
@@ -71,9 +71,11 @@ def columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s):
 def contenders(B, R):
     """The columns (goal last) without those that cannot be the nearest point for any unit heading u.
 
-    Over |u| = 1, ``R_j − u·B_j`` (= |q_j − p'|²) lies in [R_j − |B_j|, R_j + |B_j|] = [(ρ_j − s)², (ρ_j + s)²].
-    A column whose least value exceeds the smallest greatest value of any column, by a margin (1e-9 of their upper
-    ends) far above the rounding of either, is never the minimum, so Eq. 5's min over the rest is the same float.
+    Over |u| = 1, ``R_j − u·B_j`` (= |q_j − p'|²) lies in [R_j − |B_j|, R_j + |B_j|]
+    = [(ρ_j − s)², (ρ_j + s)²].
+    A column whose least value exceeds the smallest greatest value of any column, by a margin (1e-9 of their
+    upper ends) far above the rounding of either, is never the minimum, so Eq. 5's min over the rest is the
+    same float.
     The kept columns keep their order. In clutter, of a few hundred remembered points within reach, those
     within 2·V·dt of the nearest remain: Eq. 5's inner loop shrinks as much.
     """
