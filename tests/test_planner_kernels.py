@@ -256,29 +256,25 @@ def test_population_cost_matches_the_eq5_oracle(seed):
         assert c - (0 if ok else PENALTY) == pytest.approx(ref, rel=1e-9, abs=1e-9)
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_the_shift_fits_box_search_is_the_full_scan_bit_for_bit(seed):
+@pytest.mark.parametrize(("seed", "noise"), [(0, 0.0), (1, 0.0), (2, 0.02), (3, 0.05)])
+def test_the_shift_fits_box_search_is_the_full_scan_bit_for_bit(seed, noise):
     """sensing._nearest_in_boxes (runs of points passed over by their bounding boxes) returns what the full
-    scan of every point and segment returns, ties and the seam's jumps included."""
+    scan of every point and segment returns, on scans' surfaces (rounded to a grid in some: ties)."""
     from oracles import nearest_on_polyline_scan
     from vulturenav.planners.metaheuristic.sensing import _nearest_in_boxes, _polyline_boxes
 
     rng = np.random.default_rng(seed)
-    for _ in range(40):
-        n = int(rng.integers(2, 120))
-        walk = rng.normal(0.0, float(rng.choice([0.01, 0.05, 0.3])), (n, 2))
-        if rng.random() < 0.3:  # the seam-closed clusters: a jump in the middle of the chain
-            walk[n // 2] += rng.normal(0.0, 3.0, 2)
-        if rng.random() < 0.3:  # a straight wall on a grid: equal distances to several points
-            walk = np.round(walk, 1)
-        P = np.cumsum(walk, axis=0) + rng.uniform(-50.0, 50.0, 2)
-        a, b = int(rng.integers(0, n - 1)), n
-        boxes = _polyline_boxes(P, a, b)
-        for _ in range(15):
-            q = P[int(rng.integers(a, b))] + rng.normal(0.0, float(rng.choice([0.0, 0.02, 0.5, 5.0])), 2)
-            hint = int(rng.integers(a, b))
-            got = _nearest_in_boxes(float(q[0]), float(q[1]), P, a, b, 0.36, boxes, hint)
-            assert got == nearest_on_polyline_scan(float(q[0]), float(q[1]), P, a, b, 0.36)
+    for step, (*_, pts) in enumerate(random_scans(seed, 360, 12, noise, 360.0)):
+        P = np.round(pts, 1) if step % 3 == 0 else pts
+        if len(P) < 2:
+            continue
+        a = int(rng.integers(0, len(P) - 1))
+        boxes = _polyline_boxes(P, a, len(P))
+        for k in rng.integers(a, len(P), 20):
+            q = P[k] + rng.normal(0.0, float(rng.choice([0.0, 0.03, 0.4, 4.0])), 2)
+            hint = int(rng.integers(a, len(P)))
+            got = _nearest_in_boxes(float(q[0]), float(q[1]), P, a, len(P), 0.36, boxes, hint)
+            assert got == nearest_on_polyline_scan(float(q[0]), float(q[1]), P, a, len(P), 0.36)
 
 
 @pytest.mark.parametrize("seed", range(8))

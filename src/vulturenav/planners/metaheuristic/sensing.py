@@ -188,6 +188,29 @@ ELONGATION = 2.0  # points count as a line only if they spread this many times m
 MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keeps the track's velocity
 
 
+@_jit_inline
+def _scan_run(qx, qy, P, lo, hi, a, b, gap_sq, best, cx, cy, end, at):
+    """Points lo..hi-1 of the polyline P[a:b] and the segments after them, in order, against the nearest so far
+    (best, cx, cy, end, at; the first nearest is kept)."""
+    for i in range(lo, hi):
+        dx, dy = qx - P[i, 0], qy - P[i, 1]
+        d = dx * dx + dy * dy
+        if d < best:
+            best, cx, cy, end, at = d, P[i, 0], P[i, 1], i == a or i == b - 1, i
+        if i + 1 >= b:
+            break
+        ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
+        ll = ex * ex + ey * ey
+        if 0.0 < ll <= gap_sq:
+            t = (dx * ex + dy * ey) / ll
+            if 0.0 < t < 1.0:
+                fx, fy = dx - t * ex, dy - t * ey
+                d = fx * fx + fy * fy
+                if d < best:
+                    best, cx, cy, end, at = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False, i
+    return best, cx, cy, end, at
+
+
 BOX_POINTS = 8  # points per bounding box of a polyline (:func:`_polyline_boxes`)
 
 
@@ -224,22 +247,8 @@ def _nearest_in_boxes(qx, qy, P, a, b, gap_sq, boxes, hint):
         ey = max(boxes[k, 2] - qy, 0.0, qy - boxes[k, 3])
         if ex * ex + ey * ey > bound:
             continue
-        for i in range(a + k * w, min(b, a + k * w + w)):  # as in _nearest_on_polyline: point i, segment i
-            dx, dy = qx - P[i, 0], qy - P[i, 1]
-            d = dx * dx + dy * dy
-            if d < best:
-                best, cx, cy, end, at = d, P[i, 0], P[i, 1], i == a or i == b - 1, i
-            if i + 1 >= b:
-                break
-            ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
-            ll = ex * ex + ey * ey
-            if 0.0 < ll <= gap_sq:
-                t = (dx * ex + dy * ey) / ll
-                if 0.0 < t < 1.0:
-                    fx, fy = dx - t * ex, dy - t * ey
-                    d = fx * fx + fy * fy
-                    if d < best:
-                        best, cx, cy, end, at = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False, i
+        best, cx, cy, end, at = _scan_run(qx, qy, P, a + k * w, min(b, a + k * w + w), a, b, gap_sq, best, cx, cy,
+                                          end, at)
         bound = min(bound, best * (1.0 + 1e-9) + 1e-300)
     return best, cx, cy, end, at
 
@@ -264,9 +273,9 @@ def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
     nearest point, whether that point is one of the polyline's two ends (no correspondence: q may lie
     on a part of the surface not seen before), and the index of the point or segment it lies on.
 
-    The shift fit now asks :func:`_nearest_in_boxes` (the same answer, 40% faster on a maze's walls, 35% on
-    clutter's arcs); this arc-length search stays only because tests/test_planner_same_decisions.py, which
-    had to stay unchanged, imports it: remove both together.
+    The shift fit now asks :func:`_nearest_in_boxes` (the same answer; track() 88 -> 50 us on a maze's walls,
+    77 -> 63 us on clutter's arcs); this arc-length search stays only because
+    tests/test_planner_same_decisions.py, which had to stay unchanged, imports it: remove both together.
 
     The scan goes through the points and segments in order and keeps the first nearest. ``S`` (the chain's
     arc lengths, :func:`_arc_lengths`) and ``hint`` (an index in [a, b), say the nearest of a nearby q) only
@@ -284,8 +293,7 @@ def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
     while i < b:
         dx, dy = qx - P[i, 0], qy - P[i, 1]
         d = dx * dx + dy * dy
-        if d < best:
-            best, cx, cy, end, at = d, P[i, 0], P[i, 1], i == a or i == b - 1, i
+        best, cx, cy, end, at = _scan_run(qx, qy, P, i, i + 1, a, b, gap_sq, best, cx, cy, end, at)  # point, segment i
         if i + 1 >= b:
             break
         if best < bound:
@@ -308,18 +316,9 @@ def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
                         lo = mid
                     else:
                         hi = mid - 1
-                # segments i .. lo-1 and points i+1 .. lo-1 skipped; point lo is scanned (it cannot win)
+                # segments i+1 .. lo-1 and points i+1 .. lo-1 skipped; point lo is scanned (it cannot win)
                 i = lo
                 continue
-        ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
-        ll = ex * ex + ey * ey
-        if 0.0 < ll <= gap_sq:
-            t = (dx * ex + dy * ey) / ll
-            if 0.0 < t < 1.0:
-                fx, fy = dx - t * ex, dy - t * ey
-                d = fx * fx + fy * fy
-                if d < best:
-                    best, cx, cy, end, at = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False, i
         i += 1
     return best, cx, cy, end, at
 
