@@ -500,14 +500,3 @@ def any_within(px, py, points, tol_sq):
                 if dx * dx + dy * dy < tol_sq:
                     return True
     return False
-    tol = math.sqrt(tol_sq) * (1.0 + 1e-9) + 1e-12
-    x_lo, x_hi, y_lo, y_hi = px.min() - tol, px.max() + tol, py.min() - tol, py.max() + tol
-    for k in range(points.shape[0]):
-        x, y = points[k, 0], points[k, 1]
-        if x < x_lo or x > x_hi or y < y_lo or y > y_hi:
-            continue
-        for i in range(px.shape[0]):
-            dx, dy = px[i] - x, py[i] - y
-            if dx * dx + dy * dy < tol_sq:
-                return True
-    return False
