@@ -696,7 +696,7 @@ def track_and_coast(points, beams, seam_close, link, par, prev, coast_steps):
 @_jit
 def _coasted(points, start, centroids, velocity, age, missed, o_points, o_start, o_centroids, o_velocity, o_age,
              o_missed, used, coast_steps, dt):
-    """:meth:`Tracker._with_coasted` as one kernel: this scan's tracks (the first six arrays), then the previous
+    """The coasting of :func:`track_and_coast`: this scan's tracks (the first six arrays), then the previous
     tracks (``o_*``) not ``used`` and missed fewer than ``coast_steps`` times, shifted by velocity · dt."""
     m = o_missed.shape[0]
     nk = 0
