@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from oracles import MemoryOracle, MotionTrackerOracle, TrackerOracle, carve_oracle, eq5_oracle
+from oracles import MemoryOracle, MotionTrackerOracle, TrackerOracle, carve_oracle, eq5_contenders_oracle, eq5_oracle
 from vulturenav.optim import minimize
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import PENALTY, MetaheuristicPlanner
@@ -168,7 +168,8 @@ def test_memory_kernels_match_the_oracle(seed, cell, recent, n):
 @settings(max_examples=20, deadline=None)
 @given(seed=st.integers(0, 2**31), fov=st.sampled_from([360.0, 120.0]), noise=st.sampled_from([0.0, 0.05]))
 def test_the_planners_memory_path_matches_the_oracle(seed, fov, noise):
-    """Sensing._static_points with memory: query within reach -> carve -> clear the carved cells (via _carve_keep)."""
+    """Sensing._remembered_points: add the scan's static points -> query within reach -> carve -> clear the carved
+    cells (remember_and_query, then _carve_keep)."""
     scen = load_scenario("paper-dynamic-obstacles").model_dump(mode="json", by_alias=True)
     scen["sensor"] = {**scen["sensor"], "fov_deg": fov, "noise_std": noise}
     task = World(load_scenario(scen), seed=0).task()
@@ -182,9 +183,8 @@ def test_the_planners_memory_path_matches_the_oracle(seed, fov, noise):
         ranges = np.minimum(ranges * (max_range / 10.0), max_range)  # the sensor's range
         obs = type("Obs", (), {"position": p, "step": step, "angles": angles, "ranges": ranges, "hit": hit})()
         seen = pts[rng_keep(seed, step, len(pts))]
-        sensing.memory.add(seen, step)
         oracle.add(seen, step)
-        static, rel, rho2 = sensing._static_points(obs, seen)
+        static, rel, rho2 = sensing._remembered_points(obs, seen)
         mem, cells = oracle.query(p, reach, step)
         cut = carve_oracle(mem, p, angles, ranges, max_range, margin, full)
         oracle.clear(cells[cut])
@@ -255,6 +255,51 @@ def test_population_cost_matches_the_eq5_oracle(seed):
                              lookahead=planner.lookahead, lookahead_weight=planner.lookahead_weight)
         assert (c >= PENALTY) == (not ok)
         assert c - (0 if ok else PENALTY) == pytest.approx(ref, rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize(("seed", "noise"), [(0, 0.0), (1, 0.0), (2, 0.02), (3, 0.05)])
+def test_the_shift_fits_box_search_is_the_full_scan_bit_for_bit(seed, noise):
+    """sensing._nearest_in_boxes (runs of points passed over by their bounding boxes) returns what the full
+    scan of every point and segment returns, on scans' surfaces (rounded to a grid in some: ties)."""
+    from oracles import nearest_on_polyline_scan
+    from vulturenav.planners.metaheuristic.sensing import _nearest_in_boxes, _polyline_boxes
+
+    rng = np.random.default_rng(seed)
+    for step, (*_, pts) in enumerate(random_scans(seed, 360, 12, noise, 360.0)):
+        P = np.round(pts, 1) if step % 3 == 0 else pts
+        if len(P) < 2:
+            continue
+        a = int(rng.integers(0, len(P) - 1))
+        boxes = _polyline_boxes(P, a, len(P))
+        for k in rng.integers(a, len(P), 20):
+            q = P[k] + rng.normal(0.0, float(rng.choice([0.0, 0.03, 0.4, 4.0])), 2)
+            hint = int(rng.integers(a, len(P)))
+            got = _nearest_in_boxes(float(q[0]), float(q[1]), P, a, len(P), 0.36, boxes, hint)
+            assert got == nearest_on_polyline_scan(float(q[0]), float(q[1]), P, a, len(P), 0.36)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_eq5_reads_only_the_points_that_can_be_nearest_and_finds_the_same_minimum(seed):
+    """cost.contenders drops the columns that are never the nearest point (the oracle's triangle inequality)
+    and leaves the minimum over the columns the same float for every heading."""
+    from vulturenav.planners.metaheuristic.cost import columns
+
+    rng = np.random.default_rng(seed)
+    s = (0.05, 0.5, 1.0, 3.0)[seed % 4]
+    d = rng.uniform(-3, 3, (int(rng.integers(1, 300)), 2))
+    if seed % 3 == 0:  # ties and duplicates: the same point twice, and two at the same distance
+        d = np.concatenate((d, d[:5], -d[:5]))
+    rho2 = (d * d).sum(axis=1)
+    B, R, C, CR = columns(d, rho2, 0.0, np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(2), np.array([4.0, -1.0]),
+                          0.1, s)
+    kept = np.isin(R[:-1], CR[:-1])
+    assert kept.sum() == len(CR) - 1 and (C[:, -1] == B[:, -1]).all() and CR[-1] == R[-1]
+    oracle = eq5_contenders_oracle(d, s)
+    assert (oracle <= kept).all()  # every point the oracle says can be nearest is kept
+    assert kept.sum() <= oracle.sum() + 2 * (seed % 3 == 0) * 5  # and (up to the ties) no other
+    for th in np.linspace(-math.pi, math.pi, 721):
+        u0, u1 = math.cos(th), math.sin(th)
+        assert (CR[:-1] - (u0 * C[0, :-1] + u1 * C[1, :-1])).min() == (R[:-1] - (u0 * B[0, :-1] + u1 * B[1, :-1])).min()
 
 
 def test_avoa_on_the_compiled_cost_equals_avoa_on_the_same_cost_as_a_python_callable():

@@ -397,6 +397,9 @@ class EscapeMode:
         return False
 
 
+ANY_WITHIN_RUN = 8  # path points per bounding box in any_within
+
+
 @numba.njit(cache=True, nogil=True)
 def line_blocked(count, last, sum_x, sum_y, oldest, x0, y0, cell, ny, ax, ay, bx, by, radius):
     """Whether a live cell of the static memory (the flat arrays of sensing.MemoryGrid; live = hit in
@@ -486,10 +489,29 @@ def nearest_point(px, py, x, y):
 
 @numba.njit(cache=True, nogil=True)
 def any_within(px, py, points, tol_sq):
-    """Whether some point (m, 2) lies closer than sqrt(tol_sq) to some (px, py) (squared distances)."""
-    for i in range(px.shape[0]):
-        for k in range(points.shape[0]):
-            dx, dy = px[i] - points[k, 0], py[i] - points[k, 1]
-            if dx * dx + dy * dy < tol_sq:
-                return True
+    """Whether some point (m, 2) lies closer than sqrt(tol_sq) to some (px, py) (squared distances).
+
+    The path is cut into runs of ``ANY_WITHIN_RUN`` points, each with its bounding box grown by the tolerance
+    (plus 1e-9 relative, beyond the rounding): a point outside a run's box is passed over without the run's
+    distances (a scan's 720 points against an 82-point path: 30 -> 10 us)."""
+    n = px.shape[0]
+    if n == 0:
+        return False
+    tol = math.sqrt(tol_sq) * (1.0 + 1e-9) + 1e-12
+    w = ANY_WITHIN_RUN
+    runs = (n + w - 1) // w
+    box = np.empty((runs, 4))
+    for c in range(runs):
+        lo, hi = c * w, min(n, c * w + w)
+        box[c, 0], box[c, 1] = px[lo:hi].min() - tol, px[lo:hi].max() + tol
+        box[c, 2], box[c, 3] = py[lo:hi].min() - tol, py[lo:hi].max() + tol
+    for k in range(points.shape[0]):
+        x, y = points[k, 0], points[k, 1]
+        for c in range(runs):
+            if x < box[c, 0] or x > box[c, 1] or y < box[c, 2] or y > box[c, 3]:
+                continue
+            for i in range(c * w, min(n, c * w + w)):
+                dx, dy = px[i] - x, py[i] - y
+                if dx * dx + dy * dy < tol_sq:
+                    return True
     return False

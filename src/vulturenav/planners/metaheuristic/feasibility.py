@@ -82,7 +82,7 @@ def swept_thresholds(d, rho2, near_sq, s, r_eff2):
     return K
 
 
-@_jit
+@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate: a call costs 0.2-0.4 us
 def static_infeasible(u0, u1, f):
     """Whether the step along (u0, u1) touches a near static point or leaves the shrunk bounds."""
     for q in range(f.near_thresholds.shape[0]):  # swept step against the near static points
@@ -96,7 +96,7 @@ def static_infeasible(u0, u1, f):
     return False
 
 
-@_jit
+@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate: a call costs 0.2-0.4 us
 def infeasible(u0, u1, f):
     """Whether the step along (u0, u1) is infeasible (see the module docstring)."""
     h, s = f.horizon, f.step
@@ -140,7 +140,7 @@ def moving_contact_steps(v0, v1, f, radius_sq):
     return first
 
 
-@_jit
+@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate, like infeasible
 def step_cost(u0, u1, f):
     """What the layer adds to the Eq. 5 cost of the heading (u0, u1): ``PENALTY`` if it is infeasible, else the
     look-ahead term ``lookahead_weight · (1 − t/lookahead)²`` for a first predicted contact at t < lookahead

@@ -44,6 +44,7 @@ TRACK_COAST_S = 1.0  # s: a track that no cluster takes (an occluded body) is ca
 LINK_BEAMS = 5.0  # with tracking, consecutive hits farther apart than this many beam spacings (at their range) split
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+_jit_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per point: inlined
 
 
 # ----------------------------------------------------------------------------- scan -> points
@@ -64,6 +65,16 @@ def hit_points(hit, angles, ranges, px, py):
             pts[j, 1] = py + ranges[i] * np.sin(angles[i])
             j += 1
     return beams, pts
+
+
+@_jit
+def linked_hit_points(hit, angles, ranges, px, py, link_scale, link_floor):
+    """:func:`hit_points` and each hit's link distance max(link_floor, link_scale · range) (layer ``tracking``)."""
+    beams, pts = hit_points(hit, angles, ranges, px, py)
+    link = np.empty(beams.shape[0])
+    for j in range(beams.shape[0]):
+        link[j] = max(link_floor, link_scale * ranges[beams[j]])
+    return beams, pts, link
 
 
 @_jit
@@ -89,8 +100,15 @@ def _linked_labels(points, beams, seam_close, link):
         return labels, 0
     labels[0] = 0
     for i in range(1, n):
-        brk = np.hypot(points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]) > min(link[i], link[i - 1])
-        brk |= (beams[i] - beams[i - 1]) != 1
+        brk = (beams[i] - beams[i - 1]) != 1
+        if not brk:
+            dx, dy = points[i, 0] - points[i - 1, 0], points[i, 1] - points[i - 1, 1]
+            lim = min(link[i], link[i - 1])
+            dd, ll = dx * dx + dy * dy, lim * lim
+            if dd > ll * (1.0 + 1e-9):  # hypot is within an ulp of the root: only near the limit is it asked
+                brk = True
+            elif dd >= ll * (1.0 - 1e-9):
+                brk = np.hypot(dx, dy) > lim
         labels[i] = labels[i - 1] + (1 if brk else 0)
     k = labels[n - 1] + 1
     if seam_close and k > 1:  # the run crosses the scan's seam: its two ends are one cluster
@@ -170,14 +188,81 @@ ELONGATION = 2.0  # points count as a line only if they spread this many times m
 MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keeps the track's velocity
 
 
+@_jit_inline
+def _scan_run(qx, qy, P, lo, hi, a, b, gap_sq, best, cx, cy, end, at):
+    """Points lo..hi-1 of the polyline P[a:b] and the segments after them, in order, against the nearest so far
+    (best, cx, cy, end, at; the first nearest is kept)."""
+    for i in range(lo, hi):
+        dx, dy = qx - P[i, 0], qy - P[i, 1]
+        d = dx * dx + dy * dy
+        if d < best:
+            best, cx, cy, end, at = d, P[i, 0], P[i, 1], i == a or i == b - 1, i
+        if i + 1 >= b:
+            break
+        ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
+        ll = ex * ex + ey * ey
+        if 0.0 < ll <= gap_sq:
+            t = (dx * ex + dy * ey) / ll
+            if 0.0 < t < 1.0:
+                fx, fy = dx - t * ex, dy - t * ey
+                d = fx * fx + fy * fy
+                if d < best:
+                    best, cx, cy, end, at = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False, i
+    return best, cx, cy, end, at
+
+
+BOX_POINTS = 8  # points per bounding box of a polyline (:func:`_polyline_boxes`)
+
+
+@_jit
+def _polyline_boxes(P, a, b):
+    """Bounding boxes (x_lo, x_hi, y_lo, y_hi) of the runs of BOX_POINTS points of P[a:b], each with the next
+    run's first point (the segment into it), for :func:`_nearest_in_boxes`."""
+    w = BOX_POINTS
+    nb = (b - a + w - 1) // w
+    boxes = np.empty((nb, 4))
+    for k in range(nb):
+        lo, hi = a + k * w, min(b, a + k * w + w + 1)
+        x0 = x1 = P[lo, 0]
+        y0 = y1 = P[lo, 1]
+        for i in range(lo + 1, hi):
+            x0, x1 = min(x0, P[i, 0]), max(x1, P[i, 0])
+            y0, y1 = min(y0, P[i, 1]), max(y1, P[i, 1])
+        boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3] = x0, x1, y0, y1
+    return boxes
+
+
+@_jit_inline
+def _nearest_in_boxes(qx, qy, P, a, b, gap_sq, boxes, hint):
+    """:func:`_nearest_on_polyline`'s answer (the full scan's, bit for bit), searched run by run: a run whose
+    bounding box (:func:`_polyline_boxes`) lies farther from q than q's distance to P[hint] or than the best
+    so far (with 1e-9 relative beyond the rounding) holds nothing nearer and is passed over; the others are
+    scanned in order. A shift fit asks ~100 times about one polyline, so its boxes are made once."""
+    best, cx, cy, end, at = np.inf, 0.0, 0.0, False, a
+    hx, hy = qx - P[hint, 0], qy - P[hint, 1]
+    bound = (hx * hx + hy * hy) * (1.0 + 1e-9) + 1e-300
+    w = BOX_POINTS
+    for k in range(boxes.shape[0]):
+        ex = max(boxes[k, 0] - qx, 0.0, qx - boxes[k, 1])
+        ey = max(boxes[k, 2] - qy, 0.0, qy - boxes[k, 3])
+        if ex * ex + ey * ey > bound:
+            continue
+        best, cx, cy, end, at = _scan_run(qx, qy, P, a + k * w, min(b, a + k * w + w), a, b, gap_sq, best, cx, cy,
+                                          end, at)
+        bound = min(bound, best * (1.0 + 1e-9) + 1e-300)
+    return best, cx, cy, end, at
+
+
 @_jit
 def _arc_lengths(P, a, b):
-    """S[i - a] = the length of the chain P[a] -> ... -> P[i] (for :func:`_nearest_on_polyline`'s skips)."""
+    """S[i - a] = the length of the chain P[a] -> ... -> P[i] (for :func:`_nearest_on_polyline`'s skips, whose
+    margins are far above the rounding of a sum of roots: no hypot needed)."""
     S = np.empty(b - a)
     acc = 0.0
     for i in range(a, b):
         if i > a:
-            acc += math.hypot(P[i, 0] - P[i - 1, 0], P[i, 1] - P[i - 1, 1])
+            dx, dy = P[i, 0] - P[i - 1, 0], P[i, 1] - P[i - 1, 1]
+            acc += math.sqrt(dx * dx + dy * dy)
         S[i - a] = acc
     return S
 
@@ -187,6 +272,10 @@ def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
     """Squared distance from q to the polyline P[a:b] (segments only between points closer than the gap), the
     nearest point, whether that point is one of the polyline's two ends (no correspondence: q may lie
     on a part of the surface not seen before), and the index of the point or segment it lies on.
+
+    The shift fit now asks :func:`_nearest_in_boxes` (the same answer; track() 88 -> 50 us on a maze's walls,
+    77 -> 63 us on clutter's arcs); this arc-length search stays only because
+    tests/test_planner_same_decisions.py, which had to stay unchanged, imports it: remove both together.
 
     The scan goes through the points and segments in order and keeps the first nearest. ``S`` (the chain's
     arc lengths, :func:`_arc_lengths`) and ``hint`` (an index in [a, b), say the nearest of a nearby q) only
@@ -199,33 +288,37 @@ def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
     margin = 1e-9 * (1.0 + abs(qx) + abs(qy))
     hx, hy = qx - P[hint, 0], qy - P[hint, 1]
     bound = hx * hx + hy * hy
+    root = math.sqrt(bound) * (1.0 + 1e-9)  # of the bound, recomputed when the bound falls
     i = a
     while i < b:
         dx, dy = qx - P[i, 0], qy - P[i, 1]
         d = dx * dx + dy * dy
-        if d < best:
-            best, cx, cy, end, at = d, P[i, 0], P[i, 1], i == a or i == b - 1, i
+        best, cx, cy, end, at = _scan_run(qx, qy, P, i, i + 1, a, b, gap_sq, best, cx, cy, end, at)  # point, segment i
         if i + 1 >= b:
             break
-        bound = min(bound, best)
-        slack = math.sqrt(d) * (1.0 - 1e-9) - math.sqrt(bound) * (1.0 + 1e-9) - margin
-        if slack > 0.0:  # every point or segment within arc length `slack` of P[i] is farther than the bound
+        if best < bound:
+            bound = best
+            root = math.sqrt(bound) * (1.0 + 1e-9)
+        # every point or segment within arc length `slack` of P[i] is farther than the bound (d <= bound: none)
+        slack = math.sqrt(d) * (1.0 - 1e-9) - root - margin if d > bound else 0.0
+        if slack > 0.0:
             lim = S[i - a] + slack * (1.0 - 1e-9) - margin
-            j = i
-            while j + 1 < b and S[j + 1 - a] < lim:
-                j += 1
-            if j > i:  # segments i .. j-1 and points i+1 .. j-1 skipped; point j is scanned (it cannot win)
-                i = j
+            if i + 1 < b and S[i + 1 - a] < lim:
+                # the last j > i with S[j - a] < lim (S does not decrease): galloping, then bisection, not a walk
+                lo, width = i + 1, 1
+                while lo + width < b and S[lo + width - a] < lim:
+                    lo += width
+                    width *= 2
+                hi = min(lo + width, b) - 1
+                while lo < hi:
+                    mid = (lo + hi + 1) // 2
+                    if S[mid - a] < lim:
+                        lo = mid
+                    else:
+                        hi = mid - 1
+                # segments i+1 .. lo-1 and points i+1 .. lo-1 skipped; point lo is scanned (it cannot win)
+                i = lo
                 continue
-        ex, ey = P[i + 1, 0] - P[i, 0], P[i + 1, 1] - P[i, 1]
-        ll = ex * ex + ey * ey
-        if 0.0 < ll <= gap_sq:
-            t = (dx * ex + dy * ey) / ll
-            if 0.0 < t < 1.0:
-                fx, fy = dx - t * ex, dy - t * ey
-                d = fx * fx + fy * fy
-                if d < best:
-                    best, cx, cy, end, at = d, P[i, 0] + t * ex, P[i, 1] + t * ey, False, i
         i += 1
     return best, cx, cy, end, at
 
@@ -246,15 +339,18 @@ def fit_shift(Q, P, a, b, gap_sq, tx, ty, tol):
     cost = 0.0
     sse, n_in = 0.0, 0
     converged = False
-    S = _arc_lengths(P, a, b)
-    hints = np.full(m, a)  # each point's nearest in the previous iteration (a speed-up only)
+    boxes = _polyline_boxes(P, a, b)
+    # each point's nearest in the previous iteration, in the first its predecessor's (the points follow the
+    # scan, so do their nearest): a speed-up only (from the first point alone, the first pass walked the chain)
+    hints = np.full(m, a)
     for it in range(FIT_ITERATIONS + 1):
         h00 = h01 = h11 = b0 = b1 = 0.0
         cost = 0.0
         sse, n_in = 0.0, 0
         for i in range(m):
             x, y = Q[i, 0] - tx, Q[i, 1] - ty
-            d2, cx, cy, end, hints[i] = _nearest_on_polyline(x, y, P, a, b, gap_sq, S, hints[i])
+            hint = hints[i - 1] if it == 0 and i > 0 else hints[i]
+            d2, cx, cy, end, hints[i] = _nearest_in_boxes(x, y, P, a, b, gap_sq, boxes, hint)
             if end:
                 cost += tol * tol
                 continue
@@ -468,7 +564,10 @@ def track(points, beams, seam_close, link, par, prev):
             break
         j, best = -1, par.gate
         for q in range(m):
-            d = math.hypot(cent[c, 0] - prev.centroids[q, 0], cent[c, 1] - prev.centroids[q, 1])
+            dx, dy = cent[c, 0] - prev.centroids[q, 0], cent[c, 1] - prev.centroids[q, 1]
+            if dx * dx + dy * dy > best * best * (1.0 + 1e-9):  # farther than best, whatever hypot's last bit
+                continue
+            d = math.hypot(dx, dy)
             if d <= best:
                 j, best = q, d
         if j < 0:
@@ -568,27 +667,36 @@ class Tracker:
             seam = _seam_close(points, beam_index, n_beams, self.params.gap, full_circle)
             _, labels, cent, moving, point_moving = _paper_test(points, beam_index, seam, self.grid, self.params)
             return Clusters(labels, cent, np.zeros((len(cent), 2)), moving, point_moving)
-        link = np.full(n, self.params.gap) if link is None else np.minimum(link, self.params.gap)
-        seam = _seam_close(points, beam_index, n_beams, float(min(link[0], link[-1])), full_circle)
-        labels, cent, vel, moving, point_moving, grouped, start, age, used = track(
-            points, beam_index, seam, link, self.params, self.state)
-        self.state = self._with_coasted(TrackState(grouped, start, cent, vel, age, np.zeros(len(cent), np.intp)),
-                                        used)
+        gap = self.params.gap
+        link = np.full(n, gap) if link is None else link
+        seam = _seam_close(points, beam_index, n_beams, float(min(link[0], link[-1], gap)), full_circle)
+        labels, cent, vel, moving, point_moving, *state = track_and_coast(
+            points, beam_index, seam, link, self.params, self.state, self.coast_steps)
+        self.state = TrackState(*state)
         return Clusters(labels, cent, vel, moving, point_moving)
 
-    def _with_coasted(self, state: TrackState, used: np.ndarray) -> TrackState:
-        """This scan's tracks, and the previous tracks no cluster took (occluded, say), moved on one step at
-        their velocity for up to ``coast_steps`` scans, so a body that reappears keeps its velocity."""
-        old = self.state
-        if not len(old.missed):
-            return state
-        return TrackState(*_coasted(*state, *old, used, self.coast_steps, self.params.dt))
+
+@_jit
+def track_and_coast(points, beams, seam_close, link, par, prev, coast_steps):
+    """:meth:`Tracker.update`'s compiled part in one call: ``link`` clipped to the gap, :func:`track`, then the
+    next TrackState: this scan's tracks, and the previous tracks no cluster took (occluded, say), moved on
+    one step at their velocity for up to ``coast_steps`` scans, so a body that reappears keeps its velocity
+    (:func:`_coasted`). Returns (labels, centroids, velocity, moving, point_moving, the TrackState's six arrays)."""
+    link = np.minimum(link, par.gap)
+    labels, cent, vel, moving, point_moving, grouped, start, age, used = track(points, beams, seam_close, link,
+                                                                                par, prev)
+    missed = np.zeros(cent.shape[0], dtype=np.intp)
+    if prev.missed.shape[0] == 0:
+        return labels, cent, vel, moving, point_moving, grouped, start, cent, vel, age, missed
+    P, S, C, V, A, M = _coasted(grouped, start, cent, vel, age, missed, prev.points, prev.start, prev.centroids,
+                                prev.velocity, prev.age, prev.missed, used, coast_steps, par.dt)
+    return labels, cent, vel, moving, point_moving, P, S, C, V, A, M
 
 
 @_jit
 def _coasted(points, start, centroids, velocity, age, missed, o_points, o_start, o_centroids, o_velocity, o_age,
              o_missed, used, coast_steps, dt):
-    """:meth:`Tracker._with_coasted` as one kernel: this scan's tracks (the first six arrays), then the previous
+    """The coasting of :func:`track_and_coast`: this scan's tracks (the first six arrays), then the previous
     tracks (``o_*``) not ``used`` and missed fewer than ``coast_steps`` times, shifted by velocity · dt."""
     m = o_missed.shape[0]
     nk = 0
@@ -629,12 +737,6 @@ def _coasted(points, start, centroids, velocity, age, missed, o_points, o_start,
         M[c] = o_missed[j] + 1
         c += 1
     return P, S, C, V, A, M
-
-
-def warm_up() -> None:
-    """Compile (or load) :func:`_coasted` with the argument types :meth:`Tracker._with_coasted` passes."""
-    e = empty_track_state()
-    _coasted(*e, *e, np.zeros(0, dtype=np.bool_), 1, 0.1)
 
 
 # ----------------------------------------------------------------------------- static memory
@@ -708,6 +810,26 @@ def memory_query(g, x, y, radius, step, recent, every):
     return pts, k[:m].copy(), live[:m].copy()
 
 
+@_jit
+def memory_clear(g, cells):
+    """Forget the given cells (flat indices); whether there were any."""
+    for f in cells:
+        g.count[f] = 0
+        g.occupied[f] = False
+        g.sum_x[f] = 0.0
+        g.sum_y[f] = 0.0
+    return cells.shape[0] > 0
+
+
+@_jit
+def remember_and_query(g, points, step, x, y, radius, recent):
+    """:func:`memory_add` of static points (if any), then :func:`memory_query` of every remembered cell around
+    (x, y): (whether a cell became occupied, points, flat cells, live mask)."""
+    new = memory_add(g, points, step) if points.shape[0] else False
+    pts, cells, live = memory_query(g, x, y, radius, step, recent, True)
+    return new, pts, cells, live
+
+
 class StaticMemory:
     """Bounded memory of static obstacle points: a coarse occupancy grid over the world's bounds.
 
@@ -749,12 +871,7 @@ class StaticMemory:
 
     def clear(self, k: np.ndarray) -> None:
         """Forget the given cells (flat indices)."""
-        if len(k):
-            g = self.grid
-            g.count[k] = 0
-            g.occupied[k] = False
-            g.sum_x[k] = 0.0
-            g.sum_y[k] = 0.0
+        if len(k) and memory_clear(self.grid, np.asarray(k, dtype=np.intp)):
             self.version += 1
 
     def occupied(self, step: int) -> np.ndarray:
@@ -806,8 +923,9 @@ def carve(points: np.ndarray, position: np.ndarray, angles: np.ndarray, ranges: 
 
 
 @_jit
-def _carve_keep(points, cells, live, d, bearing, a0, a_last, ranges, max_range, margin, full_circle, reach):
-    """carve, then (carved cells, kept points, their offsets, squared distances): kept = live, not carved, < reach."""
+def _carve_keep(g, points, cells, live, d, bearing, a0, a_last, ranges, max_range, margin, full_circle, reach):
+    """carve, clear the carved cells from the memory ``g``, then (whether any was, kept points, their offsets,
+    squared distances): kept = live, not carved, < reach."""
     cut, dist = carve_mask(d, bearing, a0, a_last, ranges, max_range, margin, full_circle)
     m = points.shape[0]
     n_cut = 0
@@ -831,7 +949,7 @@ def _carve_keep(points, cells, live, d, bearing, a0, a_last, ranges, max_range, 
             rel[b, 0], rel[b, 1] = d[i, 0], d[i, 1]
             rho2[b] = dist[i] * dist[i]
             b += 1
-    return cut_cells, kept, rel, rho2
+    return memory_clear(g, cut_cells), kept, rel, rho2
 
 
 # ----------------------------------------------------------------------------- one step's percept
@@ -874,17 +992,21 @@ class Sensing:
     def sense(self, obs) -> Percept:
         """Cluster and classify the scan, update the memory; return the points that can change the cost."""
         p = obs.position
-        beams, pts = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1])
-        link = None
         if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
-            link = np.maximum(self.link_floor, (LINK_BEAMS * self.beam_spacing) * obs.ranges[beams])
+            beams, pts, link = linked_hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1],
+                                                 LINK_BEAMS * self.beam_spacing, self.link_floor)
+        else:
+            (beams, pts), link = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1]), None
         cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle, link)
         moving = cl.point_moving
         any_moving = bool(moving.any())
         seen = pts[~moving] if any_moving else pts
-        if self.keep_memory:
-            self.memory.add(seen, obs.step)
-        static, rel, rho2 = self._static_points(obs, seen)
+        if self.use_memory:
+            static, rel, rho2 = self._remembered_points(obs, seen)
+        else:
+            if self.keep_memory:
+                self.memory.add(seen, obs.step)
+            static, rel, rho2 = self._scan_points(obs, seen)
         mpts = pts[moving] if any_moving else _NONE
         mvel = cl.velocity[cl.labels[moving]] if any_moving else _NONE
         if self.tracking and not self.full_circle:
@@ -896,24 +1018,31 @@ class Sensing:
             mpts, mvel = mpts[keep], mvel[keep]
         return Percept(static, rel, rho2, mpts, mvel, seen, pts)
 
-    def _static_points(self, obs, seen: np.ndarray):
-        """The static points within reach with their offsets and squared distances (memory carved first)."""
-        p = obs.position
-        if not self.use_memory:  # this scan's static points only
-            rel = seen - p
-            rho2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
-            keep = rho2 < self.reach * self.reach
-            return seen[keep], rel[keep], rho2[keep]
-        # every remembered cell is carved when seen through, a cell hit once and expired too (the escape's
-        # map keeps those); only the live ones enter Eq. 5
-        mem, cells, live = self.memory.query_all(p, self.reach, obs.step)
+    def _scan_points(self, obs, seen: np.ndarray):
+        """Without the memory: this scan's static points within reach, their offsets and squared distances."""
+        rel = seen - obs.position
+        rho2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
+        keep = rho2 < self.reach * self.reach
+        return seen[keep], rel[keep], rho2[keep]
+
+    def _remembered_points(self, obs, seen: np.ndarray):
+        """This scan's static points into the memory, then the remembered points within reach, carved, with
+        their offsets and squared distances.
+
+        Every remembered cell is carved when seen through, a cell hit once and expired too (the escape's
+        map keeps those); only the live ones enter Eq. 5.
+        """
+        p, m = obs.position, self.memory
+        new, mem, cells, live = remember_and_query(m.grid, seen, obs.step, float(p[0]), float(p[1]), self.reach,
+                                                   m.recent)
+        m.version += new
         if not len(mem):
             return mem, _NONE, np.zeros(0)
         rel = mem - p
-        cut_cells, mem, rel, rho2 = _carve_keep(
-            mem, cells, live, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1], obs.ranges,
-            self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
-        self.memory.clear(cut_cells)
+        cut, mem, rel, rho2 = _carve_keep(
+            m.grid, mem, cells, live, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1],
+            obs.ranges, self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
+        m.version += cut
         return mem, rel, rho2
 
     def _coast(self, obs, mpts: np.ndarray, mvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
