@@ -2,6 +2,7 @@
 
     python benchmarks/peers.py [--planners dwa tangentbug] [--seeds 3] [--save now.json] [--before before.json]
     python benchmarks/peers.py --builtins [--seeds 3]      # the table of docs/baselines.md, "Measured results"
+    python benchmarks/peers.py --fuzzy [--dev] [--set params_file=old.json] [--workers 2]  # Fuzzy-WDO's held-out table
 
 Scenes: the test family of small cylinders (tests/peer_scenes.py: 40 static ones, r 0.075 m; a
 crowd of 12 moving ones), paper-map3, paper-map5 and paper-dynamic-obstacles, each with its lidar
@@ -14,6 +15,12 @@ tangentbug <= 1 ms median per step at 720 beams).
 ``--builtins``: every planner on the seven built-in scenarios (their own lidar), seeds 0 .. seeds-1:
 outcome counts, the mean path of the reached episodes, and the CPU time of ``plan()`` per step
 (median / p95 over all steps), as a Markdown table.
+
+``--fuzzy``: `fuzzy-wdo` on the scenes held out from its tuning (docs/baselines.md, "Fuzzy-WDO before
+and after"): generated clutter and crowd of generation seed 7, paper-dynamic-obstacles seeds 0-9, the
+other built-ins, the test families of tests/peer_scenes.py, and, for reference, its training scenes.
+Per group: reached / timeout / collision / circling (episodes with at least one 10 s window of
+circling in place, ``vulturenav.metrics.circling_windows``) and the mean path of the reached ones.
 """
 
 from __future__ import annotations
@@ -31,6 +38,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from peer_scenes import clutter, crowd, with_beams  # noqa: E402
 
+from vulturenav.metrics import circling_windows, path_length  # noqa: E402
 from vulturenav.planners import make_planner  # noqa: E402
 from vulturenav.planners.base import Planner  # noqa: E402
 from vulturenav.sim import simulate  # noqa: E402
@@ -94,6 +102,66 @@ def builtin_rows(planners: list[str], seeds: int) -> None:
             print(f"| `{p}` | {name} | {counts} | {path} | {np.median(ms):.2f} / {np.percentile(ms, 95):.2f} |", flush=True)
 
 
+def fuzzy_groups(dev: bool = False) -> list[tuple[str, list]]:
+    """The held-out (and training) groups of `fuzzy-wdo`'s table: (label, [(scenario, episode seed), ...]).
+
+    ``dev``: the development groups instead (generation seed 3 and the training scenes), the scenes
+    design changes are judged on before the held-out ones are looked at.
+    """
+    from vulturenav.generate import generate
+    from vulturenav.planners.fuzzy_wdo import training_scenes
+    from vulturenav.scenario import load_scenario
+
+    gen = lambda family, n, seed=7: [(load_scenario(d), 0) for d in generate(family, n=n, seed=seed)]  # noqa: E731
+    training = ("training scenes (not held out)", [(s, 0) for s in training_scenes()])
+    if dev:
+        return [("generated clutter, seed 3, 12 scenes", gen("clutter", 12, 3)),
+                ("generated crowd, seed 3, 8 scenes", gen("crowd", 8, 3)), training]
+    return [
+        ("generated clutter, seed 7, 12 scenes", gen("clutter", 12)),
+        ("generated crowd, seed 7, 10 scenes", gen("crowd", 10)),
+        ("paper-dynamic-obstacles, seeds 0-9", [(load_scenario("paper-dynamic-obstacles"), s) for s in range(10)]),
+        *[(name, [(load_scenario(name), 0)]) for name in BUILTINS if name != "paper-dynamic-obstacles"],
+        ("test family clutter, 40 cylinders, seeds 0-7, 500 steps", [(clutter(40, max_steps=500), s) for s in range(8)]),
+        ("test family clutter, 20 cylinders, seeds 0-5, 500 steps", [(clutter(20, max_steps=500), s) for s in range(6)]),
+        ("test family crowd, 12 moving cylinders, seeds 0-7, 300 steps", [(crowd(), s) for s in range(8)]),
+        training,
+    ]
+
+
+def fuzzy_episode(job: tuple, options: dict) -> dict:
+    """Outcome, path, circling windows and steps of one `fuzzy-wdo` episode (scenario, seed)."""
+    scene, seed = job
+    ep = simulate(scene, make_planner("fuzzy-wdo", options), seed=seed, record_infos=False)
+    w = scene.world
+    return {"outcome": ep.outcome, "path": path_length(ep.trajectory), "steps": ep.steps,
+            "circling": circling_windows(ep.trajectory, w.dt, scene.robot.speed)}
+
+
+def fuzzy_rows(options: dict, workers: int, dev: bool = False) -> dict:
+    """Print `fuzzy-wdo`'s held-out table (Markdown) and return its rows (label -> episode results)."""
+    from concurrent.futures import ProcessPoolExecutor
+    from functools import partial
+
+    groups = fuzzy_groups(dev)
+    jobs = [job for _, js in groups for job in js]
+    with ProcessPoolExecutor(workers) as pool:
+        results = list(pool.map(partial(fuzzy_episode, options=options), jobs, chunksize=1))
+    print("| scenes | reached / timeout / collision / circling | mean path (reached) | circling windows |")
+    print("|---|---|---|---|")
+    out, k = {}, 0
+    for label, js in groups:
+        rs, k = results[k:k + len(js)], k + len(js)
+        out[label] = rs
+        count = lambda o: sum(r["outcome"] == o for r in rs)  # noqa: E731
+        paths = [r["path"] for r in rs if r["outcome"] == "reached"]
+        circ = sum(r["circling"] > 0 for r in rs)
+        path = f"{np.mean(paths):.1f} m" if paths else "–"
+        print(f"| {label} | {count('reached')} / {count('timeout') + count('gave_up')} / {count('collision')} / {circ} "
+              f"| {path} | {', '.join(str(r['circling']) for r in rs)} |", flush=True)
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--planners", nargs="+", default=["dwa", "tangentbug", "fuzzy-wdo", "apf"])
@@ -101,9 +169,20 @@ def main() -> None:
     ap.add_argument("--save", type=Path, help="write the figures to this JSON file")
     ap.add_argument("--before", type=Path, help="a saved run to print side by side")
     ap.add_argument("--builtins", action="store_true", help="outcomes and times on the seven built-ins instead")
+    ap.add_argument("--fuzzy", action="store_true", help="fuzzy-wdo's held-out table instead")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a fuzzy-wdo option (with --fuzzy)")
+    ap.add_argument("--workers", type=int, default=2, help="processes for --fuzzy")
+    ap.add_argument("--dev", action="store_true", help="with --fuzzy: the development scenes (generation seed 3)")
     args = ap.parse_args()
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"# {platform.processor() or platform.machine()}, python {platform.python_version()}, load {load:.1f}")
+    if args.fuzzy:
+        options = dict(kv.split("=", 1) for kv in args.set)
+        rows = fuzzy_rows(options, args.workers, args.dev)
+        if args.save:
+            args.save.write_text(json.dumps(rows, indent=1) + "\n")
+        print(f"# load at the end {os.getloadavg()[0]:.1f}")
+        return
     if args.builtins:
         builtin_rows(args.planners, args.seeds)
         print(f"# load at the end {os.getloadavg()[0]:.1f}")

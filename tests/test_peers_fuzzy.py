@@ -14,20 +14,16 @@ import pytest
 from peer_scenes import clutter
 from vulturenav.core import Observation, SensorSpec, Task
 from vulturenav.generate import generate
+from vulturenav.metrics import circling_windows
 from vulturenav.planners import fuzzy_wdo, make_planner
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 
-STALL_STEPS = 100  # 10 s at dt = 0.1 ...
-STALL_METRES = 0.25  # ... in which the robot could travel 5 m
 
 
-def longest_stall(poses: np.ndarray, window: int = STALL_STEPS, metres: float = STALL_METRES) -> int:
-    """How many windows of ``window`` steps have a net displacement below ``metres`` (0 = no circling in place)."""
-    p = poses[:, :2]
-    if len(p) <= window:
-        return 0
-    return int((np.hypot(*(p[window:] - p[:-window]).T) < metres).sum())
+def circling(ep, speed: float = 0.5) -> int:
+    """The episode's 10 s windows of circling in place (the small scenes' robot drives 0.5 m/s)."""
+    return circling_windows(ep.trajectory, ep.dt, speed)
 
 
 def test_reaches_the_target_among_the_paper_moving_obstacles():
@@ -42,7 +38,7 @@ def test_no_circling_in_place_in_clutter():
     # before the local target it reached in 500 steps after one 10 s hesitation)
     eps = [simulate(clutter(20, max_steps=1000), make_planner("fuzzy-wdo"), seed=s, record_infos=False) for s in range(6)]
     assert [e.outcome for e in eps] == ["reached"] * 6
-    assert [longest_stall(e.poses) for e in eps] == [0] * 6
+    assert [circling(e) for e in eps] == [0] * 6
 
 
 def test_generated_clutter_is_crossed_without_circling_or_contact():
@@ -52,12 +48,12 @@ def test_generated_clutter_is_crossed_without_circling_or_contact():
     scenes = generate("clutter", n=5, seed=5)[2:]
     eps = [simulate(load_scenario(d), make_planner("fuzzy-wdo"), seed=0, record_infos=False) for d in scenes]
     assert [e.outcome for e in eps] == ["reached"] * 3
-    assert longest_stall(eps[0].poses) == 0 and longest_stall(eps[2].poses) == 0
+    assert circling(eps[0]) == 0 and circling(eps[2]) == 0
 
 
 def test_local_target_after_a_stall_and_back_on_progress():
     task = _task()  # target 10 m ahead, dt 0.5 s: stall_s = 10 s is 20 steps
-    planner = make_planner("fuzzy-wdo", {"stall_s": 10.0, "escape_s": 4.0})
+    planner = make_planner("fuzzy-wdo", {"stall_s": 10.0, "escape_s": 4.0, "stuck_s": 100.0})  # the stall alone
     planner.reset(task)
     wall = np.array([[1.0 + 0.1 * k, y] for k in range(3) for y in np.arange(-3.0, 0.05, 0.1)])  # blocks the right
     goals = []
@@ -85,11 +81,18 @@ def test_parallel_tuning_gives_the_same_result():
     assert a == b
 
 
-def test_stall_detector_sees_circling():
-    t = np.arange(300) * 0.1
-    circling = np.column_stack((0.1 * np.cos(t), 0.1 * np.sin(t), t))
-    straight = np.column_stack((0.05 * np.arange(300), np.zeros(300), np.zeros(300)))
-    assert longest_stall(circling) > 0 and longest_stall(straight) == 0
+def test_circling_windows_count_ten_second_windows_without_net_progress():
+    t = np.arange(301) * 0.1  # 30 s at dt = 0.1 s, 0.5 m/s: a window is 100 steps, circling below 0.25 m net
+    loops = np.column_stack((0.1 * np.cos(t), 0.1 * np.sin(t)))  # a 0.1 m circle: never 0.25 m from where it was
+    straight = np.column_stack((0.05 * np.arange(301), np.zeros(301)))
+    assert circling_windows(loops, 0.1, 0.5) == 201  # every window (301 positions - 100)
+    assert circling_windows(straight, 0.1, 0.5) == 0
+    # 10 s of loops between two straight runs: only the windows that begin and end near the loop (a few
+    # steps either side of it, 0.05 m per step), not the 100 windows that overlap it
+    path = np.concatenate((straight[:100], straight[99] + loops[:101] - loops[0], straight[99] + straight[1:101]))
+    assert 0 < circling_windows(path, 0.1, 0.5) <= 20
+    assert circling_windows(loops[:100], 0.1, 0.5) == 0  # shorter than a window: none
+    assert circling_windows(loops, 0.5, 1.0) > 0  # the window is 20 steps at dt = 0.5 s, 0.5 m at 1 m/s
 
 
 def _task() -> Task:
@@ -111,6 +114,27 @@ def _observation(step: int, position, disc_centre, disc_radius: float = 0.5) -> 
     hit = r < 5.0
     return Observation(step=step, t=0.5 * step, position=position, heading=0.0, angles=angles,
                        ranges=np.where(hit, r, 5.0), hit=hit, target=np.array([10.0, 0.0]))
+
+
+def test_step_guard_leaves_the_full_speed_in_the_open_and_stops_short_of_contact():
+    task = _task()  # 1 m/s, dt 0.5 s: a 0.5 m step; r 0.5 m, so the guard's margin is 0.025 m
+    planner = make_planner("fuzzy-wdo", {"speed_rules": False, "max_steer_deg": 1e-3})  # steering ~ straight on
+    planner.reset(task)
+    assert planner.plan(_observation(0, (0.0, 0.0), (30.0, 30.0))).speed is None  # open: full speed (was 95 %)
+    planner.reset(task)
+    # a disc whose surface is 0.3 m in front of the robot's: the step ends 0.025 m short of it
+    assert planner.plan(_observation(0, (0.0, 0.0), (1.3, 0.0))).speed == pytest.approx((0.3 - 0.025) / 0.5, abs=1e-3)
+
+
+def test_a_stuck_robot_switches_to_a_local_target_before_the_stall_time():
+    task = _task()  # dt 0.5 s, 1 m/s: stuck_s = 5 s is 10 steps, stall_s = 10 s is 20
+    planner = make_planner("fuzzy-wdo", {"stuck_s": 5.0, "stall_s": 10.0})
+    planner.reset(task)
+    none = np.empty((0, 2))
+    goals = [planner.steering_target(_observation(k, (0.01 * (k % 2), 0.0), (30.0, 30.0)), none) for k in range(12)]
+    assert np.allclose(goals[9], task.target)  # 4.5 s of dithering on the spot: still the target
+    assert not np.allclose(goals[10], task.target)  # 5 s: a local target square to the bearing, escape_s (10 s) ahead
+    assert abs(goals[10][0]) < 0.1 and abs(goals[10][1]) == pytest.approx(10.0, abs=0.1)
 
 
 def test_approach_rate_ignores_the_robots_own_motion():

@@ -28,6 +28,25 @@ def turning(headings: np.ndarray) -> np.ndarray:
     return np.abs(wrap_angle(np.diff(headings)))
 
 
+CIRCLING_WINDOW_S = 10.0  # the window of the circling measure (s) ...
+CIRCLING_FRACTION = 0.05  # ... and the share of the window's nominal travel below which it is circling
+
+
+def circling_windows(trajectory: np.ndarray, dt: float, speed: float, window_s: float = CIRCLING_WINDOW_S,
+                     fraction: float = CIRCLING_FRACTION) -> int:
+    """How many windows of ``window_s`` have a net displacement below ``fraction`` x speed x window_s (0 = none).
+
+    "Circling in place": over 10 s the robot ends up less than 5 % of what it could have driven
+    (0.25 m at 0.5 m/s) from where it was, whether it turned on the spot, looped or waited.
+    Windows are taken at every step (they overlap); an episode shorter than one window has none.
+    """
+    p = np.asarray(trajectory, float)[:, :2]
+    k = int(round(window_s / dt))
+    if k < 1 or len(p) <= k:
+        return 0
+    return int((np.hypot(*(p[k:] - p[:-k]).T) < fraction * speed * window_s).sum())
+
+
 def _finite_or_none(x: float) -> float | None:
     return float(x) if np.isfinite(x) else None
 

@@ -151,6 +151,7 @@ def tune_cmd(
     planner: str = typer.Argument(..., help="The planner whose parameters to tune offline (fuzzy-wdo)."),
     seed: int = typer.Option(0, "--seed", "-s", min=0, help="Seed of the tuning run (>= 0)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Where to write the parameters (default: the shipped data file)."),
+    workers: int = typer.Option(1, "--workers", "-w", min=1, help="Processes evaluating a population (same result)."),
 ) -> None:
     """Re-run an offline tuning (Fuzzy-WDO's membership functions by WDO) and write its data file."""
     if planner != "fuzzy-wdo":
@@ -159,7 +160,7 @@ def tune_cmd(
     from vulturenav.planners import fuzzy_wdo
 
     with reported():
-        result = fuzzy_wdo.tune(seed=seed, out=out)
+        result = fuzzy_wdo.tune(seed=seed, out=out, workers=workers)
     console.print(result if isinstance(result, str) else json.dumps(result, indent=2, default=str))
 
 

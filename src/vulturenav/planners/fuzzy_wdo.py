@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import deque
 from functools import lru_cache, partial
 from importlib import resources
 from pathlib import Path
@@ -64,6 +65,7 @@ PARAM_BOUNDS = (
     (0.05, 0.5), (0.3, 0.9),
 )
 HYSTERESIS = 2.0  # how much stronger the other turn must be to leave the current turning side (while avoiding)
+STUCK_FRACTION = 0.1  # net displacement over stuck_s below this share of speed x stuck_s: stuck (circling, dithering)
 GUARD_MARGIN = 0.05  # the step guard stops this fraction of the robot's radius short of a sensed point
 DEFAULT_PARAMS = dict(zip(PARAM_NAMES, (0.6, 0.9, 1.2, 0.3, 0.5, 0.8, 0.25, 0.6, 0.2, 0.4, 0.15, 0.4, 0.5, 0.2, 0.6)))
 
@@ -161,30 +163,30 @@ def aggregate(front: float, left: float, right: float, err: float, bp: dict, out
     return clipped.max(axis=0)  # aggregation = max
 
 
-def defuzzify(agg: np.ndarray, universe: np.ndarray, dead: float, prefer: int) -> float:
+def defuzzify(agg: np.ndarray, universe: np.ndarray, dead: float, prefer: int, hysteresis: float = HYSTERESIS) -> float:
     """Centroid of the aggregated set; if it asks for turns both ways beyond ``dead``, of the stronger side only.
 
     Two opposite avoidance turns (an obstacle straight ahead, equally open left and right) would
     otherwise cancel in the centroid and steer the robot into the obstacle. The side ``prefer``
-    (the one last turned to, +1 / -1) is kept unless the other is HYSTERESIS times stronger, so that
-    the robot does not swing left-right in a corner; ``prefer`` = 0 (no obstacle ahead) keeps the
-    stronger side.
+    (the one last turned to, +1 / -1) is kept unless the other is ``hysteresis`` times stronger, so
+    that the robot does not swing left-right in a corner (``math.inf``: never switch); ``prefer`` = 0
+    (no obstacle ahead) keeps the stronger side.
     """
     pos, neg = agg * (universe > dead), agg * (universe < -dead)
     mp, mn = pos.sum(), neg.sum()
     if mp > 1e-9 and mn > 1e-9:  # hysteresis: the other side must be clearly stronger to switch
-        k = HYSTERESIS if prefer else 1.0
+        k = hysteresis if prefer else 1.0
         agg = pos if (mp > k * mn if prefer < 0 else k * mp >= mn) else neg
     total = agg.sum()
     return float((agg * universe).sum() / total) if total > 1e-12 else 0.0
 
 
 def infer(front: float, left: float, right: float, err: float, bp: dict, out_sets: np.ndarray,
-          universe: np.ndarray, prefer: int = 1) -> float:
+          universe: np.ndarray, prefer: int = 1, hysteresis: float = HYSTERESIS) -> float:
     """The steering angle (rad): Mamdani inference, then the sign-consistent centroid."""
     agg = aggregate(front, left, right, err, bp, out_sets)
     dead = bp["f1"] * float(universe[-1])
-    return defuzzify(agg, universe, dead, prefer)
+    return defuzzify(agg, universe, dead, prefer, hysteresis)
 
 
 # ---------------------------------------------------------------------------------------------- the tuned parameters
@@ -221,6 +223,7 @@ class FuzzyWdoOptions(PlannerOptions):
     universe_points: int = Field(181, ge=11, description="samples of the output universe")
     local_target: bool = Field(True, description="switch to a local target when the distance to the target stops shrinking")
     stall_s: float = Field(10.0, gt=0, description="seconds without progress (of one robot radius) before switching")
+    stuck_s: float = Field(5.0, gt=0, description="switch at once when the robot moved less than STUCK_FRACTION of its reach in this many seconds")
     escape_s: float = Field(10.0, gt=0, description="how long a local target is kept at most (s); it lies this far ahead at nominal speed")
 
 
@@ -259,6 +262,7 @@ class FuzzyWdoPlanner(Planner):
         self.best, self.best_t = math.inf, 0.0  # least distance to the target so far, and when it was reached
         self.local = None  # the local target (world frame) while one is in use
         self.local_until, self.local_side, self.switch_best = 0.0, 0, math.inf
+        self.recent = deque(maxlen=max(int(round(self.options.stuck_s / task.dt)), 1) + 1)  # the last stuck_s of positions
 
     def steering_target(self, obs: Observation, pts: np.ndarray) -> np.ndarray:
         """The point to steer for: the target, or a local target while the robot makes no progress towards it.
@@ -267,21 +271,28 @@ class FuzzyWdoPlanner(Planner):
         shrunk by one robot radius for ``stall_s`` seconds, the rules steer for a local target
         instead, ``escape_s`` seconds ahead at nominal speed, square to the bearing of the target
         on the side with the longer free travel (the other side than last time if the previous
-        switch brought no progress), clipped to the bounds. The target is taken back when the
-        robot is nearer to it than before the switch, reaches the local target, or after ``escape_s``.
+        switch brought no progress), clipped to the bounds. It switches at once, also from one
+        local target to one on the other side, when the robot is stuck: its net displacement over
+        the last ``stuck_s`` is below STUCK_FRACTION of what it could have driven (dithering or
+        circling on the spot). The target is taken back when the robot is nearer to it than
+        before the switch, reaches the local target, or after ``escape_s``.
         """
         task, o = self.task, self.options
         d = float(np.hypot(*(obs.target - obs.position)))
+        self.recent.append(obs.position)
+        stuck = (len(self.recent) == self.recent.maxlen
+                 and np.hypot(*(self.recent[-1] - self.recent[0])) < STUCK_FRACTION * task.speed * o.stuck_s)
         if self.local is not None:
             done = (d < self.switch_best - task.robot_radius or obs.t >= self.local_until
                     or np.hypot(*(self.local - obs.position)) < task.robot_radius)
-            if not done:
+            if not done and not stuck:
                 return self.local
             self.local, self.best, self.best_t = None, d, obs.t
         if d < self.best - task.robot_radius:
             self.best, self.best_t, self.local_side = d, obs.t, 0
-        if not o.local_target or obs.t - self.best_t < o.stall_s:
+        if not o.local_target or (obs.t - self.best_t < o.stall_s and not stuck):
             return obs.target
+        self.recent.clear()
         bearing = math.atan2(*(obs.target - obs.position)[::-1])
         reach = task.speed * o.escape_s
         if self.local_side:  # the last switch brought no progress: the other side
@@ -349,16 +360,19 @@ class FuzzyWdoPlanner(Planner):
         goal = self.steering_target(observation, pts)
         front, left, right, err = self.inputs(observation, pts, goal)
         approach = self.approach_rate(observation)
-        ahead = front < self.breakpoints["front"][2]  # an obstacle ahead: keep the side of the avoidance turn
-        steer = infer(front, left, right, err, self.breakpoints, self.out_sets, self.universe, self.prefer if ahead else 0)
+        fc = self.breakpoints["front"]
+        ahead = front < fc[2]  # an obstacle ahead: keep the side of the avoidance turn (switch if 2x stronger) ...
+        blocked = front <= fc[0]  # ... and never switch while it is near ahead: turn on until the front opens
+        steer = infer(front, left, right, err, self.breakpoints, self.out_sets, self.universe,
+                      self.prefer if ahead else 0, math.inf if blocked else HYSTERESIS)
         if abs(steer) > self.breakpoints["f1"] * self.s_max:
             self.prefer = 1 if steer > 0 else -1  # keep turning the same way while avoiding
         frac = speed_fraction(front, approach, self.breakpoints, o.min_speed_frac) if o.speed_rules else 1.0
         heading = observation.heading + steer
         if o.guard:  # departure: never step into a sensed point along the new heading (front looked along the old one)
-            step = task.speed * task.dt
-            free = float(free_travel(pts, observation.position, heading, task.robot_radius, step)[0])
-            frac = min(frac, max(free - GUARD_MARGIN * task.robot_radius, 0.0) / step)
+            step, margin = task.speed * task.dt, GUARD_MARGIN * task.robot_radius
+            free = float(free_travel(pts, observation.position, heading, task.robot_radius, step + margin)[0])
+            frac = min(frac, max(free - margin, 0.0) / step)
         return Command(
             heading=float(wrap(heading)),
             speed=None if frac >= 1.0 else frac * self.task.speed,
@@ -373,6 +387,7 @@ class FuzzyWdoPlanner(Planner):
 COLLISION_PENALTY = 200.0
 TIMEOUT_PENALTY = 100.0
 REMAINING_WEIGHT = 2.0  # per metre still to go when the episode failed
+CIRCLING_WEIGHT = 5.0  # per second of 10 s windows of circling in place (vulturenav.metrics.circling_windows)
 
 
 def training_scenes() -> list:
@@ -383,9 +398,11 @@ def training_scenes() -> list:
     return [load_scenario(str(p)) for p in sorted(Path(str(folder)).glob("*.yaml"))]
 
 
-def episode_cost(ep) -> float:
-    """Path length, plus a large penalty and the distance still to go if the episode did not reach the target."""
-    length = float(np.hypot(*np.diff(ep.trajectory, axis=0).T).sum())
+def episode_cost(ep, speed: float) -> float:
+    """Path length and circling in place, plus a large penalty and the distance still to go if the target was not reached."""
+    from vulturenav.metrics import circling_windows, path_length
+
+    length = path_length(ep.trajectory) + CIRCLING_WEIGHT * ep.dt * circling_windows(ep.trajectory, ep.dt, speed)
     if ep.outcome == "reached":
         return length
     remaining = float(np.hypot(*(ep.trajectory[-1] - ep.targets[-1])))
@@ -398,8 +415,8 @@ def parameter_cost(x, scenes: list, sim_seed: int = 0) -> float:
     from vulturenav.sim import simulate
 
     params = dict(zip(PARAM_NAMES, map(float, x)))
-    return float(sum(episode_cost(simulate(s, FuzzyWdoPlanner(params=params), seed=sim_seed, record_infos=False))
-                     for s in scenes))
+    return float(sum(episode_cost(simulate(s, FuzzyWdoPlanner(params=params), seed=sim_seed, record_infos=False),
+                                  s.robot.speed) for s in scenes))
 
 
 def objective(X: np.ndarray, scenes: list, sim_seed: int = 0, pool=None) -> np.ndarray:
@@ -438,7 +455,8 @@ def tune(seed: int = 0, *, pop_size: int = 12, iterations: int = 20, method: str
         "default_objective": float(objective(x0, scenes)[0]),
         "tuning": {"method": method, "seed": seed, "pop_size": pop_size, "iterations": iterations,
                    "scenes": [s.name for s in scenes],
-                   "cost": f"path length + {COLLISION_PENALTY:g} per collision + {TIMEOUT_PENALTY:g} per "
+                   "cost": f"path length + {CIRCLING_WEIGHT:g} per second of circling windows + "
+                           f"{COLLISION_PENALTY:g} per collision + {TIMEOUT_PENALTY:g} per "
                            f"timeout/give-up + {REMAINING_WEIGHT:g} x distance still to go"},
     }
     if write:
