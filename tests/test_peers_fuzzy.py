@@ -140,7 +140,7 @@ def test_a_stuck_robot_switches_to_a_local_target_before_the_stall_time():
 def test_approach_rate_ignores_the_robots_own_motion():
     planner = make_planner("fuzzy-wdo")
     planner.reset(_task())
-    rates = [planner.approach_rate(_observation(k, (0.5 * k, 0.0), (4.0, 0.3))) for k in range(4)]
+    rates = [planner.approach(_observation(k, (0.5 * k, 0.0), (4.0, 0.3)))[0] for k in range(4)]
     assert max(rates) == pytest.approx(0.0, abs=0.05)  # driving at a static disc is no approach
 
 
@@ -148,24 +148,42 @@ def test_approach_rate_measures_a_moving_obstacle():
     planner = make_planner("fuzzy-wdo")
     planner.reset(_task())
     # a disc coming from the left at 1.2 m/s (0.6 m per 0.5 s step) while the robot stands still
-    rates = [planner.approach_rate(_observation(k, (0.0, 0.0), (0.0, 4.5 - 0.6 * k))) for k in range(4)]
+    rates, drifts = zip(*[planner.approach(_observation(k, (0.0, 0.0), (0.0, 4.5 - 0.6 * k))) for k in range(4)])
     assert rates[0] == 0.0 and rates[1] == 0.0  # it must persist over two steps
     assert rates[3] == pytest.approx(1.2, abs=0.1)  # in units of the robot's speed (1 m/s)
+    assert drifts == (0.0,) * 4  # straight at the robot: a steady bearing
+
+
+def test_bearing_drift_tells_a_disc_crossing_ahead_from_one_coming_at_the_robot():
+    planner = make_planner("fuzzy-wdo")
+    planner.reset(_task())
+    # a disc 3 m ahead-left moving right across the robot's path at 1.2 m/s: its bearing drifts to the front
+    got = [planner.approach(_observation(k, (0.0, 0.0), (3.0, 2.4 - 0.6 * k))) for k in range(4)]
+    rate, drift = got[3]
+    assert rate > 0.3 and drift > 0.2  # rad/s: "forward", fully
+    bp = fuzzy_wdo.unpack(fuzzy_wdo.load_params())
+    crossing = fuzzy_wdo.speed_fraction(5.0, 3.0, bp, 0.1, drift=0.5)
+    steady = fuzzy_wdo.speed_fraction(5.0, 3.0, bp, 0.1, drift=0.0)
+    assert crossing == pytest.approx(0.1) and steady == pytest.approx(1.0)  # let it pass / slowing would not help
 
 
 def test_speed_rules_slow_for_approaching_obstacles_and_near_fronts():
     bp = fuzzy_wdo.unpack(fuzzy_wdo.load_params())
     free = fuzzy_wdo.speed_fraction(5.0, 0.0, bp, 0.1)
     assert free == pytest.approx(1.0)
-    assert fuzzy_wdo.speed_fraction(5.0, 3.0, bp, 0.1) == pytest.approx(0.1)  # fast approach: crawl
+    assert fuzzy_wdo.speed_fraction(5.0, 3.0, bp, 0.1) == pytest.approx(0.1)  # fast approach, crossing ahead: crawl
     assert fuzzy_wdo.speed_fraction(0.0, 0.0, bp, 0.1) < 0.6  # near front: slow
     ante, cons = fuzzy_wdo.speed_table()
-    assert ante.shape == (9, 2) and len({tuple(a) for a in ante}) == 9
-    # more caution never speeds up: the consequent falls with a nearer front and a faster approach
+    assert ante.shape == (18, 3) and len({tuple(a) for a in ante}) == 18
+    # more caution never speeds up: the consequent falls with a nearer front and, for an obstacle crossing
+    # ahead, with a faster approach; a steady bearing never slows more than a crossing one
     table = dict(zip(map(tuple, ante), cons))
     for f in range(3):
         for a in range(3):
-            assert table[(f, a)] <= table[(min(f + 1, 2), a)] and table[(f, a)] >= table[(f, min(a + 1, 2))]
+            for b in range(2):
+                assert table[(f, a, b)] <= table[(min(f + 1, 2), a, b)]
+                assert table[(f, a, b)] >= table[(f, min(a + 1, 2), b)] or b == 1
+                assert table[(f, a, 0)] <= table[(f, a, 1)]
 
 
 def test_side_obstacle_makes_a_medium_turn_away():

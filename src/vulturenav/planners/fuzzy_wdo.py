@@ -10,8 +10,8 @@ target; the output is the steering angle; the membership functions' parameters a
 offline by Wind Driven Optimization (Bayraktar et al. 2010, ``vulturenav.optim``) on training
 scenes. Added, as fuzzy navigators for dynamic scenes do (e.g. Pandey & Parhi's own dynamic
 experiments, which slow or stop for an approaching obstacle): the approach rate of obstacles
-from two successive scans, and a second rule base that sets the speed from it and from the
-front distance. Added against limit cycles (circling in clutter): local target switching after
+and the drift of their bearing from two successive scans, and a second rule base that sets the
+speed from them and from the front distance. Added against limit cycles (circling in clutter): local target switching after
 W. L. Xu and S. K. Tso, "Sensor-based fuzzy reactive navigation of a mobile robot through local
 target switching", IEEE Trans. SMC-C 29(3):451-459, 1999 -- the rules steer for a local target
 while the distance to the target has stopped shrinking. The rule bases, the membership shapes,
@@ -20,7 +20,7 @@ available to us (docs/baselines.md lists them).
 
 Inference is vectorised: the 135 steering rules' firing strengths are one numpy min over gathered
 membership degrees, the Mamdani max-min aggregation and the centroid are array reductions over
-the sampled output universe; the 9 speed rules have singleton consequents (their centroid is the
+the sampled output universe; the 18 speed rules have singleton consequents (their centroid is the
 firing-weighted mean).
 """
 
@@ -45,6 +45,8 @@ DIST_TERMS = ("near", "medium", "far")
 HEAD_TERMS = ("NB", "NS", "Z", "PS", "PB")  # heading error: target to the right (N) or left (P)
 STEER_TERMS = ("NB", "NM", "NS", "Z", "PS", "PM", "PB")  # steering: right (N) or left (P)
 APPROACH_TERMS = ("none", "slow", "fast")  # approach rate of the obstacles (fraction of the robot's speed)
+DRIFT_TERMS = ("forward", "steady")  # the approaching obstacle's bearing moves towards the robot's front, or not
+DRIFT_RAD_S = (0.05, 0.2)  # |bearing| shrinking (rad/s): "steady" is 1 below the first, "forward" 1 above the second
 SPEED_TERMS = ("crawl", "slow", "medium", "full")  # speed, as a fraction of the nominal one
 
 #: names and search boxes of the tuned parameters (increments keep every partition ordered)
@@ -99,18 +101,23 @@ def rule_table() -> tuple[np.ndarray, np.ndarray]:
     return grid, cons
 
 
-def speed_consequent(f: int, a: int) -> int:
-    """The speed term (0 crawl .. 3 full) of the rule IF front=f AND approach=a: the more cautious of the two."""
+def speed_consequent(f: int, a: int, b: int) -> int:
+    """The speed term (0 crawl .. 3 full) of the rule IF front=f AND approach=a AND drift=b: the more cautious.
+
+    An approaching obstacle whose bearing drifts towards the robot's front (b = 0) will cross ahead
+    of it: it is let pass (slow, or crawl if fast). One at a steady bearing (b = 1) comes at the
+    robot or passes behind it: slowing down would not help, so only the front distance sets the speed.
+    """
     by_front = (0, 2, 3)[f]  # near: crawl, medium: medium, far: full
-    by_approach = (3, 1, 0)[a]  # none: full, slow: slow, fast: crawl (let it pass)
+    by_approach = (3, 1, 0)[a] if b == 0 else 3  # crossing ahead: none full, slow slow, fast crawl; steady: full
     return min(by_front, by_approach)
 
 
 @lru_cache(maxsize=1)
 def speed_table() -> tuple[np.ndarray, np.ndarray]:
-    """The speed rule base: antecedent term indices (9, 2) of front distance and approach, consequents (9,)."""
-    grid = np.array(np.meshgrid(range(3), range(3), indexing="ij")).reshape(2, -1).T
-    return grid, np.array([speed_consequent(f, a) for f, a in grid])
+    """The speed rule base: antecedent term indices (18, 3) of front distance, approach and drift, consequents (18,)."""
+    grid = np.array(np.meshgrid(range(3), range(3), range(2), indexing="ij")).reshape(3, -1).T
+    return grid, np.array([speed_consequent(f, a, b) for f, a, b in grid])
 
 
 # ---------------------------------------------------------------------------------------------- membership functions
@@ -145,10 +152,20 @@ def unpack(params: dict) -> dict:
             "speeds": np.array([0.0, p["speed_slow"], max(p["speed_slow"], p["speed_medium"]), 1.0])}
 
 
-def speed_fraction(front: float, approach: float, bp: dict, floor: float) -> float:
-    """The speed (fraction of nominal) from the speed rules: min for AND, firing-weighted mean of the singletons."""
+def drift_degrees(forward: float) -> np.ndarray:
+    """Degrees of "forward" and "steady" of the rate (rad/s) at which the approaching obstacle's |bearing| shrinks."""
+    degree = float(np.interp(forward, DRIFT_RAD_S, (0.0, 1.0)))
+    return np.array([degree, 1.0 - degree])
+
+
+def speed_fraction(front: float, approach: float, bp: dict, floor: float, drift: float = 1.0) -> float:
+    """The speed (fraction of nominal) from the speed rules: min for AND, firing-weighted mean of the singletons.
+
+    ``drift`` (rad/s) is how fast the approaching obstacle's bearing moves towards the front (default: crossing).
+    """
     ante, cons = speed_table()
-    firing = np.minimum(ruspini3(front, *bp["front"])[ante[:, 0]], ruspini3(approach, *bp["approach"])[ante[:, 1]])
+    firing = np.minimum.reduce((ruspini3(front, *bp["front"])[ante[:, 0]], ruspini3(approach, *bp["approach"])[ante[:, 1]],
+                                drift_degrees(drift)[ante[:, 2]]))
     speeds = np.maximum(bp["speeds"], floor)
     return float(firing @ speeds[cons] / firing.sum())
 
@@ -187,6 +204,16 @@ def infer(front: float, left: float, right: float, err: float, bp: dict, out_set
     agg = aggregate(front, left, right, err, bp, out_sets)
     dead = bp["f1"] * float(universe[-1])
     return defuzzify(agg, universe, dead, prefer, hysteresis)
+
+
+def nearest_bearing(points: np.ndarray, position: np.ndarray, heading: float, lo: float, hi: float) -> float | None:
+    """Relative bearing (rad) of the nearest point at a relative bearing in [lo, hi); None if there is none."""
+    d = points - position
+    rel = wrap(np.arctan2(d[:, 1], d[:, 0]) - heading)
+    inside = (rel >= lo) & (rel < hi)
+    if not inside.any():
+        return None
+    return float(rel[inside][np.argmin(np.hypot(d[inside, 0], d[inside, 1]))])
 
 
 # ---------------------------------------------------------------------------------------------- the tuned parameters
@@ -259,6 +286,7 @@ class FuzzyWdoPlanner(Planner):
         self.prefer = 1
         self.previous_hits = None  # the last scan's hit points (world frame)
         self.previous_rates = np.zeros(2)  # the last step's approach rate per sector
+        self.previous_drift = 0.0  # the last step's forward drift of the approaching obstacle's bearing (rad/s)
         self.best, self.best_t = math.inf, 0.0  # least distance to the target so far, and when it was reached
         self.local = None  # the local target (world frame) while one is in use
         self.local_until, self.local_side, self.switch_best = 0.0, 0, math.inf
@@ -308,14 +336,18 @@ class FuzzyWdoPlanner(Planner):
         self.local_side, self.switch_best, self.local_until = side, self.best, obs.t + o.escape_s
         return self.local
 
-    def approach_rate(self, obs: Observation) -> float:
-        """How fast obstacles come nearer (as a fraction of the robot's speed), from two successive scans, own motion removed.
+    def approach(self, obs: Observation) -> tuple[float, float]:
+        """How fast obstacles come nearer (fraction of the robot's speed) and how fast their bearing drifts forward (rad/s).
 
-        Per sector (right, left), the nearest current hit is compared with the nearest hit
-        of the previous scan, both measured from the robot's current pose, so a static obstacle
-        gives about 0 whatever the robot does. A rate must persist over two steps (the smaller of
-        the two is kept), so that a surface just coming out of occlusion is not taken for motion.
-        The result is the largest rate over the sectors (0 on the first step).
+        Both from two successive scans, own motion removed. Per sector (right, left), the nearest
+        current hit is compared with the nearest hit of the previous scan, both measured from the
+        robot's current pose, so a static obstacle gives about 0 whatever the robot does. A rate
+        must persist over two steps (the smaller of the two is kept), so that a surface just
+        coming out of occlusion is not taken for motion. The rate is the largest over the sectors
+        (0 on the first step). The drift: in the sector of that rate, (|bearing| of the previous
+        scan's nearest hit - |bearing| of the current one) / dt, both seen from the current pose
+        and heading; > 0 when the obstacle moves towards the robot's front (it will cross ahead),
+        persistent over two steps too, 0 when nothing approaches.
         """
         task = self.task
         pos, far = obs.position, task.sensor.range
@@ -326,8 +358,17 @@ class FuzzyWdoPlanner(Planner):
             seen = (now < far) & (before < far)
             rates[seen] = (before[seen] - now[seen]) / (task.dt * task.speed)
         persistent = np.minimum(rates, self.previous_rates)
-        self.previous_hits, self.previous_rates = obs.points, rates
-        return float(max(persistent.max(), 0.0))
+        rate, side = float(max(persistent.max(), 0.0)), int(np.argmax(persistent))
+        drift = 0.0
+        if rate > 0.0:  # (there is a previous scan)
+            lo, hi = self.edges[side], self.edges[side + 1]
+            now_b = nearest_bearing(obs.points, pos, obs.heading, lo, hi)
+            before_b = nearest_bearing(self.previous_hits, pos, obs.heading, lo, hi)
+            if now_b is not None and before_b is not None:
+                drift = (abs(before_b) - abs(now_b)) / task.dt
+        persistent_drift = min(drift, self.previous_drift) if drift > 0 else 0.0
+        self.previous_hits, self.previous_rates, self.previous_drift = obs.points, rates, drift
+        return rate, persistent_drift
 
     def inputs(self, obs: Observation, pts: np.ndarray | None = None,
                goal: np.ndarray | None = None) -> tuple[float, float, float, float]:
@@ -359,7 +400,7 @@ class FuzzyWdoPlanner(Planner):
         pts = obstacle_points(observation, task)
         goal = self.steering_target(observation, pts)
         front, left, right, err = self.inputs(observation, pts, goal)
-        approach = self.approach_rate(observation)
+        approach, drift = self.approach(observation)
         fc = self.breakpoints["front"]
         ahead = front < fc[2]  # an obstacle ahead: keep the side of the avoidance turn (switch if 2x stronger) ...
         blocked = front <= fc[0]  # ... and never switch while it is near ahead: turn on until the front opens
@@ -367,7 +408,7 @@ class FuzzyWdoPlanner(Planner):
                       self.prefer if ahead else 0, math.inf if blocked else HYSTERESIS)
         if abs(steer) > self.breakpoints["f1"] * self.s_max:
             self.prefer = 1 if steer > 0 else -1  # keep turning the same way while avoiding
-        frac = speed_fraction(front, approach, self.breakpoints, o.min_speed_frac) if o.speed_rules else 1.0
+        frac = speed_fraction(front, approach, self.breakpoints, o.min_speed_frac, drift) if o.speed_rules else 1.0
         heading = observation.heading + steer
         if o.guard:  # departure: never step into a sensed point along the new heading (front looked along the old one)
             step, margin = task.speed * task.dt, GUARD_MARGIN * task.robot_radius
@@ -376,7 +417,7 @@ class FuzzyWdoPlanner(Planner):
         return Command(
             heading=float(wrap(heading)),
             speed=None if frac >= 1.0 else frac * self.task.speed,
-            info={"front": front, "left": left, "right": right, "heading_error": err, "approach": approach,
+            info={"front": front, "left": left, "right": right, "heading_error": err, "approach": approach, "drift": drift,
                   "steer": steer, "speed_fraction": frac, "local_target": self.local is not None},
         )
 
