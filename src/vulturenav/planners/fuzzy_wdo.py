@@ -347,7 +347,8 @@ class FuzzyWdoPlanner(Planner):
         (0 on the first step). The drift: in the sector of that rate, (|bearing| of the previous
         scan's nearest hit - |bearing| of the current one) / dt, both seen from the current pose
         and heading; > 0 when the obstacle moves towards the robot's front (it will cross ahead),
-        persistent over two steps too, 0 when nothing approaches.
+        persistent over the same two steps as the rate (measured on every step that something
+        comes nearer), 0 when nothing approaches.
         """
         task = self.task
         pos, far = obs.position, task.sensor.range
@@ -358,17 +359,18 @@ class FuzzyWdoPlanner(Planner):
             seen = (now < far) & (before < far)
             rates[seen] = (before[seen] - now[seen]) / (task.dt * task.speed)
         persistent = np.minimum(rates, self.previous_rates)
-        rate, side = float(max(persistent.max(), 0.0)), int(np.argmax(persistent))
-        drift = 0.0
-        if rate > 0.0:  # (there is a previous scan)
+        drift = 0.0  # of the sector that comes nearest fastest, every step, so that it persists with the rate
+        if self.previous_hits is not None and rates.max() > 0.0:
+            side = int(np.argmax(rates))
             lo, hi = self.edges[side], self.edges[side + 1]
             now_b = nearest_bearing(obs.points, pos, obs.heading, lo, hi)
             before_b = nearest_bearing(self.previous_hits, pos, obs.heading, lo, hi)
             if now_b is not None and before_b is not None:
                 drift = (abs(before_b) - abs(now_b)) / task.dt
-        persistent_drift = min(drift, self.previous_drift) if drift > 0 else 0.0
+        rate = float(max(persistent.max(), 0.0))
+        persistent_drift = min(drift, self.previous_drift) if rate > 0.0 and drift > 0.0 else 0.0
         self.previous_hits, self.previous_rates, self.previous_drift = obs.points, rates, drift
-        return rate, persistent_drift
+        return rate, max(persistent_drift, 0.0)
 
     def inputs(self, obs: Observation, pts: np.ndarray | None = None,
                goal: np.ndarray | None = None) -> tuple[float, float, float, float]:
