@@ -17,8 +17,9 @@ outcome counts, the mean path of the reached episodes, and the CPU time of ``pla
 (median / p95 over all steps), as a Markdown table.
 
 ``--fuzzy``: `fuzzy-wdo` on the scenes held out from its tuning (docs/baselines.md, "Fuzzy-WDO before
-and after"): generated clutter and crowd of generation seed 7, paper-dynamic-obstacles seeds 0-9, the
-other built-ins, the test families of tests/peer_scenes.py, and, for reference, its training scenes.
+and after"): generated clutter and crowd of generation seed 7, clutter of seed 1,
+paper-dynamic-obstacles seeds 0-9, the other built-ins, the test families of tests/peer_scenes.py,
+and, for reference, its training scenes (``--dev``: generation seed 3 and the training scenes).
 Per group: reached / timeout / collision / circling (episodes with at least one 10 s window of
 circling in place, ``vulturenav.metrics.circling_windows``) and the mean path of the reached ones.
 """
@@ -119,6 +120,7 @@ def fuzzy_groups(dev: bool = False) -> list[tuple[str, list]]:
                 ("generated crowd, seed 3, 8 scenes", gen("crowd", 8, 3)), training]
     return [
         ("generated clutter, seed 7, 12 scenes", gen("clutter", 12)),
+        ("generated clutter, seed 1, 8 scenes (the issue's)", gen("clutter", 8, 1)),
         ("generated crowd, seed 7, 10 scenes", gen("crowd", 10)),
         ("paper-dynamic-obstacles, seeds 0-9", [(load_scenario("paper-dynamic-obstacles"), s) for s in range(10)]),
         *[(name, [(load_scenario(name), 0)]) for name in BUILTINS if name != "paper-dynamic-obstacles"],
