@@ -475,7 +475,7 @@ def tune(seed: int = 0, *, pop_size: int = 12, iterations: int = 20, method: str
     """Tune the membership functions offline by WDO on the training scenes; write and return the result.
 
     The result (``params`` plus how it was obtained) is written to ``out`` (default: the shipped
-    data/fuzzy_wdo.json) when ``write``. About 17 CPU minutes with the defaults (~250 evaluations of
+    data/fuzzy_wdo.json) when ``write``. About 13 CPU minutes with the defaults (252 evaluations of
     17 episodes); ``workers`` > 1 evaluates a population's rows in that many processes (same result).
     """
     from concurrent.futures import ProcessPoolExecutor
