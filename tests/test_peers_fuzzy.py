@@ -34,9 +34,9 @@ def test_reaches_the_target_among_the_paper_moving_obstacles():
 
 def test_no_circling_in_place_in_clutter():
     # 20 cylinders (r 0.075 m) in 6 m x 5.4 m, seeds 0-5: every episode reaches the target without one 10 s
-    # stretch of circling; seed 1 takes a detour by a local target (about 810 steps, hence the budget of 1000;
-    # before the local target it reached in 500 steps after one 10 s hesitation)
-    eps = [simulate(clutter(20, max_steps=1000), make_planner("fuzzy-wdo"), seed=s, record_infos=False) for s in range(6)]
+    # stretch of circling, within the family's 500 steps (183-215 steps; the first revision, with the step
+    # guard's 80 % speed cap, needed 1000 for seed 1's 810-step detour by a local target)
+    eps = [simulate(clutter(20, max_steps=500), make_planner("fuzzy-wdo"), seed=s, record_infos=False) for s in range(6)]
     assert [e.outcome for e in eps] == ["reached"] * 6
     assert [circling(e) for e in eps] == [0] * 6
 
