@@ -10,8 +10,8 @@ target; the output is the steering angle; the membership functions' parameters a
 offline by Wind Driven Optimization (Bayraktar et al. 2010, ``vulturenav.optim``) on training
 scenes. Added, as fuzzy navigators for dynamic scenes do (e.g. Pandey & Parhi's own dynamic
 experiments, which slow or stop for an approaching obstacle): the approach rate of obstacles
-from two successive scans, and a second rule base that sets the speed from it and from the
-front distance. Added against limit cycles (circling in clutter): local target switching after
+and the drift of their bearing from two successive scans, and a second rule base that sets the
+speed from them and from the front distance. Added against limit cycles (circling in clutter): local target switching after
 W. L. Xu and S. K. Tso, "Sensor-based fuzzy reactive navigation of a mobile robot through local
 target switching", IEEE Trans. SMC-C 29(3):451-459, 1999 -- the rules steer for a local target
 while the distance to the target has stopped shrinking. The rule bases, the membership shapes,
@@ -20,7 +20,7 @@ available to us (docs/baselines.md lists them).
 
 Inference is vectorised: the 135 steering rules' firing strengths are one numpy min over gathered
 membership degrees, the Mamdani max-min aggregation and the centroid are array reductions over
-the sampled output universe; the 9 speed rules have singleton consequents (their centroid is the
+the sampled output universe; the 18 speed rules have singleton consequents (their centroid is the
 firing-weighted mean).
 """
 
@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections import deque
 from functools import lru_cache, partial
 from importlib import resources
 from pathlib import Path
@@ -44,6 +45,8 @@ DIST_TERMS = ("near", "medium", "far")
 HEAD_TERMS = ("NB", "NS", "Z", "PS", "PB")  # heading error: target to the right (N) or left (P)
 STEER_TERMS = ("NB", "NM", "NS", "Z", "PS", "PM", "PB")  # steering: right (N) or left (P)
 APPROACH_TERMS = ("none", "slow", "fast")  # approach rate of the obstacles (fraction of the robot's speed)
+DRIFT_TERMS = ("forward", "steady")  # the approaching obstacle's bearing moves towards the robot's front, or not
+DRIFT_RAD_S = (0.05, 0.2)  # |bearing| shrinking (rad/s): "steady" is 1 below the first, "forward" 1 above the second
 SPEED_TERMS = ("crawl", "slow", "medium", "full")  # speed, as a fraction of the nominal one
 
 #: names and search boxes of the tuned parameters (increments keep every partition ordered)
@@ -64,6 +67,7 @@ PARAM_BOUNDS = (
     (0.05, 0.5), (0.3, 0.9),
 )
 HYSTERESIS = 2.0  # how much stronger the other turn must be to leave the current turning side (while avoiding)
+STUCK_FRACTION = 0.1  # net displacement over stuck_s below this share of speed x stuck_s: stuck (circling, dithering)
 GUARD_MARGIN = 0.05  # the step guard stops this fraction of the robot's radius short of a sensed point
 DEFAULT_PARAMS = dict(zip(PARAM_NAMES, (0.6, 0.9, 1.2, 0.3, 0.5, 0.8, 0.25, 0.6, 0.2, 0.4, 0.15, 0.4, 0.5, 0.2, 0.6)))
 
@@ -97,18 +101,23 @@ def rule_table() -> tuple[np.ndarray, np.ndarray]:
     return grid, cons
 
 
-def speed_consequent(f: int, a: int) -> int:
-    """The speed term (0 crawl .. 3 full) of the rule IF front=f AND approach=a: the more cautious of the two."""
+def speed_consequent(f: int, a: int, b: int) -> int:
+    """The speed term (0 crawl .. 3 full) of the rule IF front=f AND approach=a AND drift=b: the more cautious.
+
+    An approaching obstacle whose bearing drifts towards the robot's front (b = 0) will cross ahead
+    of it: it is let pass (slow, or crawl if fast). One at a steady bearing (b = 1) comes at the
+    robot or passes behind it: slowing down would not help, so only the front distance sets the speed.
+    """
     by_front = (0, 2, 3)[f]  # near: crawl, medium: medium, far: full
-    by_approach = (3, 1, 0)[a]  # none: full, slow: slow, fast: crawl (let it pass)
+    by_approach = (3, 1, 0)[a] if b == 0 else 3  # crossing ahead: none full, slow slow, fast crawl; steady: full
     return min(by_front, by_approach)
 
 
 @lru_cache(maxsize=1)
 def speed_table() -> tuple[np.ndarray, np.ndarray]:
-    """The speed rule base: antecedent term indices (9, 2) of front distance and approach, consequents (9,)."""
-    grid = np.array(np.meshgrid(range(3), range(3), indexing="ij")).reshape(2, -1).T
-    return grid, np.array([speed_consequent(f, a) for f, a in grid])
+    """The speed rule base: antecedent term indices (18, 3) of front distance, approach and drift, consequents (18,)."""
+    grid = np.array(np.meshgrid(range(3), range(3), range(2), indexing="ij")).reshape(3, -1).T
+    return grid, np.array([speed_consequent(f, a, b) for f, a, b in grid])
 
 
 # ---------------------------------------------------------------------------------------------- membership functions
@@ -143,10 +152,20 @@ def unpack(params: dict) -> dict:
             "speeds": np.array([0.0, p["speed_slow"], max(p["speed_slow"], p["speed_medium"]), 1.0])}
 
 
-def speed_fraction(front: float, approach: float, bp: dict, floor: float) -> float:
-    """The speed (fraction of nominal) from the speed rules: min for AND, firing-weighted mean of the singletons."""
+def drift_degrees(forward: float) -> np.ndarray:
+    """Degrees of "forward" and "steady" of the rate (rad/s) at which the approaching obstacle's |bearing| shrinks."""
+    degree = float(np.interp(forward, DRIFT_RAD_S, (0.0, 1.0)))
+    return np.array([degree, 1.0 - degree])
+
+
+def speed_fraction(front: float, approach: float, bp: dict, floor: float, drift: float = 1.0) -> float:
+    """The speed (fraction of nominal) from the speed rules: min for AND, firing-weighted mean of the singletons.
+
+    ``drift`` (rad/s) is how fast the approaching obstacle's bearing moves towards the front (default: crossing).
+    """
     ante, cons = speed_table()
-    firing = np.minimum(ruspini3(front, *bp["front"])[ante[:, 0]], ruspini3(approach, *bp["approach"])[ante[:, 1]])
+    firing = np.minimum.reduce((ruspini3(front, *bp["front"])[ante[:, 0]], ruspini3(approach, *bp["approach"])[ante[:, 1]],
+                                drift_degrees(drift)[ante[:, 2]]))
     speeds = np.maximum(bp["speeds"], floor)
     return float(firing @ speeds[cons] / firing.sum())
 
@@ -161,30 +180,40 @@ def aggregate(front: float, left: float, right: float, err: float, bp: dict, out
     return clipped.max(axis=0)  # aggregation = max
 
 
-def defuzzify(agg: np.ndarray, universe: np.ndarray, dead: float, prefer: int) -> float:
+def defuzzify(agg: np.ndarray, universe: np.ndarray, dead: float, prefer: int, hysteresis: float = HYSTERESIS) -> float:
     """Centroid of the aggregated set; if it asks for turns both ways beyond ``dead``, of the stronger side only.
 
     Two opposite avoidance turns (an obstacle straight ahead, equally open left and right) would
     otherwise cancel in the centroid and steer the robot into the obstacle. The side ``prefer``
-    (the one last turned to, +1 / -1) is kept unless the other is HYSTERESIS times stronger, so that
-    the robot does not swing left-right in a corner; ``prefer`` = 0 (no obstacle ahead) keeps the
-    stronger side.
+    (the one last turned to, +1 / -1) is kept unless the other is ``hysteresis`` times stronger, so
+    that the robot does not swing left-right in a corner (``math.inf``: never switch); ``prefer`` = 0
+    (no obstacle ahead) keeps the stronger side.
     """
     pos, neg = agg * (universe > dead), agg * (universe < -dead)
     mp, mn = pos.sum(), neg.sum()
     if mp > 1e-9 and mn > 1e-9:  # hysteresis: the other side must be clearly stronger to switch
-        k = HYSTERESIS if prefer else 1.0
+        k = hysteresis if prefer else 1.0
         agg = pos if (mp > k * mn if prefer < 0 else k * mp >= mn) else neg
     total = agg.sum()
     return float((agg * universe).sum() / total) if total > 1e-12 else 0.0
 
 
 def infer(front: float, left: float, right: float, err: float, bp: dict, out_sets: np.ndarray,
-          universe: np.ndarray, prefer: int = 1) -> float:
+          universe: np.ndarray, prefer: int = 1, hysteresis: float = HYSTERESIS) -> float:
     """The steering angle (rad): Mamdani inference, then the sign-consistent centroid."""
     agg = aggregate(front, left, right, err, bp, out_sets)
     dead = bp["f1"] * float(universe[-1])
-    return defuzzify(agg, universe, dead, prefer)
+    return defuzzify(agg, universe, dead, prefer, hysteresis)
+
+
+def nearest_bearing(points: np.ndarray, position: np.ndarray, heading: float, lo: float, hi: float) -> float | None:
+    """Relative bearing (rad) of the nearest point at a relative bearing in [lo, hi); None if there is none."""
+    d = points - position
+    rel = wrap(np.arctan2(d[:, 1], d[:, 0]) - heading)
+    inside = (rel >= lo) & (rel < hi)
+    if not inside.any():
+        return None
+    return float(rel[inside][np.argmin(np.hypot(d[inside, 0], d[inside, 1]))])
 
 
 # ---------------------------------------------------------------------------------------------- the tuned parameters
@@ -221,6 +250,7 @@ class FuzzyWdoOptions(PlannerOptions):
     universe_points: int = Field(181, ge=11, description="samples of the output universe")
     local_target: bool = Field(True, description="switch to a local target when the distance to the target stops shrinking")
     stall_s: float = Field(10.0, gt=0, description="seconds without progress (of one robot radius) before switching")
+    stuck_s: float = Field(5.0, gt=0, description="switch at once when the robot moved less than STUCK_FRACTION of its reach in this many seconds")
     escape_s: float = Field(10.0, gt=0, description="how long a local target is kept at most (s); it lies this far ahead at nominal speed")
 
 
@@ -256,9 +286,11 @@ class FuzzyWdoPlanner(Planner):
         self.prefer = 1
         self.previous_hits = None  # the last scan's hit points (world frame)
         self.previous_rates = np.zeros(2)  # the last step's approach rate per sector
+        self.previous_drift = 0.0  # the last step's forward drift of the approaching obstacle's bearing (rad/s)
         self.best, self.best_t = math.inf, 0.0  # least distance to the target so far, and when it was reached
         self.local = None  # the local target (world frame) while one is in use
         self.local_until, self.local_side, self.switch_best = 0.0, 0, math.inf
+        self.recent = deque(maxlen=max(int(round(self.options.stuck_s / task.dt)), 1) + 1)  # the last stuck_s of positions
 
     def steering_target(self, obs: Observation, pts: np.ndarray) -> np.ndarray:
         """The point to steer for: the target, or a local target while the robot makes no progress towards it.
@@ -267,21 +299,28 @@ class FuzzyWdoPlanner(Planner):
         shrunk by one robot radius for ``stall_s`` seconds, the rules steer for a local target
         instead, ``escape_s`` seconds ahead at nominal speed, square to the bearing of the target
         on the side with the longer free travel (the other side than last time if the previous
-        switch brought no progress), clipped to the bounds. The target is taken back when the
-        robot is nearer to it than before the switch, reaches the local target, or after ``escape_s``.
+        switch brought no progress), clipped to the bounds. It switches at once, also from one
+        local target to one on the other side, when the robot is stuck: its net displacement over
+        the last ``stuck_s`` is below STUCK_FRACTION of what it could have driven (dithering or
+        circling on the spot). The target is taken back when the robot is nearer to it than
+        before the switch, reaches the local target, or after ``escape_s``.
         """
         task, o = self.task, self.options
         d = float(np.hypot(*(obs.target - obs.position)))
+        self.recent.append(obs.position)
+        stuck = (len(self.recent) == self.recent.maxlen
+                 and np.hypot(*(self.recent[-1] - self.recent[0])) < STUCK_FRACTION * task.speed * o.stuck_s)
         if self.local is not None:
             done = (d < self.switch_best - task.robot_radius or obs.t >= self.local_until
                     or np.hypot(*(self.local - obs.position)) < task.robot_radius)
-            if not done:
+            if not done and not stuck:
                 return self.local
             self.local, self.best, self.best_t = None, d, obs.t
         if d < self.best - task.robot_radius:
             self.best, self.best_t, self.local_side = d, obs.t, 0
-        if not o.local_target or obs.t - self.best_t < o.stall_s:
+        if not o.local_target or (obs.t - self.best_t < o.stall_s and not stuck):
             return obs.target
+        self.recent.clear()
         bearing = math.atan2(*(obs.target - obs.position)[::-1])
         reach = task.speed * o.escape_s
         if self.local_side:  # the last switch brought no progress: the other side
@@ -297,14 +336,19 @@ class FuzzyWdoPlanner(Planner):
         self.local_side, self.switch_best, self.local_until = side, self.best, obs.t + o.escape_s
         return self.local
 
-    def approach_rate(self, obs: Observation) -> float:
-        """How fast obstacles come nearer (as a fraction of the robot's speed), from two successive scans, own motion removed.
+    def approach(self, obs: Observation) -> tuple[float, float]:
+        """How fast obstacles come nearer (fraction of the robot's speed) and how fast their bearing drifts forward (rad/s).
 
-        Per sector (right, left), the nearest current hit is compared with the nearest hit
-        of the previous scan, both measured from the robot's current pose, so a static obstacle
-        gives about 0 whatever the robot does. A rate must persist over two steps (the smaller of
-        the two is kept), so that a surface just coming out of occlusion is not taken for motion.
-        The result is the largest rate over the sectors (0 on the first step).
+        Both from two successive scans, own motion removed. Per sector (right, left), the nearest
+        current hit is compared with the nearest hit of the previous scan, both measured from the
+        robot's current pose, so a static obstacle gives about 0 whatever the robot does. A rate
+        must persist over two steps (the smaller of the two is kept), so that a surface just
+        coming out of occlusion is not taken for motion. The rate is the largest over the sectors
+        (0 on the first step). The drift: in the sector of that rate, (|bearing| of the previous
+        scan's nearest hit - |bearing| of the current one) / dt, both seen from the current pose
+        and heading; > 0 when the obstacle moves towards the robot's front (it will cross ahead),
+        persistent over the same two steps as the rate (measured on every step that something
+        comes nearer), 0 when nothing approaches.
         """
         task = self.task
         pos, far = obs.position, task.sensor.range
@@ -315,8 +359,18 @@ class FuzzyWdoPlanner(Planner):
             seen = (now < far) & (before < far)
             rates[seen] = (before[seen] - now[seen]) / (task.dt * task.speed)
         persistent = np.minimum(rates, self.previous_rates)
-        self.previous_hits, self.previous_rates = obs.points, rates
-        return float(max(persistent.max(), 0.0))
+        drift = 0.0  # of the sector that comes nearest fastest, every step, so that it persists with the rate
+        if self.previous_hits is not None and rates.max() > 0.0:
+            side = int(np.argmax(rates))
+            lo, hi = self.edges[side], self.edges[side + 1]
+            now_b = nearest_bearing(obs.points, pos, obs.heading, lo, hi)
+            before_b = nearest_bearing(self.previous_hits, pos, obs.heading, lo, hi)
+            if now_b is not None and before_b is not None:
+                drift = (abs(before_b) - abs(now_b)) / task.dt
+        rate = float(max(persistent.max(), 0.0))
+        persistent_drift = min(drift, self.previous_drift) if rate > 0.0 and drift > 0.0 else 0.0
+        self.previous_hits, self.previous_rates, self.previous_drift = obs.points, rates, drift
+        return rate, max(persistent_drift, 0.0)
 
     def inputs(self, obs: Observation, pts: np.ndarray | None = None,
                goal: np.ndarray | None = None) -> tuple[float, float, float, float]:
@@ -348,21 +402,24 @@ class FuzzyWdoPlanner(Planner):
         pts = obstacle_points(observation, task)
         goal = self.steering_target(observation, pts)
         front, left, right, err = self.inputs(observation, pts, goal)
-        approach = self.approach_rate(observation)
-        ahead = front < self.breakpoints["front"][2]  # an obstacle ahead: keep the side of the avoidance turn
-        steer = infer(front, left, right, err, self.breakpoints, self.out_sets, self.universe, self.prefer if ahead else 0)
+        approach, drift = self.approach(observation)
+        fc = self.breakpoints["front"]
+        ahead = front < fc[2]  # an obstacle ahead: keep the side of the avoidance turn (switch if 2x stronger) ...
+        blocked = front <= fc[0]  # ... and never switch while it is near ahead: turn on until the front opens
+        steer = infer(front, left, right, err, self.breakpoints, self.out_sets, self.universe,
+                      self.prefer if ahead else 0, math.inf if blocked else HYSTERESIS)
         if abs(steer) > self.breakpoints["f1"] * self.s_max:
             self.prefer = 1 if steer > 0 else -1  # keep turning the same way while avoiding
-        frac = speed_fraction(front, approach, self.breakpoints, o.min_speed_frac) if o.speed_rules else 1.0
+        frac = speed_fraction(front, approach, self.breakpoints, o.min_speed_frac, drift) if o.speed_rules else 1.0
         heading = observation.heading + steer
         if o.guard:  # departure: never step into a sensed point along the new heading (front looked along the old one)
-            step = task.speed * task.dt
-            free = float(free_travel(pts, observation.position, heading, task.robot_radius, step)[0])
-            frac = min(frac, max(free - GUARD_MARGIN * task.robot_radius, 0.0) / step)
+            step, margin = task.speed * task.dt, GUARD_MARGIN * task.robot_radius
+            free = float(free_travel(pts, observation.position, heading, task.robot_radius, step + margin)[0])
+            frac = min(frac, max(free - margin, 0.0) / step)
         return Command(
             heading=float(wrap(heading)),
             speed=None if frac >= 1.0 else frac * self.task.speed,
-            info={"front": front, "left": left, "right": right, "heading_error": err, "approach": approach,
+            info={"front": front, "left": left, "right": right, "heading_error": err, "approach": approach, "drift": drift,
                   "steer": steer, "speed_fraction": frac, "local_target": self.local is not None},
         )
 
@@ -373,6 +430,7 @@ class FuzzyWdoPlanner(Planner):
 COLLISION_PENALTY = 200.0
 TIMEOUT_PENALTY = 100.0
 REMAINING_WEIGHT = 2.0  # per metre still to go when the episode failed
+CIRCLING_WEIGHT = 5.0  # per second of 10 s windows of circling in place (vulturenav.metrics.circling_windows)
 
 
 def training_scenes() -> list:
@@ -383,9 +441,11 @@ def training_scenes() -> list:
     return [load_scenario(str(p)) for p in sorted(Path(str(folder)).glob("*.yaml"))]
 
 
-def episode_cost(ep) -> float:
-    """Path length, plus a large penalty and the distance still to go if the episode did not reach the target."""
-    length = float(np.hypot(*np.diff(ep.trajectory, axis=0).T).sum())
+def episode_cost(ep, speed: float) -> float:
+    """Path length and circling in place, plus a large penalty and the distance still to go if the target was not reached."""
+    from vulturenav.metrics import circling_windows, path_length
+
+    length = path_length(ep.trajectory) + CIRCLING_WEIGHT * ep.dt * circling_windows(ep.trajectory, ep.dt, speed)
     if ep.outcome == "reached":
         return length
     remaining = float(np.hypot(*(ep.trajectory[-1] - ep.targets[-1])))
@@ -398,8 +458,8 @@ def parameter_cost(x, scenes: list, sim_seed: int = 0) -> float:
     from vulturenav.sim import simulate
 
     params = dict(zip(PARAM_NAMES, map(float, x)))
-    return float(sum(episode_cost(simulate(s, FuzzyWdoPlanner(params=params), seed=sim_seed, record_infos=False))
-                     for s in scenes))
+    return float(sum(episode_cost(simulate(s, FuzzyWdoPlanner(params=params), seed=sim_seed, record_infos=False),
+                                  s.robot.speed) for s in scenes))
 
 
 def objective(X: np.ndarray, scenes: list, sim_seed: int = 0, pool=None) -> np.ndarray:
@@ -415,7 +475,7 @@ def tune(seed: int = 0, *, pop_size: int = 12, iterations: int = 20, method: str
     """Tune the membership functions offline by WDO on the training scenes; write and return the result.
 
     The result (``params`` plus how it was obtained) is written to ``out`` (default: the shipped
-    data/fuzzy_wdo.json) when ``write``. About 17 CPU minutes with the defaults (~250 evaluations of
+    data/fuzzy_wdo.json) when ``write``. About 13 CPU minutes with the defaults (252 evaluations of
     17 episodes); ``workers`` > 1 evaluates a population's rows in that many processes (same result).
     """
     from concurrent.futures import ProcessPoolExecutor
@@ -438,7 +498,8 @@ def tune(seed: int = 0, *, pop_size: int = 12, iterations: int = 20, method: str
         "default_objective": float(objective(x0, scenes)[0]),
         "tuning": {"method": method, "seed": seed, "pop_size": pop_size, "iterations": iterations,
                    "scenes": [s.name for s in scenes],
-                   "cost": f"path length + {COLLISION_PENALTY:g} per collision + {TIMEOUT_PENALTY:g} per "
+                   "cost": f"path length + {CIRCLING_WEIGHT:g} per second of circling windows + "
+                           f"{COLLISION_PENALTY:g} per collision + {TIMEOUT_PENALTY:g} per "
                            f"timeout/give-up + {REMAINING_WEIGHT:g} x distance still to go"},
     }
     if write:
