@@ -23,8 +23,9 @@ import time
 from datetime import datetime, timezone
 
 import yaml
-
 from families import STATIC, family_cells, run_cells, table
+
+from vulturenav.generate import GenerateError, family_params
 
 HELD_OUT = (7, 11, 13)  # generation seeds of the held-out measurement: never probed here
 VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator parameters)
@@ -72,15 +73,43 @@ VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator paramete
 }
 
 
+class ArgumentError(ValueError):
+    """A command-line value refused: the message names the field."""
+
+
 def parse_add(text: str) -> tuple[str, tuple[str, dict]]:
-    """``NAME=FAMILY:KEY=VALUE;KEY=VALUE`` (values as YAML) -> (NAME, (FAMILY, params))."""
-    name, _, rest = text.partition("=")
+    """``NAME=FAMILY:KEY=VALUE;KEY=VALUE`` (values as YAML, checked by the generator) -> (NAME, (FAMILY, params))."""
+    name, eq, rest = text.partition("=")
     family, _, sets = rest.partition(":")
+    if not eq or not name.strip() or not family.strip():
+        raise ArgumentError(f"--add {text!r}: expected NAME=FAMILY:KEY=VALUE;KEY=VALUE")
     params = {}
     for item in filter(None, sets.split(";")):
-        key, _, value = item.partition("=")
-        params[key.strip()] = yaml.safe_load(value)
-    return name, (family, params)
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip():
+            raise ArgumentError(f"--add {text!r}: {item!r} is not KEY=VALUE")
+        try:
+            params[key.strip()] = yaml.safe_load(value)
+        except yaml.YAMLError as exc:
+            raise ArgumentError(f"--add {text!r}: {key.strip()}: not a YAML value ({str(exc).splitlines()[0]})") from None
+    try:
+        family_params(family.strip(), params)
+    except GenerateError as exc:
+        raise ArgumentError(f"--add {text!r}: {exc}") from None
+    return name.strip(), (family.strip(), params)
+
+
+def _seeds(text: str) -> list[int]:
+    """``--gen-seeds``: comma-separated integers >= 0, none held out."""
+    try:
+        seeds = [int(s) for s in text.split(",")]
+    except ValueError:
+        raise ArgumentError(f"--gen-seeds {text!r}: expected comma-separated integers >= 0") from None
+    if any(s < 0 for s in seeds):
+        raise ArgumentError(f"--gen-seeds {text!r}: expected integers >= 0")
+    if set(seeds) & set(HELD_OUT):
+        raise ArgumentError(f"--gen-seeds: {sorted(set(seeds) & set(HELD_OUT))} are held out (7, 11, 13)")
+    return seeds
 
 
 def main(argv=None) -> int:
@@ -96,16 +125,18 @@ def main(argv=None) -> int:
     ap.add_argument("--json", help="write every episode's row to this file")
     args = ap.parse_args(argv)
     variants = dict(VARIANTS)
-    added = dict(parse_add(a) for a in args.add)
-    variants.update(added)
-    names = list(variants) if args.variants == "all" else [v for v in args.variants.split(",") if v] + list(added)
-    names = list(dict.fromkeys(names))
-    unknown = [n for n in names if n not in variants]
-    if unknown:
-        sys.exit(f"error: --variants: no variant {unknown[0]!r} (known: {', '.join(variants)})")
-    gen_seeds = [int(s) for s in args.gen_seeds.split(",")]
-    if set(gen_seeds) & set(HELD_OUT):
-        sys.exit(f"error: --gen-seeds: {sorted(set(gen_seeds) & set(HELD_OUT))} are held out (7, 11, 13)")
+    try:
+        added = dict(parse_add(a) for a in args.add)
+        variants.update(added)
+        names = list(variants) if args.variants == "all" else [v for v in args.variants.split(",") if v] + list(added)
+        names = list(dict.fromkeys(names))
+        unknown = [n for n in names if n not in variants]
+        if unknown:
+            raise ArgumentError(f"--variants: no variant {unknown[0]!r} (known: {', '.join(variants)})")
+        gen_seeds = _seeds(args.gen_seeds)
+    except ArgumentError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
     planners = args.planners.split(",")
     started, load0, t0 = datetime.now(timezone.utc), os.getloadavg(), time.perf_counter()
     cells = [c for name in names for g in gen_seeds
