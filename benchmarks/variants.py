@@ -134,6 +134,9 @@ def main(argv=None) -> int:
         if unknown:
             raise ArgumentError(f"--variants: no variant {unknown[0]!r} (known: {', '.join(variants)})")
         gen_seeds = _seeds(args.gen_seeds)
+        for field in ("scenes", "seeds", "workers"):
+            if getattr(args, field) < 1:
+                raise ArgumentError(f"--{field}: must be an integer >= 1 (got {getattr(args, field)})")
     except ArgumentError as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None

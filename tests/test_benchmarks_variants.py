@@ -24,6 +24,9 @@ import variants
     (["--gen-seeds", "a"], "--gen-seeds"),
     (["--gen-seeds", "7"], "--gen-seeds"),
     (["--gen-seeds", "-1"], "--gen-seeds"),
+    (["--scenes", "0"], "--scenes"),
+    (["--seeds", "-2"], "--seeds"),
+    (["--workers", "0"], "--workers"),
 ])
 def test_hostile_arguments_are_one_line_and_exit_2(argv, field, capsys):
     """Each is refused with 'error: FIELD ...' on one line and exit status 2."""
