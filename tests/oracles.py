@@ -386,7 +386,7 @@ def surface_shape(surface, gap):
 
 
 def nearest_on_polyline_scan(qx, qy, P, a, b, gap_sq):
-    """The full scan of sensing._nearest_on_polyline, in order, first nearest kept: (squared distance, nearest
+    """The full scan that sensing._nearest_in_boxes shortens, in order, first nearest kept: (squared distance, nearest
     point x, y, whether it is an end point of P[a:b], index of its point or segment)."""
     best, cx, cy, end, at = math.inf, 0.0, 0.0, False, a
     for i in range(a, b):

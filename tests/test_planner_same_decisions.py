@@ -104,10 +104,11 @@ def test_fused_avoa_is_the_general_path(pop_size, iterations):
 
 
 @pytest.mark.parametrize("seed", range(4))
-def test_nearest_on_polyline_skips_change_nothing(seed):
-    """The tracker's nearest-point search with its arc-length skips is the full scan, bit for bit."""
+def test_nearest_on_polyline_box_search_changes_nothing(seed):
+    """The tracker's nearest-point search with its bounding-box skips is the full scan, bit for bit, on random
+    chains far from the origin, some with a jump (seam-closed clusters)."""
     from oracles import nearest_on_polyline_scan
-    from vulturenav.planners.metaheuristic.sensing import _arc_lengths, _nearest_on_polyline
+    from vulturenav.planners.metaheuristic.sensing import _nearest_in_boxes, _polyline_boxes
 
     rng = np.random.default_rng(seed)
     for _ in range(40):
@@ -117,11 +118,11 @@ def test_nearest_on_polyline_skips_change_nothing(seed):
             walk[n // 2] += rng.normal(0.0, 3.0, 2)
         P = np.cumsum(walk, axis=0) + rng.uniform(-50.0, 50.0, 2)
         a, b = int(rng.integers(0, n - 1)), n
-        S = _arc_lengths(P, a, b)
+        boxes = _polyline_boxes(P, a, b)
         for _ in range(15):
             q = P[int(rng.integers(a, b))] + rng.normal(0.0, float(rng.choice([0.0, 0.02, 0.5, 5.0])), 2)
             hint = int(rng.integers(a, b))
-            got = _nearest_on_polyline(float(q[0]), float(q[1]), P, a, b, 0.36, S, hint)
+            got = _nearest_in_boxes(float(q[0]), float(q[1]), P, a, b, 0.36, boxes, hint)
             assert got == nearest_on_polyline_scan(float(q[0]), float(q[1]), P, a, b, 0.36)
 
 

@@ -234,7 +234,10 @@ def _polyline_boxes(P, a, b):
 
 @_jit_inline
 def _nearest_in_boxes(qx, qy, P, a, b, gap_sq, boxes, hint):
-    """:func:`_nearest_on_polyline`'s answer (the full scan's, bit for bit), searched run by run: a run whose
+    """The nearest point to q on the polyline P[a:b] (its points, and its segments no longer than sqrt(gap_sq)):
+    (squared distance, the point's x, y, whether it is one of P[a:b]'s two ends (no correspondence: q may lie
+    on a part of the surface not seen before), the index of its point or segment). The full scan's answer in
+    order, first nearest kept (tests/oracles.nearest_on_polyline_scan), bit for bit, searched run by run: a run whose
     bounding box (:func:`_polyline_boxes`) lies farther from q than q's distance to P[hint] or than the best
     so far (with 1e-9 relative beyond the rounding) holds nothing nearer and is passed over; the others are
     scanned in order. A shift fit asks ~100 times about one polyline, so its boxes are made once."""
@@ -250,76 +253,6 @@ def _nearest_in_boxes(qx, qy, P, a, b, gap_sq, boxes, hint):
         best, cx, cy, end, at = _scan_run(qx, qy, P, a + k * w, min(b, a + k * w + w), a, b, gap_sq, best, cx, cy,
                                           end, at)
         bound = min(bound, best * (1.0 + 1e-9) + 1e-300)
-    return best, cx, cy, end, at
-
-
-@_jit
-def _arc_lengths(P, a, b):
-    """S[i - a] = the length of the chain P[a] -> ... -> P[i] (for :func:`_nearest_on_polyline`'s skips, whose
-    margins are far above the rounding of a sum of roots: no hypot needed)."""
-    S = np.empty(b - a)
-    acc = 0.0
-    for i in range(a, b):
-        if i > a:
-            dx, dy = P[i, 0] - P[i - 1, 0], P[i, 1] - P[i - 1, 1]
-            acc += math.sqrt(dx * dx + dy * dy)
-        S[i - a] = acc
-    return S
-
-
-@_jit
-def _nearest_on_polyline(qx, qy, P, a, b, gap_sq, S, hint):
-    """Squared distance from q to the polyline P[a:b] (segments only between points closer than the gap), the
-    nearest point, whether that point is one of the polyline's two ends (no correspondence: q may lie
-    on a part of the surface not seen before), and the index of the point or segment it lies on.
-
-    The shift fit now asks :func:`_nearest_in_boxes` (the same answer; track() 88 -> 50 us on a maze's walls,
-    77 -> 63 us on clutter's arcs); this arc-length search stays only because
-    tests/test_planner_same_decisions.py, which had to stay unchanged, imports it: remove both together.
-
-    The scan goes through the points and segments in order and keeps the first nearest. ``S`` (the chain's
-    arc lengths, :func:`_arc_lengths`) and ``hint`` (an index in [a, b), say the nearest of a nearby q) only
-    speed it up: from a point farther from q than the best distance so far (or q's distance to P[hint])
-    by more than the chain's length to a later point, nothing in between can be nearer, so it is skipped
-    (with margins far above the rounding: 1e-9 relative, 1e-9 m per metre of |q|); the result is the
-    full scan's.
-    """
-    best, cx, cy, end, at = np.inf, 0.0, 0.0, False, a
-    margin = 1e-9 * (1.0 + abs(qx) + abs(qy))
-    hx, hy = qx - P[hint, 0], qy - P[hint, 1]
-    bound = hx * hx + hy * hy
-    root = math.sqrt(bound) * (1.0 + 1e-9)  # of the bound, recomputed when the bound falls
-    i = a
-    while i < b:
-        dx, dy = qx - P[i, 0], qy - P[i, 1]
-        d = dx * dx + dy * dy
-        best, cx, cy, end, at = _scan_run(qx, qy, P, i, i + 1, a, b, gap_sq, best, cx, cy, end, at)  # point, segment i
-        if i + 1 >= b:
-            break
-        if best < bound:
-            bound = best
-            root = math.sqrt(bound) * (1.0 + 1e-9)
-        # every point or segment within arc length `slack` of P[i] is farther than the bound (d <= bound: none)
-        slack = math.sqrt(d) * (1.0 - 1e-9) - root - margin if d > bound else 0.0
-        if slack > 0.0:
-            lim = S[i - a] + slack * (1.0 - 1e-9) - margin
-            if i + 1 < b and S[i + 1 - a] < lim:
-                # the last j > i with S[j - a] < lim (S does not decrease): galloping, then bisection, not a walk
-                lo, width = i + 1, 1
-                while lo + width < b and S[lo + width - a] < lim:
-                    lo += width
-                    width *= 2
-                hi = min(lo + width, b) - 1
-                while lo < hi:
-                    mid = (lo + hi + 1) // 2
-                    if S[mid - a] < lim:
-                        lo = mid
-                    else:
-                        hi = mid - 1
-                # segments i+1 .. lo-1 and points i+1 .. lo-1 skipped; point lo is scanned (it cannot win)
-                i = lo
-                continue
-        i += 1
     return best, cx, cy, end, at
 
 
