@@ -116,6 +116,16 @@ def test_mp4_to_a_full_disk_is_an_error_not_wrote(dyn, tmp_path):
     assert target.is_symlink()  # the user's link is left as it was
 
 
+@pytest.mark.parametrize("name", ["pipe:1.mp4", "-v.mp4"])
+def test_mp4_names_that_ffmpeg_would_read_as_a_protocol_or_an_option_are_files(dyn, tmp_path, monkeypatch, name):
+    """A relative path such as 'pipe:1.mp4' or '-v.mp4' is a file name, written like any other."""
+    pytest.importorskip("imageio_ffmpeg", reason="MP4 needs the viz extra (imageio-ffmpeg)")
+    scen, ep = dyn
+    monkeypatch.chdir(tmp_path)
+    animate_episode(ep, scen, Path(name), stride=100_000, progress=False, width_px=200)
+    assert (tmp_path / name).stat().st_size > 0
+
+
 def test_animate_rejects_bad_arguments(dyn, tmp_path):
     scen, ep = dyn
     with pytest.raises(AnimationError, match=r"\.gif or \.mp4"):

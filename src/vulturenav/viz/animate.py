@@ -236,7 +236,8 @@ def _write_mp4(images, path: Path, fps: float) -> None:
                     h, w = img.shape[:2]
                     cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-v", "error", "-f", "rawvideo",
                            "-pix_fmt", "rgb24", "-s", f"{w}x{h}", "-r", f"{fps:g}", "-i", "-", "-an",
-                           "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", str(MP4_CRF), str(path)]
+                           "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", str(MP4_CRF),
+                           "file:" + str(path.absolute())]  # a file, whatever its name ('pipe:1.mp4', '-v.mp4')
                     proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log)
                 try:
                     proc.stdin.write(img.tobytes())
