@@ -472,8 +472,6 @@ def _image_occupancy(f: dict, a: np.ndarray, unknown_occupied: bool) -> np.ndarr
     return out
 
 
-
-
 def _classify_map_server(f: dict, grey: np.ndarray, alpha, unknown_occupied: bool) -> np.ndarray:
     """map_server's rule per pixel: occupied, free, or unknown (then as ``unknown_occupied``)."""
     if f["mode"] == "raw":  # the value is the occupancy 0..100 itself; anything above 100 is unknown
