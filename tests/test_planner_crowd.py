@@ -15,6 +15,7 @@ from oracles import step_is_contact_free
 from vulturenav.generate import generate
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import feasibility as feas
+from vulturenav.planners.metaheuristic.sensing import Clusters
 from vulturenav.scenario import Scenario, load_scenario
 from vulturenav.sim import simulate
 from vulturenav.world import World
@@ -178,3 +179,39 @@ def test_discs_closing_beyond_the_contact_horizon_are_avoided_before_the_robot_i
     after = simulate(scene, make_planner("avoa"), 0, record_infos=False)
     assert after.outcome == "reached" and not after.collisions, after.events
     assert all(contact_free_steps(after))
+
+
+@pytest.mark.parametrize(("speed", "distance", "options"), [
+    (0.5, 1.0, {"clearance_cap": 0.05, "contact_lookahead": 0.0}),  # a small cap: reach is ~one robot radius
+    (3.0, 3.0, {"contact_lookahead": 0.0}),  # a fast robot: it covers more than the cap within the horizon
+    (0.5, 1.0, {}),
+])
+def test_sensing_keeps_every_moving_point_the_hard_contact_test_must_see(speed, distance, options):
+    """A point ``distance`` ahead, moving at 0.5 m/s towards a robot driving at it, comes within r + margin
+    within the 1 s horizon; sensing's window of moving points keeps it (whatever reach is: it was cut at
+    reach + |v| · horizon, which misses what the robot's own motion brings within contact), so the
+    straight-ahead heading is infeasible."""
+    scen = Scenario.model_validate({
+        "name": "head-on", "world": {"bounds": [-5, -5, 15, 5], "dt": 0.1, "max_steps": 10},
+        "robot": {"start": [0, 0], "radius": 0.2, "speed": speed},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 720},
+        "target": {"position": [10, 0], "tolerance": 0.25}, "obstacles": []})
+    planner = make_planner("avoa", options)
+    planner.reset(World(scen, seed=0).task())
+    beams = 720
+    angles = np.linspace(-math.pi, math.pi, beams, endpoint=False)
+    ranges = np.full(beams, 5.0)
+    hit = np.zeros(beams, bool)
+    ahead = int(np.argmin(np.abs(angles)))
+    hit[ahead], ranges[ahead] = True, distance / math.cos(angles[ahead])  # a point on the x axis
+    obs = type("Obs", (), {"position": np.zeros(2), "heading": 0.0, "step": 0, "angles": angles,
+                           "ranges": ranges, "hit": hit, "target": np.array([10.0, 0.0])})()
+    vel = np.array([[-0.5, 0.0]])
+
+    # the tracker's verdict: one cluster, every point moving at 0.5 m/s towards the robot
+    planner.sensing.tracker.update = lambda points, *a, **k: Clusters(
+        np.zeros(len(points), np.intp), points.mean(axis=0)[None], vel, np.ones(1, bool), np.ones(len(points), bool))
+    percept = planner.sensing.sense(obs)
+    assert len(percept.moving) == 1
+    f = planner.cost_function(obs, np.array([10.0, 0.0]), percept, near_bounds=False).feasibility
+    assert feas.infeasible(1.0, 0.0, f)  # the relative motion over the horizon comes within r + margin

@@ -135,7 +135,8 @@ class MetaheuristicPlanner(Planner):
         self.lookahead_weight = o.contact_weight * o.alpha1 * self.step_len
         self.sensing = Sensing(task, self.memory_cell, memory=o.memory, tracking=o.tracking,
                                keep_memory=o.memory or o.escape == "map", reach=self.reach,
-                               horizon=max(self.horizon, self.lookahead))
+                               horizon=max(self.horizon, self.lookahead),
+                               contact=self.r_eff if o.feasibility else 0.0, contact_horizon=self.horizon)
         self.memory, self.tracker = self.sensing.memory, self.sensing.tracker
         if o.plan_cell is not None:
             self.plan_cell = o.plan_cell

@@ -905,9 +905,10 @@ class Sensing:
     """The planner's sensing phase with its layers ``memory`` and ``tracking`` (see the module docstring)."""
 
     def __init__(self, task, memory_cell: float, memory: bool, tracking: bool, keep_memory: bool,
-                 reach: float, horizon: int):
+                 reach: float, horizon: int, contact: float = 0.0, contact_horizon: int = 0):
         noise, pad = task.sensor.noise_std, 1.0
         self.task, self.reach, self.horizon = task, float(reach), int(horizon)
+        self.contact, self.contact_horizon = float(contact), int(contact_horizon)  # the hard contact test's
         self.use_memory, self.tracking, self.keep_memory = memory, tracking, keep_memory
         self.memory = StaticMemory(task.bounds, memory_cell, pad=pad)
         self.tracker = Tracker(task.bounds, task.dt, gap=max(0.6, 4.0 * noise), history_cell=max(0.15, 1.5 * noise),
@@ -944,12 +945,20 @@ class Sensing:
         mvel = cl.velocity[cl.labels[moving]] if any_moving else _NONE
         if self.tracking and not self.full_circle:
             mpts, mvel = self._coast(obs, mpts, mvel)
-        if len(mpts):  # a moving point matters if it can come within reach during the horizon
-            d = mpts - p
-            span = self.reach + np.hypot(mvel[:, 0], mvel[:, 1]) * self.task.dt * self.horizon
-            keep = np.hypot(d[:, 0], d[:, 1]) < span
+        if len(mpts):
+            keep = self.moving_kept(mpts - p, mvel)
             mpts, mvel = mpts[keep], mvel[keep]
         return Percept(static, rel, rho2, mpts, mvel, seen, pts)
+
+    def moving_kept(self, d: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """Which moving points (offsets ``d`` from the robot) matter: those that can come within reach of the
+        robot's position over ``horizon`` steps, and every one that can come within ``contact`` of the robot
+        driving at full speed over ``contact_horizon`` steps (the hard contact test must see it, whatever reach)."""
+        speed = np.hypot(velocity[:, 0], velocity[:, 1])
+        dist = np.hypot(d[:, 0], d[:, 1])
+        dt = self.task.dt
+        hard = (self.contact + (self.task.speed + speed) * dt * self.contact_horizon) * (1.0 + 1e-9)
+        return (dist < self.reach + speed * dt * self.horizon) | (dist < hard)
 
     def _scan_points(self, obs, seen: np.ndarray):
         """Without the memory: this scan's static points within reach, their offsets and squared distances."""
