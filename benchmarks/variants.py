@@ -26,6 +26,7 @@ import yaml
 from families import STATIC, family_cells, run_cells, table
 
 from vulturenav.generate import GenerateError, family_params
+from vulturenav.planners import PlannerOptionError, make_planner
 
 HELD_OUT = (7, 11, 13)  # generation seeds of the held-out measurement: never probed here
 VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator parameters)
@@ -134,13 +135,18 @@ def main(argv=None) -> int:
         if unknown:
             raise ArgumentError(f"--variants: no variant {unknown[0]!r} (known: {', '.join(variants)})")
         gen_seeds = _seeds(args.gen_seeds)
+        planners = args.planners.split(",")
+        for name in planners:
+            try:
+                make_planner(name)
+            except PlannerOptionError as exc:
+                raise ArgumentError(f"--planners: {exc}") from None
         for field in ("scenes", "seeds", "workers"):
             if getattr(args, field) < 1:
                 raise ArgumentError(f"--{field}: must be an integer >= 1 (got {getattr(args, field)})")
     except ArgumentError as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None
-    planners = args.planners.split(",")
     started, load0, t0 = datetime.now(timezone.utc), os.getloadavg(), time.perf_counter()
     cells = [c for name in names for g in gen_seeds
              for c in family_cells(name, variants[name][0], args.scenes, g, planners, args.seeds, variants[name][1])]

@@ -27,6 +27,7 @@ import variants
     (["--scenes", "0"], "--scenes"),
     (["--seeds", "-2"], "--seeds"),
     (["--workers", "0"], "--workers"),
+    (["--planners", "avoa,nosuch"], "--planners"),
 ])
 def test_hostile_arguments_are_one_line_and_exit_2(argv, field, capsys):
     """Each is refused with 'error: FIELD ...' on one line and exit status 2."""
