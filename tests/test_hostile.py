@@ -453,3 +453,10 @@ def test_report_with_a_baseline_not_in_the_store_is_one_line_and_status_2(tmp_pa
     assert "--baseline 'nope'" in result.output and "straight" in result.output
     ok = CliRunner().invoke(app, ["report", str(db), "--out", str(tmp_path / "rep"), "--no-figures"])
     assert ok.exit_code == 0, ok.output  # the default baseline (avoa) may be absent
+
+
+@pytest.mark.parametrize("workers", ["0", "257", "1000000", "x"])
+def test_tune_workers_out_of_range_is_one_line_before_any_tuning(workers):
+    result = CliRunner().invoke(app, ["tune", "fuzzy-wdo", "--workers", workers])
+    assert result.exit_code == 2
+    assert "--workers" in result.output and len(result.output.strip().splitlines()) == 1

@@ -151,7 +151,7 @@ def tune_cmd(
     planner: str = typer.Argument(..., help="The planner whose parameters to tune offline (fuzzy-wdo)."),
     seed: int = typer.Option(0, "--seed", "-s", min=0, help="Seed of the tuning run (>= 0)."),
     out: Optional[Path] = typer.Option(None, "--out", help="Where to write the parameters (default: the shipped data file)."),
-    workers: int = typer.Option(1, "--workers", "-w", min=1, help="Processes evaluating a population (same result)."),
+    workers: int = typer.Option(1, "--workers", "-w", min=1, max=256, help="Processes evaluating a population, 1 to 256 (same result)."),
 ) -> None:
     """Re-run an offline tuning (Fuzzy-WDO's membership functions by WDO) and write its data file."""
     if planner != "fuzzy-wdo":

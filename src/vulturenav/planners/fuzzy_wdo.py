@@ -484,6 +484,7 @@ def tune(seed: int = 0, *, pop_size: int = 12, iterations: int = 20, method: str
 
     scenes = training_scenes() if scenes is None else scenes
     x0 = np.array([[DEFAULT_PARAMS[k] for k in PARAM_NAMES]])
+    workers = min(int(workers), pop_size)  # a population has pop_size rows to evaluate at once
     pool = ProcessPoolExecutor(workers) if workers > 1 else None
     try:
         res = minimize(lambda X: objective(X, scenes, pool=pool), list(PARAM_BOUNDS), method=method,
