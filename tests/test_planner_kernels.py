@@ -60,7 +60,12 @@ def random_scans(seed: int, nb: int, steps: int, noise: float, fov_deg: float):
 @given(seed=st.integers(0, 2**31), nb=st.integers(1, 400), fov=st.sampled_from([360.0, 180.0]))
 def test_hit_points_are_the_beams_end_points(seed, nb, fov):
     for p, angles, ranges, hit, beams, pts in random_scans(seed, nb, 2, 0.05, fov):
-        b, q = hit_points(hit, angles, ranges, p[0], p[1])
+        b, q = hit_points(hit, angles, ranges, p[0], p[1], 0.0, np.zeros(0), np.zeros(0), np.zeros(0))
+        np.testing.assert_array_equal(b, beams)
+        np.testing.assert_allclose(q, pts, rtol=0, atol=1e-12)
+        heading = float(angles[0])  # the cached cos/sin of the beams' angles to the heading (the lidar's way)
+        rel = angles - heading
+        b, q = hit_points(hit, heading + rel, ranges, p[0], p[1], heading, rel, np.cos(rel), np.sin(rel))
         np.testing.assert_array_equal(b, beams)
         np.testing.assert_allclose(q, pts, rtol=0, atol=1e-12)
 

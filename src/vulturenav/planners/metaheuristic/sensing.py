@@ -49,28 +49,40 @@ _jit_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="al
 
 # ----------------------------------------------------------------------------- scan -> points
 @_jit
-def hit_points(hit, angles, ranges, px, py):
-    """The hit beams' indices and world points p + r (cos a, sin a)."""
+def hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel):
+    """The hit beams' indices and world points p + r (cos a, sin a).
+
+    A beam whose angle is exactly ``heading + rel[i]`` (as the lidar spreads them) takes cos a and sin a by
+    the angle-sum formula from the cached ``cos_rel``, ``sin_rel`` (two cos/sin per scan instead of one per
+    hit; within an ulp or two of cos a); any other beam (or empty ``rel``) calls cos and sin.
+    """
     n = 0
     for i in range(hit.shape[0]):
         if hit[i]:
             n += 1
     beams = np.empty(n, dtype=np.intp)
     pts = np.empty((n, 2))
+    cached = rel.shape[0] == hit.shape[0]
+    ch, sh = math.cos(heading), math.sin(heading)
     j = 0
     for i in range(hit.shape[0]):
         if hit[i]:
             beams[j] = i
-            pts[j, 0] = px + ranges[i] * np.cos(angles[i])
-            pts[j, 1] = py + ranges[i] * np.sin(angles[i])
+            if cached and angles[i] == rel[i] + heading:
+                c = ch * cos_rel[i] - sh * sin_rel[i]  # cos(h + a_i)
+                s = sh * cos_rel[i] + ch * sin_rel[i]  # sin(h + a_i)
+            else:
+                c, s = math.cos(angles[i]), math.sin(angles[i])
+            pts[j, 0] = px + ranges[i] * c
+            pts[j, 1] = py + ranges[i] * s
             j += 1
     return beams, pts
 
 
 @_jit
-def linked_hit_points(hit, angles, ranges, px, py, link_scale, link_floor):
+def linked_hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale, link_floor):
     """:func:`hit_points` and each hit's link distance max(link_floor, link_scale · range) (layer ``tracking``)."""
-    beams, pts = hit_points(hit, angles, ranges, px, py)
+    beams, pts = hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel)
     link = np.empty(beams.shape[0])
     for j in range(beams.shape[0]):
         link[j] = max(link_floor, link_scale * ranges[beams[j]])
@@ -987,16 +999,18 @@ class Sensing:
         fov = math.radians(min(task.sensor.fov_deg, 360.0))
         self.beam_spacing = fov / (task.sensor.beams if self.full_circle else max(task.sensor.beams - 1, 1))
         self.link_floor = 4.0 * noise
+        rel = np.asarray(task.sensor.relative_angles, dtype=float)
+        self._trig = (rel, np.cos(rel), np.sin(rel))  # the beams' angles to the heading (hit_points' cache)
         self._coasting = (_NONE, _NONE, np.zeros(0, int))
 
     def sense(self, obs) -> Percept:
         """Cluster and classify the scan, update the memory; return the points that can change the cost."""
         p = obs.position
         if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
-            beams, pts, link = linked_hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1],
+            beams, pts, link = linked_hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig,
                                                  LINK_BEAMS * self.beam_spacing, self.link_floor)
         else:
-            (beams, pts), link = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1]), None
+            (beams, pts), link = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig), None
         cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle, link)
         moving = cl.point_moving
         any_moving = bool(moving.any())
