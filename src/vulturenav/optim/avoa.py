@@ -114,10 +114,14 @@ def _setup(lb, ub, n, T, p1, p2, p3, alpha, beta, levy_beta, variant) -> _Setup:
     return out
 
 
-def _draw_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup) -> kernels.Draws:
-    """Draw the randomness of iterations t0 <= t < t1 (Eqs. 8-9, 22), to be folded by kernels.folded."""
+def _draw_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup, U=None) -> kernels.Draws:
+    """Draw the randomness of iterations t0 <= t < t1 (Eqs. 8-9, 22), to be folded by kernels.folded.
+
+    ``U`` may pass the block's uniforms (6, nb, n, 1), already drawn in this order.
+    """
     nb = t1 - t0
-    U = rng.random((6, nb, n, 1))
+    if U is None:
+        U = rng.random((6, nb, n, 1))
     F = np.empty((nb, n))
     code = np.empty((nb, n), dtype=np.int8)
     count = kernels.codes(U, _schedule(t0, t1, T, gamma), setup.thresholds, F, code)   # Eqs. 8-9
@@ -131,16 +135,25 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
     """AVOA solver (see module docstring); called through ``minimize(..., method="avoa")``."""
     setup = _setup(lb, ub, n, T, p1, p2, p3, alpha, beta, levy_beta, variant)
     d = lb.shape[0]
-    X = initial_population(rng, lb, ub, n, x0)
+    # a compiled objective may run every iteration itself (the planner's Eq. 5 does)
+    fused = None if record else getattr(fun, "avoa_fused", None)
+    U = None
+    if fused is not None and setup.block >= T and x0 is None:
+        # the initial population's uniforms and the whole run's in one draw: the same stream as two draws
+        R = rng.random(n * d + 6 * T * n)
+        X = R[:n * d].reshape(n, d)
+        X *= ub - lb  # initial_population's arithmetic
+        X += lb
+        U = R[n * d:].reshape(6, T, n, 1)
+    else:
+        X = initial_population(rng, lb, ub, n, x0)
     guides = setup.guides0.copy()
     archive = kernels.Archive(guides, setup.values0.copy(), variant == "mealpy")
     box = setup.box
     history = np.empty(T)
     best = 2 if variant == "mealpy" else 0
-    # a compiled objective may run every iteration itself (the planner's Eq. 5 does)
-    fused = None if record else getattr(fun, "avoa_fused", None)
     if fused is not None and setup.block >= T:                         # the whole run in one compiled call
-        bad, pops, values = fused(X, archive, _draw_block(rng, 0, T, T, n, d, gamma, levy_beta, setup), box,
+        bad, pops, values = fused(X, archive, _draw_block(rng, 0, T, T, n, d, gamma, levy_beta, setup, U), box,
                                   setup.p_best1, history)
         if bad >= 0:
             raise nan_error(values[bad], pops[bad])
