@@ -174,7 +174,7 @@ def test_memory_kernels_match_the_oracle(seed, cell, recent, n):
 @given(seed=st.integers(0, 2**31), fov=st.sampled_from([360.0, 120.0]), noise=st.sampled_from([0.0, 0.05]))
 def test_the_planners_memory_path_matches_the_oracle(seed, fov, noise):
     """Sensing._remembered_points: add the scan's static points -> query within reach -> carve -> clear the carved
-    cells (remember_and_query, then _carve_keep)."""
+    cells (remember_query_carve)."""
     scen = load_scenario("paper-dynamic-obstacles").model_dump(mode="json", by_alias=True)
     scen["sensor"] = {**scen["sensor"], "fov_deg": fov, "noise_std": noise}
     task = World(load_scenario(scen), seed=0).task()

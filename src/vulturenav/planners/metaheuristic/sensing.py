@@ -833,15 +833,6 @@ def memory_clear(g, cells):
     return cells.shape[0] > 0
 
 
-@_jit
-def remember_and_query(g, points, step, x, y, radius, recent):
-    """:func:`memory_add` of static points (if any), then :func:`memory_query` of every remembered cell around
-    (x, y): (whether a cell became occupied, points, flat cells, live mask)."""
-    new = memory_add(g, points, step) if points.shape[0] else False
-    pts, cells, live = memory_query(g, x, y, radius, step, recent, True)
-    return new, pts, cells, live
-
-
 class StaticMemory:
     """Bounded memory of static obstacle points: a coarse occupancy grid over the world's bounds.
 
@@ -964,6 +955,25 @@ def _carve_keep(g, points, cells, live, d, bearing, a0, a_last, ranges, max_rang
     return memory_clear(g, cut_cells), kept, rel, rho2
 
 
+@_jit
+def remember_query_carve(g, points, step, px, py, radius, recent, a0, a_last, ranges, max_range, margin, full_circle,
+                         reach):
+    """:func:`memory_add` of static points (if any), :func:`memory_query` of every remembered cell around
+    (px, py), then :func:`_carve_keep` of them (bearings by atan2): (whether a cell became occupied, whether
+    any was carved, kept points, their offsets, squared distances)."""
+    new = memory_add(g, points, step) if points.shape[0] else False
+    pts, cells, live = memory_query(g, px, py, radius, step, recent, True)
+    m = pts.shape[0]
+    d = np.empty((m, 2))
+    bearing = np.empty(m)
+    for i in range(m):
+        d[i, 0], d[i, 1] = pts[i, 0] - px, pts[i, 1] - py
+        bearing[i] = math.atan2(d[i, 1], d[i, 0])
+    cut, kept, rel, rho2 = _carve_keep(g, pts, cells, live, d, bearing, a0, a_last, ranges, max_range, margin,
+                                       full_circle, reach)
+    return new, cut, kept, rel, rho2
+
+
 # ----------------------------------------------------------------------------- one step's percept
 class Percept(NamedTuple):
     """What the sensing phase hands the cost: the obstacle points near enough to matter."""
@@ -1047,16 +1057,10 @@ class Sensing:
         map keeps those); only the live ones enter Eq. 5.
         """
         p, m = obs.position, self.memory
-        new, mem, cells, live = remember_and_query(m.grid, seen, obs.step, float(p[0]), float(p[1]), self.reach,
-                                                   m.recent)
-        m.version += new
-        if not len(mem):
-            return mem, _NONE, np.zeros(0)
-        rel = mem - p
-        cut, mem, rel, rho2 = _carve_keep(
-            m.grid, mem, cells, live, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1],
+        new, cut, mem, rel, rho2 = remember_query_carve(
+            m.grid, seen, obs.step, float(p[0]), float(p[1]), self.reach, m.recent, obs.angles[0], obs.angles[-1],
             obs.ranges, self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
-        m.version += cut
+        m.version += new + cut
         return mem, rel, rho2
 
     def _coast(self, obs, mpts: np.ndarray, mvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
