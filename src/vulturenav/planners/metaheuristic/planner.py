@@ -146,8 +146,8 @@ class MetaheuristicPlanner(Planner):
         self._build_escape(task)
         self._seen = np.zeros((0, 2))
         self._moving_step = NEVER  # the last step in which a moving point was sensed
-        self.prev_target = np.asarray(task.target, dtype=float).copy()
-        self.target_vel = np.zeros(2)
+        self.prev_target = (float(task.target[0]), float(task.target[1]))  # floats: cheaper than 2-vectors per step
+        self.target_vel = (0.0, 0.0)
 
     def _build_escape(self, task: Task) -> None:
         """The progress monitor and the map-based escape (None with escape='none')."""
@@ -174,9 +174,11 @@ class MetaheuristicPlanner(Planner):
         if len(percept.moving):
             self._moving_step = obs.step
         target = obs.target  # 2. decide
-        shift = math.hypot(target[0] - self.prev_target[0], target[1] - self.prev_target[1])
-        self.target_vel = 0.5 * self.target_vel + 0.5 * (target - self.prev_target) / self.task.dt
-        self.prev_target = target.copy()
+        tx, ty = float(target[0]), float(target[1])
+        (qx, qy), (vx, vy), dt = self.prev_target, self.target_vel, self.task.dt
+        shift = math.hypot(tx - qx, ty - qy)
+        self.target_vel = (0.5 * vx + 0.5 * (tx - qx) / dt, 0.5 * vy + 0.5 * (ty - qy) / dt)  # smoothed
+        self.prev_target = (tx, ty)
         goal = self._intercept(p, target) if o.intercept else target
         mode = "optimize"
         if self.escape is not None:
@@ -230,7 +232,7 @@ class MetaheuristicPlanner(Planner):
     def _intercept(self, p: np.ndarray, target: np.ndarray) -> np.ndarray:
         """The predicted interception point of a target moving at its estimated velocity."""
         d = target - p
-        v = self.target_vel
+        v = np.array(self.target_vel)
         V = self.task.speed
         a = float(v @ v) - V * V
         b = 2.0 * float(d @ v)
