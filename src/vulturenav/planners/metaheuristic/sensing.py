@@ -49,28 +49,40 @@ _jit_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="al
 
 # ----------------------------------------------------------------------------- scan -> points
 @_jit
-def hit_points(hit, angles, ranges, px, py):
-    """The hit beams' indices and world points p + r (cos a, sin a)."""
+def hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel):
+    """The hit beams' indices and world points p + r (cos a, sin a).
+
+    A beam whose angle is exactly ``heading + rel[i]`` (as the lidar spreads them) takes cos a and sin a by
+    the angle-sum formula from the cached ``cos_rel``, ``sin_rel`` (two cos/sin per scan instead of one per
+    hit; within an ulp or two of cos a); any other beam (or empty ``rel``) calls cos and sin.
+    """
     n = 0
     for i in range(hit.shape[0]):
         if hit[i]:
             n += 1
     beams = np.empty(n, dtype=np.intp)
     pts = np.empty((n, 2))
+    cached = rel.shape[0] == hit.shape[0]
+    ch, sh = math.cos(heading), math.sin(heading)
     j = 0
     for i in range(hit.shape[0]):
         if hit[i]:
             beams[j] = i
-            pts[j, 0] = px + ranges[i] * np.cos(angles[i])
-            pts[j, 1] = py + ranges[i] * np.sin(angles[i])
+            if cached and angles[i] == rel[i] + heading:
+                c = ch * cos_rel[i] - sh * sin_rel[i]  # cos(h + a_i)
+                s = sh * cos_rel[i] + ch * sin_rel[i]  # sin(h + a_i)
+            else:
+                c, s = math.cos(angles[i]), math.sin(angles[i])
+            pts[j, 0] = px + ranges[i] * c
+            pts[j, 1] = py + ranges[i] * s
             j += 1
     return beams, pts
 
 
 @_jit
-def linked_hit_points(hit, angles, ranges, px, py, link_scale, link_floor):
+def linked_hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale, link_floor):
     """:func:`hit_points` and each hit's link distance max(link_floor, link_scale · range) (layer ``tracking``)."""
-    beams, pts = hit_points(hit, angles, ranges, px, py)
+    beams, pts = hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel)
     link = np.empty(beams.shape[0])
     for j in range(beams.shape[0]):
         link[j] = max(link_floor, link_scale * ranges[beams[j]])
@@ -754,15 +766,6 @@ def memory_clear(g, cells):
     return cells.shape[0] > 0
 
 
-@_jit
-def remember_and_query(g, points, step, x, y, radius, recent):
-    """:func:`memory_add` of static points (if any), then :func:`memory_query` of every remembered cell around
-    (x, y): (whether a cell became occupied, points, flat cells, live mask)."""
-    new = memory_add(g, points, step) if points.shape[0] else False
-    pts, cells, live = memory_query(g, x, y, radius, step, recent, True)
-    return new, pts, cells, live
-
-
 class StaticMemory:
     """Bounded memory of static obstacle points: a coarse occupancy grid over the world's bounds.
 
@@ -885,6 +888,25 @@ def _carve_keep(g, points, cells, live, d, bearing, a0, a_last, ranges, max_rang
     return memory_clear(g, cut_cells), kept, rel, rho2
 
 
+@_jit
+def remember_query_carve(g, points, step, px, py, radius, recent, a0, a_last, ranges, max_range, margin, full_circle,
+                         reach):
+    """:func:`memory_add` of static points (if any), :func:`memory_query` of every remembered cell around
+    (px, py), then :func:`_carve_keep` of them (bearings by atan2): (whether a cell became occupied, whether
+    any was carved, kept points, their offsets, squared distances)."""
+    new = memory_add(g, points, step) if points.shape[0] else False
+    pts, cells, live = memory_query(g, px, py, radius, step, recent, True)
+    m = pts.shape[0]
+    d = np.empty((m, 2))
+    bearing = np.empty(m)
+    for i in range(m):
+        d[i, 0], d[i, 1] = pts[i, 0] - px, pts[i, 1] - py
+        bearing[i] = math.atan2(d[i, 1], d[i, 0])
+    cut, kept, rel, rho2 = _carve_keep(g, pts, cells, live, d, bearing, a0, a_last, ranges, max_range, margin,
+                                       full_circle, reach)
+    return new, cut, kept, rel, rho2
+
+
 # ----------------------------------------------------------------------------- one step's percept
 class Percept(NamedTuple):
     """What the sensing phase hands the cost: the obstacle points near enough to matter."""
@@ -921,16 +943,18 @@ class Sensing:
         fov = math.radians(min(task.sensor.fov_deg, 360.0))
         self.beam_spacing = fov / (task.sensor.beams if self.full_circle else max(task.sensor.beams - 1, 1))
         self.link_floor = 4.0 * noise
+        rel = np.asarray(task.sensor.relative_angles, dtype=float)
+        self._trig = (rel, np.cos(rel), np.sin(rel))  # the beams' angles to the heading (hit_points' cache)
         self._coasting = (_NONE, _NONE, np.zeros(0, int))
 
     def sense(self, obs) -> Percept:
         """Cluster and classify the scan, update the memory; return the points that can change the cost."""
         p = obs.position
         if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
-            beams, pts, link = linked_hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1],
+            beams, pts, link = linked_hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig,
                                                  LINK_BEAMS * self.beam_spacing, self.link_floor)
         else:
-            (beams, pts), link = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1]), None
+            (beams, pts), link = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig), None
         cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle, link)
         moving = cl.point_moving
         any_moving = bool(moving.any())
@@ -975,16 +999,10 @@ class Sensing:
         map keeps those); only the live ones enter Eq. 5.
         """
         p, m = obs.position, self.memory
-        new, mem, cells, live = remember_and_query(m.grid, seen, obs.step, float(p[0]), float(p[1]), self.reach,
-                                                   m.recent)
-        m.version += new
-        if not len(mem):
-            return mem, _NONE, np.zeros(0)
-        rel = mem - p
-        cut, mem, rel, rho2 = _carve_keep(
-            m.grid, mem, cells, live, rel, np.arctan2(rel[:, 1], rel[:, 0]), obs.angles[0], obs.angles[-1],
+        new, cut, mem, rel, rho2 = remember_query_carve(
+            m.grid, seen, obs.step, float(p[0]), float(p[1]), self.reach, m.recent, obs.angles[0], obs.angles[-1],
             obs.ranges, self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
-        m.version += cut
+        m.version += new + cut
         return mem, rel, rho2
 
     def _coast(self, obs, mpts: np.ndarray, mvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
