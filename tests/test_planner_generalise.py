@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from shapely.geometry import LineString, Point
 
-from oracles import static_shapes
+from oracles import static_shapes, step_is_contact_free
 
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic.escape import MapGuidance
@@ -105,3 +105,39 @@ def test_a_corridor_wide_enough_for_the_full_margin_keeps_it():
     planner.plan = lambda obs: (lambda c: (margins.append(planner.step_margin), c)[1])(inner(obs))
     ep = simulate(scenario, planner, seed=0)
     assert ep.outcome == "reached" and set(margins) == {planner.margin}
+
+
+def chamber_scene(short_steps_room=0.4, door=0.27):
+    """A fast robot (1.5 m/s, dt 0.2 s: 0.3 m steps, r 0.1 m) in a closed square room of side
+    ``short_steps_room`` whose only way out is a ``door`` at the top of its right wall: from its start no
+    0.3 m step stays in the room or goes straight through the door."""
+    x0, y0, L = 1.0, 1.8, short_steps_room
+    x1, y1 = x0 + L, y0 + L
+    walls = [([x0, y0], [x1, y0]), ([x0, y1], [x1, y1]), ([x0, y0], [x0, y1]), ([x1, y0], [x1, y1 - door])]
+    return load_scenario({
+        "name": "chamber", "world": {"bounds": [0, 0, 4, 4], "dt": 0.2, "max_steps": 100},
+        "robot": {"start": [x0 + 0.2, y0 + 0.15], "radius": 0.1, "speed": 1.5},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 720},
+        "target": {"position": [3.5, y1 - door / 2], "tolerance": 0.25},
+        "obstacles": [{"type": "wall", "from": p, "to": q, "thickness": 0.0} for p, q in walls]})
+
+
+def test_a_fast_robot_leaves_a_small_room_by_shorter_steps_where_no_full_step_is_feasible():
+    """The fallback's shorter steps (option short_steps, issue 12): where every full-speed heading is
+    infeasible, the fan at half or a quarter of the speed takes the robot out through the door; without
+    them it stops until the escape's narrower margin lets a full step through."""
+    scenario = chamber_scene()
+    shapes = static_shapes(scenario)
+    steps = {}
+    for short in (True, False):
+        ep = simulate(scenario, make_planner("avoa", {"short_steps": short}), seed=0)
+        assert ep.outcome == "reached"
+        tr = ep.trajectory
+        assert all(step_is_contact_free(tr[i], tr[i + 1], scenario.robot.radius, shapes)  # shapely as the oracle
+                   for i in range(len(tr) - 1))
+        speeds = ep.commands[:, 1]
+        slow = (speeds > 0) & (speeds < scenario.robot.speed)
+        assert slow.any() == short  # a shorter step is taken only with the option
+        assert set(np.round(speeds[slow] / scenario.robot.speed, 9)) <= {0.5, 0.25}  # feasibility.SHORT
+        steps[short] = ep.steps
+    assert steps[True] < 15 < 30 < steps[False]

@@ -7,7 +7,8 @@ already closer than r + margin forbids only the steps that bring it closer still
 headings get ``PENALTY`` added to their Eq. 5 cost; when the optimizer found none feasible,
 :func:`fallback` searches a dense fan; if moving points make every heading of the fan meet one
 within the horizon (the planner's default: 1 s), it takes the statically feasible heading, or the
-stop, whose predicted contact comes latest (:func:`escape_order`); else it turns in place or stops.
+stop, whose predicted contact comes latest (:func:`escape_order`); else (option ``short_steps``) it tries
+the fan at half and a quarter of the step, at that speed; else it turns in place or stops.
 
 Beyond the horizon, the look-ahead (:func:`step_cost`, option ``contact_lookahead``) adds to a
 feasible heading's cost a term that grows as its predicted contact with a moving point comes sooner
@@ -25,6 +26,7 @@ import numpy as np
 
 PENALTY = 1.0e6  # added to the cost of an infeasible heading (Eq. 5 + constraint)
 FAN = 144  # headings of the fallback fan
+SHORT = (0.5, 0.25)  # fractions of the step at which the fallback tries the fan again (option short_steps)
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
@@ -257,14 +259,17 @@ def near_bounds(position: np.ndarray, bounds, step: float, r_eff: float) -> bool
     return p[0] - xmin < m or xmax - p[0] < m or p[1] - ymin < m or ymax - p[1] < m
 
 
-def fallback(fun, origin: float, turn_limit: float | None, mode: str):
-    """No feasible heading among the optimizer's candidates: a dense fan, else the latest contact, else turn in
-    place, else stop.
+def fallback(fun, origin: float, turn_limit: float | None, mode: str, shorter=None, nominal_speed: float = 0.0):
+    """No feasible heading among the optimizer's candidates: a dense fan, else the latest contact, else the fan
+    at shorter steps, else turn in place, else stop.
 
     When every heading of the fan is infeasible and moving points are near, the fan's statically
     feasible headings and stopping are ranked by how long the robot stays clear of every moving point
     predicted at its velocity: first of contact (its radius), then of its margin, both capped at the
     horizon, then by Eq. 5; the robot takes the latest contact (mode ``…+evade``, speed 0 if stopping is best).
+    ``shorter(k)``, if given, is this step's cost at ``k`` times the step (Eq. 5 and the feasibility test
+    evaluated at k·V·dt): the fan is tried at each k of ``SHORT`` in turn and the best feasible heading taken
+    at speed ``k·nominal_speed`` (mode ``…+short``), before turning in place or stopping (issue 12).
     Returns (heading, cost, speed or None, mode).
     """
     lim = math.pi if turn_limit is None else turn_limit
@@ -285,6 +290,12 @@ def fallback(fun, origin: float, turn_limit: float | None, mode: str):
             if j == FAN:
                 return float(origin if turn_limit is not None else heading), best, 0.0, mode
             return float(fan[j, 0]) + origin, float(costs[j]), None, mode
+    if best >= PENALTY and shorter is not None:  # a shorter step may pass where the full one cannot
+        for k in SHORT:
+            short_costs = shorter(k)(fan)
+            i = int(short_costs.argmin())
+            if short_costs[i] < PENALTY:
+                return float(fan[i, 0]) + origin, float(short_costs[i]), k * nominal_speed, mode.replace("+fan", "+short")
     if best >= PENALTY and turn_limit is not None:
         # nothing feasible within this step's turn: turn in place towards the best feasible heading of the
         # whole circle (the world limits the turn rate, so it takes a few steps)

@@ -11,7 +11,7 @@ One step, forward through the package (paper Sec. 4, Fig. 5):
    the goal by a sub-goal or give up; layer ``intercept`` aims at a moving target's interception point;
 3. optimise: Eq. 5 (cost.py) over the heading with the configured optimizer (AVOA by default),
    infeasible headings penalised by the layer ``feasibility`` (feasibility.py), which also falls back
-   to a dense fan, a turn in place or a stop;
+   to a dense fan, shorter steps, a turn in place or a stop;
 4. command: the heading (and speed) with what was evaluated in ``Command.info``.
 
 ``avoa-paper`` (variants.py) is this planner with every layer off and Table 1's preset.
@@ -71,6 +71,7 @@ class MetaheuristicOptions(PlannerOptions):
     contact_weight: float = Field(4.0, ge=0, le=1000, description="the look-ahead's cost of an immediate contact, in units of α1·V·dt (the goal term's change over one step)")
     memory: bool = Field(True, description="layer: remember static points (grid with carving); off = the current scan's points only")
     feasibility: bool = Field(True, description="layer: swept-step, bounds and moving-contact filter with the fallback fan and stop/turn")
+    short_steps: bool = Field(True, description="with feasibility: when no heading is feasible at full speed, the fallback tries the fan at half and a quarter of the speed before turning in place or stopping")
     tracking: bool = Field(True, description="layer: associate clusters, estimate velocities, predict moving points; off = the paper's static/moving test only")
     intercept: bool = Field(False, description="layer: aim at the predicted interception point of a moving target")
     escape: Literal["map", "none"] = Field("map", description="layer: local-minimum escape: 'map' (free-space-assumption path) or 'none'")
@@ -254,9 +255,10 @@ class MetaheuristicPlanner(Planner):
 
     # ------------------------------------------------------------------ path calculation phase
     def cost_function(self, obs: Observation, goal: np.ndarray, percept: Percept, near_bounds: bool,
-                      escaping: bool = False) -> PopulationCost:
-        """This step's population cost: Eq. 5 (cost.py) plus the feasibility penalty (feasibility.py)."""
-        o, p, s = self.options, obs.position, self.step_len
+                      escaping: bool = False, fraction: float = 1.0) -> PopulationCost:
+        """This step's population cost: Eq. 5 (cost.py) plus the feasibility penalty (feasibility.py), for a step
+        of ``fraction`` times V·dt."""
+        o, p, s = self.options, obs.position, self.step_len * fraction
         g = goal - p
         gb = math.atan2(g[1], g[0])
         origin = obs.heading if self.turn_limit is not None else (gb if self.frame == "target" else 0.0)
@@ -283,7 +285,9 @@ class MetaheuristicPlanner(Planner):
                              iterations=self.iterations, seed=self.rng, **self.optimizer_options)
         heading, best, speed = float(res.x[0]) + origin, float(res.fun), None
         if best >= PENALTY:  # only the feasibility layer adds the penalty
-            heading, best, speed, mode = feas.fallback(fun, origin, self.turn_limit, mode)
+            shorter = (lambda k: self.cost_function(obs, goal, percept, near_bounds, mode == "escape", k)) \
+                if self.options.short_steps else None
+            heading, best, speed, mode = feas.fallback(fun, origin, self.turn_limit, mode, shorter, self.task.speed)
         heading = wrap_angle(heading)
         info = None
         if fun.log is not None:  # candidates as world headings (not wrapped), their costs, the choice
