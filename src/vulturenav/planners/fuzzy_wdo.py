@@ -37,7 +37,8 @@ import numpy as np
 from pydantic import Field
 
 from vulturenav.core import Command, Observation, Task
-from vulturenav.planners._scan import free_travel, obstacle_points, sector_distances, wrap
+from vulturenav.metrics import CIRCLING_FRACTION, CIRCLING_WINDOW_S
+from vulturenav.planners._scan import free_heading, free_travel, obstacle_points, sector_distances, wrap
 from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions, register, warm_up_once
 
 # ---------------------------------------------------------------------------------------------- the rule base
@@ -69,6 +70,9 @@ PARAM_BOUNDS = (
 HYSTERESIS = 2.0  # how much stronger the other turn must be to leave the current turning side (while avoiding)
 STUCK_FRACTION = 0.1  # net displacement over stuck_s below this share of speed x stuck_s: stuck (circling, dithering)
 GUARD_MARGIN = 0.05  # the step guard stops this fraction of the robot's radius short of a sensed point
+REVISIT = 2.0  # back within this many circling distances (CIRCLING_FRACTION x speed x CIRCLING_WINDOW_S) of a place left
+# stuck_s to CIRCLING_WINDOW_S ago: looping (the online form of vulturenav.metrics.circling_windows, before a window is full)
+FOLLOW_EXIT = 2.0  # boundary following ends this many stuck distances (STUCK_FRACTION x speed x stuck_s) from where it began
 DEFAULT_PARAMS = dict(zip(PARAM_NAMES, (0.6, 0.9, 1.2, 0.3, 0.5, 0.8, 0.25, 0.6, 0.2, 0.4, 0.15, 0.4, 0.5, 0.2, 0.6)))
 
 
@@ -252,6 +256,7 @@ class FuzzyWdoOptions(PlannerOptions):
     stall_s: float = Field(10.0, gt=0, description="seconds without progress (of one robot radius) before switching")
     stuck_s: float = Field(5.0, gt=0, description="switch at once when the robot moved less than STUCK_FRACTION of its reach in this many seconds")
     escape_s: float = Field(10.0, gt=0, description="how long a local target is kept at most (s); it lies this far ahead at nominal speed")
+    follow: bool = Field(True, description="when stuck, follow the nearest obstacle's boundary until the robot has got away")
 
 
 @register("fuzzy-wdo")
@@ -290,7 +295,9 @@ class FuzzyWdoPlanner(Planner):
         self.best, self.best_t = math.inf, 0.0  # least distance to the target so far, and when it was reached
         self.local = None  # the local target (world frame) while one is in use
         self.local_until, self.local_side, self.switch_best = 0.0, 0, math.inf
+        self.follow_from = None  # (position, distance to the target, time) where boundary following began
         self.recent = deque(maxlen=max(int(round(self.options.stuck_s / task.dt)), 1) + 1)  # the last stuck_s of positions
+        self.history = deque(maxlen=max(int(round(CIRCLING_WINDOW_S / task.dt)), 1) + 1)  # the last circling window of them
 
     def steering_target(self, obs: Observation, pts: np.ndarray) -> np.ndarray:
         """The point to steer for: the target, or a local target while the robot makes no progress towards it.
@@ -308,8 +315,12 @@ class FuzzyWdoPlanner(Planner):
         task, o = self.task, self.options
         d = float(np.hypot(*(obs.target - obs.position)))
         self.recent.append(obs.position)
+        self.history.append(obs.position)
         stuck = (len(self.recent) == self.recent.maxlen
                  and np.hypot(*(self.recent[-1] - self.recent[0])) < STUCK_FRACTION * task.speed * o.stuck_s)
+        if not stuck and len(self.history) > len(self.recent):  # looping: back near where it was stuck_s..10 s ago
+            old = np.array(list(self.history)[:len(self.history) - len(self.recent) + 1])
+            stuck = bool(np.hypot(*(old - obs.position).T).min() < REVISIT * CIRCLING_FRACTION * task.speed * CIRCLING_WINDOW_S)
         if self.local is not None:
             done = (d < self.switch_best - task.robot_radius or obs.t >= self.local_until
                     or np.hypot(*(self.local - obs.position)) < task.robot_radius)
@@ -321,6 +332,9 @@ class FuzzyWdoPlanner(Planner):
         if not o.local_target or (obs.t - self.best_t < o.stall_s and not stuck):
             return obs.target
         self.recent.clear()
+        self.history.clear()
+        if stuck and o.follow and self.follow_from is None:
+            self.follow_from = (obs.position.copy(), d, obs.t)
         bearing = math.atan2(*(obs.target - obs.position)[::-1])
         reach = task.speed * o.escape_s
         if self.local_side:  # the last switch brought no progress: the other side
@@ -396,6 +410,67 @@ class FuzzyWdoPlanner(Planner):
         err = float(wrap(math.atan2(d[1], d[0]) - obs.heading))
         return float(surf[0]), float(surf[1]), float(surf[2]), err
 
+    def guarded(self, frac: float, pts: np.ndarray, position: np.ndarray, heading: float) -> float:
+        """The speed fraction cut so that the step along ``heading`` ends GUARD_MARGIN radii short of the sensed points."""
+        task = self.task
+        step, margin = task.speed * task.dt, GUARD_MARGIN * task.robot_radius
+        free = float(free_travel(pts, position, heading, task.robot_radius, step + margin)[0])
+        return min(frac, max(free - margin, 0.0) / step)
+
+    def following(self, obs: Observation, pts: np.ndarray) -> bool:
+        """Whether the boundary following begun when the robot got stuck (or looped) goes on.
+
+        It goes on until the robot is FOLLOW_EXIT stuck distances (STUCK_FRACTION x speed x stuck_s)
+        from where it began, and then until it is nearer to the target than then by one robot radius
+        with the way to the target free for the front's medium breakpoint (the leave condition of
+        Bug2, Lumelsky & Stepanov 1987, with the m-line replaced by the direct line), or for
+        ``escape_s`` at most.
+        """
+        task, o = self.task, self.options
+        p0, d0, t0 = self.follow_from
+        away = float(np.hypot(*(obs.position - p0))) >= FOLLOW_EXIT * STUCK_FRACTION * task.speed * o.stuck_s
+        d = float(np.hypot(*(obs.target - obs.position)))
+        if not away:
+            return True
+        if obs.t - t0 >= o.escape_s:
+            return False
+        bearing = math.atan2(*(obs.target - obs.position)[::-1])
+        clear = float(free_travel(pts, obs.position, bearing, task.robot_radius, task.sensor.range)[0])
+        return not (d < d0 - task.robot_radius and clear >= min(self.breakpoints["front"][1] * task.speed, d))
+
+    def follow_heading(self, obs: Observation, pts: np.ndarray) -> float:
+        """The boundary-following heading: the free heading nearest to the nearest obstacle point, swept away from it.
+
+        Bug-style boundary following (Lumelsky & Stepanov 1987): from the bearing of the nearest
+        sensed point, rotate towards the side of the escape (``local_side``: +1 counter-clockwise,
+        the obstacle on the robot's right) until a disc of the robot's radius can travel two steps
+        or one radius, whichever is longer; the robot keeps the obstacle at its side. No point
+        within the sensor range: the heading to the local target (or the target).
+        """
+        task = self.task
+        side = self.local_side or self.prefer or 1
+        if len(pts) == 0:
+            goal = self.local if self.local is not None else obs.target
+            return float(math.atan2(*(goal - obs.position)[::-1]))
+        d = pts - obs.position
+        near = d[np.argmin(np.hypot(d[:, 0], d[:, 1]))]
+        need = max(2.0 * task.speed * task.dt, task.robot_radius)
+        return free_heading(math.atan2(near[1], near[0]), pts, obs.position, task.robot_radius, need, sweep=side)[1]
+
+    def follow_command(self, obs: Observation, pts: np.ndarray, inputs: dict) -> Command:
+        """The command while following a boundary: the follow heading within the step's turn, the speed of the approach rules."""
+        task, o = self.task, self.options
+        want = self.follow_heading(obs, pts)
+        steer = float(np.clip(wrap(want - obs.heading), -self.s_max, self.s_max))
+        frac = speed_fraction(task.sensor.range / task.speed, inputs["approach"], self.breakpoints, o.min_speed_frac,
+                              inputs["drift"]) \
+            if o.speed_rules else 1.0  # only an approaching obstacle slows the escape
+        heading = obs.heading + steer
+        frac = self.guarded(frac, pts, obs.position, heading)  # the step guard, always on here
+        return Command(heading=float(wrap(heading)), speed=None if frac >= 1.0 else frac * task.speed,
+                       info={**inputs, "steer": steer, "speed_fraction": frac, "local_target": self.local is not None,
+                             "following": True})
+
     def plan(self, observation: Observation) -> Command:
         """Steer by the steering rules, set the speed by the speed rules."""
         task, o = self.task, self.options
@@ -404,6 +479,11 @@ class FuzzyWdoPlanner(Planner):
         front, left, right, err = self.inputs(observation, pts, goal)
         approach, drift = self.approach(observation)
         fc = self.breakpoints["front"]
+        if self.follow_from is not None and not self.following(observation, pts):
+            self.follow_from = None
+        if self.follow_from is not None:  # stuck: the boundary-following escape overrides the steering rules
+            return self.follow_command(observation, pts, {"front": front, "left": left, "right": right, "heading_error": err,
+                                                          "approach": approach, "drift": drift})
         ahead = front < fc[2]  # an obstacle ahead: keep the side of the avoidance turn (switch if 2x stronger) ...
         blocked = front <= fc[0]  # ... and never switch while it is near ahead: turn on until the front opens
         steer = infer(front, left, right, err, self.breakpoints, self.out_sets, self.universe,
@@ -413,14 +493,12 @@ class FuzzyWdoPlanner(Planner):
         frac = speed_fraction(front, approach, self.breakpoints, o.min_speed_frac, drift) if o.speed_rules else 1.0
         heading = observation.heading + steer
         if o.guard:  # departure: never step into a sensed point along the new heading (front looked along the old one)
-            step, margin = task.speed * task.dt, GUARD_MARGIN * task.robot_radius
-            free = float(free_travel(pts, observation.position, heading, task.robot_radius, step + margin)[0])
-            frac = min(frac, max(free - margin, 0.0) / step)
+            frac = self.guarded(frac, pts, observation.position, heading)
         return Command(
             heading=float(wrap(heading)),
             speed=None if frac >= 1.0 else frac * self.task.speed,
             info={"front": front, "left": left, "right": right, "heading_error": err, "approach": approach, "drift": drift,
-                  "steer": steer, "speed_fraction": frac, "local_target": self.local is not None},
+                  "steer": steer, "speed_fraction": frac, "local_target": self.local is not None, "following": False},
         )
 
 
