@@ -72,6 +72,8 @@ STUCK_FRACTION = 0.1  # net displacement over stuck_s below this share of speed 
 GUARD_MARGIN = 0.05  # the step guard stops this fraction of the robot's radius short of a sensed point
 REVISIT = 2.0  # back within this many circling distances (CIRCLING_FRACTION x speed x CIRCLING_WINDOW_S) of a place left
 # stuck_s to CIRCLING_WINDOW_S ago: looping (the online form of vulturenav.metrics.circling_windows, before a window is full)
+FOLLOW_CLEARANCE = 1.25  # the boundary is followed as by a disc this many robot radii wide (a scan samples a wall
+# sparsely at a grazing angle: a robot in contact along it dips between the samples), if such a heading is free
 FOLLOW_EXIT = 2.0  # boundary following ends this many stuck distances (STUCK_FRACTION x speed x stuck_s) from where it began
 DEFAULT_PARAMS = dict(zip(PARAM_NAMES, (0.6, 0.9, 1.2, 0.3, 0.5, 0.8, 0.25, 0.6, 0.2, 0.4, 0.15, 0.4, 0.5, 0.2, 0.6)))
 
@@ -436,7 +438,7 @@ class FuzzyWdoPlanner(Planner):
             return False
         bearing = math.atan2(*(obs.target - obs.position)[::-1])
         clear = float(free_travel(pts, obs.position, bearing, task.robot_radius, task.sensor.range)[0])
-        return not (d < d0 - task.robot_radius and clear >= min(self.breakpoints["front"][1] * task.speed, d))
+        return not (d < d0 - task.robot_radius and clear >= min(self.breakpoints["front"][2] * task.speed, d))
 
     def follow_heading(self, obs: Observation, pts: np.ndarray) -> float:
         """The boundary-following heading: the free heading nearest to the nearest obstacle point, swept away from it.
@@ -455,7 +457,9 @@ class FuzzyWdoPlanner(Planner):
         d = pts - obs.position
         near = d[np.argmin(np.hypot(d[:, 0], d[:, 1]))]
         need = max(2.0 * task.speed * task.dt, task.robot_radius)
-        return free_heading(math.atan2(near[1], near[0]), pts, obs.position, task.robot_radius, need, sweep=side)[1]
+        start, r = math.atan2(near[1], near[0]), task.robot_radius
+        found, heading = free_heading(start, pts, obs.position, FOLLOW_CLEARANCE * r, need, sweep=side)
+        return heading if found else free_heading(start, pts, obs.position, r, need, sweep=side)[1]
 
     def follow_command(self, obs: Observation, pts: np.ndarray, inputs: dict) -> Command:
         """The command while following a boundary: the follow heading within the step's turn, the speed of the approach rules."""
