@@ -16,7 +16,7 @@ from vulturenav.core import Observation, SensorSpec, Task
 from vulturenav.generate import generate
 from vulturenav.metrics import circling_windows
 from vulturenav.planners import fuzzy_wdo, make_planner
-from vulturenav.scenario import load_scenario
+from vulturenav.scenario import Scenario, load_scenario
 from vulturenav.sim import simulate
 
 
@@ -49,6 +49,42 @@ def test_generated_clutter_is_crossed_without_circling_or_contact():
     eps = [simulate(load_scenario(d), make_planner("fuzzy-wdo"), seed=0, record_infos=False) for d in scenes]
     assert [e.outcome for e in eps] == ["reached"] * 3
     assert circling(eps[0]) == 0 and circling(eps[2]) == 0
+
+
+def _pocket(depth: float = 2.0, width: float = 2.0, max_steps: int = 600) -> Scenario:
+    """A U of thin walls (0.1 m) open towards the robot, its bottom at x = 4.5 m across the line to the target."""
+    y0, y1, x = 3.0 - width / 2, 3.0 + width / 2, 4.5
+    walls = [((x, y0), (x, y1)), ((x - depth, y0), (x, y0)), ((x - depth, y1), (x, y1))]
+    return load_scenario({
+        "name": "test-pocket", "world": {"bounds": [0, 0, 8, 6], "dt": 0.1, "max_steps": max_steps},
+        "robot": {"start": [0.6, 3.0], "heading": 0.0, "radius": 0.2, "speed": 0.5},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 360}, "target": {"position": [7.4, 3.0], "tolerance": 0.2},
+        "obstacles": [{"type": "wall", "from": list(a), "to": list(b), "thickness": 0.1} for a, b in walls]})
+
+
+def test_boundary_following_gets_the_robot_out_of_a_pocket_facing_the_target():
+    # a 2 m x 2 m pocket facing the target: the steering rules alone (with the local target, follow=false)
+    # circle in it until the timeout (the shipped controller before the boundary following did too: 69 windows)
+    scene = _pocket()
+    without = simulate(scene, make_planner("fuzzy-wdo", {"follow": False}), seed=0, record_infos=False)
+    assert without.outcome == "timeout" and circling(without) > 50
+    ep = simulate(scene, make_planner("fuzzy-wdo"), seed=0, record_infos=True)
+    assert ep.outcome == "reached" and circling(ep) == 0
+    assert any(info["following"] for info in ep.infos)  # by the boundary following
+    assert not ep.collisions
+
+
+def test_a_loop_back_to_a_place_left_seconds_ago_starts_boundary_following():
+    task = _task()  # dt 0.5 s, 1 m/s: the circling distance is 0.5 m, stuck_s 5 s = 10 steps, a window 20 steps
+    planner = make_planner("fuzzy-wdo")
+    planner.reset(task)
+    none = np.empty((0, 2))
+    ring = [(2.5 * np.cos(a), 2.5 * np.sin(a)) for a in np.linspace(0.0, 2 * np.pi, 13)]  # a loop of 12 steps of 1.3 m
+    for k, p in enumerate(ring[:12]):  # never stuck, never within 1 m of a place 5 s or more ago
+        planner.steering_target(_observation(k, p, (30.0, 30.0)), none)
+        assert planner.follow_from is None
+    planner.steering_target(_observation(12, ring[12], (30.0, 30.0)), none)  # back where it was 12 steps (6 s) ago
+    assert planner.follow_from is not None
 
 
 def test_local_target_after_a_stall_and_back_on_progress():
