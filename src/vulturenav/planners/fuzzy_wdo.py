@@ -412,11 +412,14 @@ class FuzzyWdoPlanner(Planner):
         err = float(wrap(math.atan2(d[1], d[0]) - obs.heading))
         return float(surf[0]), float(surf[1]), float(surf[2]), err
 
-    def guarded(self, frac: float, pts: np.ndarray, position: np.ndarray, heading: float) -> float:
-        """The speed fraction cut so that the step along ``heading`` ends GUARD_MARGIN radii short of the sensed points."""
+    def guarded(self, frac: float, pts: np.ndarray, position: np.ndarray, heading: float, radius: float | None = None) -> float:
+        """The speed fraction cut so that the step along ``heading`` ends GUARD_MARGIN radii short of the sensed points.
+
+        ``radius``: of the disc that must not touch them (default: the robot's).
+        """
         task = self.task
         step, margin = task.speed * task.dt, GUARD_MARGIN * task.robot_radius
-        free = float(free_travel(pts, position, heading, task.robot_radius, step + margin)[0])
+        free = float(free_travel(pts, position, heading, task.robot_radius if radius is None else radius, step + margin)[0])
         return min(frac, max(free - margin, 0.0) / step)
 
     def following(self, obs: Observation, pts: np.ndarray) -> bool:
@@ -440,37 +443,40 @@ class FuzzyWdoPlanner(Planner):
         clear = float(free_travel(pts, obs.position, bearing, task.robot_radius, task.sensor.range)[0])
         return not (d < d0 - task.robot_radius and clear >= min(self.breakpoints["front"][2] * task.speed, d))
 
-    def follow_heading(self, obs: Observation, pts: np.ndarray) -> float:
-        """The boundary-following heading: the free heading nearest to the nearest obstacle point, swept away from it.
+    def follow_heading(self, obs: Observation, pts: np.ndarray) -> tuple[float, float]:
+        """The boundary-following heading and the disc radius it is free for: swept away from the nearest obstacle point.
 
         Bug-style boundary following (Lumelsky & Stepanov 1987): from the bearing of the nearest
         sensed point, rotate towards the side of the escape (``local_side``: +1 counter-clockwise,
         the obstacle on the robot's right) until a disc of the robot's radius can travel two steps
         or one radius, whichever is longer; the robot keeps the obstacle at its side. No point
-        within the sensor range: the heading to the local target (or the target).
+        within the sensor range: the heading to the local target (or the target). The disc is
+        FOLLOW_CLEARANCE robot radii wide where such a heading exists, else the robot's own.
         """
         task = self.task
         side = self.local_side or self.prefer or 1
         if len(pts) == 0:
             goal = self.local if self.local is not None else obs.target
-            return float(math.atan2(*(goal - obs.position)[::-1]))
+            return float(math.atan2(*(goal - obs.position)[::-1])), task.robot_radius
         d = pts - obs.position
         near = d[np.argmin(np.hypot(d[:, 0], d[:, 1]))]
         need = max(2.0 * task.speed * task.dt, task.robot_radius)
         start, r = math.atan2(near[1], near[0]), task.robot_radius
         found, heading = free_heading(start, pts, obs.position, FOLLOW_CLEARANCE * r, need, sweep=side)
-        return heading if found else free_heading(start, pts, obs.position, r, need, sweep=side)[1]
+        if found:
+            return heading, FOLLOW_CLEARANCE * r
+        return free_heading(start, pts, obs.position, r, need, sweep=side)[1], r
 
     def follow_command(self, obs: Observation, pts: np.ndarray, inputs: dict) -> Command:
         """The command while following a boundary: the follow heading within the step's turn, the speed of the approach rules."""
         task, o = self.task, self.options
-        want = self.follow_heading(obs, pts)
+        want, radius = self.follow_heading(obs, pts)
         steer = float(np.clip(wrap(want - obs.heading), -self.s_max, self.s_max))
         frac = speed_fraction(task.sensor.range / task.speed, inputs["approach"], self.breakpoints, o.min_speed_frac,
                               inputs["drift"]) \
             if o.speed_rules else 1.0  # only an approaching obstacle slows the escape
         heading = obs.heading + steer
-        frac = self.guarded(frac, pts, obs.position, heading)  # the step guard, always on here
+        frac = self.guarded(frac, pts, obs.position, heading, radius)  # the step guard, always on, with the follow clearance
         return Command(heading=float(wrap(heading)), speed=None if frac >= 1.0 else frac * task.speed,
                        info={**inputs, "steer": steer, "speed_fraction": frac, "local_target": self.local is not None,
                              "following": True})
