@@ -14,7 +14,10 @@ and the drift of their bearing from two successive scans, and a second rule base
 speed from them and from the front distance. Added against limit cycles (circling in clutter): local target switching after
 W. L. Xu and S. K. Tso, "Sensor-based fuzzy reactive navigation of a mobile robot through local
 target switching", IEEE Trans. SMC-C 29(3):451-459, 1999 -- the rules steer for a local target
-while the distance to the target has stopped shrinking. The rule bases, the membership shapes,
+while the distance to the target has stopped shrinking -- and, when the robot is stuck or loops back
+to where it was 5-10 s ago (the online form of ``vulturenav.metrics.circling_windows``), a committed
+boundary following after the Bug algorithms (V. J. Lumelsky and A. A. Stepanov, Algorithmica 2:403-430,
+1987) that overrides the rules until the robot has got away. The rule bases, the membership shapes,
 the switching trigger and the tuning objective are our choices where the papers' text is not
 available to us (docs/baselines.md lists them).
 
