@@ -302,7 +302,7 @@ class FuzzyWdoPlanner(Planner):
         self.local_until, self.local_side, self.switch_best = 0.0, 0, math.inf
         self.follow_from = None  # (position, distance to the target, time) where boundary following began
         self.recent = deque(maxlen=max(int(round(self.options.stuck_s / task.dt)), 1) + 1)  # the last stuck_s of positions
-        self.history = deque(maxlen=max(int(round(CIRCLING_WINDOW_S / task.dt)), 1) + 1)  # the last circling window of them
+        self.history = deque(maxlen=max(round(CIRCLING_WINDOW_S / task.dt), 1) + 1)  # the last circling window of them
 
     def steering_target(self, obs: Observation, pts: np.ndarray) -> np.ndarray:
         """The point to steer for: the target, or a local target while the robot makes no progress towards it.
