@@ -460,3 +460,19 @@ def test_tune_workers_out_of_range_is_one_line_before_any_tuning(workers):
     result = CliRunner().invoke(app, ["tune", "fuzzy-wdo", "--workers", workers])
     assert result.exit_code == 2
     assert "--workers" in result.output and len(result.output.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("item", ["stuck_s=1e308", "stall_s=1e308", "escape_s=1e308"])
+def test_fuzzy_wdo_seconds_beyond_an_hour_are_one_line_not_an_overflow(item):
+    result = CliRunner().invoke(app, ["run", "paper-map1", "--planner", "fuzzy-wdo", "--set", item, "--max-steps", "5"])
+    assert result.exit_code == 2
+    assert item.split("=")[0] in result.output and "less than or equal to 3600" in result.output
+
+
+@pytest.mark.parametrize("item, says", [("safety_margin=1e300", "less than or equal to 100"),
+                                        ("safety_margin=1e4", "less than or equal to 100"),
+                                        ("clearance_cap=1e300", "less than or equal to 1000000")])
+def test_avoa_margins_too_large_are_one_line_not_an_overflow_or_gigabytes(item, says):
+    result = CliRunner().invoke(app, ["run", "paper-map3", "--planner", "avoa", "--set", item, "--max-steps", "5"])
+    assert result.exit_code == 2
+    assert item.split("=")[0] in result.output and says in result.output

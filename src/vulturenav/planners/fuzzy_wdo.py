@@ -258,9 +258,9 @@ class FuzzyWdoOptions(PlannerOptions):
     guard: bool = Field(True, description="cut the step short of the sensed points along the commanded heading")
     universe_points: int = Field(181, ge=11, description="samples of the output universe")
     local_target: bool = Field(True, description="switch to a local target when the distance to the target stops shrinking")
-    stall_s: float = Field(10.0, gt=0, description="seconds without progress (of one robot radius) before switching")
-    stuck_s: float = Field(5.0, gt=0, description="switch at once when the robot moved less than STUCK_FRACTION of its reach in this many seconds")
-    escape_s: float = Field(10.0, gt=0, description="how long a local target is kept at most (s); it lies this far ahead at nominal speed")
+    stall_s: float = Field(10.0, gt=0, le=3600, description="seconds without progress (of one robot radius) before switching")
+    stuck_s: float = Field(5.0, gt=0, le=3600, description="switch at once when the robot moved less than STUCK_FRACTION of its reach in this many seconds")
+    escape_s: float = Field(10.0, gt=0, le=3600, description="how long a local target is kept at most (s); it lies this far ahead at nominal speed")
     follow: bool = Field(True, description="when stuck, follow the nearest obstacle's boundary until the robot has got away")
 
 
