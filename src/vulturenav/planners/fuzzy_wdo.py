@@ -32,6 +32,7 @@ from __future__ import annotations
 import json
 import math
 from collections import deque
+from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from importlib import resources
 from pathlib import Path
@@ -77,7 +78,9 @@ REVISIT = 2.0  # back within this many circling distances (CIRCLING_FRACTION x s
 # stuck_s to CIRCLING_WINDOW_S ago: looping (the online form of vulturenav.metrics.circling_windows, before a window is full)
 FOLLOW_CLEARANCE = 1.25  # the boundary is followed as by a disc this many robot radii wide (a scan samples a wall
 # sparsely at a grazing angle: a robot in contact along it dips between the samples), if such a heading is free
-FOLLOW_EXIT = 2.0  # boundary following ends this many stuck distances (STUCK_FRACTION x speed x stuck_s) from where it began
+LEAVE_STEP = 1.0  # DistBug's Step (robot radii): a leave must promise this much progress past the record distance
+LOOP_RADIUS = 2.0  # the following loop is closed back within max(one robot radius, this many steps) of its own path,
+LOOP_ARC = 4.0  # ... at a point passed at least this many loop radii of path ago, heading the same way (within 90 deg)
 DEFAULT_PARAMS = dict(zip(PARAM_NAMES, (0.6, 0.9, 1.2, 0.3, 0.5, 0.8, 0.25, 0.6, 0.2, 0.4, 0.15, 0.4, 0.5, 0.2, 0.6)))
 
 
@@ -246,6 +249,17 @@ def load_params(path: str | Path | None = None) -> dict:
     return {k: float(params[k]) for k in PARAM_NAMES}
 
 
+@dataclass
+class FollowState:
+    """A boundary following under way: its side, the least distance to the target met on it, its path, its laps."""
+
+    side: int  # +1: sweep counter-clockwise from the nearest point (the obstacle on the robot's right), -1: clockwise
+    d_min: float  # least distance to the target since the following began (DistBug's d_min)
+    local: bool = False  # the leave rule's reference is d_min (after a lap without a leave), not the episode's record
+    switched: bool = False  # the side has been switched (after a lap with d_min as the reference)
+    path: list = field(default_factory=list)  # (x, y, heading, arc length) of every step since the last lap closed
+
+
 class FuzzyWdoOptions(PlannerOptions):
     """Options of the `fuzzy-wdo` planner."""
 
@@ -300,7 +314,9 @@ class FuzzyWdoPlanner(Planner):
         self.best, self.best_t = math.inf, 0.0  # least distance to the target so far, and when it was reached
         self.local = None  # the local target (world frame) while one is in use
         self.local_until, self.local_side, self.switch_best = 0.0, 0, math.inf
-        self.follow_from = None  # (position, distance to the target, time) where boundary following began
+        self.record = math.inf  # least distance to the target of the episode (the leave rule's reference)
+        self.follow = None  # the boundary following under way (a FollowState), or None
+        self.leave_to = None  # while leaving a boundary: the distance to the target that ends the leave, else None
         self.recent = deque(maxlen=max(int(round(self.options.stuck_s / task.dt)), 1) + 1)  # the last stuck_s of positions
         self.history = deque(maxlen=max(round(CIRCLING_WINDOW_S / task.dt), 1) + 1)  # the last circling window of them
 
@@ -338,8 +354,7 @@ class FuzzyWdoPlanner(Planner):
             return obs.target
         self.recent.clear()
         self.history.clear()
-        if stuck and o.follow and self.follow_from is None:
-            self.follow_from = (obs.position.copy(), d, obs.t)
+        start_following = stuck and o.follow
         bearing = math.atan2(*(obs.target - obs.position)[::-1])
         reach = task.speed * o.escape_s
         if self.local_side:  # the last switch brought no progress: the other side
@@ -353,6 +368,8 @@ class FuzzyWdoPlanner(Planner):
         goal = obs.position + reach * np.array([math.cos(bearing + side * math.pi / 2), math.sin(bearing + side * math.pi / 2)])
         self.local = np.clip(goal, (x0 + r, y0 + r), (x1 - r, y1 - r))
         self.local_side, self.switch_best, self.local_until = side, self.best, obs.t + o.escape_s
+        if start_following:  # on the side of the escape: +1 counter-clockwise, the obstacle on the robot's right
+            self.follow = FollowState(side=side, d_min=d)
         return self.local
 
     def approach(self, obs: Observation) -> tuple[float, float]:
@@ -425,78 +442,151 @@ class FuzzyWdoPlanner(Planner):
         free = float(free_travel(pts, position, heading, task.robot_radius if radius is None else radius, step + margin)[0])
         return min(frac, max(free - margin, 0.0) / step)
 
-    def following(self, obs: Observation, pts: np.ndarray) -> bool:
-        """Whether the boundary following begun when the robot got stuck (or looped) goes on.
-
-        It goes on until the robot is FOLLOW_EXIT stuck distances (STUCK_FRACTION x speed x stuck_s)
-        from where it began, and then until it is nearer to the target than then by one robot radius
-        with the way to the target free for the front's medium breakpoint (the leave condition of
-        Bug2, Lumelsky & Stepanov 1987, with the m-line replaced by the direct line), or for
-        ``escape_s`` at most.
-        """
-        task, o = self.task, self.options
-        p0, d0, t0 = self.follow_from
-        away = float(np.hypot(*(obs.position - p0))) >= FOLLOW_EXIT * STUCK_FRACTION * task.speed * o.stuck_s
+    def reach_to_target(self, obs: Observation, pts: np.ndarray) -> tuple[float, float]:
+        """The distance to the target and F, how far towards it the follow disc is free (capped by the target and the range)."""
+        task = self.task
         d = float(np.hypot(*(obs.target - obs.position)))
-        if not away:
-            return True
-        if obs.t - t0 >= o.escape_s:
-            return False
         bearing = math.atan2(*(obs.target - obs.position)[::-1])
-        clear = float(free_travel(pts, obs.position, bearing, task.robot_radius, task.sensor.range)[0])
-        return not (d < d0 - task.robot_radius and clear >= min(self.breakpoints["front"][2] * task.speed, d))
+        radius = FOLLOW_CLEARANCE * task.robot_radius
+        cap = min(d, task.sensor.range - radius)
+        return d, float(free_travel(pts, obs.position, bearing, radius, cap)[0])
+
+    def leave_distance(self, obs: Observation, pts: np.ndarray) -> float | None:
+        """DistBug's leave rule: the distance to the target a leave along the free way towards it reaches, or None (stay).
+
+        Leave (Kamon & Rivlin 1997, DistBug; the reach test of TangentBug) when the free way towards
+        the target, F, reaches the target (d - F = 0) or one LEAVE_STEP robot radii nearer to it than
+        the reference distance: d - F <= reference - LEAVE_STEP x r. The reference is the episode's
+        record (the least distance to the target met so far; it never grows, so each leave lowers
+        it by at least one step and there are finitely many leaves), or, after a lap of the
+        boundary without a leave, the least distance met on this following (DistBug's d_min).
+        """
+        d, free = self.reach_to_target(obs, pts)
+        f = self.follow
+        reference = f.d_min if f.local else self.record
+        if free >= d - 1e-9:
+            return 0.0
+        if d - free <= reference - LEAVE_STEP * self.task.robot_radius:
+            return d - free
+        return None
+
+    def lap_closed(self, obs: Observation) -> bool:
+        """Whether the following is back on its own path since the last lap, heading the same way (a loop without a leave).
+
+        Back within max(one robot radius, LOOP_RADIUS steps) of a point passed at least LOOP_ARC of
+        those radii of path ago, its heading within 90 degrees of the heading then (the test of
+        TangentBug's loop, with the arc length instead of the step count, so that a robot slowed
+        or stopped on the boundary does not close a loop on itself).
+        """
+        task, path = self.task, self.follow.path
+        radius = max(task.robot_radius, LOOP_RADIUS * task.speed * task.dt)
+        x, y, h = float(obs.position[0]), float(obs.position[1]), float(obs.heading)
+        arc = path[-1][3] + math.hypot(x - path[-1][0], y - path[-1][1]) if path else 0.0
+        path.append((x, y, h, arc))
+        old = [p for p in path if arc - p[3] >= LOOP_ARC * radius]
+        if not old:
+            return False
+        past = np.asarray(old)
+        near = np.hypot(past[:, 0] - x, past[:, 1] - y) < radius
+        return bool(np.any(near & (np.abs(wrap(past[:, 2] - h)) < math.pi / 2)))
 
     def follow_heading(self, obs: Observation, pts: np.ndarray) -> tuple[float, float]:
         """The boundary-following heading and the disc radius it is free for: swept away from the nearest obstacle point.
 
         Bug-style boundary following (Lumelsky & Stepanov 1987): from the bearing of the nearest
-        sensed point, rotate towards the side of the escape (``local_side``: +1 counter-clockwise,
-        the obstacle on the robot's right) until a disc of the robot's radius can travel two steps
-        or one radius, whichever is longer; the robot keeps the obstacle at its side. No point
-        within the sensor range: the heading to the local target (or the target). The disc is
-        FOLLOW_CLEARANCE robot radii wide where such a heading exists, else the robot's own.
+        sensed point, rotate towards the following's side (+1 counter-clockwise, the obstacle on
+        the robot's right) until a disc can travel two steps or one radius, whichever is longer;
+        the robot keeps the obstacle at its side. The disc is FOLLOW_CLEARANCE robot radii wide
+        where such a heading exists, else the robot's own. No point within the sensor range: the
+        heading to the target.
         """
         task = self.task
-        side = self.local_side or self.prefer or 1
         if len(pts) == 0:
-            goal = self.local if self.local is not None else obs.target
-            return float(math.atan2(*(goal - obs.position)[::-1])), task.robot_radius
+            return float(math.atan2(*(obs.target - obs.position)[::-1])), task.robot_radius
         d = pts - obs.position
         near = d[np.argmin(np.hypot(d[:, 0], d[:, 1]))]
         need = max(2.0 * task.speed * task.dt, task.robot_radius)
-        start, r = math.atan2(near[1], near[0]), task.robot_radius
+        start, r, side = math.atan2(near[1], near[0]), task.robot_radius, self.follow.side
         found, heading = free_heading(start, pts, obs.position, FOLLOW_CLEARANCE * r, need, sweep=side)
         if found:
             return heading, FOLLOW_CLEARANCE * r
         return free_heading(start, pts, obs.position, r, need, sweep=side)[1], r
 
-    def follow_command(self, obs: Observation, pts: np.ndarray, inputs: dict) -> Command:
-        """The command while following a boundary: the follow heading within the step's turn, the speed of the approach rules."""
+    def steer_command(self, obs: Observation, pts: np.ndarray, want: float, radius: float, info: dict) -> Command:
+        """The command towards ``want`` within the step's turn, at the speed of the approach rules, guarded for a disc of ``radius``."""
         task, o = self.task, self.options
-        want, radius = self.follow_heading(obs, pts)
         steer = float(np.clip(wrap(want - obs.heading), -self.s_max, self.s_max))
-        frac = speed_fraction(task.sensor.range / task.speed, inputs["approach"], self.breakpoints, o.min_speed_frac,
-                              inputs["drift"]) \
-            if o.speed_rules else 1.0  # only an approaching obstacle slows the escape
+        frac = speed_fraction(task.sensor.range / task.speed, info["approach"], self.breakpoints, o.min_speed_frac,
+                              info["drift"]) \
+            if o.speed_rules else 1.0  # only an approaching obstacle slows a following or a leave
         heading = obs.heading + steer
-        frac = self.guarded(frac, pts, obs.position, heading, radius)  # the step guard, always on, with the follow clearance
+        frac = self.guarded(frac, pts, obs.position, heading, radius)  # the step guard, always on, with that disc
         return Command(heading=float(wrap(heading)), speed=None if frac >= 1.0 else frac * task.speed,
-                       info={**inputs, "steer": steer, "speed_fraction": frac, "local_target": self.local is not None,
-                             "following": True})
+                       info={**info, "steer": steer, "speed_fraction": frac, "local_target": False})
+
+    def follow_command(self, obs: Observation, pts: np.ndarray, info: dict) -> Command | None:
+        """One step of the boundary following or of the leave that ends it; None when the steering rules take over.
+
+        Following: until the leave rule (``leave_distance``) holds; then the leave: straight for the
+        target (the robot's disc) until it is as near as the leave promised, back to following
+        (a new hit point) if the way is blocked. A lap closed without a leave (``lap_closed``):
+        first the reference becomes this following's d_min (DistBug proper), then the side is
+        switched; a third lap gives up (``gave_up``: no point of this boundary brings the robot
+        nearer to the target).
+        """
+        task, f, r = self.task, self.follow, self.task.robot_radius
+        d = float(np.hypot(*(obs.target - obs.position)))
+        if self.leave_to is not None:
+            bearing = math.atan2(*(obs.target - obs.position)[::-1])
+            blocked = free_travel(pts, obs.position, bearing, r, min(d, task.speed * task.dt))[0] < min(
+                d, task.speed * task.dt) - 1e-9
+            if d <= self.leave_to + 1e-9:
+                self.follow = self.leave_to = None
+                self.best, self.best_t, self.local_side = d, obs.t, 0
+                self.recent.clear()
+                self.history.clear()
+                return None
+            if not blocked:
+                return self.steer_command(obs, pts, bearing, r, {**info, "following": False, "leaving": True})
+            self.leave_to = None  # blocked on the way: a new hit point, a new following on the same side
+            self.follow = f = FollowState(side=f.side, d_min=d)
+        else:
+            f.d_min = min(f.d_min, d)
+            leave = self.leave_distance(obs, pts)
+            if leave is not None:
+                self.leave_to = leave
+                return self.follow_command(obs, pts, info)
+        if self.lap_closed(obs):
+            if f.switched:
+                return Command(heading=obs.heading, speed=0.0, give_up=True,
+                               info={**info, "following": True, "leaving": False, "local_target": False,
+                                     "reason": "boundary followed round both ways without a leave point"})
+            if f.local:
+                f.side, f.switched = -f.side, True
+            f.local, f.path = True, []
+        want, radius = self.follow_heading(obs, pts)
+        return self.steer_command(obs, pts, want, radius, {**info, "following": True, "leaving": False})
 
     def plan(self, observation: Observation) -> Command:
-        """Steer by the steering rules, set the speed by the speed rules."""
+        """Steer by the steering rules, set the speed by the speed rules (or follow a boundary when stuck)."""
         task, o = self.task, self.options
         pts = obstacle_points(observation, task)
+        approach, drift = self.approach(observation)  # every step: the rate compares successive scans
+        self.record = min(self.record, float(np.hypot(*(observation.target - observation.position))))
+        if self.follow is not None:  # committed: the boundary following overrides the steering rules until it leaves
+            front, left, right, err = self.inputs(observation, pts)
+            cmd = self.follow_command(observation, pts, {"front": front, "left": left, "right": right, "heading_error": err,
+                                                         "approach": approach, "drift": drift})
+            if cmd is not None:
+                return cmd
         goal = self.steering_target(observation, pts)
         front, left, right, err = self.inputs(observation, pts, goal)
-        approach, drift = self.approach(observation)
         fc = self.breakpoints["front"]
-        if self.follow_from is not None and not self.following(observation, pts):
-            self.follow_from = None
-        if self.follow_from is not None:  # stuck: the boundary-following escape overrides the steering rules
-            return self.follow_command(observation, pts, {"front": front, "left": left, "right": right, "heading_error": err,
-                                                          "approach": approach, "drift": drift})
+        if self.follow is not None:  # stuck or looping just now: boundary following begins
+            cmd = self.follow_command(observation, pts, {"front": front, "left": left, "right": right, "heading_error": err,
+                                                         "approach": approach, "drift": drift})
+            if cmd is not None:
+                return cmd
         ahead = front < fc[2]  # an obstacle ahead: keep the side of the avoidance turn (switch if 2x stronger) ...
         blocked = front <= fc[0]  # ... and never switch while it is near ahead: turn on until the front opens
         steer = infer(front, left, right, err, self.breakpoints, self.out_sets, self.universe,
@@ -511,7 +601,8 @@ class FuzzyWdoPlanner(Planner):
             heading=float(wrap(heading)),
             speed=None if frac >= 1.0 else frac * self.task.speed,
             info={"front": front, "left": left, "right": right, "heading_error": err, "approach": approach, "drift": drift,
-                  "steer": steer, "speed_fraction": frac, "local_target": self.local is not None, "following": False},
+                  "steer": steer, "speed_fraction": frac, "local_target": self.local is not None, "following": False,
+                  "leaving": False},
         )
 
 
