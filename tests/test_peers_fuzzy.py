@@ -82,9 +82,9 @@ def test_a_loop_back_to_a_place_left_seconds_ago_starts_boundary_following():
     ring = [(2.5 * np.cos(a), 2.5 * np.sin(a)) for a in np.linspace(0.0, 2 * np.pi, 13)]  # a loop of 12 steps of 1.3 m
     for k, p in enumerate(ring[:12]):  # never stuck, never within 1 m of a place 5 s or more ago
         planner.steering_target(_observation(k, p, (30.0, 30.0)), none)
-        assert planner.follow_from is None
+        assert planner.follow is None
     planner.steering_target(_observation(12, ring[12], (30.0, 30.0)), none)  # back where it was 12 steps (6 s) ago
-    assert planner.follow_from is not None
+    assert planner.follow is not None
 
 
 def test_local_target_after_a_stall_and_back_on_progress():

@@ -520,7 +520,10 @@ class FuzzyWdoPlanner(Planner):
                               info["drift"]) \
             if o.speed_rules else 1.0  # only an approaching obstacle slows a following or a leave
         heading = obs.heading + steer
-        frac = self.guarded(frac, pts, obs.position, heading, radius)  # the step guard, always on, with that disc
+        guarded = self.guarded(frac, pts, obs.position, heading, radius)  # the step guard, always on, with that disc ...
+        if guarded <= 0.0 and radius > task.robot_radius:  # ... or the robot's own, where the wider one already grazes
+            guarded = self.guarded(frac, pts, obs.position, heading)
+        frac = guarded
         return Command(heading=float(wrap(heading)), speed=None if frac >= 1.0 else frac * task.speed,
                        info={**info, "steer": steer, "speed_fraction": frac, "local_target": False})
 
