@@ -335,8 +335,6 @@ class FuzzyWdoPlanner(Planner):
         """
         task, o = self.task, self.options
         d = float(np.hypot(*(obs.target - obs.position)))
-        self.recent.append(obs.position)
-        self.history.append(obs.position)
         stuck = (len(self.recent) == self.recent.maxlen
                  and np.hypot(*(self.recent[-1] - self.recent[0])) < STUCK_FRACTION * task.speed * o.stuck_s)
         if not stuck and len(self.history) > len(self.recent):  # looping: back near where it was stuck_s..10 s ago
@@ -546,8 +544,6 @@ class FuzzyWdoPlanner(Planner):
             if d <= self.leave_to + 1e-9:
                 self.follow = self.leave_to = None
                 self.best, self.best_t, self.local_side = d, obs.t, 0
-                self.recent.clear()
-                self.history.clear()
                 return None
             if not blocked:
                 return self.steer_command(obs, pts, bearing, r, {**info, "following": False, "leaving": True})
@@ -576,6 +572,8 @@ class FuzzyWdoPlanner(Planner):
         pts = obstacle_points(observation, task)
         approach, drift = self.approach(observation)  # every step: the rate compares successive scans
         self.record = min(self.record, float(np.hypot(*(observation.target - observation.position))))
+        self.recent.append(observation.position)  # every step, following or not (the stuck and loop tests' windows)
+        self.history.append(observation.position)
         if self.follow is not None:  # committed: the boundary following overrides the steering rules until it leaves
             front, left, right, err = self.inputs(observation, pts)
             cmd = self.follow_command(observation, pts, {"front": front, "left": left, "right": right, "heading_error": err,
