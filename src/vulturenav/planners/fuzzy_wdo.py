@@ -350,8 +350,9 @@ class FuzzyWdoPlanner(Planner):
             self.best, self.best_t, self.local_side = d, obs.t, 0
         if not o.local_target or (obs.t - self.best_t < o.stall_s and not stuck):
             return obs.target
-        self.recent.clear()
-        self.history.clear()
+        if stuck:  # the windows restart (a stall switch keeps them: the loop test must still see a loop under way)
+            self.recent.clear()
+            self.history.clear()
         start_following = stuck and o.follow
         bearing = math.atan2(*(obs.target - obs.position)[::-1])
         reach = task.speed * o.escape_s
