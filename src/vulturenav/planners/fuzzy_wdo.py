@@ -254,10 +254,10 @@ class FollowState:
     """A boundary following under way: its side, the least distance to the target met on it, its path, its laps."""
 
     side: int  # +1: sweep counter-clockwise from the nearest point (the obstacle on the robot's right), -1: clockwise
-    d_min: float  # least distance to the target since the following began (DistBug's d_min)
+    d_min: float  # least distance to the target since the following began, or over its last lap (DistBug's d_min)
     local: bool = False  # the leave rule's reference is d_min (after a lap without a leave), not the episode's record
     switched: bool = False  # the side has been switched (after a lap with d_min as the reference)
-    path: list = field(default_factory=list)  # (x, y, heading, arc length) of every step since the last lap closed
+    path: list = field(default_factory=list)  # (x, y, heading, arc length, distance to the target) of each step of the lap
 
 
 class FuzzyWdoOptions(PlannerOptions):
@@ -469,25 +469,26 @@ class FuzzyWdoPlanner(Planner):
             return d - free
         return None
 
-    def lap_closed(self, obs: Observation) -> bool:
-        """Whether the following is back on its own path since the last lap, heading the same way (a loop without a leave).
+    def lap_closed(self, obs: Observation, d: float) -> float | None:
+        """The least distance to the target over the lap if the following has just closed one, else None.
 
-        Back within max(one robot radius, LOOP_RADIUS steps) of a point passed at least LOOP_ARC of
-        those radii of path ago, its heading within 90 degrees of the heading then (the test of
-        TangentBug's loop, with the arc length instead of the step count, so that a robot slowed
-        or stopped on the boundary does not close a loop on itself).
+        Closed: back within max(one robot radius, LOOP_RADIUS steps) of a point of its path since
+        the last lap, passed at least LOOP_ARC of those radii of path ago, its heading within 90
+        degrees of the heading then (TangentBug's loop test, with the arc length instead of the
+        step count, so that a robot slowed or stopped on the boundary does not close a loop on
+        itself). The lap is the path from that point on: the boundary the robot cycles round.
         """
         task, path = self.task, self.follow.path
         radius = max(task.robot_radius, LOOP_RADIUS * task.speed * task.dt)
         x, y, h = float(obs.position[0]), float(obs.position[1]), float(obs.heading)
         arc = path[-1][3] + math.hypot(x - path[-1][0], y - path[-1][1]) if path else 0.0
-        path.append((x, y, h, arc))
-        old = [p for p in path if arc - p[3] >= LOOP_ARC * radius]
-        if not old:
-            return False
-        past = np.asarray(old)
-        near = np.hypot(past[:, 0] - x, past[:, 1] - y) < radius
-        return bool(np.any(near & (np.abs(wrap(past[:, 2] - h)) < math.pi / 2)))
+        path.append((x, y, h, arc, d))
+        past = np.asarray(path)
+        closing = ((arc - past[:, 3] >= LOOP_ARC * radius) & (np.hypot(past[:, 0] - x, past[:, 1] - y) < radius)
+                   & (np.abs(wrap(past[:, 2] - h)) < math.pi / 2))
+        if not closing.any():
+            return None
+        return float(past[int(np.argmax(closing)):, 4].min())
 
     def follow_heading(self, obs: Observation, pts: np.ndarray) -> tuple[float, float]:
         """The boundary-following heading and the disc radius it is free for: swept away from the nearest obstacle point.
@@ -556,14 +557,15 @@ class FuzzyWdoPlanner(Planner):
             if leave is not None:
                 self.leave_to = leave
                 return self.follow_command(obs, pts, info)
-        if self.lap_closed(obs):
+        lap = self.lap_closed(obs, d)
+        if lap is not None:
             if f.switched:
                 return Command(heading=obs.heading, speed=0.0, give_up=True,
                                info={**info, "following": True, "leaving": False, "local_target": False,
                                      "reason": "boundary followed round both ways without a leave point"})
             if f.local:
                 f.side, f.switched = -f.side, True
-            f.local, f.path = True, []
+            f.local, f.d_min, f.path = True, lap, []
         want, radius = self.follow_heading(obs, pts)
         return self.steer_command(obs, pts, want, radius, {**info, "following": True, "leaving": False})
 
