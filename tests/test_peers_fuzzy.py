@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from oracles import static_shapes, step_is_contact_free
 from peer_scenes import clutter
 from vulturenav.core import Observation, SensorSpec, Task
 from vulturenav.generate import generate
@@ -22,7 +23,7 @@ from vulturenav.sim import simulate
 
 
 def circling(ep, speed: float = 0.5) -> int:
-    """The episode's 10 s windows of circling in place (the small scenes' robot drives 0.5 m/s)."""
+    """The episode's 10 s windows of circling in place (the small scenes' robot drives 0.5 m/s, the built-ins' 1 m/s)."""
     return circling_windows(ep.trajectory, ep.dt, speed)
 
 
@@ -74,6 +75,67 @@ def test_boundary_following_gets_the_robot_out_of_a_pocket_facing_the_target():
     assert not ep.collisions
 
 
+def _walled(walls, target, max_steps: int, name: str) -> Scenario:
+    """A 30 m x 30 m room at the built-ins' scale (r 0.5 m, 1 m/s, dt 0.5 s, 180 beams, 5 m) with walls 0.5 m thick."""
+    return load_scenario({
+        "name": name, "world": {"bounds": [0, 0, 30, 30], "dt": 0.5, "max_steps": max_steps},
+        "robot": {"start": [3.0, 15.0], "heading": 0.0, "radius": 0.5, "speed": 1.0},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 180}, "target": {"position": list(target), "tolerance": 0.5},
+        "obstacles": [{"type": "wall", "from": list(a), "to": list(b), "thickness": 0.5} for a, b in walls]})
+
+
+def _contact_free(ep, scene) -> bool:
+    """Every step of the episode keeps the robot's disc clear of the static obstacles (shapely, tests/oracles.py)."""
+    shapes, t = static_shapes(scene), ep.trajectory
+    return all(step_is_contact_free(t[k], t[k + 1], scene.robot.radius, shapes) for k in range(len(t) - 1))
+
+
+def test_boundary_following_leaves_a_deep_u_trap_facing_the_target():
+    # an 8 m x 8 m U (like paper-map3's) open towards the robot, its bottom across the line to the target 24 m away:
+    # the rules alone (follow=false) circle in it until the timeout, and so did the boundary following of the
+    # third revision (its leave rule "nearer and the way clear", with a 10 s limit: 6 windows, timeout); the
+    # complete following (DistBug's leave rule against the episode's record) goes round the arm and out
+    walls = [((18.0, 11.0), (18.0, 19.0)), ((10.0, 11.0), (18.0, 11.0)), ((10.0, 19.0), (18.0, 19.0))]
+    scene = _walled(walls, (27.0, 15.0), 400, "test-u-trap")
+    without = simulate(scene, make_planner("fuzzy-wdo", {"follow": False}), seed=0, record_infos=False)
+    assert without.outcome == "timeout" and circling(without, 1.0) > 0
+    ep = simulate(scene, make_planner("fuzzy-wdo"), seed=0, record_infos=True)
+    assert ep.outcome == "reached" and circling(ep, 1.0) == 0
+    assert any(info["following"] for info in ep.infos) and any(info["leaving"] for info in ep.infos)
+    assert not ep.collisions and _contact_free(ep, scene)
+
+
+def test_a_following_that_closes_its_laps_tries_the_other_side_then_gives_up():
+    # the target walled in (a closed 6 m square): no leave point exists; lap 1 against the record, lap 2 against
+    # the lap's own least distance (DistBug), lap 3 on the other side, then gave_up -- not a timeout
+    c = [(17.0, 12.0), (23.0, 12.0), (23.0, 18.0), (17.0, 18.0)]
+    scene = _walled([(c[i], c[(i + 1) % 4]) for i in range(4)], (20.0, 15.0), 600, "test-walled-in")
+    ep = simulate(scene, make_planner("fuzzy-wdo"), seed=0, record_infos=True)
+    assert ep.outcome == "gave_up" and ep.steps < 600
+    assert {info.get("side") for info in ep.infos if info["following"]} == {1, -1}
+    assert _contact_free(ep, scene)
+
+
+def test_a_lap_closes_after_one_round_not_while_standing_still():
+    task = _task()  # r 0.5 m, 0.5 m per step: the loop radius is 1 m, a lap needs 4 m of path
+    planner = make_planner("fuzzy-wdo")
+    planner.reset(task)
+    planner.follow = fuzzy_wdo.FollowState(side=1, d_min=10.0)
+    for k in range(30):  # stopped on the boundary (an obstacle crossing ahead): no lap
+        assert planner.lap_closed(_observation(k, (0.0, 0.0), (30.0, 30.0)), 10.0) is None
+    planner.follow = fuzzy_wdo.FollowState(side=1, d_min=10.0)
+    ring = [(2.0 * np.sin(a), 2.0 - 2.0 * np.cos(a)) for a in np.linspace(0.0, 2 * np.pi, 26)]  # 25 steps of 0.5 m
+    laps = []
+    for k, p in enumerate(ring):
+        obs = _observation(k, p, (30.0, 30.0))
+        obs = Observation(step=k, t=obs.t, position=obs.position, heading=float(np.linspace(0.0, 2 * np.pi, 26)[k]),
+                          angles=obs.angles, ranges=obs.ranges, hit=obs.hit, target=obs.target)
+        laps.append(planner.lap_closed(obs, 10.0 - p[0]))
+    # closed two steps before the start point, 0.995 m from it (within the loop radius), with the lap's least
+    # distance (10 m - the ring's largest x, 1.996 m)
+    assert all(lap is None for lap in laps[:23]) and laps[23] == pytest.approx(8.0, abs=0.01)
+
+
 def test_a_loop_back_to_a_place_left_seconds_ago_starts_boundary_following():
     task = _task()  # dt 0.5 s, 1 m/s: the circling distance is 0.5 m, stuck_s 5 s = 10 steps, a window 20 steps
     planner = make_planner("fuzzy-wdo")
@@ -81,9 +143,9 @@ def test_a_loop_back_to_a_place_left_seconds_ago_starts_boundary_following():
     none = np.empty((0, 2))
     ring = [(2.5 * np.cos(a), 2.5 * np.sin(a)) for a in np.linspace(0.0, 2 * np.pi, 13)]  # a loop of 12 steps of 1.3 m
     for k, p in enumerate(ring[:12]):  # never stuck, never within 1 m of a place 5 s or more ago
-        planner.steering_target(_observation(k, p, (30.0, 30.0)), none)
+        _target(planner, _observation(k, p, (30.0, 30.0)), none)
         assert planner.follow is None
-    planner.steering_target(_observation(12, ring[12], (30.0, 30.0)), none)  # back where it was 12 steps (6 s) ago
+    _target(planner, _observation(12, ring[12], (30.0, 30.0)), none)  # back where it was 12 steps (6 s) ago
     assert planner.follow is not None
 
 
@@ -95,11 +157,11 @@ def test_local_target_after_a_stall_and_back_on_progress():
     goals = []
     for k in range(25):  # standing still: no progress
         obs = _observation(k, (0.0, 0.0), (30.0, 30.0))
-        goals.append(planner.steering_target(obs, wall))
+        goals.append(_target(planner, obs, wall))
     assert np.allclose(goals[0], task.target) and np.allclose(goals[19], task.target)  # t = 9.5 s
     assert np.allclose(goals[20], (0.0, 4.0)) and np.allclose(goals[24], (0.0, 4.0))  # square to the target's bearing, on the freer (left) side, 4 s ahead
     # progress (one robot radius nearer than the best before the switch) gives the target back
-    back = planner.steering_target(_observation(26, (0.6, 0.0), (30.0, 30.0)), wall)
+    back = _target(planner, _observation(26, (0.6, 0.0), (30.0, 30.0)), wall)
     assert np.allclose(back, task.target)
 
 
@@ -129,6 +191,12 @@ def test_circling_windows_count_ten_second_windows_without_net_progress():
     assert 0 < circling_windows(path, 0.1, 0.5) <= 20
     assert circling_windows(loops[:100], 0.1, 0.5) == 0  # shorter than a window: none
     assert circling_windows(loops, 0.5, 1.0) > 0  # the window is 20 steps at dt = 0.5 s, 0.5 m at 1 m/s
+
+
+def _target(planner, obs: Observation, pts: np.ndarray) -> np.ndarray:
+    """One step of the steering target, the position remembered first as plan() does."""
+    planner.remember(obs.position)
+    return planner.steering_target(obs, pts)
 
 
 def _task() -> Task:
@@ -167,7 +235,7 @@ def test_a_stuck_robot_switches_to_a_local_target_before_the_stall_time():
     planner = make_planner("fuzzy-wdo", {"stuck_s": 5.0, "stall_s": 10.0})
     planner.reset(task)
     none = np.empty((0, 2))
-    goals = [planner.steering_target(_observation(k, (0.01 * (k % 2), 0.0), (30.0, 30.0)), none) for k in range(12)]
+    goals = [_target(planner, _observation(k, (0.01 * (k % 2), 0.0), (30.0, 30.0)), none) for k in range(12)]
     assert np.allclose(goals[9], task.target)  # 4.5 s of dithering on the spot: still the target
     assert not np.allclose(goals[10], task.target)  # 5 s: a local target square to the bearing, escape_s (10 s) ahead
     assert abs(goals[10][0]) < 0.1 and abs(goals[10][1]) == pytest.approx(10.0, abs=0.1)

@@ -320,6 +320,11 @@ class FuzzyWdoPlanner(Planner):
         self.recent = deque(maxlen=max(int(round(self.options.stuck_s / task.dt)), 1) + 1)  # the last stuck_s of positions
         self.history = deque(maxlen=max(round(CIRCLING_WINDOW_S / task.dt), 1) + 1)  # the last circling window of them
 
+    def remember(self, position: np.ndarray) -> None:
+        """Add the position to the stuck and loop tests' windows (every step, following or not)."""
+        self.recent.append(position)
+        self.history.append(position)
+
     def steering_target(self, obs: Observation, pts: np.ndarray) -> np.ndarray:
         """The point to steer for: the target, or a local target while the robot makes no progress towards it.
 
@@ -561,13 +566,13 @@ class FuzzyWdoPlanner(Planner):
         if lap is not None:
             if f.switched:
                 return Command(heading=obs.heading, speed=0.0, give_up=True,
-                               info={**info, "following": True, "leaving": False, "local_target": False,
+                               info={**info, "following": True, "leaving": False, "local_target": False, "side": f.side,
                                      "reason": "boundary followed round both ways without a leave point"})
             if f.local:
                 f.side, f.switched = -f.side, True
             f.local, f.d_min, f.path = True, lap, []
         want, radius = self.follow_heading(obs, pts)
-        return self.steer_command(obs, pts, want, radius, {**info, "following": True, "leaving": False})
+        return self.steer_command(obs, pts, want, radius, {**info, "following": True, "leaving": False, "side": f.side})
 
     def plan(self, observation: Observation) -> Command:
         """Steer by the steering rules, set the speed by the speed rules (or follow a boundary when stuck)."""
@@ -575,8 +580,7 @@ class FuzzyWdoPlanner(Planner):
         pts = obstacle_points(observation, task)
         approach, drift = self.approach(observation)  # every step: the rate compares successive scans
         self.record = min(self.record, float(np.hypot(*(observation.target - observation.position))))
-        self.recent.append(observation.position)  # every step, following or not (the stuck and loop tests' windows)
-        self.history.append(observation.position)
+        self.remember(observation.position)
         if self.follow is not None:  # committed: the boundary following overrides the steering rules until it leaves
             front, left, right, err = self.inputs(observation, pts)
             cmd = self.follow_command(observation, pts, {"front": front, "left": left, "right": right, "heading_error": err,
