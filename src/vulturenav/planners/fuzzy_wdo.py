@@ -257,6 +257,7 @@ class FollowState:
     d_min: float  # least distance to the target since the following began, or over its last lap (DistBug's d_min)
     local: bool = False  # the leave rule's reference is d_min (after a lap without a leave), not the episode's record
     switched: bool = False  # the side has been switched (after a lap with d_min as the reference)
+    strict: bool = False  # a leave was blocked: the free way to the target is judged for the follow disc, not the robot's
     path: list = field(default_factory=list)  # (x, y, heading, arc length, distance to the target) of each step of the lap
 
 
@@ -447,11 +448,16 @@ class FuzzyWdoPlanner(Planner):
         return min(frac, max(free - margin, 0.0) / step)
 
     def reach_to_target(self, obs: Observation, pts: np.ndarray) -> tuple[float, float]:
-        """The distance to the target and F, how far towards it the follow disc is free (capped by the target and the range)."""
+        """The distance to the target and F, how far towards it the robot is free (capped by the target and the range).
+
+        Free for the robot's disc, or for the follow disc (FOLLOW_CLEARANCE) once a leave of this
+        following was blocked on its way (``FollowState.strict``): the leave drives with the wider
+        disc where it can, and a leave it cannot keep must not be taken again and again.
+        """
         task = self.task
         d = float(np.hypot(*(obs.target - obs.position)))
         bearing = math.atan2(*(obs.target - obs.position)[::-1])
-        radius = FOLLOW_CLEARANCE * task.robot_radius
+        radius = task.robot_radius * (FOLLOW_CLEARANCE if self.follow.strict else 1.0)
         cap = min(d, task.sensor.range - radius)
         return d, float(free_travel(pts, obs.position, bearing, radius, cap)[0])
 
@@ -526,8 +532,10 @@ class FuzzyWdoPlanner(Planner):
             if o.speed_rules else 1.0  # only an approaching obstacle slows a following or a leave
         heading = obs.heading + steer
         guarded = self.guarded(frac, pts, obs.position, heading, radius)  # the step guard, always on, with that disc ...
-        if guarded <= 0.0 and radius > task.robot_radius:  # ... or the robot's own, where the wider one already grazes
-            guarded = self.guarded(frac, pts, obs.position, heading)
+        if guarded <= 0.0 and radius > task.robot_radius and len(pts):  # ... or the robot's own, where the wider one
+            grazing = float(np.hypot(*(pts - obs.position).T).min()) <= radius + GUARD_MARGIN * task.robot_radius
+            if grazing:  # already grazes a point (it would stop the robot for good there)
+                guarded = self.guarded(frac, pts, obs.position, heading)
         frac = guarded
         return Command(heading=float(wrap(heading)), speed=None if frac >= 1.0 else frac * task.speed,
                        info={**info, "steer": steer, "speed_fraction": frac, "local_target": False})
@@ -545,17 +553,20 @@ class FuzzyWdoPlanner(Planner):
         task, f, r = self.task, self.follow, self.task.robot_radius
         d = float(np.hypot(*(obs.target - obs.position)))
         if self.leave_to is not None:
-            bearing = math.atan2(*(obs.target - obs.position)[::-1])
-            blocked = free_travel(pts, obs.position, bearing, r, min(d, task.speed * task.dt))[0] < min(
-                d, task.speed * task.dt) - 1e-9
             if d <= self.leave_to + 1e-9:
                 self.follow = self.leave_to = None
                 self.best, self.best_t, self.local_side = d, obs.t, 0
                 return None
-            if not blocked:
-                return self.steer_command(obs, pts, bearing, r, {**info, "following": False, "leaving": True})
-            self.leave_to = None  # blocked on the way: a new hit point, a new following on the same side
-            self.follow = f = FollowState(side=f.side, d_min=d)
+            bearing = math.atan2(*(obs.target - obs.position)[::-1])
+            need = min(d, task.speed * task.dt)
+            radius = FOLLOW_CLEARANCE * r  # the heading nearest to the target's bearing that is free for one step
+            found, heading = free_heading(bearing, pts, obs.position, radius, need)
+            if not found:
+                radius = r
+                found, heading = free_heading(bearing, pts, obs.position, radius, need)
+            if found and abs(wrap(heading - bearing)) < math.pi / 2:
+                return self.steer_command(obs, pts, heading, radius, {**info, "following": False, "leaving": True})
+            self.leave_to, f.strict = None, True  # blocked on the way: the following goes on, its leaves judged strictly
         else:
             f.d_min = min(f.d_min, d)
             leave = self.leave_distance(obs, pts)
