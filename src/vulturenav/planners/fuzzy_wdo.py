@@ -17,7 +17,9 @@ target switching", IEEE Trans. SMC-C 29(3):451-459, 1999 -- the rules steer for 
 while the distance to the target has stopped shrinking -- and, when the robot is stuck or loops back
 to where it was 5-10 s ago (the online form of ``vulturenav.metrics.circling_windows``), a committed
 boundary following after the Bug algorithms (V. J. Lumelsky and A. A. Stepanov, Algorithmica 2:403-430,
-1987) that overrides the rules until the robot has got away. The rule bases, the membership shapes,
+1987) that overrides the rules until DistBug's leave rule holds (I. Kamon and E. Rivlin, IEEE Trans.
+Robotics and Automation 13(6):814-822, 1997), with a loop test that switches the side and then gives
+up. The rule bases, the membership shapes,
 the switching trigger and the tuning objective are our choices where the papers' text is not
 available to us (docs/baselines.md lists them).
 
@@ -276,7 +278,7 @@ class FuzzyWdoOptions(PlannerOptions):
     stall_s: float = Field(10.0, gt=0, le=3600, description="seconds without progress (of one robot radius) before switching")
     stuck_s: float = Field(5.0, gt=0, le=3600, description="switch at once when the robot moved less than STUCK_FRACTION of its reach in this many seconds")
     escape_s: float = Field(10.0, gt=0, le=3600, description="how long a local target is kept at most (s); it lies this far ahead at nominal speed")
-    follow: bool = Field(True, description="when stuck, follow the nearest obstacle's boundary until the robot has got away")
+    follow: bool = Field(True, description="when stuck, follow the nearest obstacle's boundary until DistBug's leave rule holds")
 
 
 @register("fuzzy-wdo")
@@ -336,8 +338,10 @@ class FuzzyWdoPlanner(Planner):
         switch brought no progress), clipped to the bounds. It switches at once, also from one
         local target to one on the other side, when the robot is stuck: its net displacement over
         the last ``stuck_s`` is below STUCK_FRACTION of what it could have driven (dithering or
-        circling on the spot). The target is taken back when the robot is nearer to it than
-        before the switch, reaches the local target, or after ``escape_s``.
+        circling on the spot), or loops (back within REVISIT circling distances of a place it was
+        at stuck_s to 10 s ago); then, with ``follow``, the boundary following begins too
+        (``follow_command``), on the local target's side. The target is taken back when the robot
+        is nearer to it than before the switch, reaches the local target, or after ``escape_s``.
         """
         task, o = self.task, self.options
         d = float(np.hypot(*(obs.target - obs.position)))
@@ -469,7 +473,8 @@ class FuzzyWdoPlanner(Planner):
         the reference distance: d - F <= reference - LEAVE_STEP x r. The reference is the episode's
         record (the least distance to the target met so far; it never grows, so each leave lowers
         it by at least one step and there are finitely many leaves), or, after a lap of the
-        boundary without a leave, the least distance met on this following (DistBug's d_min).
+        boundary without a leave, the least distance met on that lap and since (DistBug's d_min
+        on the boundary the robot cycles round; the record may come from another obstacle).
         """
         d, free = self.reach_to_target(obs, pts)
         f = self.follow
