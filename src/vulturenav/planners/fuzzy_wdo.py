@@ -548,12 +548,14 @@ class FuzzyWdoPlanner(Planner):
     def follow_command(self, obs: Observation, pts: np.ndarray, info: dict) -> Command | None:
         """One step of the boundary following or of the leave that ends it; None when the steering rules take over.
 
-        Following: until the leave rule (``leave_distance``) holds; then the leave: straight for the
-        target (the robot's disc) until it is as near as the leave promised, back to following
-        (a new hit point) if the way is blocked. A lap closed without a leave (``lap_closed``):
-        first the reference becomes this following's d_min (DistBug proper), then the side is
-        switched; a third lap gives up (``gave_up``: no point of this boundary brings the robot
-        nearer to the target).
+        Following: until the leave rule (``leave_distance``) holds; then the leave: towards the
+        target, along the free heading nearest to its bearing (for the follow disc, else the
+        robot's), until the robot is as near as the leave promised; if no heading within 90
+        degrees of the bearing is free, back to the same following, whose leaves are then judged
+        for the follow disc (``FollowState.strict``). A lap closed without a leave (``lap_closed``):
+        first the reference becomes the lap's least distance (DistBug's d_min), then the side is
+        switched; a third lap gives up (``gave_up``: DistBug's rule finds no leave point on this
+        boundary either way round).
         """
         task, f, r = self.task, self.follow, self.task.robot_radius
         d = float(np.hypot(*(obs.target - obs.position)))
