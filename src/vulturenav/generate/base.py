@@ -21,7 +21,8 @@ LIMITS = {
     "min_steps": (None, 1_000_000), "steps_factor": (None, 100.0), "ca_steps": (None, 50),
     "count_range": (None, 500), "waypoint_range": (None, 1000), "speed": (None, 100.0),
     "robot_radius": (0.02, 10.0), "cylinder_radius": (0.01, 10.0), "ca_cell": (0.1, None),
-    "thickness": (0.01, None), "cell_sizes": (0.5, None), "dt": (0.001, 10.0), "margin": (None, 50.0),
+    "thickness": (0.01, None), "start_offset_range": (None, 50.0), "goal_offset_range": (None, 50.0),
+    "turn_range": (None, 180.0), "cylinders_range": (None, 200), "cell_sizes": (0.5, None), "dt": (0.001, 10.0), "margin": (None, 50.0),
 }
 
 
