@@ -71,6 +71,11 @@ VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator paramete
     "utrap-r0.5": ("utrap", {"robot_radius": 0.5, "speed": 1.0, "width_range": [1.5, 3.0]}),
     "utrap-deep": ("utrap", {"depth_range": [3.0, 4.0], "sensor_range": 3.0}),
     "chase-faster": ("chase", {"speed_range": [1.0, 1.5], "count_range": [10, 16]}),
+    # U-traps where tangentbug beats avoa (docs/planner.md, "Where tangentbug beats avoa in U-traps")
+    "utrap-wide-lidar2": ("utrap", {"sensor_range": 2.0, "beams": 360, "width_range": [4.0, 8.0]}),
+    "utrap-wide-lidar2-far": ("utrap", {"sensor_range": 2.0, "beams": 360, "width_range": [4.0, 8.0],
+                                        "approach_range": [6.0, 10.0], "beyond_range": [6.0, 10.0]}),
+    "utrap-start-off": ("utrap", {"start_offset_range": [1.5, 2.5]}),
 }
 
 

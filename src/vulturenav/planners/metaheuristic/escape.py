@@ -35,7 +35,7 @@ import math
 import numba
 import numpy as np
 
-from vulturenav.planners.metaheuristic import gridsearch
+from vulturenav.planners.metaheuristic import commit, gridsearch
 from vulturenav.planners.metaheuristic.gridsearch import ClearanceField, grid_path, work_buffers
 
 
@@ -269,8 +269,9 @@ class EscapeMode:
     """
 
     def __init__(self, guidance: MapGuidance, monitor: ProgressMonitor, leave_gain: float,
-                 lookahead: float, replan_every: int, *, leave: str, enter: str):
+                 lookahead: float, replan_every: int, *, leave: str, enter: str, commit: float = 1.0):
         self.guidance, self.monitor = guidance, monitor
+        self.commit = float(commit)  # commit.py: a replan that turns back must be this much shorter (1 = off)
         self.leave_gain, self.lookahead, self.replan_every = float(leave_gain), float(lookahead), int(replan_every)
         self.leave, self.enter = leave, enter
         self.reset(np.inf)
@@ -355,7 +356,8 @@ class EscapeMode:
                 or (version != self.planned_version and step - self.planned_step >= self.replan_every)
                 or (version != self.planned_version and g.blocked(seen, position, 8.0)))
         if need:
-            ok = g.plan(occupied_fn(), position, target)
+            before = commit.direction(g.path, position) if self.planned_version >= 0 else None
+            ok = commit.committed_plan(g, occupied_fn(), position, target, before, self.commit)
             self.plans += 1
             self.planned_version, self.planned_step = version, step
             if ok:

@@ -81,6 +81,7 @@ class MetaheuristicOptions(PlannerOptions):
     leave: Literal["never", "sight", "gain"] = Field("never", description="leave escape: never (follow the map path to the target), sight (gain and the target in straight sight on the map), gain (Bug-style gain alone)")
     leave_gain: float = Field(0.5, ge=0, description="with leave=sight/gain: leave escape when this much closer (m) than when trapped")
     escape_alpha2: float | None = Field(None, ge=0, description="α2 while escaping (None = 2·α1·radius·margin: 0.1 for r 0.5 m; the path leads, feasibility keeps the robot safe)")
+    commit: float = Field(1.0, ge=1, le=100, description="with escape='map': a replan whose path turns the robot back is taken only if the path going on is longer by this factor (commit.py; 1 = off, the default: docs/planner.md)")
     lookahead: float = Field(2.0, gt=0, description="distance (m) of the escape sub-goal along the path")
     replan_every: int = Field(20, ge=1, description="while escaping, replan at least this often (steps) when the map changed")
     plan_cell: float | None = Field(None, gt=0, description="cell (m) of the escape's path grid (None = the memory's cell on a memory of at most FINE_PLAN_CELLS cells, else min(0.4, radius))")
@@ -160,7 +161,7 @@ class MetaheuristicPlanner(Planner):
                                    self.plan_cell, task.robot_radius, self.margin)
             monitor = ProgressMonitor(o.stall_steps, o.stall_gain)
             self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every,
-                                     leave=o.leave, enter=o.enter)
+                                     leave=o.leave, enter=o.enter, commit=o.commit)
             self.escape.reset(float(np.hypot(*(task.target - task.start))))
 
     # ------------------------------------------------------------------ one step
