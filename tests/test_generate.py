@@ -215,3 +215,26 @@ def test_an_unwritable_out_folder_is_a_one_line_error(tmp_path):
 def test_absurd_sizes_are_refused_at_once(family, n, params, needle):
     with pytest.raises(GenerateError, match=re.escape(needle)):
         generate(family, n, 0, params)
+
+
+def test_utrap_start_and_goal_off_the_axis_a_turned_u_and_cylinders_round_it():
+    off = generate("utrap", 2, 0, {"start_offset_range": [3.0, 3.0], "goal_offset_range": [1.0, 1.0], "cylinders_range": [3, 3]})
+    for data in off:
+        scen = load_scenario(data)
+        arm_a, arm_b, back, *cylinders = scen.static_obstacles
+        mouth = (np.add(arm_a.start, arm_b.start) / 2)
+        axis = LineString([mouth, np.add(arm_a.end, arm_b.end) / 2])
+        far = LineString([mouth - 100 * np.subtract(axis.coords[1], mouth), mouth + 100 * np.subtract(axis.coords[1], mouth)])
+        assert far.distance(Point(scen.robot.start)) == pytest.approx(3.0, abs=1e-3)
+        assert far.distance(Point(scen.target.position)) == pytest.approx(1.0, abs=1e-3)
+        assert len(cylinders) == 3 and all(c.radius == 0.3 for c in cylinders)
+        walls = unary_union([obstacle_shape(o) for o in (arm_a, arm_b, back)])
+        for c in cylinders:
+            assert walls.distance(obstacle_shape(c)) >= 2 * scen.robot.radius - 1e-3
+    turned = generate("utrap", 2, 0, {"turn_range": [30.0, 30.0]})
+    for data in turned:
+        scen = load_scenario(data)
+        arm = scen.static_obstacles[0]
+        a, g = np.subtract(arm.end, arm.start), np.subtract(scen.target.position, scen.robot.start)
+        angle = math.degrees(math.acos(abs(a @ g) / (np.hypot(*a) * np.hypot(*g))))
+        assert 20.0 < angle < 40.0  # 30 degrees against the frame, the start within a quarter width of it
