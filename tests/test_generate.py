@@ -169,13 +169,13 @@ def test_chase_target_walks_clear_legs_slower_than_the_robot_and_stops(scenes):
 def test_bad_requests_are_one_line_errors():
     cases = [(("clutterr", 1), "did you mean 'clutter'"), (("maze", 1, 0, {"cell_size": [1]}), "cell_size: unknown parameter"),
              (("clutter", 1, 0, {"width": 2}), "clutter: width:"), (("utrap", 0), "--n"),
-             (("crowd", 1, 0, {"speed_range": [2, 1]}), "speed_range"),
+             (("crowd", 1, 0, {"speed_range": [2, 1]}), re.escape("speed_range: must be [lo, hi] with 0 <= lo <= hi (got [2.0, 1.0])")),
              (("chase", 1, 0, {"clear": 6}), "chase: the parameters do not fit together"),
              (("crowd", 1, 0, {"start_clear": 20}), "no valid scene in 50 draws .*last draw: no room for a disc")]
     for args, text in cases:
         with pytest.raises(GenerateError, match=text) as info:
             generate(*args)
-        assert "\n" not in str(info.value)
+        assert "\n" not in str(info.value) and str(info.value).count("(got ") <= 1
 
 
 def test_command_writes_files_and_reports_bad_parameters_in_one_line(tmp_path):

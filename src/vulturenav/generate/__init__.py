@@ -64,7 +64,8 @@ def family_params(family: str, params: dict | None = None) -> Params:
         if err["type"] == "extra_forbidden":
             raise GenerateError(f"{family}: {key}: unknown parameter" + did_you_mean(key, model.model_fields)) from None
         msg = err["msg"].replace("Value error, ", "").replace("Input should be", "must be")
-        raise GenerateError(f"{family}: {key}: {msg} (got {err.get('input')!r})") from None
+        got = "" if "(got " in msg else f" (got {err.get('input')!r})"  # a check of ours names the value itself
+        raise GenerateError(f"{family}: {key}: {msg}{got}") from None
 
 
 def skeleton(data: dict) -> dict:
