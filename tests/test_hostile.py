@@ -416,7 +416,7 @@ def test_an_animation_written_to_a_pipe_leaves_stderr_empty(tmp_path):
     assert res.exit_code == 0 and res.stderr == "" and res.stdout.rstrip().endswith("a.gif"), res.output
 
 
-@pytest.mark.parametrize("options", [{"horizon": True}, {"stall_steps": True}, {"alpha1": False}])
+@pytest.mark.parametrize("options", [{"horizon": True}, {"stall_travel": True}, {"alpha1": False}])
 def test_a_boolean_where_a_planner_option_wants_a_number_is_refused(options):
     from vulturenav.planners import PlannerOptionError, make_planner
 

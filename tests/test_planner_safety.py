@@ -75,7 +75,7 @@ OPTIONS = st.fixed_dictionaries({}, optional={
     "escape": st.sampled_from(["map", "none"]), "preset": st.sampled_from(["default", "paper"]),
     "heading_term": st.sampled_from(["turn", "bearing"]), "alpha2": st.sampled_from([0.0, 0.1, 2.0, 10.0]),
     "alpha3": st.sampled_from([0.0, 0.06, 1.0]), "memory_cell": st.sampled_from([0.1, 0.2, 0.5]),
-    "stall_steps": st.sampled_from([4, 16]), "escape_alpha2": st.sampled_from([0.0, 0.1]),
+    "stall_travel": st.sampled_from([0.2, 0.8]), "escape_alpha2": st.sampled_from([0.0, 0.1]),
     "safety_margin": st.sampled_from([0.02, 0.1]),  # 0: only the sensed points are kept clear (see the docstring)
     "optimizer": st.sampled_from(["avoa", "grid", "pso"]),
 })

@@ -5,7 +5,8 @@ range, whatever optimizer minimises it. The escape used here is the classical *f
 assumption* navigation (as in D*-style planning in unknown terrain):
 
 * :class:`ProgressMonitor` watches the best distance to the target; when it has not improved by
-  ``min_gain`` for ``window`` steps the robot is trapped.
+  ``min_gain`` for ``window`` steps the robot is trapped (the planner sets the window from a length
+  of travel, option ``stall_travel``, so it means the same motion at every speed and time step).
 * :class:`EscapeMode` enters the escape on that stall, and (``enter="blocked"``) as soon as the
   remembered map blocks the straight line to the target (:func:`line_blocked`), so the robot
   turns back when its lidar shows a U's back wall, not when it stalls at it.
@@ -269,8 +270,9 @@ class EscapeMode:
     """
 
     def __init__(self, guidance: MapGuidance, monitor: ProgressMonitor, leave_gain: float,
-                 lookahead: float, replan_every: int, *, leave: str, enter: str):
+                 lookahead: float, replan_every: int, *, leave: str, enter: str, stuck_window: int | None = None):
         self.guidance, self.monitor = guidance, monitor
+        self.stuck_window = 2 * monitor.window if stuck_window is None else int(stuck_window)  # steps (_stuck)
         self.leave_gain, self.lookahead, self.replan_every = float(leave_gain), float(lookahead), int(replan_every)
         self.leave, self.enter = leave, enter
         self.reset(np.inf)
@@ -384,14 +386,15 @@ class EscapeMode:
             self._along = (left, 0)
 
     def _stuck(self, position: np.ndarray) -> bool:
-        """Whether the length left along the path did not shrink by ``min_gain`` for 2 x the monitor's window."""
+        """Whether the length left along the path did not shrink by ``min_gain`` for ``stuck_window`` steps
+        (the planner's option ``stuck_travel``; 2 x the monitor's window when not given)."""
         left = self.guidance.length_left(position)
         best, since = self._along
         if left < best - self.monitor.min_gain:
             self._along = (left, 0)
             return False
         self._along = (best, since + 1)
-        if since + 1 >= 2 * self.monitor.window:
+        if since + 1 >= self.stuck_window:
             self._along = (np.inf, 0)
             return True
         return False

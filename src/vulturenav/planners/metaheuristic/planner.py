@@ -42,7 +42,9 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
     "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
 }
 NEVER = -10**9  # a step before any episode's first: "no moving point sensed yet", "every remembered cell"
-DYNAMIC_STEPS = 100  # no give-up within this many steps of sensing a moving point (escape.EscapeMode.goal)
+DYNAMIC_S = 10.0  # s: no give-up within this long of sensing a moving point (escape.EscapeMode.goal; docs/planner.md)
+STALL_MIN_STEPS = 4  # the progress monitor's window is never shorter (a step back and one forth are not a stall)
+STEPS_CAP = 10**9  # a window of steps derived from a length or a time never exceeds this (a tiny V·dt)
 HORIZON_S = 1.0  # s: the default contact horizon for moving obstacles (option horizon; docs/planner.md)
 LOOKAHEAD_S = 4.0  # s: the default contact look-ahead beyond it (option contact_lookahead; docs/planner.md)
 FINE_PLAN_CELLS = 256 * 256  # the escape plans at the memory's own resolution up to this many cells (docs/planner.md)
@@ -75,8 +77,9 @@ class MetaheuristicOptions(PlannerOptions):
     tracking: bool = Field(True, description="layer: associate clusters, estimate velocities, predict moving points; off = the paper's static/moving test only")
     intercept: bool = Field(False, description="layer: aim at the predicted interception point of a moving target")
     escape: Literal["map", "none"] = Field("map", description="layer: local-minimum escape: 'map' (free-space-assumption path) or 'none'")
-    enter: Literal["blocked", "stall"] = Field("blocked", description="enter escape: blocked (as soon as the remembered map blocks the straight line to the target, or on a stall) or stall (only after stall_steps without progress)")
-    stall_steps: int = Field(16, ge=1, description="steps without progress that count as trapped")
+    enter: Literal["blocked", "stall"] = Field("blocked", description="enter escape: blocked (as soon as the remembered map blocks the straight line to the target, or on a stall) or stall (only after stall_travel without progress)")
+    stall_travel: float = Field(0.4, gt=0, le=1e4, description="travel (m, at full speed: steps x V·dt) without progress that counts as trapped; the window is at least STALL_MIN_STEPS steps (at most 10 km)")
+    stuck_travel: float = Field(1.6, gt=0, le=1e4, description="while escaping: travel (m, at full speed) without the length left along the path shrinking by stall_gain before the passage ahead is closed; at least twice the stall window (at most 10 km)")
     stall_gain: float = Field(0.25, ge=0, description="progress (m) that resets the stall counter")
     leave: Literal["never", "sight", "gain"] = Field("never", description="leave escape: never (follow the map path to the target), sight (gain and the target in straight sight on the map), gain (Bug-style gain alone)")
     leave_gain: float = Field(0.5, ge=0, description="with leave=sight/gain: leave escape when this much closer (m) than when trapped")
@@ -132,6 +135,9 @@ class MetaheuristicPlanner(Planner):
         self.escape_alpha2 = 2.0 * o.alpha1 * r * self.margin if o.escape_alpha2 is None else o.escape_alpha2
         self.reach = self.step_len + self.r_eff + o.clearance_cap  # points beyond cannot change the cost
         self.horizon = max(1, math.ceil(HORIZON_S / task.dt - 1e-9)) if o.horizon is None else o.horizon
+        self.stall_window = steps_for(o.stall_travel, self.step_len, STALL_MIN_STEPS)  # the progress monitor's
+        self.stuck_window = steps_for(o.stuck_travel, self.step_len, 2 * self.stall_window)  # EscapeMode._stuck's
+        self.dynamic_steps = steps_for(DYNAMIC_S, task.dt, 1)
         self.lookahead = math.ceil(o.contact_lookahead / task.dt - 1e-9) if o.feasibility else 0  # steps, 0 = off
         self.lookahead_weight = o.contact_weight * o.alpha1 * self.step_len
         self.sensing = Sensing(task, self.memory_cell, memory=o.memory, tracking=o.tracking,
@@ -158,9 +164,9 @@ class MetaheuristicPlanner(Planner):
         if o.escape == "map":
             guidance = MapGuidance(task.bounds, self.memory.cell, (self.memory.x0, self.memory.y0),
                                    self.plan_cell, task.robot_radius, self.margin)
-            monitor = ProgressMonitor(o.stall_steps, o.stall_gain)
+            monitor = ProgressMonitor(self.stall_window, o.stall_gain)
             self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every,
-                                     leave=o.leave, enter=o.enter)
+                                     leave=o.leave, enter=o.enter, stuck_window=self.stuck_window)
             self.escape.reset(float(np.hypot(*(task.target - task.start))))
 
     # ------------------------------------------------------------------ one step
@@ -184,7 +190,7 @@ class MetaheuristicPlanner(Planner):
         goal = self._intercept(p, target) if o.intercept else target
         mode = "optimize"
         if self.escape is not None:
-            dynamic = obs.step - self._moving_step <= DYNAMIC_STEPS
+            dynamic = obs.step - self._moving_step <= self.dynamic_steps
             # with movers about the map holds their trails: only a stall enters the escape then
             self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target,
                                (lambda radius: False) if dynamic else
@@ -344,6 +350,12 @@ def _has_numba_cache(kernel) -> bool:
         return True  # cannot tell: say nothing
     stem = Path(kernel.py_func.__code__.co_filename).stem
     return any(Path(where).glob(f"{stem}.{kernel.py_func.__name__}-*.nbi"))
+
+
+def steps_for(length: float, unit: float, floor: int) -> int:
+    """The steps of ``unit`` each (a step's travel V·dt, or dt) that make up ``length``: at least ``floor``, at most STEPS_CAP."""
+    n = length / unit  # inf when unit underflows
+    return floor if n <= floor else int(math.ceil(min(n - 1e-9, STEPS_CAP)))
 
 
 _PLANNER_SETS = ("pop_size", "iterations", "seed", "bounds", "method", "fun")  # the planner passes these itself
