@@ -204,7 +204,7 @@ def test_a_hit_seen_once_and_later_seen_through_leaves_the_escape_map():
         task = Task(start=np.zeros(2), heading=0.0, target=np.array([10.0, 0.0]), target_tolerance=0.5,
                     robot_radius=0.5, speed=1.0, dt=0.5, max_turn_rate=None, bounds=(-5.0, -5.0, 15.0, 5.0),
                     sensor=sensor, max_steps=100)
-        planner = make_planner("avoa")
+        planner = make_planner("avoa", {"stall_travel": 8.0})  # held in place for 12 steps: no stall in them
         planner.reset(task, np.random.default_rng(0))
         angles = sensor.relative_angles
         ahead = int(np.argmin(np.abs(angles)))
