@@ -43,7 +43,7 @@ _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
 }
 NEVER = -10**9  # a step before any episode's first: "no moving point sensed yet", "every remembered cell"
 DYNAMIC_S = 10.0  # s: no give-up within this long of sensing a moving point (escape.EscapeMode.goal; docs/planner.md)
-STALL_MIN_STEPS = 4  # the progress monitor's window is never shorter (a step back and one forth are not a stall)
+STALL_MIN_STEPS = 6  # the progress monitor's window is never shorter (a dodge of a mover takes steps; docs/planner.md)
 STEPS_CAP = 10**9  # a window of steps derived from a length or a time never exceeds this (a tiny V·dt)
 HORIZON_S = 1.0  # s: the default contact horizon for moving obstacles (option horizon; docs/planner.md)
 LOOKAHEAD_S = 4.0  # s: the default contact look-ahead beyond it (option contact_lookahead; docs/planner.md)
@@ -78,7 +78,7 @@ class MetaheuristicOptions(PlannerOptions):
     intercept: bool = Field(False, description="layer: aim at the predicted interception point of a moving target")
     escape: Literal["map", "none"] = Field("map", description="layer: local-minimum escape: 'map' (free-space-assumption path) or 'none'")
     enter: Literal["blocked", "stall"] = Field("blocked", description="enter escape: blocked (as soon as the remembered map blocks the straight line to the target, or on a stall) or stall (only after stall_travel without progress)")
-    stall_travel: float = Field(0.4, gt=0, le=1e4, description="travel (m, at full speed: steps x V·dt) without progress that counts as trapped; the window is at least STALL_MIN_STEPS steps (at most 10 km)")
+    stall_travel: float = Field(0.8, gt=0, le=1e4, description="travel (m, at full speed: steps x V·dt) without progress that counts as trapped; the window is at least STALL_MIN_STEPS steps (at most 10 km)")
     stuck_travel: float = Field(1.6, gt=0, le=1e4, description="while escaping: travel (m, at full speed) without the length left along the path shrinking by stall_gain before the passage ahead is closed; at least twice the stall window (at most 10 km)")
     stall_gain: float = Field(0.25, ge=0, description="progress (m) that resets the stall counter")
     leave: Literal["never", "sight", "gain"] = Field("never", description="leave escape: never (follow the map path to the target), sight (gain and the target in straight sight on the map), gain (Bug-style gain alone)")
