@@ -140,4 +140,4 @@ def test_a_fast_robot_leaves_a_small_room_by_shorter_steps_where_no_full_step_is
         assert slow.any() == short  # a shorter step is taken only with the option
         assert set(np.round(speeds[slow] / scenario.robot.speed, 9)) <= {0.5, 0.25}  # feasibility.SHORT
         steps[short] = ep.steps
-    assert steps[True] < 15 < 30 < steps[False]
+    assert steps[True] < 15 < 18 < steps[False]  # without: the stall window (6 steps of 0.3 m; 16 before), then the escape

@@ -53,7 +53,7 @@ def travel_before_the_stall(dt: float, options: dict) -> tuple[float, float]:
 def test_the_same_scene_at_two_time_steps_stalls_after_the_same_travel():
     short, step_short = travel_before_the_stall(0.05, {})
     long, step_long = travel_before_the_stall(0.2, {})
-    assert abs(short - 0.4) <= step_short and abs(long - 0.4) <= step_long  # stall_travel's 0.4 m at both
+    assert abs(short - 0.8) <= step_short and abs(long - 0.8) <= step_long  # stall_travel's 0.8 m at both
     assert abs(short - long) <= max(step_short, step_long)
     # counted in steps (16, the former default) the same U stalled after 4 x the motion at dt 0.2
     counted = {dt: travel_before_the_stall(dt, {"stall_travel": 16 * 0.5 * dt})[0] for dt in (0.05, 0.2)}
@@ -62,8 +62,8 @@ def test_the_same_scene_at_two_time_steps_stalls_after_the_same_travel():
 
 def test_a_fast_robot_rocking_at_a_thicket_edge_hands_over_to_the_escape_sooner():
     # clutter-leap (benchmarks/variants.py): 1.5 m/s, dt 0.2 s, 0.3 m steps through gaps of 0.44 m; this scene
-    # rocked at a thicket's edge for 16 steps (4.8 m) before the stall under the former count
-    scene = load_scenario(generate("clutter", 3, 100, {"speed": 1.5, "dt": 0.2, "density": 1.0})[2])
+    # rocked at a thicket's edge for 16 steps (4.8 m) before the stall under the former count; now 6 (1.8 m)
+    scene = load_scenario(generate("clutter", 4, 100, {"speed": 1.5, "dt": 0.2, "density": 1.0})[3])
     now = simulate(scene, make_planner("avoa", {"record": False}), 0, record_infos=False)
     before = simulate(scene, make_planner("avoa", {"record": False, "stall_travel": 4.8, "stuck_travel": 9.6}), 0,
                       record_infos=False)
@@ -73,8 +73,8 @@ def test_a_fast_robot_rocking_at_a_thicket_edge_hands_over_to_the_escape_sooner(
 
 
 @pytest.mark.parametrize(("length", "unit", "floor", "steps"), [
-    (0.4, 0.05, STALL_MIN_STEPS, 8), (0.4, 0.5, STALL_MIN_STEPS, STALL_MIN_STEPS),  # the families', the built-ins'
-    (0.8, 0.05, 1, 16), (10.0, 0.1, 1, 100),  # exact multiples are not rounded up by the float division
+    (0.8, 0.05, STALL_MIN_STEPS, 16), (0.8, 0.5, STALL_MIN_STEPS, STALL_MIN_STEPS),  # the families', the built-ins'
+    (0.8, 0.1, STALL_MIN_STEPS, 8), (10.0, 0.1, 1, 100),  # exact multiples are not rounded up by the float division
     (1e4, 1e-300, 1, 10**9), (1e4, 5e-324, 1, 10**9),  # a tiny V·dt: capped, not an overflow
 ])
 def test_a_length_becomes_whole_steps(length, unit, floor, steps):
