@@ -44,7 +44,8 @@ _SCHEDULES: dict = {}
 
 
 def _schedule(t0, t1, T, gamma):
-    """Per-iteration constants for t0 <= t < t1 (cached): 4h, 2h, 2(1 - t/T), 1 - t/T with h = sin^g + cos - 1."""
+    """Per-iteration constants for t0 <= t < t1 (cached; a Schedule as a plain tuple): 4h, 2h, 2(1 - t/T), 1 - t/T
+    with h = sin^g + cos - 1."""
     key = (t0, t1, T, gamma)
     out = _SCHEDULES.get(key)
     if out is None:
@@ -52,7 +53,7 @@ def _schedule(t0, t1, T, gamma):
         h = np.pi / 2 * frac
         trig = (np.sin(h) ** gamma + np.cos(h) - 1.0).reshape(-1, 1, 1)
         om = (1.0 - frac).reshape(-1, 1, 1)
-        out = kernels.Schedule(4.0 * trig, 2.0 * trig, 2.0 * om, om)
+        out = tuple(kernels.Schedule(4.0 * trig, 2.0 * trig, 2.0 * om, om))  # a plain tuple: kernels.codes
         if len(_SCHEDULES) > 256:
             _SCHEDULES.clear()
         _SCHEDULES[key] = out

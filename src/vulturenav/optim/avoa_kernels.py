@@ -106,8 +106,11 @@ _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
 @_jit
 def codes(U, sched, thresholds, F, code):
-    """F = P1 (2 rand - 1) and the branch code of every vulture of a block into F, code (Eqs. 8-9, as coded)."""
-    trig4, trig2, om2, om = sched.trig4, sched.trig2, sched.om2, sched.om
+    """F = P1 (2 rand - 1) and the branch code of every vulture of a block into F, code (Eqs. 8-9, as coded).
+
+    ``sched``: a :class:`Schedule`, or its fields as a plain tuple (numba types a namedtuple argument in Python,
+    ~0.3 us a field; a tuple in C)."""
+    trig4, trig2, om2, om = sched
     nb, n = U.shape[1], U.shape[2]
     count = 0
     for t in range(nb):

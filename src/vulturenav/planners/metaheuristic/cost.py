@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from vulturenav.optim.avoa_kernels import Archive, Box, Draws
 from vulturenav.optim.avoa_kernels import folded as avoa_folded
 from vulturenav.optim.avoa_kernels import step as avoa_step
 from vulturenav.planners.metaheuristic.feasibility import Feasibility, step_cost
@@ -205,10 +206,13 @@ def population_cost(X, c, f, th_out, cost_out):
 @_jit
 def avoa_on_eq5(pops, archive, draws, box, p_best1, history, th_log, cost_log, c, f):
     """Every AVOA iteration on this cost in one call: the draws folded, then pops[t] is evaluated into
-    cost_log[t] and moved into pops[t+1].
+    cost_log[t] and moved into pops[t+1]. The records (an avoa_kernels Archive, Draws and Box, the Eq5Context
+    and the Feasibility) come as plain tuples (numba types a namedtuple argument in Python, ~0.3 us a field).
 
     Returns the first iteration whose costs hold a NaN, else -1.
     """
+    archive, draws, box = Archive(*archive), Draws(*draws), Box(*box)
+    c, f = Eq5Context(*c), Feasibility(*f)
     block = avoa_folded(draws, box, p_best1)
     T = pops.shape[0]
     for t in range(T):
@@ -245,7 +249,8 @@ class PopulationCost:
         pops = np.empty((T, n, d))
         pops[0] = X0
         th, cost = np.empty((T, n)), np.empty((T, n))
-        bad = avoa_on_eq5(pops, archive, draws, box, p_best1, history, th, cost, self.context, self.feasibility)
+        bad = avoa_on_eq5(pops, tuple(archive), tuple(draws), tuple(box), p_best1, history, th, cost,
+                          tuple(self.context), tuple(self.feasibility))
         if self.log is not None:
             self.log.append((th.ravel(), cost.ravel()))
         return bad, pops, cost

@@ -131,12 +131,13 @@ def _linked_labels(points, beams, seam_close, link):
     return labels, k
 
 
-def _seam_close(points: np.ndarray, beams: np.ndarray, n_beams: int, gap: float, full_circle: bool) -> bool:
+@_jit
+def _seam_close(points, beams, n_beams, gap, full_circle):
     """Whether a full-circle scan's first and last hits (on its first and last beams) are one run."""
-    if not (full_circle and len(points) and beams[0] == 0 and beams[-1] == n_beams - 1):
+    n = points.shape[0]
+    if not (full_circle and n > 0 and beams[0] == 0 and beams[n - 1] == n_beams - 1):
         return False
-    (x0, y0), (x1, y1) = points[0].tolist(), points[-1].tolist()
-    return math.hypot(x0 - x1, y0 - y1) <= gap  # math.dist's arithmetic, without its per-element conversion
+    return math.hypot(points[0, 0] - points[n - 1, 0], points[0, 1] - points[n - 1, 1]) <= gap
 
 
 def cluster_scan(points: np.ndarray, beam_index: np.ndarray, n_beams: int, gap: float,
@@ -586,6 +587,7 @@ class Tracker:
                  associate: bool = True, fit_tolerance: float = 0.05, coast_steps: int = 0, noise: float = 0.0):
         self.params = TrackerParams(float(gap), float(dt), float(gate), float(smoothing), float(speed_threshold),
                                     float(persistence), bool(associate), float(fit_tolerance), float(noise))
+        self._params = tuple(self.params)  # as track_and_coast takes it
         self.associate = bool(associate)
         self.grid = None if associate else _hit_grid(bounds, history_cell, pad)  # the paper's test only
         self.state = empty_track_state()
@@ -612,22 +614,25 @@ class Tracker:
             seam = _seam_close(points, beam_index, n_beams, self.params.gap, full_circle)
             _, labels, cent, moving, point_moving = _paper_test(points, beam_index, seam, self.grid, self.params)
             return Clusters(labels, cent, np.zeros((len(cent), 2)), moving, point_moving)
-        gap = self.params.gap
-        link = np.full(n, gap) if link is None else link
-        seam = _seam_close(points, beam_index, n_beams, float(min(link[0], link[-1], gap)), full_circle)
+        link = np.full(n, self.params.gap) if link is None else link
+        # records as plain tuples: numba types a namedtuple argument in Python (~0.3 us a field), a tuple in C
         labels, cent, vel, moving, point_moving, *state = track_and_coast(
-            points, beam_index, seam, link, self.params, self.state, self.coast_steps)
+            points, beam_index, n_beams, full_circle, link, self._params, tuple(self.state), self.coast_steps)
         self.state = TrackState(*state)
         return Clusters(labels, cent, vel, moving, point_moving)
 
 
 @_jit
-def track_and_coast(points, beams, seam_close, link, par, prev, coast_steps):
-    """:meth:`Tracker.update`'s compiled part in one call: ``link`` clipped to the gap, :func:`track`, then the
-    next TrackState: this scan's tracks, and the previous tracks no cluster took (occluded, say), moved on
-    one step at their velocity for up to ``coast_steps`` scans, so a body that reappears keeps its velocity
-    (:func:`_coasted`). Returns (labels, centroids, velocity, moving, point_moving, the TrackState's six arrays)."""
+def track_and_coast(points, beams, n_beams, full_circle, link, par, prev, coast_steps):
+    """:meth:`Tracker.update`'s compiled part in one call: ``link`` clipped to the gap, whether the scan's seam
+    joins its two ends (:func:`_seam_close`), :func:`track`, then the next TrackState: this scan's tracks, and
+    the previous tracks no cluster took (occluded, say), moved on one step at their velocity for up to
+    ``coast_steps`` scans, so a body that reappears keeps its velocity (:func:`_coasted`). ``par`` and ``prev``
+    are a TrackerParams and a TrackState as plain tuples. Returns (labels, centroids, velocity, moving,
+    point_moving, the TrackState's six arrays)."""
+    par, prev = TrackerParams(*par), TrackState(*prev)
     link = np.minimum(link, par.gap)
+    seam_close = _seam_close(points, beams, n_beams, min(link[0], link[-1]), full_circle)
     labels, cent, vel, moving, point_moving, grouped, start, age, used = track(points, beams, seam_close, link,
                                                                                 par, prev)
     missed = np.zeros(cent.shape[0], dtype=np.intp)
@@ -787,6 +792,7 @@ class StaticMemory:
         self.grid = MemoryGrid(np.zeros(n, dtype=np.int32), np.full(n, -(10**6), dtype=np.int32), np.zeros(n),
                                np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), self.x0, self.y0,
                                1.0 / cell, self.nx, self.ny)
+        self.grid_tuple = tuple(self.grid)  # the same arrays, as remember_query_carve takes them (track_and_coast)
         self.recent = int(recent)
         self.version = 0  # bumped whenever a cell becomes occupied or is cleared
 
@@ -893,7 +899,8 @@ def remember_query_carve(g, points, step, px, py, radius, recent, a0, a_last, ra
                          reach):
     """:func:`memory_add` of static points (if any), :func:`memory_query` of every remembered cell around
     (px, py), then :func:`_carve_keep` of them (bearings by atan2): (whether a cell became occupied, whether
-    any was carved, kept points, their offsets, squared distances)."""
+    any was carved, kept points, their offsets, squared distances). ``g``: a MemoryGrid as a plain tuple."""
+    g = MemoryGrid(*g)
     new = memory_add(g, points, step) if points.shape[0] else False
     pts, cells, live = memory_query(g, px, py, radius, step, recent, True)
     m = pts.shape[0]
@@ -1000,7 +1007,7 @@ class Sensing:
         """
         p, m = obs.position, self.memory
         new, cut, mem, rel, rho2 = remember_query_carve(
-            m.grid, seen, obs.step, float(p[0]), float(p[1]), self.reach, m.recent, obs.angles[0], obs.angles[-1],
+            m.grid_tuple, seen, obs.step, float(p[0]), float(p[1]), self.reach, m.recent, obs.angles[0], obs.angles[-1],
             obs.ranges, self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
         m.version += new + cut
         return mem, rel, rho2
