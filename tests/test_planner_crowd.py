@@ -196,7 +196,9 @@ def test_sensing_keeps_every_moving_point_the_hard_contact_test_must_see(speed, 
         "robot": {"start": [0, 0], "radius": 0.2, "speed": speed},
         "sensor": {"range": 5.0, "fov_deg": 360, "beams": 720},
         "target": {"position": [10, 0], "tolerance": 0.25}, "obstacles": []})
-    planner = make_planner("avoa", options)
+    # the tracker's verdict is injected through Tracker.update, which sense() calls on the paper's path (tracking
+    # off); with tracking on, the tracker runs inside the compiled sensing.sense_tracked
+    planner = make_planner("avoa", {**options, "tracking": False})
     planner.reset(World(scen, seed=0).task())
     beams = 720
     angles = np.linspace(-math.pi, math.pi, beams, endpoint=False)

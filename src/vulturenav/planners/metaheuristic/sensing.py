@@ -792,7 +792,7 @@ class StaticMemory:
         self.grid = MemoryGrid(np.zeros(n, dtype=np.int32), np.full(n, -(10**6), dtype=np.int32), np.zeros(n),
                                np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), self.x0, self.y0,
                                1.0 / cell, self.nx, self.ny)
-        self.grid_tuple = tuple(self.grid)  # the same arrays, as remember_query_carve takes them (track_and_coast)
+        self.grid_tuple = tuple(self.grid)  # the same arrays, as the kernels take them (a plain tuple: track_and_coast)
         self.recent = int(recent)
         self.version = 0  # bumped whenever a cell becomes occupied or is cleared
 
@@ -914,6 +914,76 @@ def remember_query_carve(g, points, step, px, py, radius, recent, a0, a_last, ra
     return new, cut, kept, rel, rho2
 
 
+@_jit
+def static_within_reach(g, seen, step, px, py, reach, recent, a0, a_last, ranges, max_range, margin, full_circle,
+                        use_memory, keep_memory):
+    """The static points that can change the cost: with the layer ``memory`` this scan's static points ``seen``
+    into the memory, then the remembered points within reach, carved (:func:`remember_query_carve`); without it
+    (the memory kept for the escape if ``keep_memory``) the points of ``seen`` within reach. ``g``: a MemoryGrid as
+    a plain tuple. Returns (the memory's version bump, points, their offsets, squared distances)."""
+    if use_memory:
+        new, cut, kept, rel, rho2 = remember_query_carve(g, seen, step, px, py, reach, recent, a0, a_last, ranges,
+                                                         max_range, margin, full_circle, reach)
+        return int(new) + int(cut), kept, rel, rho2
+    bump = 0
+    if keep_memory and seen.shape[0] and memory_add(MemoryGrid(*g), seen, step):
+        bump = 1
+    m = seen.shape[0]
+    d = np.empty((m, 2))
+    d2 = np.empty(m)
+    n_keep = 0
+    for i in range(m):
+        d[i, 0], d[i, 1] = seen[i, 0] - px, seen[i, 1] - py
+        d2[i] = d[i, 0] * d[i, 0] + d[i, 1] * d[i, 1]
+        n_keep += d2[i] < reach * reach
+    kept, rel, rho2 = np.empty((n_keep, 2)), np.empty((n_keep, 2)), np.empty(n_keep)
+    j = 0
+    for i in range(m):
+        if d2[i] < reach * reach:
+            kept[j, 0], kept[j, 1] = seen[i, 0], seen[i, 1]
+            rel[j, 0], rel[j, 1], rho2[j] = d[i, 0], d[i, 1], d2[i]
+            j += 1
+    return bump, kept, rel, rho2
+
+
+@_jit
+def sense_tracked(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale, link_floor, full_circle,
+                  par, prev, coast_steps, g, step, reach, recent, max_range, margin, use_memory, keep_memory):
+    """:meth:`Sensing.sense`'s compiled part with the layer ``tracking``, in one call: the hit points and their
+    link distances (:func:`linked_hit_points`), the tracker (:func:`track_and_coast`; ``par``, ``prev``: a
+    TrackerParams and a TrackState as plain tuples), then :func:`static_within_reach` of the static hits.
+    Returns (the hit points, the static points within reach, their offsets, squared distances, this scan's static
+    points, its moving points, their velocities, the memory's version bump, the next TrackState's six arrays)."""
+    beams, pts, link = linked_hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale,
+                                         link_floor)
+    n = pts.shape[0]
+    if n == 0:  # no hit: no track is kept
+        labels, vel, point_moving = np.zeros(0, dtype=np.intp), np.zeros((0, 2)), np.zeros(0, dtype=np.bool_)
+        P, S, C, V = np.zeros((0, 2)), np.zeros(1, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2))
+        A, M = np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    else:
+        labels, _, vel, _, point_moving, P, S, C, V, A, M = track_and_coast(pts, beams, angles.shape[0], full_circle,
+                                                                           link, par, prev, coast_steps)
+    k = 0
+    for i in range(n):
+        k += point_moving[i]
+    seen = np.empty((n - k, 2))
+    mpts = np.empty((k, 2))
+    mvel = np.empty((k, 2))
+    a = b = 0
+    for i in range(n):
+        if point_moving[i]:
+            mpts[a, 0], mpts[a, 1] = pts[i, 0], pts[i, 1]
+            mvel[a, 0], mvel[a, 1] = vel[labels[i], 0], vel[labels[i], 1]
+            a += 1
+        else:
+            seen[b, 0], seen[b, 1] = pts[i, 0], pts[i, 1]
+            b += 1
+    bump, static, offsets, rho2 = static_within_reach(g, seen, step, px, py, reach, recent, angles[0], angles[-1],
+                                                      ranges, max_range, margin, full_circle, use_memory, keep_memory)
+    return pts, static, offsets, rho2, seen, mpts, mvel, bump, P, S, C, V, A, M
+
+
 # ----------------------------------------------------------------------------- one step's percept
 class Percept(NamedTuple):
     """What the sensing phase hands the cost: the obstacle points near enough to matter."""
@@ -956,26 +1026,28 @@ class Sensing:
 
     def sense(self, obs) -> Percept:
         """Cluster and classify the scan, update the memory; return the points that can change the cost."""
-        p = obs.position
+        p, m = obs.position, self.memory
         if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
-            beams, pts, link = linked_hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig,
-                                                 LINK_BEAMS * self.beam_spacing, self.link_floor)
-        else:
-            (beams, pts), link = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig), None
-        cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle, link)
-        moving = cl.point_moving
-        any_moving = bool(moving.any())
-        seen = pts[~moving] if any_moving else pts
-        if self.use_memory:
-            static, rel, rho2 = self._remembered_points(obs, seen)
-        else:
-            if self.keep_memory:
-                self.memory.add(seen, obs.step)
-            static, rel, rho2 = self._scan_points(obs, seen)
-        mpts = pts[moving] if any_moving else _NONE
-        mvel = cl.velocity[cl.labels[moving]] if any_moving else _NONE
-        if self.tracking and not self.full_circle:
-            mpts, mvel = self._coast(obs, mpts, mvel)
+            tr = self.tracker
+            pts, static, rel, rho2, seen, mpts, mvel, bump, *state = sense_tracked(
+                obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig, LINK_BEAMS * self.beam_spacing,
+                self.link_floor, self.full_circle, tr._params, tuple(tr.state), tr.coast_steps, m.grid_tuple,
+                obs.step, self.reach, m.recent, self.task.sensor.range, self.carve_margin, self.use_memory, self.keep_memory)
+            tr.state = TrackState(*state)
+            if not self.full_circle:
+                mpts, mvel = self._coast(obs, mpts, mvel)
+        else:  # the paper's static/moving test (Tracker.update)
+            beams, pts = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig)
+            cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle)
+            moving = cl.point_moving
+            any_moving = bool(moving.any())
+            seen = pts[~moving] if any_moving else pts
+            bump, static, rel, rho2 = static_within_reach(
+                m.grid_tuple, seen, obs.step, float(p[0]), float(p[1]), self.reach, m.recent, obs.angles[0], obs.angles[-1], obs.ranges, self.task.sensor.range,
+                self.carve_margin, self.full_circle, self.use_memory, self.keep_memory)
+            mpts = pts[moving] if any_moving else _NONE
+            mvel = cl.velocity[cl.labels[moving]] if any_moving else _NONE
+        m.version += bump
         if len(mpts):
             keep = self.moving_kept(mpts - p, mvel)
             mpts, mvel = mpts[keep], mvel[keep]
@@ -991,25 +1063,18 @@ class Sensing:
         hard = (self.contact + (self.task.speed + speed) * dt * self.contact_horizon) * (1.0 + 1e-9)
         return (dist < self.reach + speed * dt * self.horizon) | (dist < hard)
 
-    def _scan_points(self, obs, seen: np.ndarray):
-        """Without the memory: this scan's static points within reach, their offsets and squared distances."""
-        rel = seen - obs.position
-        rho2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
-        keep = rho2 < self.reach * self.reach
-        return seen[keep], rel[keep], rho2[keep]
-
     def _remembered_points(self, obs, seen: np.ndarray):
         """This scan's static points into the memory, then the remembered points within reach, carved, with
-        their offsets and squared distances.
+        their offsets and squared distances (:func:`static_within_reach` with the layer ``memory``).
 
         Every remembered cell is carved when seen through, a cell hit once and expired too (the escape's
         map keeps those); only the live ones enter Eq. 5.
         """
         p, m = obs.position, self.memory
-        new, cut, mem, rel, rho2 = remember_query_carve(
-            m.grid_tuple, seen, obs.step, float(p[0]), float(p[1]), self.reach, m.recent, obs.angles[0], obs.angles[-1],
-            obs.ranges, self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
-        m.version += new + cut
+        bump, mem, rel, rho2 = static_within_reach(
+            m.grid_tuple, seen, obs.step, float(p[0]), float(p[1]), self.reach, m.recent, obs.angles[0],
+            obs.angles[-1], obs.ranges, self.task.sensor.range, self.carve_margin, self.full_circle, True, True)
+        m.version += bump
         return mem, rel, rho2
 
     def _coast(self, obs, mpts: np.ndarray, mvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
