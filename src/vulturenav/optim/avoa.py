@@ -127,8 +127,7 @@ def _draw_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup, U=None) -> kernel
     code = np.empty((nb, n), dtype=np.int8)
     count = kernels.codes(U, _schedule(t0, t1, T, gamma), setup.thresholds, F, code)   # Eqs. 8-9
     step = levy_steps(rng, count, d, levy_beta, setup.sigma) if count else np.empty((0, d))   # Eq. 22
-    r1, r2 = U[3], U[4]
-    return kernels.Draws(U, F, code, step, np.hypot(r1, r2), np.arctan2(r2, r1))
+    return kernels.Draws(U, F, code, step, np.arctan2(U[4], U[3]))
 
 
 def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.8, beta=0.2,

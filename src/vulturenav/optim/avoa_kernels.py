@@ -58,13 +58,12 @@ class Schedule(NamedTuple):
 
 
 class Draws(NamedTuple):
-    """The random numbers of a block: uniforms, F, branch codes, Levy steps, hypot and arctan2 of (r1, r2)."""
+    """The random numbers of a block: uniforms, F, branch codes, Levy steps, arctan2 of (r1, r2)."""
 
     U: np.ndarray  # (6, nb, n, 1)
     F: np.ndarray  # (nb, n)
     code: np.ndarray  # (nb, n) int8
     step: np.ndarray  # (count, d) Levy steps, in the order of the P2b vultures
-    rho: np.ndarray  # (nb, n, 1)
     phi: np.ndarray  # (nb, n, 1)
 
 
@@ -136,9 +135,9 @@ def codes(U, sched, thresholds, F, code):
 def fold(draws, box, p_best1, tables, out):
     """The per-vulture coefficients of a block (``out``, a :class:`Block`) from its draws and the :class:`Branches`.
 
-    ``rho`` and ``phi`` (hypot and arctan2 of rand5, rand6) come from numpy, whose arctan2 is
-    not the C library's to the last bit."""
-    U, F, code, step, rho, phi = draws.U, draws.F, draws.code, draws.step, draws.rho, draws.phi
+    ``phi`` (arctan2 of rand5, rand6) comes from numpy, whose arctan2 is not the C library's to the last bit;
+    rho (their hypot) is the C library's here, as numpy's is."""
+    U, F, code, step, phi = draws.U, draws.F, draws.code, draws.step, draws.phi
     lb, ub = box.lower, box.upper
     CO, G, DL, bits = out.coeff, out.gain, out.shift, out.bits
     nb, n = code.shape
@@ -169,7 +168,7 @@ def fold(draws, box, p_best1, tables, out):
                 e2 = r1 * e2
                 e2 = e2 - f
                 DL[t, i, k] = e2 * tables.w_e2[c]
-            CO.kappa[t, i] = rho[t, i, 0] * tables.w_p3b[c]
+            CO.kappa[t, i] = math.hypot(r1, r2) * tables.w_p3b[c]  # rho of Eq. 16
             CO.phi[t, i] = phi[t, i, 0]
             CO.half_f[t, i] = f * tables.w_p2a[c]
             CO.guide[t, i] = 1.0 if U[1, t, i, 0] >= p_best1 else 0.0

@@ -204,25 +204,32 @@ def population_cost(X, c, f, th_out, cost_out):
 
 
 @_jit
-def avoa_on_eq5(pops, archive, draws, box, p_best1, history, th_log, cost_log, c, f):
-    """Every AVOA iteration on this cost in one call: the draws folded, then pops[t] is evaluated into
-    cost_log[t] and moved into pops[t+1]. The records (an avoa_kernels Archive, Draws and Box, the Eq5Context
-    and the Feasibility) come as plain tuples (numba types a namedtuple argument in Python, ~0.3 us a field).
+def avoa_on_eq5(X0, archive, draws, box, p_best1, history, c, f):
+    """Every AVOA iteration on this cost in one call, from population X0: the draws folded, then pops[t] is
+    evaluated into costs[t] (the headings into headings[t]) and moved into pops[t+1]. The records (an avoa_kernels
+    Archive, Draws and Box, the Eq5Context and the Feasibility) come as plain tuples (numba types a namedtuple
+    argument in Python, ~0.3 us a field).
 
-    Returns the first iteration whose costs hold a NaN, else -1.
+    Returns (the first iteration whose costs hold a NaN, else -1; pops, headings, costs).
     """
     archive, draws, box = Archive(*archive), Draws(*draws), Box(*box)
     c, f = Eq5Context(*c), Feasibility(*f)
     block = avoa_folded(draws, box, p_best1)
-    T = pops.shape[0]
+    T = history.shape[0]
+    n, d = X0.shape
+    pops = np.empty((T, n, d))
+    pops[0] = X0
+    th_log, cost_log = np.empty((T, n)), np.empty((T, n))
+    bad = -1
     for t in range(T):
         population_cost(pops[t], c, f, th_log[t], cost_log[t])
         move = t != T - 1
         Y = pops[t + 1] if move else pops[t]
         if not avoa_step(pops[t], cost_log[t], archive, block, t, box, move, Y):
-            return t
+            bad = t
+            break
         history[t] = archive.values[0]
-    return -1
+    return bad, pops, th_log, cost_log
 
 
 class PopulationCost:
@@ -244,13 +251,8 @@ class PopulationCost:
 
     def avoa_fused(self, X0, archive, draws, box, p_best1, history):
         """All of AVOA's iterations from population X0 and their draws (records of vulturenav.optim.avoa_kernels)."""
-        T = history.shape[0]
-        n, d = X0.shape
-        pops = np.empty((T, n, d))
-        pops[0] = X0
-        th, cost = np.empty((T, n)), np.empty((T, n))
-        bad = avoa_on_eq5(pops, tuple(archive), tuple(draws), tuple(box), p_best1, history, th, cost,
-                          tuple(self.context), tuple(self.feasibility))
+        bad, pops, th, cost = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history,
+                                          tuple(self.context), tuple(self.feasibility))
         if self.log is not None:
             self.log.append((th.ravel(), cost.ravel()))
         return bad, pops, cost
