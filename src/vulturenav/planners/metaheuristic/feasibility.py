@@ -255,8 +255,8 @@ def near_bounds(position: np.ndarray, bounds, step: float, r_eff: float) -> bool
     """True when a step could reach the world's bounds."""
     xmin, ymin, xmax, ymax = bounds
     m = step + r_eff
-    p = position
-    return p[0] - xmin < m or xmax - p[0] < m or p[1] - ymin < m or ymax - p[1] < m
+    x, y = float(position[0]), float(position[1])  # Python floats: cheaper than numpy scalars, the same arithmetic
+    return x - xmin < m or xmax - x < m or y - ymin < m or ymax - y < m
 
 
 def fallback(fun, origin: float, turn_limit: float | None, mode: str, shorter=None, nominal_speed: float = 0.0):

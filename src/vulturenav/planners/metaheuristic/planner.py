@@ -292,9 +292,10 @@ class MetaheuristicPlanner(Planner):
         info = None
         if fun.log is not None:  # candidates as world headings (not wrapped), their costs, the choice
             path = self.escape.guidance.path if mode.startswith("escape") else None
-            info = {"mode": mode, "goal": goal, "path": path,
-                    "candidates": np.concatenate([c[0] for c in fun.log]),
-                    "costs": np.concatenate([c[1] for c in fun.log]),
+            log = fun.log  # one (headings, costs) per call of the cost; the fused AVOA's one call logs them all
+            candidates, costs = log[0] if len(log) == 1 else (np.concatenate([c[0] for c in log]),
+                                                              np.concatenate([c[1] for c in log]))
+            info = {"mode": mode, "goal": goal, "path": path, "candidates": candidates, "costs": costs,
                     "heading": heading, "cost": best}
         return Command(heading=heading, speed=speed, info=info)
 
