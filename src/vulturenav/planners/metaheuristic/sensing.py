@@ -225,15 +225,18 @@ def _scan_run(qx, qy, P, lo, hi, a, b, gap_sq, best, cx, cy, end, at):
 
 
 BOX_POINTS = 8  # points per bounding box of a polyline (:func:`_polyline_boxes`)
+BOX_GROUP = 4  # boxes per group box: a query passes over a group whose box lies farther than the bound at once
 
 
 @_jit
 def _polyline_boxes(P, a, b):
     """Bounding boxes (x_lo, x_hi, y_lo, y_hi) of the runs of BOX_POINTS points of P[a:b], each with the next
-    run's first point (the segment into it), for :func:`_nearest_in_boxes`."""
+    run's first point (the segment into it), then those of each BOX_GROUP consecutive boxes (their union), for
+    :func:`_nearest_in_boxes`."""
     w = BOX_POINTS
     nb = (b - a + w - 1) // w
-    boxes = np.empty((nb, 4))
+    ng = (nb + BOX_GROUP - 1) // BOX_GROUP
+    boxes = np.empty((nb + ng, 4))
     for k in range(nb):
         lo, hi = a + k * w, min(b, a + k * w + w + 1)
         x0 = x1 = P[lo, 0]
@@ -242,6 +245,13 @@ def _polyline_boxes(P, a, b):
             x0, x1 = min(x0, P[i, 0]), max(x1, P[i, 0])
             y0, y1 = min(y0, P[i, 1]), max(y1, P[i, 1])
         boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3] = x0, x1, y0, y1
+    for g in range(ng):
+        k0, k1 = g * BOX_GROUP, min(nb, g * BOX_GROUP + BOX_GROUP)
+        x0, x1, y0, y1 = boxes[k0, 0], boxes[k0, 1], boxes[k0, 2], boxes[k0, 3]
+        for k in range(k0 + 1, k1):
+            x0, x1 = min(x0, boxes[k, 0]), max(x1, boxes[k, 1])
+            y0, y1 = min(y0, boxes[k, 2]), max(y1, boxes[k, 3])
+        boxes[nb + g, 0], boxes[nb + g, 1], boxes[nb + g, 2], boxes[nb + g, 3] = x0, x1, y0, y1
     return boxes
 
 
@@ -253,19 +263,27 @@ def _nearest_in_boxes(qx, qy, P, a, b, gap_sq, boxes, hint):
     order, first nearest kept (tests/oracles.nearest_on_polyline_scan), bit for bit, searched run by run: a run whose
     bounding box (:func:`_polyline_boxes`) lies farther from q than q's distance to P[hint] or than the best
     so far (with 1e-9 relative beyond the rounding) holds nothing nearer and is passed over; the others are
-    scanned in order. A shift fit asks ~100 times about one polyline, so its boxes are made once."""
+    scanned in order. A group of BOX_GROUP runs whose box lies farther is passed over at once (its runs' boxes lie
+    inside it, so, rounding being monotone, each would be). A shift fit asks ~100 times about one polyline, so its
+    boxes are made once."""
     best, cx, cy, end, at = np.inf, 0.0, 0.0, False, a
     hx, hy = qx - P[hint, 0], qy - P[hint, 1]
     bound = (hx * hx + hy * hy) * (1.0 + 1e-9) + 1e-300
     w = BOX_POINTS
-    for k in range(boxes.shape[0]):
-        ex = max(boxes[k, 0] - qx, 0.0, qx - boxes[k, 1])
-        ey = max(boxes[k, 2] - qy, 0.0, qy - boxes[k, 3])
+    nb = (b - a + w - 1) // w
+    for g in range(boxes.shape[0] - nb):
+        ex = max(boxes[nb + g, 0] - qx, 0.0, qx - boxes[nb + g, 1])
+        ey = max(boxes[nb + g, 2] - qy, 0.0, qy - boxes[nb + g, 3])
         if ex * ex + ey * ey > bound:
             continue
-        best, cx, cy, end, at = _scan_run(qx, qy, P, a + k * w, min(b, a + k * w + w), a, b, gap_sq, best, cx, cy,
-                                          end, at)
-        bound = min(bound, best * (1.0 + 1e-9) + 1e-300)
+        for k in range(g * BOX_GROUP, min(nb, g * BOX_GROUP + BOX_GROUP)):
+            ex = max(boxes[k, 0] - qx, 0.0, qx - boxes[k, 1])
+            ey = max(boxes[k, 2] - qy, 0.0, qy - boxes[k, 3])
+            if ex * ex + ey * ey > bound:
+                continue
+            best, cx, cy, end, at = _scan_run(qx, qy, P, a + k * w, min(b, a + k * w + w), a, b, gap_sq, best, cx,
+                                              cy, end, at)
+            bound = min(bound, best * (1.0 + 1e-9) + 1e-300)
     return best, cx, cy, end, at
 
 
