@@ -493,7 +493,8 @@ def any_within(px, py, points, tol_sq):
 
     The path is cut into runs of ``ANY_WITHIN_RUN`` points, each with its bounding box grown by the tolerance
     (plus 1e-9 relative, beyond the rounding): a point outside a run's box is passed over without the run's
-    distances (a scan's 720 points against an 82-point path: 30 -> 10 us)."""
+    distances (a scan's 720 points against an 82-point path: 30 -> 10 us); a point outside their union is passed
+    over without looking at the runs."""
     n = px.shape[0]
     if n == 0:
         return False
@@ -505,8 +506,11 @@ def any_within(px, py, points, tol_sq):
         lo, hi = c * w, min(n, c * w + w)
         box[c, 0], box[c, 1] = px[lo:hi].min() - tol, px[lo:hi].max() + tol
         box[c, 2], box[c, 3] = py[lo:hi].min() - tol, py[lo:hi].max() + tol
+    x0, x1, y0, y1 = box[:, 0].min(), box[:, 1].max(), box[:, 2].min(), box[:, 3].max()
     for k in range(points.shape[0]):
         x, y = points[k, 0], points[k, 1]
+        if x < x0 or x > x1 or y < y0 or y > y1:
+            continue
         for c in range(runs):
             if x < box[c, 0] or x > box[c, 1] or y < box[c, 2] or y > box[c, 3]:
                 continue
