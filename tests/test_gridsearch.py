@@ -140,6 +140,18 @@ def test_path_kernels_match_their_numpy_definitions():
         assert any_within(path[:, 0].copy(), path[:, 1].copy(), points, tol_sq) == bool(d2.min() < tol_sq)
 
 
+def test_along_index_is_cumsum_searchsorted():
+    """escape.along_index: np.cumsum(seg[i:]).searchsorted(length), also at ties and beyond the end."""
+    from vulturenav.planners.metaheuristic.escape import along_index
+
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        seg = np.round(rng.uniform(0, 0.3, int(rng.integers(0, 40))), 1)  # rounded: partial sums hit the length
+        i = int(rng.integers(0, len(seg) + 1))
+        length = float(rng.choice([0.0, 0.1, 0.2, 1.0, 2.0, float(np.cumsum(seg[i:])[-1]) if len(seg[i:]) else 0.5]))
+        assert along_index(seg, i, length) == int(np.cumsum(seg[i:]).searchsorted(length))
+
+
 def test_work_buffers_grow_for_larger_grids_and_are_not_kept_above_the_limit():
     from vulturenav.planners.metaheuristic import gridsearch
 

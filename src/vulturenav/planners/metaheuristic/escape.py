@@ -74,6 +74,7 @@ def _warm_up() -> None:
     gridsearch.warm_up()
     px = np.zeros(3)
     nearest_point(px, px, 0.5, 0.5)
+    along_index(px, 0, 1.0)
     any_within(px[1:], px[1:], np.zeros((2, 2)), 0.25)
 
 
@@ -202,9 +203,7 @@ class MapGuidance:
         i, _ = self._nearest(position)
         c = self._ahead
         if c is None or c[0] is not self.path or c[1] != i or c[2] != lookahead:
-            seg = self._path_geometry()[2][i:]
-            ahead = int(np.cumsum(seg).searchsorted(lookahead))
-            k = min(i + ahead + 1, len(self.path) - 1)
+            k = min(i + along_index(self._path_geometry()[2], i, lookahead) + 1, len(self.path) - 1)
             if self._clearance is not None:
                 field, need = self._clearance
                 k = farthest_in_sight(field, float(need), self.x0, self.y0, self.memory_cell, float(position[0]),
@@ -474,6 +473,19 @@ def farthest_in_sight(field, need, x0, y0, cell, ax, ay, path, lo, k):
     while k > lo + 1 and not segment_clear(field, need, x0, y0, cell, ax, ay, path[k, 0], path[k, 1]):
         k -= 1
     return k
+
+
+@numba.njit(cache=True, nogil=True)
+def along_index(seg, i, length):
+    """How many of the partial sums seg[i], seg[i] + seg[i + 1], ... (lengths >= 0) lie below ``length``:
+    ``np.cumsum(seg[i:]).searchsorted(length)``, summed in the same order."""
+    acc, j = 0.0, 0
+    for q in range(i, seg.shape[0]):
+        acc += seg[q]
+        if not acc < length:
+            break
+        j += 1
+    return j
 
 
 @numba.njit(cache=True, nogil=True)
