@@ -231,11 +231,11 @@ BOX_GROUP = 4  # boxes per group box: a query passes over a group whose box lies
 @_jit
 def _polyline_boxes(P, a, b):
     """Bounding boxes (x_lo, x_hi, y_lo, y_hi) of the runs of BOX_POINTS points of P[a:b], each with the next
-    run's first point (the segment into it), then those of each BOX_GROUP consecutive boxes (their union), for
-    :func:`_nearest_in_boxes`."""
+    run's first point (the segment into it), then (beyond BOX_GROUP boxes) those of each BOX_GROUP consecutive
+    boxes (their union), for :func:`_nearest_in_boxes`."""
     w = BOX_POINTS
     nb = (b - a + w - 1) // w
-    ng = (nb + BOX_GROUP - 1) // BOX_GROUP
+    ng = (nb + BOX_GROUP - 1) // BOX_GROUP if nb > BOX_GROUP else 0  # one group would only add its test
     boxes = np.empty((nb + ng, 4))
     for k in range(nb):
         lo, hi = a + k * w, min(b, a + k * w + w + 1)
@@ -271,11 +271,13 @@ def _nearest_in_boxes(qx, qy, P, a, b, gap_sq, boxes, hint):
     bound = (hx * hx + hy * hy) * (1.0 + 1e-9) + 1e-300
     w = BOX_POINTS
     nb = (b - a + w - 1) // w
-    for g in range(boxes.shape[0] - nb):
-        ex = max(boxes[nb + g, 0] - qx, 0.0, qx - boxes[nb + g, 1])
-        ey = max(boxes[nb + g, 2] - qy, 0.0, qy - boxes[nb + g, 3])
-        if ex * ex + ey * ey > bound:
-            continue
+    ng = boxes.shape[0] - nb  # 0: the boxes are one group, without a box of its own
+    for g in range(max(ng, 1)):
+        if ng:
+            ex = max(boxes[nb + g, 0] - qx, 0.0, qx - boxes[nb + g, 1])
+            ey = max(boxes[nb + g, 2] - qy, 0.0, qy - boxes[nb + g, 3])
+            if ex * ex + ey * ey > bound:
+                continue
         for k in range(g * BOX_GROUP, min(nb, g * BOX_GROUP + BOX_GROUP)):
             ex = max(boxes[k, 0] - qx, 0.0, qx - boxes[k, 1])
             ey = max(boxes[k, 2] - qy, 0.0, qy - boxes[k, 3])
