@@ -60,15 +60,13 @@ def _schedule(t0, t1, T, gamma):
     return out
 
 
-def levy_steps(rng, m, d, levy_beta, sigma):
-    """``m`` Levy steps of dimension ``d`` by Mantegna's method (Eq. 22, without a 0.01 factor)."""
+def levy_steps(rng, m, d, levy_beta):
+    """``m`` Levy steps of dimension ``d`` by Mantegna's method (Eq. 22, without a 0.01 factor), as the pair
+    (numerator, denominator): the step is numerator / denominator · sigma (avoa_kernels.fold divides)."""
     z = rng.standard_normal((2, m, d))
     if levy_beta == 1.5:
-        step = z[0] / np.cbrt(z[1] * z[1])
-    else:
-        step = z[0] / np.abs(z[1]) ** (1.0 / levy_beta)
-    step *= sigma
-    return step
+        return z[0], np.cbrt(z[1] * z[1])  # numpy's cbrt: not the C library's to the last bit
+    return z[0], np.abs(z[1]) ** (1.0 / levy_beta)
 
 
 class _Setup(NamedTuple):
@@ -81,6 +79,7 @@ class _Setup(NamedTuple):
     box: kernels.Box
     block: int  # iterations whose randomness is drawn at once
     values0: np.ndarray  # (3,) inf (read-only)
+    no_steps: np.ndarray  # (0, d): no Levy step (read-only)
 
 
 _SETUPS: dict = {}
@@ -104,10 +103,11 @@ def _setup(lb, ub, n, T, p1, p2, p3, alpha, beta, levy_beta, variant) -> _Setup:
     guides0[:] = np.minimum(np.maximum(np.zeros(d), lb), ub)           # the code's origin, clipped into the box
     values0 = np.full(3, _INF)
     thresholds = np.array([p1, p3, p2])
-    for a in (guides0, values0, thresholds):
+    no_steps = np.empty((0, d))
+    for a in (guides0, values0, thresholds, no_steps):
         a.flags.writeable = False
     out = _Setup(thresholds, alpha / (alpha + beta), levy_sigma(levy_beta), guides0, kernels.Box(lb, ub),
-                 max(1, min(T, 65536 // (n * d))), values0)
+                 max(1, min(T, 65536 // (n * d))), values0, no_steps)
     if key is not None:
         if len(_SETUPS) >= 64:
             _SETUPS.clear()
@@ -126,8 +126,8 @@ def _draw_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup, U=None) -> kernel
     F = np.empty((nb, n))
     code = np.empty((nb, n), dtype=np.int8)
     count = kernels.codes(U, _schedule(t0, t1, T, gamma), setup.thresholds, F, code)   # Eqs. 8-9
-    step = levy_steps(rng, count, d, levy_beta, setup.sigma) if count else np.empty((0, d))   # Eq. 22
-    return kernels.Draws(U, F, code, step, np.arctan2(U[4], U[3]))
+    num, den = levy_steps(rng, count, d, levy_beta) if count else (setup.no_steps, setup.no_steps)   # Eq. 22
+    return kernels.Draws(U, F, code, num, den, setup.sigma, np.arctan2(U[4], U[3]))
 
 
 def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.8, beta=0.2,

@@ -63,7 +63,9 @@ class Draws(NamedTuple):
     U: np.ndarray  # (6, nb, n, 1)
     F: np.ndarray  # (nb, n)
     code: np.ndarray  # (nb, n) int8
-    step: np.ndarray  # (count, d) Levy steps, in the order of the P2b vultures
+    levy_num: np.ndarray  # (count, d): the Levy steps (Eq. 22), in the order of the P2b vultures, are
+    levy_den: np.ndarray  # (count, d)   levy_num / levy_den · levy_sigma
+    levy_sigma: float
     phi: np.ndarray  # (nb, n, 1)
 
 
@@ -137,7 +139,8 @@ def fold(draws, box, p_best1, tables, out):
 
     ``phi`` (arctan2 of rand5, rand6) comes from numpy, whose arctan2 is not the C library's to the last bit;
     rho (their hypot) is the C library's here, as numpy's is."""
-    U, F, code, step, phi = draws.U, draws.F, draws.code, draws.step, draws.phi
+    U, F, code, phi = draws.U, draws.F, draws.code, draws.phi
+    num, den, sigma = draws.levy_num, draws.levy_den, draws.levy_sigma
     lb, ub = box.lower, box.upper
     CO, G, DL, bits = out.coeff, out.gain, out.shift, out.bits
     nb, n = code.shape
@@ -156,7 +159,9 @@ def fold(draws, box, p_best1, tables, out):
             CO.c[t, i] = cc + tables.c_1[c]
             if c == 5:
                 for k in range(d):
-                    G[t, i, k] = g * step[p, k]
+                    step = num[p, k] / den[p, k]  # Eq. 22 (levy_steps' numpy arithmetic, in its order)
+                    step = step * sigma
+                    G[t, i, k] = g * step
                 p += 1
             else:
                 for k in range(d):
