@@ -138,12 +138,12 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
     # a compiled objective may run every iteration itself (the planner's Eq. 5 does)
     fused = None if record else getattr(fun, "avoa_fused", None)
     U = None
-    if fused is not None and setup.block >= T and x0 is None:
-        # the initial population's uniforms and the whole run's in one draw: the same stream as two draws
+    unit = fused is not None and setup.block >= T and x0 is None
+    if unit:
+        # the initial population's uniforms and the whole run's in one draw: the same stream as two draws; the
+        # fused objective maps the population's uniforms into the box itself (initial_population's arithmetic)
         R = rng.random(n * d + 6 * T * n)
         X = R[:n * d].reshape(n, d)
-        X *= ub - lb  # initial_population's arithmetic
-        X += lb
         U = R[n * d:].reshape(6, T, n, 1)
     else:
         X = initial_population(rng, lb, ub, n, x0)
@@ -154,7 +154,7 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
     best = 2 if variant == "mealpy" else 0
     if fused is not None and setup.block >= T:                         # the whole run in one compiled call
         bad, pops, values = fused(X, archive, _draw_block(rng, 0, T, T, n, d, gamma, levy_beta, setup, U), box,
-                                  setup.p_best1, history)
+                                  setup.p_best1, history, unit)
         if bad >= 0:
             raise nan_error(values[bad], pops[bad])
         return OptimizeResult(guides[best].copy(), float(archive.values[best]), n * T, T, history, "avoa")

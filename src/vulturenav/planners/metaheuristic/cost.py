@@ -204,11 +204,12 @@ def population_cost(X, c, f, th_out, cost_out):
 
 
 @_jit
-def avoa_on_eq5(X0, archive, draws, box, p_best1, history, c, f):
-    """Every AVOA iteration on this cost in one call, from population X0: the draws folded, then pops[t] is
-    evaluated into costs[t] (the headings into headings[t]) and moved into pops[t+1]. The records (an avoa_kernels
-    Archive, Draws and Box, the Eq5Context and the Feasibility) come as plain tuples (numba types a namedtuple
-    argument in Python, ~0.3 us a field).
+def avoa_on_eq5(X0, archive, draws, box, p_best1, history, unit, c, f):
+    """Every AVOA iteration on this cost in one call, from population X0 (with ``unit``, uniforms in [0, 1) that
+    are first mapped into the box as ``optim.initial_population`` does: x · (ub − lb) + lb): the draws folded,
+    then pops[t] is evaluated into costs[t] (the headings into headings[t]) and moved into pops[t+1]. The records
+    (an avoa_kernels Archive, Draws and Box, the Eq5Context and the Feasibility) come as plain tuples (numba types
+    a namedtuple argument in Python, ~0.3 us a field).
 
     Returns (the first iteration whose costs hold a NaN, else -1; pops, headings, costs).
     """
@@ -219,6 +220,12 @@ def avoa_on_eq5(X0, archive, draws, box, p_best1, history, c, f):
     n, d = X0.shape
     pops = np.empty((T, n, d))
     pops[0] = X0
+    if unit:
+        for k in range(d):
+            span = box.upper[k] - box.lower[k]
+            for i in range(n):
+                x = pops[0, i, k] * span
+                pops[0, i, k] = x + box.lower[k]
     th_log, cost_log = np.empty((T, n)), np.empty((T, n))
     bad = -1
     for t in range(T):
@@ -249,9 +256,10 @@ class PopulationCost:
             self.log.append((th, cost))
         return cost
 
-    def avoa_fused(self, X0, archive, draws, box, p_best1, history):
-        """All of AVOA's iterations from population X0 and their draws (records of vulturenav.optim.avoa_kernels)."""
-        bad, pops, th, cost = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history,
+    def avoa_fused(self, X0, archive, draws, box, p_best1, history, unit=False):
+        """All of AVOA's iterations from population X0 (``unit``: uniforms to map into the box first) and their
+        draws (records of vulturenav.optim.avoa_kernels)."""
+        bad, pops, th, cost = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
                                           tuple(self.context), tuple(self.feasibility))
         if self.log is not None:
             self.log.append((th.ravel(), cost.ravel()))
