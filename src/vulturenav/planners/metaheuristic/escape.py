@@ -193,7 +193,7 @@ class MapGuidance:
         if self.path is None or not len(self.path):
             return np.inf
         i, d = self._nearest(position)
-        return float(self._path_geometry()[2][i:].sum()) + d
+        return float(np.add.reduce(self._path_geometry()[2][i:])) + d  # ndarray.sum without its Python wrapper
 
     def subgoal(self, position: np.ndarray, lookahead: float) -> np.ndarray | None:
         """The farthest point of the current path within ``lookahead`` ahead of its point nearest to
