@@ -315,8 +315,8 @@ def warm_up() -> None:
     from vulturenav.planners.metaheuristic import cost, escape, feasibility, sensing
     from vulturenav.optim import avoa_kernels
 
-    kernels = (sensing.track_and_coast, cost.avoa_on_eq5, feasibility.near_points, avoa_kernels.step,
-               escape.farthest_in_sight, escape.line_blocked)
+    kernels = (sensing.sense_tracked, sensing.track_and_coast, cost.avoa_on_eq5, feasibility.near_points,
+               avoa_kernels.step, escape.farthest_in_sight, escape.line_blocked)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
               file=sys.stderr, flush=True)
