@@ -6,6 +6,7 @@ truth (positions, velocities, the collision verdict) and shapely (tests/oracles.
 
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -15,7 +16,7 @@ from oracles import step_is_contact_free
 from vulturenav.generate import generate
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import feasibility as feas
-from vulturenav.planners.metaheuristic.sensing import Clusters
+from vulturenav.planners.metaheuristic.sensing import LINK_BEAMS, Clusters, linked_hit_points
 from vulturenav.scenario import Scenario, load_scenario
 from vulturenav.sim import simulate
 from vulturenav.world import World
@@ -39,8 +40,19 @@ def test_a_slow_disc_is_tracked_as_moving_with_its_true_velocity_and_a_wall_stay
     planner = make_planner("avoa")
     planner.reset(world.task(), rng=world.planner_rng)
     clusters = []
-    update = planner.tracker.update
-    planner.tracker.update = lambda *a, **k: clusters.append(update(*a, **k)) or clusters[-1]
+    sensing, sense = planner.sensing, planner.sensing.sense
+
+    def watched(obs):  # the tracker runs inside the compiled sense_tracked: Tracker.update on a copy shows its clusters
+        tracker, p = copy.deepcopy(sensing.tracker), obs.position
+        beams, pts, link = linked_hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *sensing._trig,
+                                             LINK_BEAMS * sensing.beam_spacing, sensing.link_floor)
+        clusters.append(tracker.update(pts, beams, len(obs.angles), sensing.full_circle, link))
+        percept = sense(obs)
+        for mine, theirs in zip(tracker.state, sensing.tracker.state):  # the same tracker, the same next state
+            np.testing.assert_array_equal(mine, theirs)
+        return percept
+
+    sensing.sense = watched
     disc_rows, wall_speeds = [], []
     for _ in range(45):
         obs = world.observe(world.shapes())

@@ -21,7 +21,7 @@ import numpy as np
 from vulturenav.optim.avoa_kernels import Archive, Box, Draws
 from vulturenav.optim.avoa_kernels import folded as avoa_folded
 from vulturenav.optim.avoa_kernels import step as avoa_step
-from vulturenav.planners.metaheuristic.feasibility import Feasibility, step_cost
+from vulturenav.planners.metaheuristic.feasibility import Feasibility, near_points, step_cost
 from vulturenav.planners.metaheuristic.feasibility import near_sq as near_sq_of
 
 _TWO_PI = 2.0 * math.pi
@@ -57,6 +57,23 @@ class Eq5Context(NamedTuple):
     alpha2: float
     alpha3: float
     no_obstacle_term: float  # α2 / clearance_cap, the dRO term with no point in reach
+    # with the layer feasibility: its swept test's near points (feasibility.near_points), selected in the same
+    # compiled call as the columns (:func:`step_columns`) and handed to feasibility.feasibility; else empty
+    swept_columns: np.ndarray = np.zeros((2, 0))
+    swept_thresholds: np.ndarray = np.zeros(0)
+
+
+@_jit
+def step_columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s, hits, r_eff2, swept):
+    """:func:`columns` and, with ``swept`` (the layer feasibility), the swept test's near points of the same step
+    (feasibility.near_points: the first columns and this scan's ``hits`` within one step, r_eff2 = (r + margin)²)
+    in one call: (columns, columns_sq, contenders, contenders_sq, near columns, near thresholds)."""
+    B, R, C, CR = columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s)
+    if swept:
+        near, K = near_points(B, d, rho2, hits, p[0], p[1], near_sq, s, r_eff2)
+    else:
+        near, K = np.zeros((2, 0)), np.zeros(0)
+    return B, R, C, CR, near, K
 
 
 @_jit
@@ -153,8 +170,9 @@ def eq5_context(options, percept, position: np.ndarray, goal: np.ndarray, headin
     o, r = options, robot_radius
     g = np.asarray(goal, dtype=float) - position
     near_sq = near_sq_of(step_len, r + margin) if o.feasibility else 0.0  # feasibility's points first
-    B, R, C, CR = columns(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
-                          percept.moving_velocity, position, g, dt, step_len)
+    B, R, C, CR, near, K = step_columns(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
+                                        percept.moving_velocity, position, g, dt, step_len, percept.hits,
+                                        (r + margin) * (r + margin), o.feasibility)
     cap_sq = (r + o.clearance_cap) ** 2
     alpha2 = escape_alpha2 if escaping else o.alpha2
     ref = heading if o.heading_term == "turn" else math.atan2(g[1], g[0])  # Eq. 5's θ_ref (Eq. 6 with "bearing")
@@ -162,7 +180,8 @@ def eq5_context(options, percept, position: np.ndarray, goal: np.ndarray, headin
         columns=B, columns_sq=R, n_obstacles=len(R) - 1, contenders=C, contenders_sq=CR, n_contenders=len(CR) - 1,
         search_origin=search_origin,
         heading_ref=ref - math.pi, robot_radius=r, clearance_floor_sq=(r + 1e-3) ** 2, clearance_cap_sq=cap_sq,
-        alpha1=o.alpha1, alpha2=alpha2, alpha3=alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - r))
+        alpha1=o.alpha1, alpha2=alpha2, alpha3=alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - r),
+        swept_columns=near, swept_thresholds=K)
 
 
 @_jit_inline

@@ -219,8 +219,9 @@ _EMPTY2 = np.zeros((2, 0))
 def feasibility(enabled: bool, columns: np.ndarray, offsets: np.ndarray, dist_sq: np.ndarray,
                 moving: np.ndarray, moving_velocity: np.ndarray, position: np.ndarray, dt: float, step: float,
                 r_eff: float, horizon: int, bounds, hits: np.ndarray = _EMPTY2.T, lookahead: int = 0,
-                lookahead_weight: float = 0.0) -> Feasibility:
-    """This step's :class:`Feasibility` (``columns``: the cost's, near static points first; ``lookahead``
+                lookahead_weight: float = 0.0, near: tuple[np.ndarray, np.ndarray] | None = None) -> Feasibility:
+    """This step's :class:`Feasibility` (``columns``: the cost's, near static points first; ``near``: the near points
+    (:func:`near_points`) if already selected with them (cost.step_columns); ``lookahead``
     steps and ``lookahead_weight``: :func:`step_cost`'s look-ahead term, 0 = off).
 
     The swept step is tested against the near remembered points *and* against every hit point of this
@@ -232,7 +233,10 @@ def feasibility(enabled: bool, columns: np.ndarray, offsets: np.ndarray, dist_sq
         return Feasibility(False, _EMPTY2, _EMPTY, _EMPTY, _EMPTY, _EMPTY, _EMPTY, _EMPTY, 0.0, step, x, y,
                            False, 0.0, 0.0, 0.0, 0.0)
     r_eff2 = r_eff * r_eff
-    near, K = near_points(columns, offsets, dist_sq, hits, x, y, near_sq(step, r_eff), step, r_eff2)
+    if near is None:
+        near, K = near_points(columns, offsets, dist_sq, hits, x, y, near_sq(step, r_eff), step, r_eff2)
+    else:  # selected with the cost's columns (cost.step_columns)
+        near, K = near
     if len(moving):
         rel = moving - position
         rx, ry = np.ascontiguousarray(rel[:, 0]), np.ascontiguousarray(rel[:, 1])

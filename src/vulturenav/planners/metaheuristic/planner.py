@@ -273,7 +273,7 @@ class MetaheuristicPlanner(Planner):
         f = feas.feasibility(o.feasibility, ctx.columns, percept.static_offsets, percept.static_dist_sq,
                              percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r + margin, self.horizon,
                              self.task.bounds if near_bounds else None, percept.hits, self.lookahead,
-                             self.lookahead_weight)
+                             self.lookahead_weight, near=(ctx.swept_columns, ctx.swept_thresholds))
         return PopulationCost(ctx, f, [] if o.record else None)
 
     def _optimize(self, obs, goal, percept: Percept, near_bounds: bool, mode: str) -> Command:
