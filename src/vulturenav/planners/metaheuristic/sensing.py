@@ -23,7 +23,8 @@ Otherwise, the obstacle is dynamic." Here that test is made per cluster of lidar
 * layer ``memory`` (ours): static points go into :class:`StaticMemory`, a bounded grid; cells the
   current scan sees through are carved (forgotten).
 
-Every hot loop is one numba kernel in this module (compiled once, cached on disk).
+Every hot loop is one numba kernel in this module (compiled once, cached on disk); with the layer
+``tracking`` the whole phase, hit points to memory, is one compiled call (:func:`sense_tracked`).
 """
 
 from __future__ import annotations
