@@ -58,13 +58,14 @@ class Schedule(NamedTuple):
 
 
 class Draws(NamedTuple):
-    """The random numbers of a block: uniforms, F, branch codes, Levy steps, hypot and arctan2 of (r1, r2)."""
+    """The random numbers of a block: uniforms, F, branch codes, Levy steps, arctan2 of (r1, r2)."""
 
     U: np.ndarray  # (6, nb, n, 1)
     F: np.ndarray  # (nb, n)
     code: np.ndarray  # (nb, n) int8
-    step: np.ndarray  # (count, d) Levy steps, in the order of the P2b vultures
-    rho: np.ndarray  # (nb, n, 1)
+    levy_num: np.ndarray  # (count, d): the Levy steps (Eq. 22), in the order of the P2b vultures, are
+    levy_den: np.ndarray  # (count, d)   levy_num / levy_den · levy_sigma
+    levy_sigma: float
     phi: np.ndarray  # (nb, n, 1)
 
 
@@ -106,8 +107,11 @@ _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
 @_jit
 def codes(U, sched, thresholds, F, code):
-    """F = P1 (2 rand - 1) and the branch code of every vulture of a block into F, code (Eqs. 8-9, as coded)."""
-    trig4, trig2, om2, om = sched.trig4, sched.trig2, sched.om2, sched.om
+    """F = P1 (2 rand - 1) and the branch code of every vulture of a block into F, code (Eqs. 8-9, as coded).
+
+    ``sched``: a :class:`Schedule`, or its fields as a plain tuple (numba types a namedtuple argument in Python,
+    ~0.3 us a field; a tuple in C)."""
+    trig4, trig2, om2, om = sched
     nb, n = U.shape[1], U.shape[2]
     count = 0
     for t in range(nb):
@@ -133,9 +137,10 @@ def codes(U, sched, thresholds, F, code):
 def fold(draws, box, p_best1, tables, out):
     """The per-vulture coefficients of a block (``out``, a :class:`Block`) from its draws and the :class:`Branches`.
 
-    ``rho`` and ``phi`` (hypot and arctan2 of rand5, rand6) come from numpy, whose arctan2 is
-    not the C library's to the last bit."""
-    U, F, code, step, rho, phi = draws.U, draws.F, draws.code, draws.step, draws.rho, draws.phi
+    ``phi`` (arctan2 of rand5, rand6) comes from numpy, whose arctan2 is not the C library's to the last bit;
+    rho (their hypot) is the C library's here, as numpy's is."""
+    U, F, code, phi = draws.U, draws.F, draws.code, draws.phi
+    num, den, sigma = draws.levy_num, draws.levy_den, draws.levy_sigma
     lb, ub = box.lower, box.upper
     CO, G, DL, bits = out.coeff, out.gain, out.shift, out.bits
     nb, n = code.shape
@@ -154,7 +159,9 @@ def fold(draws, box, p_best1, tables, out):
             CO.c[t, i] = cc + tables.c_1[c]
             if c == 5:
                 for k in range(d):
-                    G[t, i, k] = g * step[p, k]
+                    step = num[p, k] / den[p, k]  # Eq. 22 (levy_steps' numpy arithmetic, in its order)
+                    step = step * sigma
+                    G[t, i, k] = g * step
                 p += 1
             else:
                 for k in range(d):
@@ -166,7 +173,7 @@ def fold(draws, box, p_best1, tables, out):
                 e2 = r1 * e2
                 e2 = e2 - f
                 DL[t, i, k] = e2 * tables.w_e2[c]
-            CO.kappa[t, i] = rho[t, i, 0] * tables.w_p3b[c]
+            CO.kappa[t, i] = math.hypot(r1, r2) * tables.w_p3b[c]  # rho of Eq. 16
             CO.phi[t, i] = phi[t, i, 0]
             CO.half_f[t, i] = f * tables.w_p2a[c]
             CO.guide[t, i] = 1.0 if U[1, t, i, 0] >= p_best1 else 0.0

@@ -75,6 +75,7 @@ def _warm_up() -> None:
     gridsearch.warm_up()
     px = np.zeros(3)
     nearest_point(px, px, 0.5, 0.5)
+    along_index(px, 0, 1.0)
     any_within(px[1:], px[1:], np.zeros((2, 2)), 0.25)
 
 
@@ -193,7 +194,7 @@ class MapGuidance:
         if self.path is None or not len(self.path):
             return np.inf
         i, d = self._nearest(position)
-        return float(self._path_geometry()[2][i:].sum()) + d
+        return float(np.add.reduce(self._path_geometry()[2][i:])) + d  # ndarray.sum without its Python wrapper
 
     def subgoal(self, position: np.ndarray, lookahead: float) -> np.ndarray | None:
         """The farthest point of the current path within ``lookahead`` ahead of its point nearest to
@@ -203,9 +204,7 @@ class MapGuidance:
         i, _ = self._nearest(position)
         c = self._ahead
         if c is None or c[0] is not self.path or c[1] != i or c[2] != lookahead:
-            seg = self._path_geometry()[2][i:]
-            ahead = int(np.cumsum(seg).searchsorted(lookahead))
-            k = min(i + ahead + 1, len(self.path) - 1)
+            k = min(i + along_index(self._path_geometry()[2], i, lookahead) + 1, len(self.path) - 1)
             if self._clearance is not None:
                 field, need = self._clearance
                 k = farthest_in_sight(field, float(need), self.x0, self.y0, self.memory_cell, float(position[0]),
@@ -483,6 +482,19 @@ def farthest_in_sight(field, need, x0, y0, cell, ax, ay, path, lo, k):
 
 
 @numba.njit(cache=True, nogil=True)
+def along_index(seg, i, length):
+    """How many of the partial sums seg[i], seg[i] + seg[i + 1], ... (lengths >= 0) lie below ``length``:
+    ``np.cumsum(seg[i:]).searchsorted(length)``, summed in the same order."""
+    acc, j = 0.0, 0
+    for q in range(i, seg.shape[0]):
+        acc += seg[q]
+        if not acc < length:
+            break
+        j += 1
+    return j
+
+
+@numba.njit(cache=True, nogil=True)
 def nearest_point(px, py, x, y):
     """Index of the first of the points (px, py) nearest to (x, y), and its distance (hypot)."""
     best, k = math.inf, 0
@@ -499,7 +511,8 @@ def any_within(px, py, points, tol_sq):
 
     The path is cut into runs of ``ANY_WITHIN_RUN`` points, each with its bounding box grown by the tolerance
     (plus 1e-9 relative, beyond the rounding): a point outside a run's box is passed over without the run's
-    distances (a scan's 720 points against an 82-point path: 30 -> 10 us)."""
+    distances (a scan's 720 points against an 82-point path: 30 -> 10 us); a point outside their union is passed
+    over without looking at the runs."""
     n = px.shape[0]
     if n == 0:
         return False
@@ -511,8 +524,11 @@ def any_within(px, py, points, tol_sq):
         lo, hi = c * w, min(n, c * w + w)
         box[c, 0], box[c, 1] = px[lo:hi].min() - tol, px[lo:hi].max() + tol
         box[c, 2], box[c, 3] = py[lo:hi].min() - tol, py[lo:hi].max() + tol
+    x0, x1, y0, y1 = box[:, 0].min(), box[:, 1].max(), box[:, 2].min(), box[:, 3].max()
     for k in range(points.shape[0]):
         x, y = points[k, 0], points[k, 1]
+        if x < x0 or x > x1 or y < y0 or y > y1:
+            continue
         for c in range(runs):
             if x < box[c, 0] or x > box[c, 1] or y < box[c, 2] or y > box[c, 3]:
                 continue

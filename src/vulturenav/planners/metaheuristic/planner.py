@@ -281,7 +281,7 @@ class MetaheuristicPlanner(Planner):
         f = feas.feasibility(o.feasibility, ctx.columns, percept.static_offsets, percept.static_dist_sq,
                              percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r + margin, self.horizon,
                              self.task.bounds if near_bounds else None, percept.hits, self.lookahead,
-                             self.lookahead_weight)
+                             self.lookahead_weight, near=(ctx.swept_columns, ctx.swept_thresholds))
         return PopulationCost(ctx, f, [] if o.record else None)
 
     def _optimize(self, obs, goal, percept: Percept, near_bounds: bool, mode: str) -> Command:
@@ -300,9 +300,10 @@ class MetaheuristicPlanner(Planner):
         info = None
         if fun.log is not None:  # candidates as world headings (not wrapped), their costs, the choice
             path = self.escape.guidance.path if mode.startswith("escape") else None
-            info = {"mode": mode, "goal": goal, "path": path,
-                    "candidates": np.concatenate([c[0] for c in fun.log]),
-                    "costs": np.concatenate([c[1] for c in fun.log]),
+            log = fun.log  # one (headings, costs) per call of the cost; the fused AVOA's one call logs them all
+            candidates, costs = log[0] if len(log) == 1 else (np.concatenate([c[0] for c in log]),
+                                                              np.concatenate([c[1] for c in log]))
+            info = {"mode": mode, "goal": goal, "path": path, "candidates": candidates, "costs": costs,
                     "heading": heading, "cost": best}
         return Command(heading=heading, speed=speed, info=info)
 
@@ -322,8 +323,8 @@ def warm_up() -> None:
     from vulturenav.planners.metaheuristic import cost, escape, feasibility, sensing
     from vulturenav.optim import avoa_kernels
 
-    kernels = (sensing.track_and_coast, cost.avoa_on_eq5, feasibility.near_points, avoa_kernels.step,
-               escape.farthest_in_sight, escape.line_blocked)
+    kernels = (sensing.sense_tracked, sensing.track_and_coast, cost.avoa_on_eq5, feasibility.near_points,
+               avoa_kernels.step, escape.farthest_in_sight, escape.line_blocked)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
               file=sys.stderr, flush=True)

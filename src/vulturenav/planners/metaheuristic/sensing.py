@@ -23,7 +23,8 @@ Otherwise, the obstacle is dynamic." Here that test is made per cluster of lidar
 * layer ``memory`` (ours): static points go into :class:`StaticMemory`, a bounded grid; cells the
   current scan sees through are carved (forgotten).
 
-Every hot loop is one numba kernel in this module (compiled once, cached on disk).
+Every hot loop is one numba kernel in this module (compiled once, cached on disk); with the layer
+``tracking`` the whole phase, hit points to memory, is one compiled call (:func:`sense_tracked`).
 """
 
 from __future__ import annotations
@@ -131,12 +132,13 @@ def _linked_labels(points, beams, seam_close, link):
     return labels, k
 
 
-def _seam_close(points: np.ndarray, beams: np.ndarray, n_beams: int, gap: float, full_circle: bool) -> bool:
+@_jit
+def _seam_close(points, beams, n_beams, gap, full_circle):
     """Whether a full-circle scan's first and last hits (on its first and last beams) are one run."""
-    if not (full_circle and len(points) and beams[0] == 0 and beams[-1] == n_beams - 1):
+    n = points.shape[0]
+    if not (full_circle and n > 0 and beams[0] == 0 and beams[n - 1] == n_beams - 1):
         return False
-    (x0, y0), (x1, y1) = points[0].tolist(), points[-1].tolist()
-    return math.hypot(x0 - x1, y0 - y1) <= gap  # math.dist's arithmetic, without its per-element conversion
+    return math.hypot(points[0, 0] - points[n - 1, 0], points[0, 1] - points[n - 1, 1]) <= gap
 
 
 def cluster_scan(points: np.ndarray, beam_index: np.ndarray, n_beams: int, gap: float,
@@ -224,15 +226,18 @@ def _scan_run(qx, qy, P, lo, hi, a, b, gap_sq, best, cx, cy, end, at):
 
 
 BOX_POINTS = 8  # points per bounding box of a polyline (:func:`_polyline_boxes`)
+BOX_GROUP = 4  # boxes per group box: a query passes over a group whose box lies farther than the bound at once
 
 
 @_jit
 def _polyline_boxes(P, a, b):
     """Bounding boxes (x_lo, x_hi, y_lo, y_hi) of the runs of BOX_POINTS points of P[a:b], each with the next
-    run's first point (the segment into it), for :func:`_nearest_in_boxes`."""
+    run's first point (the segment into it), then (beyond BOX_GROUP boxes) those of each BOX_GROUP consecutive
+    boxes (their union), for :func:`_nearest_in_boxes`."""
     w = BOX_POINTS
     nb = (b - a + w - 1) // w
-    boxes = np.empty((nb, 4))
+    ng = (nb + BOX_GROUP - 1) // BOX_GROUP if nb > BOX_GROUP else 0  # one group would only add its test
+    boxes = np.empty((nb + ng, 4))
     for k in range(nb):
         lo, hi = a + k * w, min(b, a + k * w + w + 1)
         x0 = x1 = P[lo, 0]
@@ -241,6 +246,13 @@ def _polyline_boxes(P, a, b):
             x0, x1 = min(x0, P[i, 0]), max(x1, P[i, 0])
             y0, y1 = min(y0, P[i, 1]), max(y1, P[i, 1])
         boxes[k, 0], boxes[k, 1], boxes[k, 2], boxes[k, 3] = x0, x1, y0, y1
+    for g in range(ng):
+        k0, k1 = g * BOX_GROUP, min(nb, g * BOX_GROUP + BOX_GROUP)
+        x0, x1, y0, y1 = boxes[k0, 0], boxes[k0, 1], boxes[k0, 2], boxes[k0, 3]
+        for k in range(k0 + 1, k1):
+            x0, x1 = min(x0, boxes[k, 0]), max(x1, boxes[k, 1])
+            y0, y1 = min(y0, boxes[k, 2]), max(y1, boxes[k, 3])
+        boxes[nb + g, 0], boxes[nb + g, 1], boxes[nb + g, 2], boxes[nb + g, 3] = x0, x1, y0, y1
     return boxes
 
 
@@ -252,19 +264,29 @@ def _nearest_in_boxes(qx, qy, P, a, b, gap_sq, boxes, hint):
     order, first nearest kept (tests/oracles.nearest_on_polyline_scan), bit for bit, searched run by run: a run whose
     bounding box (:func:`_polyline_boxes`) lies farther from q than q's distance to P[hint] or than the best
     so far (with 1e-9 relative beyond the rounding) holds nothing nearer and is passed over; the others are
-    scanned in order. A shift fit asks ~100 times about one polyline, so its boxes are made once."""
+    scanned in order. A group of BOX_GROUP runs whose box lies farther is passed over at once (its runs' boxes lie
+    inside it, so, rounding being monotone, each would be). A shift fit asks ~100 times about one polyline, so its
+    boxes are made once."""
     best, cx, cy, end, at = np.inf, 0.0, 0.0, False, a
     hx, hy = qx - P[hint, 0], qy - P[hint, 1]
     bound = (hx * hx + hy * hy) * (1.0 + 1e-9) + 1e-300
     w = BOX_POINTS
-    for k in range(boxes.shape[0]):
-        ex = max(boxes[k, 0] - qx, 0.0, qx - boxes[k, 1])
-        ey = max(boxes[k, 2] - qy, 0.0, qy - boxes[k, 3])
-        if ex * ex + ey * ey > bound:
-            continue
-        best, cx, cy, end, at = _scan_run(qx, qy, P, a + k * w, min(b, a + k * w + w), a, b, gap_sq, best, cx, cy,
-                                          end, at)
-        bound = min(bound, best * (1.0 + 1e-9) + 1e-300)
+    nb = (b - a + w - 1) // w
+    ng = boxes.shape[0] - nb  # 0: the boxes are one group, without a box of its own
+    for g in range(max(ng, 1)):
+        if ng:
+            ex = max(boxes[nb + g, 0] - qx, 0.0, qx - boxes[nb + g, 1])
+            ey = max(boxes[nb + g, 2] - qy, 0.0, qy - boxes[nb + g, 3])
+            if ex * ex + ey * ey > bound:
+                continue
+        for k in range(g * BOX_GROUP, min(nb, g * BOX_GROUP + BOX_GROUP)):
+            ex = max(boxes[k, 0] - qx, 0.0, qx - boxes[k, 1])
+            ey = max(boxes[k, 2] - qy, 0.0, qy - boxes[k, 3])
+            if ex * ex + ey * ey > bound:
+                continue
+            best, cx, cy, end, at = _scan_run(qx, qy, P, a + k * w, min(b, a + k * w + w), a, b, gap_sq, best, cx,
+                                              cy, end, at)
+            bound = min(bound, best * (1.0 + 1e-9) + 1e-300)
     return best, cx, cy, end, at
 
 
@@ -586,6 +608,7 @@ class Tracker:
                  associate: bool = True, fit_tolerance: float = 0.05, coast_steps: int = 0, noise: float = 0.0):
         self.params = TrackerParams(float(gap), float(dt), float(gate), float(smoothing), float(speed_threshold),
                                     float(persistence), bool(associate), float(fit_tolerance), float(noise))
+        self._params = tuple(self.params)  # as track_and_coast takes it
         self.associate = bool(associate)
         self.grid = None if associate else _hit_grid(bounds, history_cell, pad)  # the paper's test only
         self.state = empty_track_state()
@@ -612,22 +635,25 @@ class Tracker:
             seam = _seam_close(points, beam_index, n_beams, self.params.gap, full_circle)
             _, labels, cent, moving, point_moving = _paper_test(points, beam_index, seam, self.grid, self.params)
             return Clusters(labels, cent, np.zeros((len(cent), 2)), moving, point_moving)
-        gap = self.params.gap
-        link = np.full(n, gap) if link is None else link
-        seam = _seam_close(points, beam_index, n_beams, float(min(link[0], link[-1], gap)), full_circle)
+        link = np.full(n, self.params.gap) if link is None else link
+        # records as plain tuples: numba types a namedtuple argument in Python (~0.3 us a field), a tuple in C
         labels, cent, vel, moving, point_moving, *state = track_and_coast(
-            points, beam_index, seam, link, self.params, self.state, self.coast_steps)
+            points, beam_index, n_beams, full_circle, link, self._params, tuple(self.state), self.coast_steps)
         self.state = TrackState(*state)
         return Clusters(labels, cent, vel, moving, point_moving)
 
 
 @_jit
-def track_and_coast(points, beams, seam_close, link, par, prev, coast_steps):
-    """:meth:`Tracker.update`'s compiled part in one call: ``link`` clipped to the gap, :func:`track`, then the
-    next TrackState: this scan's tracks, and the previous tracks no cluster took (occluded, say), moved on
-    one step at their velocity for up to ``coast_steps`` scans, so a body that reappears keeps its velocity
-    (:func:`_coasted`). Returns (labels, centroids, velocity, moving, point_moving, the TrackState's six arrays)."""
+def track_and_coast(points, beams, n_beams, full_circle, link, par, prev, coast_steps):
+    """:meth:`Tracker.update`'s compiled part in one call: ``link`` clipped to the gap, whether the scan's seam
+    joins its two ends (:func:`_seam_close`), :func:`track`, then the next TrackState: this scan's tracks, and
+    the previous tracks no cluster took (occluded, say), moved on one step at their velocity for up to
+    ``coast_steps`` scans, so a body that reappears keeps its velocity (:func:`_coasted`). ``par`` and ``prev``
+    are a TrackerParams and a TrackState as plain tuples. Returns (labels, centroids, velocity, moving,
+    point_moving, the TrackState's six arrays)."""
+    par, prev = TrackerParams(*par), TrackState(*prev)
     link = np.minimum(link, par.gap)
+    seam_close = _seam_close(points, beams, n_beams, min(link[0], link[-1]), full_circle)
     labels, cent, vel, moving, point_moving, grouped, start, age, used = track(points, beams, seam_close, link,
                                                                                 par, prev)
     missed = np.zeros(cent.shape[0], dtype=np.intp)
@@ -787,6 +813,7 @@ class StaticMemory:
         self.grid = MemoryGrid(np.zeros(n, dtype=np.int32), np.full(n, -(10**6), dtype=np.int32), np.zeros(n),
                                np.zeros(n), np.zeros(n, dtype=bool), np.zeros(n, dtype=bool), self.x0, self.y0,
                                1.0 / cell, self.nx, self.ny)
+        self.grid_tuple = tuple(self.grid)  # the same arrays, as the kernels take them (a plain tuple: track_and_coast)
         self.recent = int(recent)
         self.version = 0  # bumped whenever a cell becomes occupied or is cleared
 
@@ -893,7 +920,8 @@ def remember_query_carve(g, points, step, px, py, radius, recent, a0, a_last, ra
                          reach):
     """:func:`memory_add` of static points (if any), :func:`memory_query` of every remembered cell around
     (px, py), then :func:`_carve_keep` of them (bearings by atan2): (whether a cell became occupied, whether
-    any was carved, kept points, their offsets, squared distances)."""
+    any was carved, kept points, their offsets, squared distances). ``g``: a MemoryGrid as a plain tuple."""
+    g = MemoryGrid(*g)
     new = memory_add(g, points, step) if points.shape[0] else False
     pts, cells, live = memory_query(g, px, py, radius, step, recent, True)
     m = pts.shape[0]
@@ -905,6 +933,76 @@ def remember_query_carve(g, points, step, px, py, radius, recent, a0, a_last, ra
     cut, kept, rel, rho2 = _carve_keep(g, pts, cells, live, d, bearing, a0, a_last, ranges, max_range, margin,
                                        full_circle, reach)
     return new, cut, kept, rel, rho2
+
+
+@_jit
+def static_within_reach(g, seen, step, px, py, reach, recent, a0, a_last, ranges, max_range, margin, full_circle,
+                        use_memory, keep_memory):
+    """The static points that can change the cost: with the layer ``memory`` this scan's static points ``seen``
+    into the memory, then the remembered points within reach, carved (:func:`remember_query_carve`); without it
+    (the memory kept for the escape if ``keep_memory``) the points of ``seen`` within reach. ``g``: a MemoryGrid as
+    a plain tuple. Returns (the memory's version bump, points, their offsets, squared distances)."""
+    if use_memory:
+        new, cut, kept, rel, rho2 = remember_query_carve(g, seen, step, px, py, reach, recent, a0, a_last, ranges,
+                                                         max_range, margin, full_circle, reach)
+        return int(new) + int(cut), kept, rel, rho2
+    bump = 0
+    if keep_memory and seen.shape[0] and memory_add(MemoryGrid(*g), seen, step):
+        bump = 1
+    m = seen.shape[0]
+    d = np.empty((m, 2))
+    d2 = np.empty(m)
+    n_keep = 0
+    for i in range(m):
+        d[i, 0], d[i, 1] = seen[i, 0] - px, seen[i, 1] - py
+        d2[i] = d[i, 0] * d[i, 0] + d[i, 1] * d[i, 1]
+        n_keep += d2[i] < reach * reach
+    kept, rel, rho2 = np.empty((n_keep, 2)), np.empty((n_keep, 2)), np.empty(n_keep)
+    j = 0
+    for i in range(m):
+        if d2[i] < reach * reach:
+            kept[j, 0], kept[j, 1] = seen[i, 0], seen[i, 1]
+            rel[j, 0], rel[j, 1], rho2[j] = d[i, 0], d[i, 1], d2[i]
+            j += 1
+    return bump, kept, rel, rho2
+
+
+@_jit
+def sense_tracked(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale, link_floor, full_circle,
+                  par, prev, coast_steps, g, step, reach, recent, max_range, margin, use_memory, keep_memory):
+    """:meth:`Sensing.sense`'s compiled part with the layer ``tracking``, in one call: the hit points and their
+    link distances (:func:`linked_hit_points`), the tracker (:func:`track_and_coast`; ``par``, ``prev``: a
+    TrackerParams and a TrackState as plain tuples), then :func:`static_within_reach` of the static hits.
+    Returns (the hit points, the static points within reach, their offsets, squared distances, this scan's static
+    points, its moving points, their velocities, the memory's version bump, the next TrackState's six arrays)."""
+    beams, pts, link = linked_hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale,
+                                         link_floor)
+    n = pts.shape[0]
+    if n == 0:  # no hit: no track is kept
+        labels, vel, point_moving = np.zeros(0, dtype=np.intp), np.zeros((0, 2)), np.zeros(0, dtype=np.bool_)
+        P, S, C, V = np.zeros((0, 2)), np.zeros(1, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2))
+        A, M = np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    else:
+        labels, _, vel, _, point_moving, P, S, C, V, A, M = track_and_coast(pts, beams, angles.shape[0], full_circle,
+                                                                           link, par, prev, coast_steps)
+    k = 0
+    for i in range(n):
+        k += point_moving[i]
+    seen = np.empty((n - k, 2))
+    mpts = np.empty((k, 2))
+    mvel = np.empty((k, 2))
+    a = b = 0
+    for i in range(n):
+        if point_moving[i]:
+            mpts[a, 0], mpts[a, 1] = pts[i, 0], pts[i, 1]
+            mvel[a, 0], mvel[a, 1] = vel[labels[i], 0], vel[labels[i], 1]
+            a += 1
+        else:
+            seen[b, 0], seen[b, 1] = pts[i, 0], pts[i, 1]
+            b += 1
+    bump, static, offsets, rho2 = static_within_reach(g, seen, step, px, py, reach, recent, angles[0], angles[-1],
+                                                      ranges, max_range, margin, full_circle, use_memory, keep_memory)
+    return pts, static, offsets, rho2, seen, mpts, mvel, bump, P, S, C, V, A, M
 
 
 # ----------------------------------------------------------------------------- one step's percept
@@ -949,26 +1047,28 @@ class Sensing:
 
     def sense(self, obs) -> Percept:
         """Cluster and classify the scan, update the memory; return the points that can change the cost."""
-        p = obs.position
+        p, m = obs.position, self.memory
         if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
-            beams, pts, link = linked_hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig,
-                                                 LINK_BEAMS * self.beam_spacing, self.link_floor)
-        else:
-            (beams, pts), link = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig), None
-        cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle, link)
-        moving = cl.point_moving
-        any_moving = bool(moving.any())
-        seen = pts[~moving] if any_moving else pts
-        if self.use_memory:
-            static, rel, rho2 = self._remembered_points(obs, seen)
-        else:
-            if self.keep_memory:
-                self.memory.add(seen, obs.step)
-            static, rel, rho2 = self._scan_points(obs, seen)
-        mpts = pts[moving] if any_moving else _NONE
-        mvel = cl.velocity[cl.labels[moving]] if any_moving else _NONE
-        if self.tracking and not self.full_circle:
-            mpts, mvel = self._coast(obs, mpts, mvel)
+            tr = self.tracker
+            pts, static, rel, rho2, seen, mpts, mvel, bump, *state = sense_tracked(
+                obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig, LINK_BEAMS * self.beam_spacing,
+                self.link_floor, self.full_circle, tr._params, tuple(tr.state), tr.coast_steps, m.grid_tuple,
+                obs.step, self.reach, m.recent, self.task.sensor.range, self.carve_margin, self.use_memory, self.keep_memory)
+            tr.state = TrackState(*state)
+            if not self.full_circle:
+                mpts, mvel = self._coast(obs, mpts, mvel)
+        else:  # the paper's static/moving test (Tracker.update)
+            beams, pts = hit_points(obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig)
+            cl = self.tracker.update(pts, beams, len(obs.angles), self.full_circle)
+            moving = cl.point_moving
+            any_moving = bool(moving.any())
+            seen = pts[~moving] if any_moving else pts
+            bump, static, rel, rho2 = static_within_reach(
+                m.grid_tuple, seen, obs.step, float(p[0]), float(p[1]), self.reach, m.recent, obs.angles[0], obs.angles[-1], obs.ranges, self.task.sensor.range,
+                self.carve_margin, self.full_circle, self.use_memory, self.keep_memory)
+            mpts = pts[moving] if any_moving else _NONE
+            mvel = cl.velocity[cl.labels[moving]] if any_moving else _NONE
+        m.version += bump
         if len(mpts):
             keep = self.moving_kept(mpts - p, mvel)
             mpts, mvel = mpts[keep], mvel[keep]
@@ -984,25 +1084,18 @@ class Sensing:
         hard = (self.contact + (self.task.speed + speed) * dt * self.contact_horizon) * (1.0 + 1e-9)
         return (dist < self.reach + speed * dt * self.horizon) | (dist < hard)
 
-    def _scan_points(self, obs, seen: np.ndarray):
-        """Without the memory: this scan's static points within reach, their offsets and squared distances."""
-        rel = seen - obs.position
-        rho2 = rel[:, 0] * rel[:, 0] + rel[:, 1] * rel[:, 1]
-        keep = rho2 < self.reach * self.reach
-        return seen[keep], rel[keep], rho2[keep]
-
     def _remembered_points(self, obs, seen: np.ndarray):
         """This scan's static points into the memory, then the remembered points within reach, carved, with
-        their offsets and squared distances.
+        their offsets and squared distances (:func:`static_within_reach` with the layer ``memory``).
 
         Every remembered cell is carved when seen through, a cell hit once and expired too (the escape's
         map keeps those); only the live ones enter Eq. 5.
         """
         p, m = obs.position, self.memory
-        new, cut, mem, rel, rho2 = remember_query_carve(
-            m.grid, seen, obs.step, float(p[0]), float(p[1]), self.reach, m.recent, obs.angles[0], obs.angles[-1],
-            obs.ranges, self.task.sensor.range, self.carve_margin, self.full_circle, self.reach)
-        m.version += new + cut
+        bump, mem, rel, rho2 = static_within_reach(
+            m.grid_tuple, seen, obs.step, float(p[0]), float(p[1]), self.reach, m.recent, obs.angles[0],
+            obs.angles[-1], obs.ranges, self.task.sensor.range, self.carve_margin, self.full_circle, True, True)
+        m.version += bump
         return mem, rel, rho2
 
     def _coast(self, obs, mpts: np.ndarray, mvel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
