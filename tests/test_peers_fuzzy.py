@@ -116,6 +116,65 @@ def test_a_following_that_closes_its_laps_tries_the_other_side_then_gives_up():
     assert _contact_free(ep, scene)
 
 
+def test_a_following_squeezed_between_a_disc_and_the_edge_keeps_clear_of_the_edge():
+    # a generated chase scene with large discs (seed 100, scene 1): the following passes between a disc and the
+    # world's edge, a gap narrower than the follow disc; the step guard with the robot's own disc (where the follow
+    # disc grazes) let it creep at a grazing angle into the edge, which is sampled every 0.1 m, a collision at
+    # step 304 (its margin ran along the step, not across it; so in 4 of 30 such scenes)
+    data = generate("chase", n=2, seed=100, radius_range=[1.0, 2.0], count_range=[8, 14], speed_range=[0.6, 0.9],
+                    waypoint_range=[5, 8])[1]
+    scene = load_scenario(data)
+    ep = simulate(scene, make_planner("fuzzy-wdo"), seed=0, record_infos=False)
+    x0, y0, x1, y1 = scene.world.bounds
+    t = ep.trajectory
+    edge = np.minimum.reduce([t[:, 0] - x0, t[:, 1] - y0, x1 - t[:, 0], y1 - t[:, 1]])
+    assert not ep.collisions and edge.min() > scene.robot.radius
+
+
+def test_a_target_walking_away_from_a_trap_is_followed_not_given_up():
+    # the U of the test above, in a 120 m long room; the target starts 3 m behind its bottom and walks away along
+    # the room at half the robot's speed to a stop 94 m on: the record (met while the target was near) and the
+    # laps' least distances were distances to where the target had been, so no leave held and the following gave
+    # up after three laps (t = 172.5 s), though the target was always reachable; the references now widen by
+    # the target's travel (the triangle inequality), and in a static world nothing changes
+    walls = [((18.0, 16.0), (18.0, 24.0)), ((10.0, 16.0), (18.0, 16.0)), ((10.0, 24.0), (18.0, 24.0))]
+    scene = load_scenario({
+        "name": "test-walking-away", "world": {"bounds": [0, 0, 120, 40], "dt": 0.5, "max_steps": 600},
+        "robot": {"start": [3.0, 20.0], "heading": 0.0, "radius": 0.5, "speed": 1.0},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 180},
+        "target": {"position": [21.0, 20.0], "tolerance": 0.5,
+                   "motion": {"type": "waypoints", "points": [[115.0, 20.0]], "speed": 0.5, "loop": False}},
+        "obstacles": [{"type": "wall", "from": list(a), "to": list(b), "thickness": 0.5} for a, b in walls]})
+    ep = simulate(scene, make_planner("fuzzy-wdo"), seed=0, record_infos=True)
+    assert any(info["following"] for info in ep.infos)
+    assert ep.outcome == "reached" and not ep.collisions
+
+
+def test_a_following_that_stands_still_keeps_its_path_short():
+    # a robot boxed in (or pinned) while following: every step used to add a point to the lap's path, and the
+    # loop test looked at all of them, so time grew with the square of the steps (8000 steps: 30 s); a stop or
+    # a crawl now adds none, so the path is bounded by the arc length driven
+    task = _task()
+    planner = make_planner("fuzzy-wdo")
+    planner.reset(task)
+    planner.follow = fuzzy_wdo.FollowState(side=1, d_min=10.0)
+    for k in range(200):
+        assert planner.lap_closed(_observation(k, (1e-4 * k, 0.0), (30.0, 30.0)), 10.0 - 1e-4 * k) is None
+    assert len(planner.follow.path) <= 2
+    assert planner.follow.path[-1][4] == pytest.approx(10.0 - 1e-4 * 199)  # the least distance is kept
+
+
+@pytest.mark.parametrize("item", ["universe_points=100000000", "universe_points=1000000000000"])
+def test_a_huge_output_universe_is_one_line_not_gigabytes(item):
+    from typer.testing import CliRunner
+
+    from vulturenav.cli import app
+
+    result = CliRunner().invoke(app, ["run", "paper-map1", "--planner", "fuzzy-wdo", "--set", item, "--max-steps", "5"])
+    assert result.exit_code == 2
+    assert "universe_points" in result.output and len(result.output.strip().splitlines()) == 1
+
+
 def test_a_lap_closes_after_one_round_not_while_standing_still():
     task = _task()  # r 0.5 m, 0.5 m per step: the loop radius is 1 m, a lap needs 4 m of path
     planner = make_planner("fuzzy-wdo")

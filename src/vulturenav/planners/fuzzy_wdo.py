@@ -273,7 +273,7 @@ class FuzzyWdoOptions(PlannerOptions):
     speed_rules: bool = Field(True, description="set the speed by the speed rules (front distance, approach); else nominal")
     min_speed_frac: float = Field(0.1, gt=0, le=1, description="least speed, as a fraction of the nominal one")
     guard: bool = Field(True, description="cut the step short of the sensed points along the commanded heading")
-    universe_points: int = Field(181, ge=11, description="samples of the output universe")
+    universe_points: int = Field(181, ge=11, le=10001, description="samples of the output universe")
     local_target: bool = Field(True, description="switch to a local target when the distance to the target stops shrinking")
     stall_s: float = Field(10.0, gt=0, le=3600, description="seconds without progress (of one robot radius) before switching")
     stuck_s: float = Field(5.0, gt=0, le=3600, description="switch at once when the robot moved less than STUCK_FRACTION of its reach in this many seconds")
