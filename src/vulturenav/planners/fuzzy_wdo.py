@@ -80,9 +80,14 @@ REVISIT = 2.0  # back within this many circling distances (CIRCLING_FRACTION x s
 # stuck_s to CIRCLING_WINDOW_S ago: looping (the online form of vulturenav.metrics.circling_windows, before a window is full)
 FOLLOW_CLEARANCE = 1.25  # the boundary is followed as by a disc this many robot radii wide (a scan samples a wall
 # sparsely at a grazing angle: a robot in contact along it dips between the samples), if such a heading is free
+SNUG_CLEARANCE = 1.0 + GUARD_MARGIN  # else (and on a leave where the follow disc does not fit) a disc this many radii
+# wide: the guard's margin as a clearance across the step too (along the step only, it let the robot's own disc
+# creep at a grazing angle into an edge sampled every 0.1 m)
 LEAVE_STEP = 1.0  # DistBug's Step (robot radii): a leave must promise this much progress past the record distance
 LOOP_RADIUS = 2.0  # the following loop is closed back within max(one robot radius, this many steps) of its own path,
 LOOP_ARC = 4.0  # ... at a point passed at least this many loop radii of path ago, heading the same way (within 90 deg)
+PATH_SPACING = 0.1  # a step shorter than this many steps at nominal speed adds no point to the lap's path (a stop or a
+# crawl: the path stays bounded by the arc length driven, not by the steps); its distance goes into the last point
 DEFAULT_PARAMS = dict(zip(PARAM_NAMES, (0.6, 0.9, 1.2, 0.3, 0.5, 0.8, 0.25, 0.6, 0.2, 0.4, 0.15, 0.4, 0.5, 0.2, 0.6)))
 
 
@@ -260,7 +265,9 @@ class FollowState:
     local: bool = False  # the leave rule's reference is d_min (after a lap without a leave), not the episode's record
     switched: bool = False  # the side has been switched (after a lap with d_min as the reference)
     strict: bool = False  # a leave was blocked: the free way to the target is judged for the follow disc, not the robot's
-    path: list = field(default_factory=list)  # (x, y, heading, arc length, distance to the target) of each step of the lap
+    travel: float = 0.0  # the target's travel (FuzzyWdoPlanner.target_travel) when the laps that may give up began
+    path: list = field(default_factory=list)  # (x, y, heading, arc length, distance to the target - the target's travel
+    # so far) of the lap's steps, one point per PATH_SPACING of arc at least
 
 
 class FuzzyWdoOptions(PlannerOptions):
@@ -320,8 +327,24 @@ class FuzzyWdoPlanner(Planner):
         self.record = math.inf  # least distance to the target of the episode (the leave rule's reference)
         self.follow = None  # the boundary following under way (a FollowState), or None
         self.leave_to = None  # while leaving a boundary: the distance to the target that ends the leave, else None
+        self.target_at, self.target_travel = None, 0.0  # the target's last position and how far it has moved in all
         self.recent = deque(maxlen=max(int(round(self.options.stuck_s / task.dt)), 1) + 1)  # the last stuck_s of positions
         self.history = deque(maxlen=max(round(CIRCLING_WINDOW_S / task.dt), 1) + 1)  # the last circling window of them
+
+    def widen(self, target: np.ndarray) -> None:
+        """Widen the following's lap distances (``FollowState.d_min``, the path's) by how far the target has just moved.
+
+        They are distances to where the target was; from the same place, the distance to where it
+        is now is at most that plus its displacement (the triangle inequality). A static target
+        changes nothing (DistBug's guarantee); against a moving one, a lap's least distance stays a
+        bound of the distance from the boundary to where the target is now, so that a following
+        round a trap the target walks away from finds its leave on the next lap instead of giving
+        up. The episode's record is not widened: it is what bounds the number of leaves.
+        """
+        moved = 0.0 if self.target_at is None else float(np.hypot(*(target - self.target_at)))
+        self.target_at, self.target_travel = np.array(target, dtype=float), self.target_travel + moved
+        if self.follow is not None:
+            self.follow.d_min += moved
 
     def remember(self, position: np.ndarray) -> None:
         """Add the position to the stuck and loop tests' windows (every step, following or not)."""
@@ -497,14 +520,19 @@ class FuzzyWdoPlanner(Planner):
         task, path = self.task, self.follow.path
         radius = max(task.robot_radius, LOOP_RADIUS * task.speed * task.dt)
         x, y, h = float(obs.position[0]), float(obs.position[1]), float(obs.heading)
-        arc = path[-1][3] + math.hypot(x - path[-1][0], y - path[-1][1]) if path else 0.0
-        path.append((x, y, h, arc, d))
+        rel = d - self.target_travel  # the distances of the path, as of one place of the target (``widen``)
+        hop = math.hypot(x - path[-1][0], y - path[-1][1]) if path else math.inf
+        arc = path[-1][3] + hop if path else 0.0
+        if hop >= PATH_SPACING * task.speed * task.dt:
+            path.append((x, y, h, arc, rel))
+        else:  # a stop or a crawl: no new point, its distance kept in the last one
+            path[-1] = (*path[-1][:4], min(path[-1][4], rel))
         past = np.asarray(path)
         closing = ((arc - past[:, 3] >= LOOP_ARC * radius) & (np.hypot(past[:, 0] - x, past[:, 1] - y) < radius)
                    & (np.abs(wrap(past[:, 2] - h)) < math.pi / 2))
         if not closing.any():
             return None
-        return float(past[int(np.argmax(closing)):, 4].min())
+        return float(past[int(np.argmax(closing)):, 4].min()) + self.target_travel
 
     def follow_heading(self, obs: Observation, pts: np.ndarray) -> tuple[float, float]:
         """The boundary-following heading and the disc radius it is free for: swept away from the nearest obstacle point.
@@ -513,8 +541,8 @@ class FuzzyWdoPlanner(Planner):
         sensed point, rotate towards the following's side (+1 counter-clockwise, the obstacle on
         the robot's right) until a disc can travel two steps or one radius, whichever is longer;
         the robot keeps the obstacle at its side. The disc is FOLLOW_CLEARANCE robot radii wide
-        where such a heading exists, else the robot's own. No point within the sensor range: the
-        heading to the target.
+        where such a heading exists, else SNUG_CLEARANCE radii wide. No point within the sensor
+        range: the heading to the target.
         """
         task = self.task
         if len(pts) == 0:
@@ -526,7 +554,7 @@ class FuzzyWdoPlanner(Planner):
         found, heading = free_heading(start, pts, obs.position, FOLLOW_CLEARANCE * r, need, sweep=side)
         if found:
             return heading, FOLLOW_CLEARANCE * r
-        return free_heading(start, pts, obs.position, r, need, sweep=side)[1], r
+        return free_heading(start, pts, obs.position, SNUG_CLEARANCE * r, need, sweep=side)[1], SNUG_CLEARANCE * r
 
     def steer_command(self, obs: Observation, pts: np.ndarray, want: float, radius: float, info: dict) -> Command:
         """The command towards ``want`` within the step's turn, at the speed of the approach rules, guarded for a disc of ``radius``."""
@@ -536,11 +564,12 @@ class FuzzyWdoPlanner(Planner):
                               info["drift"]) \
             if o.speed_rules else 1.0  # only an approaching obstacle slows a following or a leave
         heading = obs.heading + steer
+        snug = SNUG_CLEARANCE * task.robot_radius
         guarded = self.guarded(frac, pts, obs.position, heading, radius)  # the step guard, always on, with that disc ...
-        if guarded <= 0.0 and radius > task.robot_radius and len(pts):  # ... or the robot's own, where the wider one
+        if guarded <= 0.0 and radius > snug and len(pts):  # ... or the snug one, where the wider one
             grazing = float(np.hypot(*(pts - obs.position).T).min()) <= radius + GUARD_MARGIN * task.robot_radius
             if grazing:  # already grazes a point (it would stop the robot for good there)
-                guarded = self.guarded(frac, pts, obs.position, heading)
+                guarded = self.guarded(frac, pts, obs.position, heading, snug)
         frac = guarded
         return Command(heading=float(wrap(heading)), speed=None if frac >= 1.0 else frac * task.speed,
                        info={**info, "steer": steer, "speed_fraction": frac, "local_target": False})
@@ -550,7 +579,7 @@ class FuzzyWdoPlanner(Planner):
 
         Following: until the leave rule (``leave_distance``) holds; then the leave: towards the
         target, along the free heading nearest to its bearing (for the follow disc, else the
-        robot's), until the robot is as near as the leave promised; if no heading within 90
+        snug disc), until the robot is as near as the leave promised; if no heading within 90
         degrees of the bearing is free, back to the same following, whose leaves are then judged
         for the follow disc (``FollowState.strict``). A lap closed without a leave (``lap_closed``):
         first the reference becomes the lap's least distance (DistBug's d_min), then the side is
@@ -569,7 +598,7 @@ class FuzzyWdoPlanner(Planner):
             radius = FOLLOW_CLEARANCE * r  # the heading nearest to the target's bearing that is free for one step
             found, heading = free_heading(bearing, pts, obs.position, radius, need)
             if not found:
-                radius = r
+                radius = SNUG_CLEARANCE * r
                 found, heading = free_heading(bearing, pts, obs.position, radius, need)
             if found and abs(wrap(heading - bearing)) < math.pi / 2:
                 return self.steer_command(obs, pts, heading, radius, {**info, "following": False, "leaving": True})
@@ -582,12 +611,16 @@ class FuzzyWdoPlanner(Planner):
                 return self.follow_command(obs, pts, info)
         lap = self.lap_closed(obs, d)
         if lap is not None:
-            if f.switched:
+            if f.switched and self.target_travel == f.travel:  # round both ways, the target standing still meanwhile
                 return Command(heading=obs.heading, speed=0.0, give_up=True,
                                info={**info, "following": True, "leaving": False, "local_target": False, "side": f.side,
                                      "reason": "boundary followed round both ways without a leave point"})
-            if f.local:
+            if f.switched:  # the target moved on those two laps: they prove nothing, the laps are counted afresh
+                f.switched = False
+            elif f.local:
                 f.side, f.switched = -f.side, True
+            if not f.switched:
+                f.travel = self.target_travel
             f.local, f.d_min, f.path = True, lap, []
         want, radius = self.follow_heading(obs, pts)
         return self.steer_command(obs, pts, want, radius, {**info, "following": True, "leaving": False, "side": f.side})
@@ -597,6 +630,7 @@ class FuzzyWdoPlanner(Planner):
         task, o = self.task, self.options
         pts = obstacle_points(observation, task)
         approach, drift = self.approach(observation)  # every step: the rate compares successive scans
+        self.widen(observation.target)
         self.record = min(self.record, float(np.hypot(*(observation.target - observation.position))))
         self.remember(observation.position)
         if self.follow is not None:  # committed: the boundary following overrides the steering rules until it leaves
