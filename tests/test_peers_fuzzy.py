@@ -150,6 +150,24 @@ def test_a_target_walking_away_from_a_trap_is_followed_not_given_up():
     assert ep.outcome == "reached" and not ep.collisions
 
 
+def test_laps_round_a_trap_while_the_target_moves_do_not_give_up():
+    # the same U in a 60 m room, the target walking up and down a line 22 m behind it for ever (0.7 m/s): with
+    # the lap distances widened by the target's travel (test above) but the laps counted as before, a following
+    # gave up at t = 94 s (its "no leave point either way round" proves nothing about a target that is elsewhere
+    # by then); laps closed while the target moved are now counted afresh, and the robot catches the target
+    walls = [((18.0, 16.0), (18.0, 24.0)), ((10.0, 16.0), (18.0, 16.0)), ((10.0, 24.0), (18.0, 24.0))]
+    scene = load_scenario({
+        "name": "test-up-and-down", "world": {"bounds": [0, 0, 60, 40], "dt": 0.5, "max_steps": 600},
+        "robot": {"start": [3.0, 20.0], "heading": 0.0, "radius": 0.5, "speed": 1.0},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 180},
+        "target": {"position": [21.0, 20.0], "tolerance": 0.5,
+                   "motion": {"type": "waypoints", "points": [[40.0, 20.0], [40.0, 3.0], [40.0, 37.0]], "speed": 0.7,
+                              "loop": True}},
+        "obstacles": [{"type": "wall", "from": list(a), "to": list(b), "thickness": 0.5} for a, b in walls]})
+    ep = simulate(scene, make_planner("fuzzy-wdo"), seed=0, record_infos=False)
+    assert ep.outcome == "reached" and not ep.collisions
+
+
 def test_a_following_that_stands_still_keeps_its_path_short():
     # a robot boxed in (or pinned) while following: every step used to add a point to the lap's path, and the
     # loop test looked at all of them, so time grew with the square of the steps (8000 steps: 30 s); a stop or
