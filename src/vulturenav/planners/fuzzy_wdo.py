@@ -261,7 +261,8 @@ class FollowState:
     """A boundary following under way: its side, the least distance to the target met on it, its path, its laps."""
 
     side: int  # +1: sweep counter-clockwise from the nearest point (the obstacle on the robot's right), -1: clockwise
-    d_min: float  # least distance to the target since the following began, or over its last lap (DistBug's d_min)
+    d_min: float  # least distance to the target since the following began, or over its last lap (DistBug's d_min),
+    # widened by the target's travel since (FuzzyWdoPlanner.widen)
     local: bool = False  # the leave rule's reference is d_min (after a lap without a leave), not the episode's record
     switched: bool = False  # the side has been switched (after a lap with d_min as the reference)
     strict: bool = False  # a leave was blocked: the free way to the target is judged for the follow disc, not the robot's
@@ -494,10 +495,11 @@ class FuzzyWdoPlanner(Planner):
         Leave (Kamon & Rivlin 1997, DistBug; the reach test of TangentBug) when the free way towards
         the target, F, reaches the target (d - F = 0) or one LEAVE_STEP robot radii nearer to it than
         the reference distance: d - F <= reference - LEAVE_STEP x r. The reference is the episode's
-        record (the least distance to the target met so far; it never grows, so each leave lowers
-        it by at least one step and there are finitely many leaves), or, after a lap of the
-        boundary without a leave, the least distance met on that lap and since (DistBug's d_min
-        on the boundary the robot cycles round; the record may come from another obstacle).
+        record (the least distance to the target met so far; it never grows, so each leave against
+        it lowers it by at least one step and there are finitely many of them), or, after a lap of
+        the boundary without a leave, the least distance met on that lap and since (DistBug's d_min
+        on the boundary the robot cycles round; the record may come from another obstacle; widened
+        by the target's travel, ``widen``; a leave against it does not lower the record).
         """
         d, free = self.reach_to_target(obs, pts)
         f = self.follow
@@ -584,7 +586,8 @@ class FuzzyWdoPlanner(Planner):
         for the follow disc (``FollowState.strict``). A lap closed without a leave (``lap_closed``):
         first the reference becomes the lap's least distance (DistBug's d_min), then the side is
         switched; a third lap gives up (``gave_up``: DistBug's rule finds no leave point on this
-        boundary either way round).
+        boundary either way round) if the target stood still over the last two, else they are
+        counted afresh (they prove nothing about where a moving target is now).
         """
         task, f, r = self.task, self.follow, self.task.robot_radius
         d = float(np.hypot(*(obs.target - obs.position)))
