@@ -75,12 +75,17 @@ def test_boundary_following_gets_the_robot_out_of_a_pocket_facing_the_target():
     assert not ep.collisions
 
 
-def _walled(walls, target, max_steps: int, name: str) -> Scenario:
-    """A 30 m x 30 m room at the built-ins' scale (r 0.5 m, 1 m/s, dt 0.5 s, 180 beams, 5 m) with walls 0.5 m thick."""
+U_TRAP = [((18.0, 11.0), (18.0, 19.0)), ((10.0, 11.0), (18.0, 11.0)), ((10.0, 19.0), (18.0, 19.0))]  # 8 m x 8 m, open to the start
+
+
+def _walled(walls, target, max_steps: int, name: str, width: float = 30.0, height: float = 30.0,
+            motion: dict | None = None) -> Scenario:
+    """A room at the built-ins' scale (r 0.5 m, 1 m/s, dt 0.5 s, 180 beams, 5 m), the start midway up its left end, walls 0.5 m thick."""
     return load_scenario({
-        "name": name, "world": {"bounds": [0, 0, 30, 30], "dt": 0.5, "max_steps": max_steps},
-        "robot": {"start": [3.0, 15.0], "heading": 0.0, "radius": 0.5, "speed": 1.0},
-        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 180}, "target": {"position": list(target), "tolerance": 0.5},
+        "name": name, "world": {"bounds": [0, 0, width, height], "dt": 0.5, "max_steps": max_steps},
+        "robot": {"start": [3.0, height / 2], "heading": 0.0, "radius": 0.5, "speed": 1.0},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 180},
+        "target": {"position": list(target), "tolerance": 0.5, **({"motion": motion} if motion else {})},
         "obstacles": [{"type": "wall", "from": list(a), "to": list(b), "thickness": 0.5} for a, b in walls]})
 
 
@@ -95,8 +100,7 @@ def test_boundary_following_leaves_a_deep_u_trap_facing_the_target():
     # the rules alone (follow=false) circle in it until the timeout, and so did the boundary following of the
     # third revision (its leave rule "nearer and the way clear", with a 10 s limit: 6 windows, timeout); the
     # complete following (DistBug's leave rule against the episode's record) goes round the arm and out
-    walls = [((18.0, 11.0), (18.0, 19.0)), ((10.0, 11.0), (18.0, 11.0)), ((10.0, 19.0), (18.0, 19.0))]
-    scene = _walled(walls, (27.0, 15.0), 400, "test-u-trap")
+    scene = _walled(U_TRAP, (27.0, 15.0), 400, "test-u-trap")
     without = simulate(scene, make_planner("fuzzy-wdo", {"follow": False}), seed=0, record_infos=False)
     assert without.outcome == "timeout" and circling(without, 1.0) > 0
     ep = simulate(scene, make_planner("fuzzy-wdo"), seed=0, record_infos=True)
@@ -135,35 +139,24 @@ def test_a_target_walking_away_from_a_trap_is_followed_not_given_up():
     # the U of the test above, in a 120 m long room; the target starts 3 m behind its bottom and walks away along
     # the room at half the robot's speed to a stop 94 m on: the record (met while the target was near) and the
     # laps' least distances were distances to where the target had been, so no leave held and the following gave
-    # up after three laps (t = 172.5 s), though the target was always reachable; the references now widen by
-    # the target's travel (the triangle inequality), and in a static world nothing changes
-    walls = [((18.0, 16.0), (18.0, 24.0)), ((10.0, 16.0), (18.0, 16.0)), ((10.0, 24.0), (18.0, 24.0))]
-    scene = load_scenario({
-        "name": "test-walking-away", "world": {"bounds": [0, 0, 120, 40], "dt": 0.5, "max_steps": 600},
-        "robot": {"start": [3.0, 20.0], "heading": 0.0, "radius": 0.5, "speed": 1.0},
-        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 180},
-        "target": {"position": [21.0, 20.0], "tolerance": 0.5,
-                   "motion": {"type": "waypoints", "points": [[115.0, 20.0]], "speed": 0.5, "loop": False}},
-        "obstacles": [{"type": "wall", "from": list(a), "to": list(b), "thickness": 0.5} for a, b in walls]})
+    # up after three laps, though the target was always reachable; the laps' least distances now widen by the
+    # target's travel (the triangle inequality; the record does not), and in a static world nothing changes
+    scene = _walled(U_TRAP, (21.0, 15.0), 600, "test-walking-away", width=120.0,
+                    motion={"type": "waypoints", "points": [[115.0, 15.0]], "speed": 0.5, "loop": False})
     ep = simulate(scene, make_planner("fuzzy-wdo"), seed=0, record_infos=True)
     assert any(info["following"] for info in ep.infos)
     assert ep.outcome == "reached" and not ep.collisions
 
 
 def test_laps_round_a_trap_while_the_target_moves_do_not_give_up():
-    # the same U in a 60 m room, the target walking up and down a line 22 m behind it for ever (0.7 m/s): with
-    # the lap distances widened by the target's travel (test above) but the laps counted as before, a following
-    # gave up at t = 94 s (its "no leave point either way round" proves nothing about a target that is elsewhere
-    # by then); laps closed while the target moved are now counted afresh, and the robot catches the target
-    walls = [((18.0, 16.0), (18.0, 24.0)), ((10.0, 16.0), (18.0, 16.0)), ((10.0, 24.0), (18.0, 24.0))]
-    scene = load_scenario({
-        "name": "test-up-and-down", "world": {"bounds": [0, 0, 60, 40], "dt": 0.5, "max_steps": 600},
-        "robot": {"start": [3.0, 20.0], "heading": 0.0, "radius": 0.5, "speed": 1.0},
-        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 180},
-        "target": {"position": [21.0, 20.0], "tolerance": 0.5,
-                   "motion": {"type": "waypoints", "points": [[40.0, 20.0], [40.0, 3.0], [40.0, 37.0]], "speed": 0.7,
-                              "loop": True}},
-        "obstacles": [{"type": "wall", "from": list(a), "to": list(b), "thickness": 0.5} for a, b in walls]})
+    # the same U in a 60 m x 40 m room, the target walking up and down a line 22 m behind it for ever (0.7 m/s):
+    # with the lap distances widened by the target's travel (test above) but the laps counted as before, a
+    # following gave up at t = 94 s (its "no leave point either way round" proves nothing about a target that is
+    # elsewhere by then); laps closed while the target moved are now counted afresh, and the robot catches it
+    walls = [((a[0], a[1] + 5.0), (b[0], b[1] + 5.0)) for a, b in U_TRAP]
+    scene = _walled(walls, (21.0, 20.0), 600, "test-up-and-down", width=60.0, height=40.0,
+                    motion={"type": "waypoints", "points": [[40.0, 20.0], [40.0, 3.0], [40.0, 37.0]], "speed": 0.7,
+                            "loop": True})
     ep = simulate(scene, make_planner("fuzzy-wdo"), seed=0, record_infos=False)
     assert ep.outcome == "reached" and not ep.collisions
 
