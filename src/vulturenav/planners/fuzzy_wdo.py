@@ -267,8 +267,23 @@ class FollowState:
     switched: bool = False  # the side has been switched (after a lap with d_min as the reference)
     strict: bool = False  # a leave was blocked: the free way to the target is judged for the follow disc, not the robot's
     travel: float = 0.0  # the target's travel (FuzzyWdoPlanner.target_travel) when the laps that may give up began
-    path: list = field(default_factory=list)  # (x, y, heading, arc length, distance to the target - the target's travel
-    # so far) of the lap's steps, one point per PATH_SPACING of arc at least
+    buffer: np.ndarray = field(default_factory=lambda: np.empty((256, 5)))  # the path's rows, grown by doubling
+    size: int = 0  # how many rows of the buffer are the path
+
+    @property
+    def path(self) -> np.ndarray:
+        """(x, y, heading, arc length, distance to the target - the target's travel so far) of the lap's steps (n, 5).
+
+        One row per step, except that a step shorter than PATH_SPACING adds none (``lap_closed``).
+        """
+        return self.buffer[:self.size]
+
+    def add(self, row: tuple) -> None:
+        """Append a row to the path."""
+        if self.size == len(self.buffer):
+            self.buffer = np.concatenate((self.buffer, np.empty_like(self.buffer)))
+        self.buffer[self.size] = row
+        self.size += 1
 
 
 class FuzzyWdoOptions(PlannerOptions):
@@ -519,17 +534,18 @@ class FuzzyWdoPlanner(Planner):
         step count, so that a robot slowed or stopped on the boundary does not close a loop on
         itself). The lap is the path from that point on: the boundary the robot cycles round.
         """
-        task, path = self.task, self.follow.path
+        task, f = self.task, self.follow
         radius = max(task.robot_radius, LOOP_RADIUS * task.speed * task.dt)
         x, y, h = float(obs.position[0]), float(obs.position[1]), float(obs.heading)
         rel = d - self.target_travel  # the distances of the path, as of one place of the target (``widen``)
-        hop = math.hypot(x - path[-1][0], y - path[-1][1]) if path else math.inf
-        arc = path[-1][3] + hop if path else 0.0
+        last = f.buffer[f.size - 1] if f.size else None
+        hop = math.hypot(x - last[0], y - last[1]) if f.size else math.inf
+        arc = float(last[3]) + hop if f.size else 0.0
         if hop >= PATH_SPACING * task.speed * task.dt:
-            path.append((x, y, h, arc, rel))
+            f.add((x, y, h, arc, rel))
         else:  # a stop or a crawl: no new point, its distance kept in the last one
-            path[-1] = (*path[-1][:4], min(path[-1][4], rel))
-        past = np.asarray(path)
+            last[4] = min(last[4], rel)
+        past = f.path
         closing = ((arc - past[:, 3] >= LOOP_ARC * radius) & (np.hypot(past[:, 0] - x, past[:, 1] - y) < radius)
                    & (np.abs(wrap(past[:, 2] - h)) < math.pi / 2))
         if not closing.any():
@@ -624,7 +640,7 @@ class FuzzyWdoPlanner(Planner):
                 f.side, f.switched = -f.side, True
             if not f.switched:
                 f.travel = self.target_travel
-            f.local, f.d_min, f.path = True, lap, []
+            f.local, f.d_min, f.size = True, lap, 0
         want, radius = self.follow_heading(obs, pts)
         return self.steer_command(obs, pts, want, radius, {**info, "following": True, "leaving": False, "side": f.side})
 
