@@ -80,9 +80,14 @@ REVISIT = 2.0  # back within this many circling distances (CIRCLING_FRACTION x s
 # stuck_s to CIRCLING_WINDOW_S ago: looping (the online form of vulturenav.metrics.circling_windows, before a window is full)
 FOLLOW_CLEARANCE = 1.25  # the boundary is followed as by a disc this many robot radii wide (a scan samples a wall
 # sparsely at a grazing angle: a robot in contact along it dips between the samples), if such a heading is free
+SNUG_CLEARANCE = 1.0 + GUARD_MARGIN  # else (and on a leave where the follow disc does not fit) a disc this many radii
+# wide: the guard's margin as a clearance across the step too (along the step only, it let the robot's own disc
+# creep at a grazing angle into an edge sampled every 0.1 m)
 LEAVE_STEP = 1.0  # DistBug's Step (robot radii): a leave must promise this much progress past the record distance
 LOOP_RADIUS = 2.0  # the following loop is closed back within max(one robot radius, this many steps) of its own path,
 LOOP_ARC = 4.0  # ... at a point passed at least this many loop radii of path ago, heading the same way (within 90 deg)
+PATH_SPACING = 0.1  # a step shorter than this many steps at nominal speed adds no point to the lap's path (a stop or a
+# crawl: the path stays bounded by the arc length driven, not by the steps); its distance goes into the last point
 DEFAULT_PARAMS = dict(zip(PARAM_NAMES, (0.6, 0.9, 1.2, 0.3, 0.5, 0.8, 0.25, 0.6, 0.2, 0.4, 0.15, 0.4, 0.5, 0.2, 0.6)))
 
 
@@ -256,11 +261,29 @@ class FollowState:
     """A boundary following under way: its side, the least distance to the target met on it, its path, its laps."""
 
     side: int  # +1: sweep counter-clockwise from the nearest point (the obstacle on the robot's right), -1: clockwise
-    d_min: float  # least distance to the target since the following began, or over its last lap (DistBug's d_min)
+    d_min: float  # least distance to the target since the following began, or over its last lap (DistBug's d_min),
+    # widened by the target's travel since (FuzzyWdoPlanner.widen)
     local: bool = False  # the leave rule's reference is d_min (after a lap without a leave), not the episode's record
     switched: bool = False  # the side has been switched (after a lap with d_min as the reference)
     strict: bool = False  # a leave was blocked: the free way to the target is judged for the follow disc, not the robot's
-    path: list = field(default_factory=list)  # (x, y, heading, arc length, distance to the target) of each step of the lap
+    travel: float = 0.0  # the target's travel (FuzzyWdoPlanner.target_travel) when the laps that may give up began
+    buffer: np.ndarray = field(default_factory=lambda: np.empty((256, 5)))  # the path's rows, grown by doubling
+    size: int = 0  # how many rows of the buffer are the path
+
+    @property
+    def path(self) -> np.ndarray:
+        """(x, y, heading, arc length, distance to the target - the target's travel so far) of the lap's steps (n, 5).
+
+        One row per step, except that a step shorter than PATH_SPACING adds none (``lap_closed``).
+        """
+        return self.buffer[:self.size]
+
+    def add(self, row: tuple) -> None:
+        """Append a row to the path."""
+        if self.size == len(self.buffer):
+            self.buffer = np.concatenate((self.buffer, np.empty_like(self.buffer)))
+        self.buffer[self.size] = row
+        self.size += 1
 
 
 class FuzzyWdoOptions(PlannerOptions):
@@ -273,7 +296,7 @@ class FuzzyWdoOptions(PlannerOptions):
     speed_rules: bool = Field(True, description="set the speed by the speed rules (front distance, approach); else nominal")
     min_speed_frac: float = Field(0.1, gt=0, le=1, description="least speed, as a fraction of the nominal one")
     guard: bool = Field(True, description="cut the step short of the sensed points along the commanded heading")
-    universe_points: int = Field(181, ge=11, description="samples of the output universe")
+    universe_points: int = Field(181, ge=11, le=10001, description="samples of the output universe")
     local_target: bool = Field(True, description="switch to a local target when the distance to the target stops shrinking")
     stall_s: float = Field(10.0, gt=0, le=3600, description="seconds without progress (of one robot radius) before switching")
     stuck_s: float = Field(5.0, gt=0, le=3600, description="switch at once when the robot moved less than STUCK_FRACTION of its reach in this many seconds")
@@ -320,8 +343,24 @@ class FuzzyWdoPlanner(Planner):
         self.record = math.inf  # least distance to the target of the episode (the leave rule's reference)
         self.follow = None  # the boundary following under way (a FollowState), or None
         self.leave_to = None  # while leaving a boundary: the distance to the target that ends the leave, else None
+        self.target_at, self.target_travel = None, 0.0  # the target's last position and how far it has moved in all
         self.recent = deque(maxlen=max(int(round(self.options.stuck_s / task.dt)), 1) + 1)  # the last stuck_s of positions
         self.history = deque(maxlen=max(round(CIRCLING_WINDOW_S / task.dt), 1) + 1)  # the last circling window of them
+
+    def widen(self, target: np.ndarray) -> None:
+        """Widen the following's lap distances (``FollowState.d_min``, the path's) by how far the target has just moved.
+
+        They are distances to where the target was; from the same place, the distance to where it
+        is now is at most that plus its displacement (the triangle inequality). A static target
+        changes nothing (DistBug's guarantee); against a moving one, a lap's least distance stays a
+        bound of the distance from the boundary to where the target is now, so that a following
+        round a trap the target walks away from finds its leave on the next lap instead of giving
+        up. The episode's record is not widened: it is what bounds the number of leaves.
+        """
+        moved = 0.0 if self.target_at is None else float(np.hypot(*(target - self.target_at)))
+        self.target_at, self.target_travel = np.array(target, dtype=float), self.target_travel + moved
+        if self.follow is not None:
+            self.follow.d_min += moved
 
     def remember(self, position: np.ndarray) -> None:
         """Add the position to the stuck and loop tests' windows (every step, following or not)."""
@@ -471,10 +510,11 @@ class FuzzyWdoPlanner(Planner):
         Leave (Kamon & Rivlin 1997, DistBug; the reach test of TangentBug) when the free way towards
         the target, F, reaches the target (d - F = 0) or one LEAVE_STEP robot radii nearer to it than
         the reference distance: d - F <= reference - LEAVE_STEP x r. The reference is the episode's
-        record (the least distance to the target met so far; it never grows, so each leave lowers
-        it by at least one step and there are finitely many leaves), or, after a lap of the
-        boundary without a leave, the least distance met on that lap and since (DistBug's d_min
-        on the boundary the robot cycles round; the record may come from another obstacle).
+        record (the least distance to the target met so far; it never grows, so each leave against
+        it lowers it by at least one step and there are finitely many of them), or, after a lap of
+        the boundary without a leave, the least distance met on that lap and since (DistBug's d_min
+        on the boundary the robot cycles round; the record may come from another obstacle; widened
+        by the target's travel, ``widen``; a leave against it does not lower the record).
         """
         d, free = self.reach_to_target(obs, pts)
         f = self.follow
@@ -494,17 +534,23 @@ class FuzzyWdoPlanner(Planner):
         step count, so that a robot slowed or stopped on the boundary does not close a loop on
         itself). The lap is the path from that point on: the boundary the robot cycles round.
         """
-        task, path = self.task, self.follow.path
+        task, f = self.task, self.follow
         radius = max(task.robot_radius, LOOP_RADIUS * task.speed * task.dt)
         x, y, h = float(obs.position[0]), float(obs.position[1]), float(obs.heading)
-        arc = path[-1][3] + math.hypot(x - path[-1][0], y - path[-1][1]) if path else 0.0
-        path.append((x, y, h, arc, d))
-        past = np.asarray(path)
+        rel = d - self.target_travel  # the distances of the path, as of one place of the target (``widen``)
+        last = f.buffer[f.size - 1] if f.size else None
+        hop = math.hypot(x - last[0], y - last[1]) if f.size else math.inf
+        arc = float(last[3]) + hop if f.size else 0.0
+        if hop >= PATH_SPACING * task.speed * task.dt:
+            f.add((x, y, h, arc, rel))
+        else:  # a stop or a crawl: no new point, its distance kept in the last one
+            last[4] = min(last[4], rel)
+        past = f.path
         closing = ((arc - past[:, 3] >= LOOP_ARC * radius) & (np.hypot(past[:, 0] - x, past[:, 1] - y) < radius)
                    & (np.abs(wrap(past[:, 2] - h)) < math.pi / 2))
         if not closing.any():
             return None
-        return float(past[int(np.argmax(closing)):, 4].min())
+        return float(past[int(np.argmax(closing)):, 4].min()) + self.target_travel
 
     def follow_heading(self, obs: Observation, pts: np.ndarray) -> tuple[float, float]:
         """The boundary-following heading and the disc radius it is free for: swept away from the nearest obstacle point.
@@ -513,8 +559,8 @@ class FuzzyWdoPlanner(Planner):
         sensed point, rotate towards the following's side (+1 counter-clockwise, the obstacle on
         the robot's right) until a disc can travel two steps or one radius, whichever is longer;
         the robot keeps the obstacle at its side. The disc is FOLLOW_CLEARANCE robot radii wide
-        where such a heading exists, else the robot's own. No point within the sensor range: the
-        heading to the target.
+        where such a heading exists, else SNUG_CLEARANCE radii wide. No point within the sensor
+        range: the heading to the target.
         """
         task = self.task
         if len(pts) == 0:
@@ -526,7 +572,7 @@ class FuzzyWdoPlanner(Planner):
         found, heading = free_heading(start, pts, obs.position, FOLLOW_CLEARANCE * r, need, sweep=side)
         if found:
             return heading, FOLLOW_CLEARANCE * r
-        return free_heading(start, pts, obs.position, r, need, sweep=side)[1], r
+        return free_heading(start, pts, obs.position, SNUG_CLEARANCE * r, need, sweep=side)[1], SNUG_CLEARANCE * r
 
     def steer_command(self, obs: Observation, pts: np.ndarray, want: float, radius: float, info: dict) -> Command:
         """The command towards ``want`` within the step's turn, at the speed of the approach rules, guarded for a disc of ``radius``."""
@@ -536,11 +582,12 @@ class FuzzyWdoPlanner(Planner):
                               info["drift"]) \
             if o.speed_rules else 1.0  # only an approaching obstacle slows a following or a leave
         heading = obs.heading + steer
+        snug = SNUG_CLEARANCE * task.robot_radius
         guarded = self.guarded(frac, pts, obs.position, heading, radius)  # the step guard, always on, with that disc ...
-        if guarded <= 0.0 and radius > task.robot_radius and len(pts):  # ... or the robot's own, where the wider one
+        if guarded <= 0.0 and radius > snug and len(pts):  # ... or the snug one, where the wider one
             grazing = float(np.hypot(*(pts - obs.position).T).min()) <= radius + GUARD_MARGIN * task.robot_radius
             if grazing:  # already grazes a point (it would stop the robot for good there)
-                guarded = self.guarded(frac, pts, obs.position, heading)
+                guarded = self.guarded(frac, pts, obs.position, heading, snug)
         frac = guarded
         return Command(heading=float(wrap(heading)), speed=None if frac >= 1.0 else frac * task.speed,
                        info={**info, "steer": steer, "speed_fraction": frac, "local_target": False})
@@ -550,12 +597,13 @@ class FuzzyWdoPlanner(Planner):
 
         Following: until the leave rule (``leave_distance``) holds; then the leave: towards the
         target, along the free heading nearest to its bearing (for the follow disc, else the
-        robot's), until the robot is as near as the leave promised; if no heading within 90
+        snug disc), until the robot is as near as the leave promised; if no heading within 90
         degrees of the bearing is free, back to the same following, whose leaves are then judged
         for the follow disc (``FollowState.strict``). A lap closed without a leave (``lap_closed``):
         first the reference becomes the lap's least distance (DistBug's d_min), then the side is
         switched; a third lap gives up (``gave_up``: DistBug's rule finds no leave point on this
-        boundary either way round).
+        boundary either way round) if the target stood still over the last two, else they are
+        counted afresh (they prove nothing about where a moving target is now).
         """
         task, f, r = self.task, self.follow, self.task.robot_radius
         d = float(np.hypot(*(obs.target - obs.position)))
@@ -569,7 +617,7 @@ class FuzzyWdoPlanner(Planner):
             radius = FOLLOW_CLEARANCE * r  # the heading nearest to the target's bearing that is free for one step
             found, heading = free_heading(bearing, pts, obs.position, radius, need)
             if not found:
-                radius = r
+                radius = SNUG_CLEARANCE * r
                 found, heading = free_heading(bearing, pts, obs.position, radius, need)
             if found and abs(wrap(heading - bearing)) < math.pi / 2:
                 return self.steer_command(obs, pts, heading, radius, {**info, "following": False, "leaving": True})
@@ -582,13 +630,17 @@ class FuzzyWdoPlanner(Planner):
                 return self.follow_command(obs, pts, info)
         lap = self.lap_closed(obs, d)
         if lap is not None:
-            if f.switched:
+            if f.switched and self.target_travel == f.travel:  # round both ways, the target standing still meanwhile
                 return Command(heading=obs.heading, speed=0.0, give_up=True,
                                info={**info, "following": True, "leaving": False, "local_target": False, "side": f.side,
                                      "reason": "boundary followed round both ways without a leave point"})
-            if f.local:
+            if f.switched:  # the target moved on those two laps: they prove nothing, the laps are counted afresh
+                f.switched = False
+            elif f.local:
                 f.side, f.switched = -f.side, True
-            f.local, f.d_min, f.path = True, lap, []
+            if not f.switched:
+                f.travel = self.target_travel
+            f.local, f.d_min, f.size = True, lap, 0
         want, radius = self.follow_heading(obs, pts)
         return self.steer_command(obs, pts, want, radius, {**info, "following": True, "leaving": False, "side": f.side})
 
@@ -597,6 +649,7 @@ class FuzzyWdoPlanner(Planner):
         task, o = self.task, self.options
         pts = obstacle_points(observation, task)
         approach, drift = self.approach(observation)  # every step: the rate compares successive scans
+        self.widen(observation.target)
         self.record = min(self.record, float(np.hypot(*(observation.target - observation.position))))
         self.remember(observation.position)
         if self.follow is not None:  # committed: the boundary following overrides the steering rules until it leaves
