@@ -98,6 +98,7 @@ class MapGuidance:
         self._geom = None  # (path, x, y, segment lengths) of the path they were computed for
         self._near = None  # (path, x, y, nearest index, its distance) of the last position asked about
         self._ahead = None  # (path, nearest index, lookahead, sub-goal index) of the last sub-goal
+        self._left = None  # (path, nearest index, the path's length beyond that point) of the last length_left
         self._field = ClearanceField(self.memory_cell, self.radius + max(self.margin, 0.0))  # refilled by every plan
         self._outside = {}  # (shape, shrink, cell) -> the cells outside the shrunk bounds
         _warm_up()  # compile or load the kernels here (in the planner's reset), not in a timed plan()
@@ -194,7 +195,10 @@ class MapGuidance:
         if self.path is None or not len(self.path):
             return np.inf
         i, d = self._nearest(position)
-        return float(np.add.reduce(self._path_geometry()[2][i:])) + d  # ndarray.sum without its Python wrapper
+        c = self._left
+        if c is None or c[0] is not self.path or c[1] != i:  # the sum beyond the nearest point, once per (path, index)
+            c = self._left = (self.path, i, float(np.add.reduce(self._path_geometry()[2][i:])))  # ndarray.sum, unwrapped
+        return c[2] + d
 
     def subgoal(self, position: np.ndarray, lookahead: float) -> np.ndarray | None:
         """The farthest point of the current path within ``lookahead`` ahead of its point nearest to
@@ -322,9 +326,9 @@ class EscapeMode:
             return
         if self.active:
             self.entered_at += target_shift
-            sight = (self.leave == "gain" or position is None or g.path is None
-                     or g.in_sight(position, target))
-            if self.leave != "never" and distance < self.entered_at - self.leave_gain and sight:
+            # the sight test only when it can decide (with leave="never" it never does: no segment test a step)
+            if (self.leave != "never" and distance < self.entered_at - self.leave_gain
+                    and (self.leave == "gain" or position is None or g.path is None or g.in_sight(position, target))):
                 self.active, self.cause = False, ""
                 self.monitor.reset(distance)
         elif stalled:
@@ -358,7 +362,8 @@ class EscapeMode:
                 or (version != self.planned_version and step - self.planned_step >= self.replan_every)
                 or (version != self.planned_version and g.blocked(seen, position, 8.0)))
         if need:
-            before = commit.direction(g.path, position) if self.planned_version >= 0 else None
+            # the previous path's direction only when the commitment rule reads it (commit > 1; 1 = off)
+            before = commit.direction(g.path, position) if self.planned_version >= 0 and self.commit > 1.0 else None
             ok = commit.committed_plan(g, occupied_fn(), position, target, before, self.commit)
             self.plans += 1
             self.planned_version, self.planned_step = version, step
