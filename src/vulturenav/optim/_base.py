@@ -49,6 +49,8 @@ class MethodSpec:
 
 
 _REGISTRY: dict[str, MethodSpec] = {}
+# name -> (its MethodSpec, the spec's options as a plain dict): ``**`` of a mappingproxy costs 3x as much (0.9 us)
+_DEFAULTS: dict[str, tuple[MethodSpec, dict]] = {}
 
 
 def register_method(name: str, func: Callable | None = None, *, options: Mapping[str, Any] | None = None,
@@ -62,7 +64,8 @@ def register_method(name: str, func: Callable | None = None, *, options: Mapping
             raise ValueError(f"method {name!r}: solver must be callable")  # noqa: TRY004 (user error)
         if name in _REGISTRY and not overwrite:
             raise ValueError(f"method {name!r} is already registered (pass overwrite=True to replace it)")
-        _REGISTRY[name] = MethodSpec(name, f, MappingProxyType(dict(options or {})), description, citation)
+        spec = _REGISTRY[name] = MethodSpec(name, f, MappingProxyType(dict(options or {})), description, citation)
+        _DEFAULTS[name] = (spec, dict(spec.options))
         return f
 
     return _register if func is None else _register(func)
@@ -170,7 +173,8 @@ def minimize(fun: Callable[[np.ndarray], np.ndarray], bounds, method: str = "avo
                              f"its options: {known}")
         opts = {**spec.options, **options}
     else:
-        opts = spec.options
+        plain = _DEFAULTS.get(spec.name)
+        opts = plain[1] if plain is not None and plain[0] is spec else spec.options
     if not callable(fun):
         raise ValueError("fun must be callable: (n, d) array -> (n,) values")  # noqa: TRY004
     lb, ub = _bounds(bounds)

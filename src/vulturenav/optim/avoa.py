@@ -115,10 +115,11 @@ def _setup(lb, ub, n, T, p1, p2, p3, alpha, beta, levy_beta, variant) -> _Setup:
     return out
 
 
-def _draw_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup, U=None) -> kernels.Draws:
+def _draw_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup, U=None, plain=False) -> kernels.Draws:
     """Draw the randomness of iterations t0 <= t < t1 (Eqs. 8-9, 22), to be folded by kernels.folded.
 
-    ``U`` may pass the block's uniforms (6, nb, n, 1), already drawn in this order.
+    ``U`` may pass the block's uniforms (6, nb, n, 1), already drawn in this order; ``plain``: the Draws' fields
+    as a plain tuple (for a fused objective's compiled call, which takes its records so).
     """
     nb = t1 - t0
     if U is None:
@@ -127,6 +128,8 @@ def _draw_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup, U=None) -> kernel
     code = np.empty((nb, n), dtype=np.int8)
     count = kernels.codes(U, _schedule(t0, t1, T, gamma), setup.thresholds, F, code)   # Eqs. 8-9
     num, den = levy_steps(rng, count, d, levy_beta) if count else (setup.no_steps, setup.no_steps)   # Eq. 22
+    if plain:
+        return U, F, code, num, den, setup.sigma, np.arctan2(U[4], U[3])
     return kernels.Draws(U, F, code, num, den, setup.sigma, np.arctan2(U[4], U[3]))
 
 
@@ -148,16 +151,19 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
     else:
         X = initial_population(rng, lb, ub, n, x0)
     guides = setup.guides0.copy()
-    archive = kernels.Archive(guides, setup.values0.copy(), variant == "mealpy")
+    values = setup.values0.copy()
     box = setup.box
     history = np.empty(T)
     best = 2 if variant == "mealpy" else 0
     if fused is not None and setup.block >= T:                         # the whole run in one compiled call
-        bad, pops, values = fused(X, archive, _draw_block(rng, 0, T, T, n, d, gamma, levy_beta, setup, U), box,
-                                  setup.p_best1, history, unit)
+        # the records as plain tuples (the fused call takes them so); guides is this call's own: x is a view of it
+        bad, pops, costs = fused(X, (guides, values, variant == "mealpy"),
+                                 _draw_block(rng, 0, T, T, n, d, gamma, levy_beta, setup, U, True), box,
+                                 setup.p_best1, history, unit)
         if bad >= 0:
-            raise nan_error(values[bad], pops[bad])
-        return OptimizeResult(guides[best].copy(), float(archive.values[best]), n * T, T, history, "avoa")
+            raise nan_error(costs[bad], pops[bad])
+        return OptimizeResult(guides[best], float(values[best]), n * T, T, history, "avoa")
+    archive = kernels.Archive(guides, values, variant == "mealpy")
     pop_hist = [] if record else None
     val_hist = [] if record else None
     block = setup.block

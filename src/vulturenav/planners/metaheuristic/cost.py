@@ -176,12 +176,11 @@ def eq5_context(options, percept, position: np.ndarray, goal: np.ndarray, headin
     cap_sq = (r + o.clearance_cap) ** 2
     alpha2 = escape_alpha2 if escaping else o.alpha2
     ref = heading if o.heading_term == "turn" else math.atan2(g[1], g[0])  # Eq. 5's θ_ref (Eq. 6 with "bearing")
-    return Eq5Context(
-        columns=B, columns_sq=R, n_obstacles=len(R) - 1, contenders=C, contenders_sq=CR, n_contenders=len(CR) - 1,
-        search_origin=search_origin,
-        heading_ref=ref - math.pi, robot_radius=r, clearance_floor_sq=(r + 1e-3) ** 2, clearance_cap_sq=cap_sq,
-        alpha1=o.alpha1, alpha2=alpha2, alpha3=alpha3, no_obstacle_term=alpha2 / (cap_sq ** 0.5 - r),
-        swept_columns=near, swept_thresholds=K)
+    return Eq5Context(  # by position, in the fields' order (by keyword costs 0.6 us more a step)
+        B, R, len(R) - 1, C, CR, len(CR) - 1,  # columns, columns_sq, n_obstacles, contenders, contenders_sq, n_contenders
+        search_origin, ref - math.pi, r, (r + 1e-3) ** 2, cap_sq,  # heading_ref, robot_radius, clearance floor², cap²
+        o.alpha1, alpha2, alpha3, alpha2 / (cap_sq ** 0.5 - r),  # no_obstacle_term
+        near, K)  # swept_columns, swept_thresholds
 
 
 @_jit_inline
