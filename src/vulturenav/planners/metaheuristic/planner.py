@@ -194,7 +194,8 @@ class MetaheuristicPlanner(Planner):
         if self.escape is not None:
             dynamic = obs.step - self._moving_step <= self.dynamic_steps
             # with movers about the map holds their trails: only a stall enters the escape then
-            self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target,
+            # the distance on Python floats: the same subtractions as on numpy scalars, without their objects
+            self.escape.update(math.hypot(tx - float(p[0]), ty - float(p[1])), shift, p, target,
                                (lambda radius: False) if dynamic else
                                (lambda radius: self._line_blocked(p, target, radius, NEVER)))
             if self.escape.active:
