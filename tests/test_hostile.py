@@ -476,3 +476,78 @@ def test_avoa_margins_too_large_are_one_line_not_an_overflow_or_gigabytes(item, 
     result = CliRunner().invoke(app, ["run", "paper-map3", "--planner", "avoa", "--set", item, "--max-steps", "5"])
     assert result.exit_code == 2
     assert item.split("=")[0] in result.output and says in result.output
+
+
+# ---------------------------------------------------------------------------------------- nothing is lost
+def test_a_failed_write_leaves_the_old_file_and_no_scrap(tmp_path):
+    from vulturenav.outputs import replacing, write_text
+
+    target = tmp_path / "out.json"
+    target.write_text("old")
+    with pytest.raises(OSError):
+        with replacing(target) as tmp:
+            assert tmp.parent == tmp_path and tmp.suffix == ".json"  # writers choose the format by the suffix
+            tmp.write_text("half a fi")
+            raise OSError(28, "No space left on device")
+    assert target.read_text() == "old" and sorted(os.listdir(tmp_path)) == ["out.json"]
+    write_text(target, "new")
+    assert target.read_text() == "new" and sorted(os.listdir(tmp_path)) == ["out.json"]
+
+
+def test_a_replaced_file_keeps_its_mode_and_a_link_keeps_pointing(tmp_path):
+    from vulturenav.outputs import write_text
+
+    real, link = tmp_path / "real.txt", tmp_path / "link.txt"
+    real.write_text("old")
+    real.chmod(0o640)
+    link.symlink_to(real)
+    write_text(link, "new")
+    assert link.is_symlink() and real.read_text() == "new" and (real.stat().st_mode & 0o777) == 0o640
+    fresh = write_text(tmp_path / "fresh.txt", "x")
+    assert (fresh.stat().st_mode & 0o777) == 0o666 & ~_umask()
+    write_text(os.devnull, "into the device, not over it")  # a device is written in place
+    assert os.path.exists(os.devnull) and not os.path.isfile(os.devnull)
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def test_a_figure_that_fails_half_written_leaves_the_old_one(tmp_path, monkeypatch):
+    import matplotlib.figure
+
+    def broken(self, path, **kw):
+        open(path, "wb").write(b"\x89PNG half")
+        raise OSError(28, "No space left on device")
+
+    old = tmp_path / "map.png"
+    old.write_bytes(b"the old figure")
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", broken)
+    res = run("run", "paper-map1", "--planner", "straight", "--max-steps", "3", "--plot", old)
+    assert res.exit_code == 2 and res.exception is None or isinstance(res.exception, SystemExit)
+    last = res.output.strip().splitlines()[-1]  # after the episode's summary
+    assert last.startswith("error: --plot") and "No space left on device" in last
+    assert old.read_bytes() == b"the old figure" and os.listdir(tmp_path) == ["map.png"]
+
+
+def test_two_outputs_or_an_output_over_an_input_are_refused_before_running(tmp_path):
+    same = tmp_path / "same.json"
+    one_line_error(run("run", "paper-map1", "--json", same, "--html", same), "--html", "also the --json output")
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(open(os.path.join(os.path.dirname(safe_yaml.__file__), "scenarios", "paper-map1.yaml")).read())
+    before = scene.read_text()
+    (tmp_path / "x").mkdir()
+    one_line_error(run("run", scene, "--json", tmp_path / "x" / ".." / "scene.yaml"), "scenario file",
+                   "overwrite an input")
+    assert scene.read_text() == before and not same.exists()
+
+
+def test_generate_checks_its_folder_before_drawing_scenes(tmp_path, monkeypatch):
+    import vulturenav.generate as gen
+
+    monkeypatch.setattr(gen, "generate", lambda *a, **k: pytest.fail("scenes drawn before --out was checked"))
+    afile = tmp_path / "afile"
+    afile.write_text("")
+    one_line_error(run("generate", "utrap", "--n", "1", "--out", afile), "--out", "is a file, not a folder")

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from vulturenav.outputs import replacing
+
 OVERLAY_PLANNERS = ("avoa", "apso", "fuzzy-wdo")
 BAR_METRICS = (("success_rate", None, "success rate"), ("path_length_mean", "path_length_ci95", "path length"),
                ("path_ratio_mean", "path_ratio_ci95", "path length / shortest path"),
@@ -73,7 +75,8 @@ def bar_charts(summary: list[dict], out: Path) -> list[Path]:
         ax.legend(fontsize=7, ncol=min(5, len(planners)))
         fig.tight_layout()
         path = _inside(out, f"bars_{key.replace('_mean', '')}.png")
-        fig.savefig(path, dpi=110)
+        with replacing(path) as tmp:
+            fig.savefig(tmp, dpi=110)
         plt.close(fig)
         files.append(path)
     return files
@@ -134,7 +137,8 @@ def path_overlays(rows: list[dict], specs: dict, out: Path, planners=OVERLAY_PLA
                         label=f"shortest path ({ref.length:.1f})")
                 ax.legend(loc="best", fontsize=8)
         path = _inside(out, f"paths_{safe_stem(scen_name)}.png")
-        fig.savefig(path, dpi=110)
+        with replacing(path) as tmp:
+            fig.savefig(tmp, dpi=110)
         plt.close(fig)
         files.append(path)
     return files

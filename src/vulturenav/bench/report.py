@@ -8,6 +8,7 @@ from pathlib import Path
 
 from vulturenav.bench.store import Store
 from vulturenav.bench.summary import paired_tests, summarize, summarize_groups
+from vulturenav.outputs import replacing, write_text
 
 
 class ReportError(ValueError):
@@ -99,7 +100,7 @@ def paired_markdown(tests: list[dict]) -> str:
 
 
 def _write_csv(path: Path, records: list[dict]) -> None:
-    with path.open("w", newline="", encoding="utf-8") as fh:
+    with replacing(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as fh:
         if records:
             w = csv.DictWriter(fh, fieldnames=list(records[0]))
             w.writeheader()
@@ -179,10 +180,9 @@ def write_report(db: str | Path, out: str | Path, baseline: str | None = None, f
             md.extend(f"- {md_text(p)}: {md_text(e)}\n" for p, e in errors[:20])
         files = [out / "summary.md", out / "summary.csv", out / "summary.json", out / "paired.csv",
                  out / "groups.csv"]
-        files[0].write_text("\n".join(md), encoding="utf-8")
+        write_text(files[0], "\n".join(md))
         _write_csv(files[1], summary)
-        files[2].write_text(json.dumps({"summary": summary, "groups": groups, "paired": tests}, indent=2),
-                            encoding="utf-8")
+        write_text(files[2], json.dumps({"summary": summary, "groups": groups, "paired": tests}, indent=2))
         _write_csv(files[3], tests)
         _write_csv(files[4], groups)
         if figures:

@@ -12,6 +12,7 @@ from vulturenav.bench.runner import run_suite
 from vulturenav.bench.store import Store
 from vulturenav.bench.summary import paired_tests, summarize
 from vulturenav.bench.suite import paper_suite
+from vulturenav.outputs import write_text
 
 DEFAULT_SEEDS = 12  # the paper suite, 840 episodes: 2-6 min on 2 cores (docs/reproduction.md)
 MAPS = ("paper-map1", "paper-map2", "paper-map3", "paper-map4", "paper-map5")
@@ -48,7 +49,7 @@ def reproduce(out: str | Path = "reproduction", seeds: int | None = None, execut
                                  ablation_rows=ablation_rows, ablation_seeds=len(abl.seeds),
                                  shared=len(wanted & wanted_ablation), concurrent=concurrent)
     path = out / "REPRODUCTION.md"
-    path.write_text(text, encoding="utf-8")
+    write_text(path, text)
     return path
 
 

@@ -16,6 +16,7 @@ import typer
 from rich.table import Table
 
 from vulturenav import __version__
+from vulturenav.outputs import write_text
 from vulturenav.cli import bench, viz
 from vulturenav.generate.command import generate_command
 from vulturenav.cli._common import (
@@ -23,6 +24,7 @@ from vulturenav.cli._common import (
     MAX_STEPS_LIMIT,
     OneLineUsageErrors,
     build_planner,
+    check_distinct,
     check_output,
     console,
     fail,
@@ -104,6 +106,8 @@ def run_cmd(
     for path, option, suffixes in ((plot, "--plot", FIGURE_SUFFIXES), (json_out, "--json", None),
                                    (animate, "--animate", None), (html, "--html", None)):
         check_output(path, option, suffixes)
+    check_distinct(((plot, "--plot"), (json_out, "--json"), (animate, "--animate"), (html, "--html")),
+                   ((scenario, "scenario file"), (config, "--config file")))
     with reported():
         scen = load_scenario(scenario) if start_xy is None else scenario_from_map(scenario, start_xy, goal_xy)
         plan = build_planner(planner, set_, config)
@@ -117,7 +121,7 @@ def run_cmd(
     _print_summary(data)
     if json_out is not None:
         with writing(json_out, "--json"):
-            json_out.write_text(json.dumps(data))
+            write_text(json_out, json.dumps(data))
     if plot is not None:
         from vulturenav.viz.plot import plot_episodes
 

@@ -121,6 +121,28 @@ def check_output(path: Path | None, option: str, suffixes: Iterable[str] | None 
     return path
 
 
+def check_distinct(outputs: Iterable[tuple[Path | None, str]], inputs: Iterable[tuple[object, str]] = ()) -> None:
+    """Fail in one line when two outputs name one file, or an output names an input file (it would be overwritten)."""
+    seen: dict[Path, str] = {}
+    for path, what in inputs:
+        if path is not None and isinstance(path, (str, Path)):
+            with contextlib.suppress(OSError, ValueError):
+                if Path(path).is_file():
+                    seen.setdefault(Path(path).resolve(), what)
+    inputs_seen = dict(seen)
+    for path, option in outputs:
+        if path is None:
+            continue
+        with _path_errors(option, Path(path)):
+            key = Path(path).resolve()
+        if key in seen:
+            if key in inputs_seen:
+                fail(f"{option} {path}: is the {seen[key]}: writing would overwrite an input; give the output "
+                     "its own file")
+            fail(f"{option} {path}: is also the {seen[key]} output; give each output its own file")
+        seen[key] = option
+
+
 def check_folder(path: Path, option: str) -> Path:
     """Fail in one line unless ``path`` is a writable folder or can be made one (checked before running)."""
     path = Path(path)

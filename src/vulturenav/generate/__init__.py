@@ -20,6 +20,7 @@ from pydantic import ValidationError
 
 from vulturenav.generate import chase, clutter, crowd, maze, utrap
 from vulturenav.generate.base import MAX_SCENES, Params, Rejected, steps_for
+from vulturenav.outputs import write_text
 
 REFERENCE_QUAD_SEGS = 3  # reference paths of generated scenes: arcs as 12-gons (<= 3.5 % longer on them)
 MAX_DRAWS = 50  # draws per scene before giving up
@@ -156,7 +157,7 @@ def write(scenes: list[dict], out: str | Path) -> list[Path]:
     try:
         folder.mkdir(parents=True, exist_ok=True)
         for path, text in zip(paths, texts):
-            path.write_text(text, encoding="utf-8")
+            write_text(path, text)
     except OSError as exc:
         raise GenerateError(f"--out {folder}: cannot write there ({exc.strerror or exc})") from None
     return paths

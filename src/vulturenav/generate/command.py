@@ -19,10 +19,11 @@ def generate_command(
     set_: List[str] = typer.Option([], "--set", help="A family parameter KEY=VALUE (repeatable), e.g. --set width=14."),
 ) -> None:
     """Write N procedurally generated, validated scenario files of a scene family (docs/generate.md)."""
-    from vulturenav.cli._common import fail
+    from vulturenav.cli._common import check_folder, fail
     from vulturenav.generate import FAMILIES, GenerateError, generate, write
     from vulturenav.options import OptionsError, parse_set_items
 
+    check_folder(out, "--out")  # before the scenes are drawn, which can take minutes
     try:
         scenes = generate(family, n, seed, parse_set_items(set_))
         paths = write(scenes, out)

@@ -23,6 +23,7 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Circle, Wedge  # noqa: E402
 
 from vulturenav.core import Episode  # noqa: E402
+from vulturenav.outputs import replacing  # noqa: E402
 from vulturenav.viz.plot import _aspect, draw_static_map  # noqa: E402
 from vulturenav.viz.replay import Frame, frames, load  # noqa: E402
 from vulturenav.world import World  # noqa: E402
@@ -193,10 +194,11 @@ def animate_episode(episode: Episode, scenario, path, stride: int = 1, fps: floa
     images = render_frames(episode, scenario, stride, width_px)
     with _progress(progress, n_frames, f"rendering {path.name}") as tick:
         counted = _counting(images, tick)
-        if path.suffix.lower() == ".gif":
-            _write_gif(counted, path, fps)
-        else:
-            _write_mp4(counted, path, fps)
+        with replacing(path) as tmp:
+            if path.suffix.lower() == ".gif":
+                _write_gif(counted, tmp, fps)
+            else:
+                _write_mp4(counted, tmp, fps)
     return path
 
 

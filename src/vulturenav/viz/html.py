@@ -12,6 +12,7 @@ import numpy as np
 
 from vulturenav.core import Episode
 from vulturenav.metrics import episode_metrics
+from vulturenav.outputs import write_text
 from vulturenav.viz.animate import PENALTY_FLOOR
 from vulturenav.viz.replay import load, replay_observations
 from vulturenav.viz.templates import REPLAY_TEMPLATE
@@ -106,7 +107,7 @@ def render_html_replay(episode: Episode, scenario) -> str:
 def write_html_replay(episode: Episode, scenario, path) -> Path:
     """Write the self-contained replay page of ``episode`` to ``path`` and return the path."""
     path = Path(path)
-    path.write_text(render_html_replay(episode, scenario), encoding="utf-8")
+    write_text(path, render_html_replay(episode, scenario))
     return path
 
 
@@ -130,7 +131,7 @@ def write_html_report(path, title: str, intro: str = "", tables=(), figures=()) 
         parts.extend(_figure_html(f) for f in figures)
     page = REPORT_TEMPLATE.substitute(title=_html.escape(title), body="\n".join(parts))
     path = Path(path)
-    path.write_text(page, encoding="utf-8")
+    write_text(path, page)
     return path
 
 

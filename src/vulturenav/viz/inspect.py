@@ -21,6 +21,7 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 from vulturenav.core import Observation  # noqa: E402
+from vulturenav.outputs import replacing  # noqa: E402
 from vulturenav.viz.animate import COST_CMAP, PENALTY_FLOOR  # noqa: E402
 from vulturenav.viz.plot import draw_static_map  # noqa: E402
 from vulturenav.viz.replay import load  # noqa: E402
@@ -178,7 +179,8 @@ def plot_inspection(ins: Inspection, path=None):
                  f"best cost {_fmt(ins.best_cost)}, heading {math.degrees(ins.chosen_heading):.1f}°", fontsize=11)
     fig.tight_layout()
     if path:
-        fig.savefig(path, dpi=110)
+        with replacing(path) as tmp:
+            fig.savefig(tmp, dpi=110)
         plt.close(fig)
     return fig
 

@@ -13,6 +13,7 @@ from matplotlib.colors import ListedColormap  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
 from vulturenav.core import Episode  # noqa: E402
+from vulturenav.outputs import replacing  # noqa: E402
 from vulturenav.world import World  # noqa: E402
 
 _GRID_CMAP = ListedColormap([(0, 0, 0, 0), (0.55, 0.55, 0.55, 1)])  # free cells transparent, occupied grey
@@ -75,7 +76,8 @@ def plot_episodes(episodes: Sequence[Episode], scenario, path: str | None = None
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
     if path:
-        fig.savefig(path, dpi=120)
+        with replacing(path) as tmp:
+            fig.savefig(tmp, dpi=120)
         plt.close(fig)
     return fig
 

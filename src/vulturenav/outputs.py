@@ -1,0 +1,57 @@
+"""Output files that are whole or absent: a write goes to a temporary file beside the target, renamed over it.
+
+A failed write (a full disk, an exception while drawing, Ctrl-C) removes the temporary file and leaves
+whatever was at the target before, so no command leaves a broken figure, page, JSON or scenario file
+behind as if it were its result. A target that exists but is not a regular file (``/dev/stdout``, a
+named pipe) is written in place: renaming over a device would replace the device node itself. A
+symbolic link is followed, so the file it points to is replaced and the link kept.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import stat
+import tempfile
+from pathlib import Path
+from typing import Iterator
+
+
+def _umask() -> int:
+    """The process's file-creation mask (read by setting and restoring it)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+@contextlib.contextmanager
+def replacing(path: str | os.PathLike) -> Iterator[Path]:
+    """A temporary path beside ``path`` (same suffix, so writers pick the format by it) that replaces
+    ``path`` when the block succeeds and is removed when it raises."""
+    path = Path(path)
+    try:
+        mode = os.stat(path).st_mode  # follows a symbolic link
+    except (FileNotFoundError, NotADirectoryError):
+        mode = None
+    if mode is not None and not stat.S_ISREG(mode):
+        yield path  # a device or a pipe: written in place
+        return
+    target = path.resolve() if path.is_symlink() else path
+    fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name[:100]}.", suffix=target.suffix)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        os.chmod(tmp, stat.S_IMODE(mode) if mode is not None else 0o666 & ~_umask())
+        yield tmp
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
+
+
+def write_text(path: str | os.PathLike, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` whole or not at all; return the path."""
+    with replacing(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return Path(path)
