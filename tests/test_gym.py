@@ -166,7 +166,7 @@ BAD_ACTIONS = [  # (speed_control, action, what the message must name)
     (False, None, "None"), (False, [None], "finite"), (False, np.array([np.nan]), "finite"),
     (False, [np.inf], "finite"), (False, [], r"shape \(1,\)"), (False, [0.1, 0.2, 0.3], r"shape \(1,\)"),
     (False, [[0.1]], r"shape \(1,\)"), (False, 0.1, r"shape \(1,\)"), (False, "left", "numbers"),
-    (False, [1 + 2j], "numbers"), (True, np.array([0.1, np.nan]), "finite"), (True, [0.1, None], "finite"),
+    (False, [1 + 2j], "numbers"), (False, np.array([1 + 2j]), "real numbers"), (True, np.array([0.1, np.nan]), "finite"), (True, [0.1, None], "finite"),
     (True, [0.1], r"shape \(2,\)"), (True, [[0.1, 1.0]], r"shape \(2,\)"),
 ]
 
@@ -188,7 +188,8 @@ def test_a_bad_action_is_one_value_error_and_leaves_the_episode_as_it_was(speed_
 
 @pytest.mark.parametrize("field, value", [("max_steps", -1), ("max_steps", 0), ("max_steps", 2.5),
                                           ("max_steps", True), ("render_width", 0), ("time_penalty", float("nan")),
-                                          ("reach_bonus", "10")])
+                                          ("reach_bonus", "10"), ("render_width", 10**6),
+                                          ("speed_control", "false"), ("speed_control", 1)])
 def test_bad_constructor_arguments_are_one_value_error_naming_them(field, value):
     with pytest.raises(ValueError, match=f"^{field} must be"):
         UnknownNavEnv("paper-map3", **{field: value})
@@ -211,3 +212,12 @@ def test_observations_stay_inside_the_observation_space_under_random_actions():
                 done = term or trunc
             assert env.observation_space.contains(obs)
         env.close()
+
+
+@pytest.mark.parametrize("options", [{"start": [1, 1]}, ["x"]])
+def test_reset_options_are_refused_not_ignored(options):
+    """None is defined: an option meant for another environment would otherwise pass unnoticed."""
+    env = UnknownNavEnv("paper-map3")
+    with pytest.raises(ValueError, match="reset\\(\\) takes no options"):
+        env.reset(seed=0, options=options)
+    env.reset(seed=0, options={})  # an empty mapping, as wrappers pass, is fine

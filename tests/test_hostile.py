@@ -385,6 +385,13 @@ def test_a_bad_animation_request_is_one_line_on_stderr(tmp_path, args, needle):
     ("seeds: 10000\nplanners: [" + ", ".join(f"{{name: straight, label: s{i}}}" for i in range(13)) + "]\n"
      "scenarios: [paper-map1, paper-map2, paper-map3, paper-map4, paper-map5, paper-dynamic-obstacles, "
      "paper-dynamic-target, office-floor]\n", "8 scenarios x 13 planners x 10,000 seeds is more than 1,000,000 episodes"),
+    ("seeds: [0, 3, 0]\n", "seeds: seed 0 is listed twice"),  # was run once, silently
+    ('planners: [{name: straight, label: "ok\\e[31m\\u202e"}]\n',  # reached the report as it was
+     "planners[0].label: must not contain control or invisible format characters (got '\\x1b' at character 3)"),
+    ("planners: [{name: straight, label: '  '}]\n", "planners[0].label: must be a non-blank string (got '"),
+    ("planners: [{name: straight, label: 5}]\n", "planners[0].label: must be a non-blank string (got 5)"),
+    ("name: {a: 1}\n", "name: must be a non-blank string (got {'a': 1})"),  # was the name "{'a': 1}"
+    ('name: "\\u202eevil"\n', "name: must not contain control or invisible format characters"),
 ])
 def test_a_suite_file_with_bad_values_is_one_line(tmp_path, extra, needle):
     body = {k: v for k, v in (("scenarios", "[paper-map1]"), ("planners", "[straight]"), ("seeds", "1")) if k + ":" not in extra}

@@ -28,6 +28,7 @@ from vulturenav.angles import wrap_angle
 from vulturenav.world import World
 
 ENV_ID = "vulturenav/UnknownNav-v0"
+MAX_RENDER_WIDTH = 4096  # pixels of a rendered frame's width
 
 
 class UnknownNavEnv(gymnasium.Env):
@@ -43,6 +44,10 @@ class UnknownNavEnv(gymnasium.Env):
         if max_steps is not None:
             max_steps = _positive_int("max_steps", max_steps)
         render_width = _positive_int("render_width", render_width)
+        if render_width > MAX_RENDER_WIDTH:  # the figure is width x ~width pixels of RGB: 10^6 asks for terabytes
+            raise ValueError(f"render_width must be at most {MAX_RENDER_WIDTH} pixels (got {render_width})")
+        if not isinstance(speed_control, (bool, np.bool_)):  # bool("false") is True
+            raise ValueError(f"speed_control must be True or False (got {speed_control!r})")
         for name, value in (("time_penalty", time_penalty), ("collision_penalty", collision_penalty),
                             ("reach_bonus", reach_bonus)):
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
@@ -76,6 +81,8 @@ class UnknownNavEnv(gymnasium.Env):
     # ------------------------------------------------------------------ API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         """Start an episode on ``World(scenario, seed)``; without a seed, one is drawn from ``np_random``."""
+        if options:  # none is defined: a typo or another environment's option would be ignored silently
+            raise ValueError(f"reset() takes no options in {ENV_ID} (got {options!r}); see docs/gym.md")
         super().reset(seed=seed)
         episode_seed = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
         self.world = World(self.scenario, episode_seed)
@@ -158,6 +165,8 @@ class UnknownNavEnv(gymnasium.Env):
         what = "[heading change (rad), speed fraction]" if self.speed_control else "[heading change (rad)]"
         if action is None:
             raise ValueError(f"action is None; expected an array of shape {shape}: {what}")
+        if np.iscomplexobj(action):  # casting would drop the imaginary part with only a warning
+            raise ValueError(f"action must be real numbers of shape {shape}: {what} (got {action!r})")
         try:
             a = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError):

@@ -163,6 +163,10 @@ def seed_list(seeds: int | list[int] | tuple[int, ...]) -> tuple[int, ...]:
     if isinstance(seeds, (list, tuple)) and seeds and all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
         if len(seeds) > MAX_SEEDS or min(seeds) < 0:
             raise SuiteError(f"seeds: at most {MAX_SEEDS:,} seeds, each >= 0")
+        seen: set[int] = set()
+        twice = next((s for s in seeds if s in seen or seen.add(s)), None)
+        if twice is not None:
+            raise SuiteError(f"seeds: seed {twice} is listed twice (each seed is one episode per scenario and planner)")
         return tuple(int(s) for s in seeds)
     raise SuiteError(f"seeds: must be a count or a non-empty list of integers (got {seeds!r})")
 
@@ -257,6 +261,21 @@ def _load_scenario(ref, base: Path | None) -> Scenario:
         raise SuiteError(str(exc)) from None
 
 
+def shown_name(value, where: str) -> str:
+    """A suite's name or a planner's label: a non-blank string of at most MAX_NAME_CHARS without control or
+    invisible format characters (it reaches terminals, report pages and file names, as a scenario name does)."""
+    from vulturenav.scenario import MAX_NAME_CHARS, _printable
+
+    if not isinstance(value, str) or not value.strip():
+        raise SuiteError(f"{where}: must be a non-blank string (got {short_repr(value)})")
+    if len(value) > MAX_NAME_CHARS:
+        raise SuiteError(f"{where}: at most {MAX_NAME_CHARS} characters (got {len(value):,})")
+    try:
+        return _printable(value, "")
+    except ValueError as exc:
+        raise SuiteError(f"{where}: {exc}") from None
+
+
 def _planner_spec(entry, i: int) -> PlannerSpec:
     if isinstance(entry, str):
         return PlannerSpec(entry, {}, entry)
@@ -267,7 +286,9 @@ def _planner_spec(entry, i: int) -> PlannerSpec:
         options = entry.get("options") or {}
         if not isinstance(options, dict):
             raise SuiteError(f"planners[{i}].options: must be a mapping of option: value")
-        return PlannerSpec(entry["name"], dict(options), str(entry.get("label") or entry["name"]))
+        label = entry.get("label")
+        return PlannerSpec(entry["name"], dict(options),
+                           entry["name"] if label is None else shown_name(label, f"planners[{i}].label"))
     raise SuiteError(f"planners[{i}]: must be a planner name or {{name, options, label}} (got {entry!r})")
 
 
@@ -297,7 +318,8 @@ def load_suite(source: str | Path, seeds: int | list[int] | None = None, max_ste
         if not isinstance(data.get(key), list) or not data[key]:
             raise SuiteError(f"{path}: {key}: must be a non-empty list")
     try:
-        return make_suite(str(data.get("name") or path.stem), data["scenarios"], data["planners"],
+        name = shown_name(data["name"], "name") if data.get("name") is not None else path.stem
+        return make_suite(name, data["scenarios"], data["planners"],
                           seeds if seeds is not None else data.get("seeds", DEFAULT_SEEDS),
                           max_steps if max_steps is not None else data.get("max_steps"),
                           data.get("imports") or (), base=path.parent,
