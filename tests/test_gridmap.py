@@ -18,7 +18,7 @@ import shapely
 from shapely.geometry import LineString, Point
 
 from oracles import grid_cells_shape, ray_range, static_shapes
-from vulturenav.gridmap import OccupancyGrid, load_grid
+from vulturenav.gridmap import GridFileError, OccupancyGrid, load_grid
 from vulturenav.reference import reference_path
 from vulturenav.scenario import ScenarioError, dump_scenario, load_scenario, scenario_from_map
 from vulturenav.world import World
@@ -159,6 +159,15 @@ def test_bad_map_server_inputs_are_one_line_naming_the_file_and_field(tmp_path, 
         load_scenario(scen)
     text = str(err.value)
     assert "\n" not in text and text.startswith(f"{scen}: {field}: ") and needle in text, text
+
+
+def test_a_resolution_written_with_an_exponent_is_a_number(tmp_path):
+    """YAML 1.1 reads ``5e-1`` (no dot) as a string: it was refused as 'must be a finite number (got '5e-1')'."""
+    grid = load_grid(write_map_yaml(tmp_path, image_of(np.zeros((4, 4), bool)), res="5e-1", origin=("-1e0", 0.0)))
+    assert grid.resolution == 0.5 and grid.extent == (-1.0, 0.0, 1.0, 2.0)
+    write_map_yaml(tmp_path, image_of(np.zeros((4, 4), bool)), name="bad", res="fine")
+    with pytest.raises(GridFileError, match=r"resolution: must be a finite number \(got 'fine'\)"):
+        load_grid(tmp_path / "bad.yaml")
 
 
 def test_an_image_that_is_not_an_image_is_one_line(tmp_path):

@@ -558,3 +558,13 @@ def test_generate_checks_its_folder_before_drawing_scenes(tmp_path, monkeypatch)
     afile = tmp_path / "afile"
     afile.write_text("")
     one_line_error(run("generate", "utrap", "--n", "1", "--out", afile), "--out", "is a file, not a folder")
+
+
+def test_a_glob_matching_too_many_paths_stops_early(tmp_path, monkeypatch):
+    from vulturenav.bench import suite as suite_mod
+
+    monkeypatch.setattr(suite_mod, "MAX_GLOB_MATCHES", 3)
+    for i in range(5):
+        (tmp_path / f"s{i}.yaml").write_text("")
+    with pytest.raises(suite_mod.SuiteError, match=r"scenarios: '\*\.yaml' matches more than 3 paths; narrow it"):
+        suite_mod.expand_scenarios("*.yaml", tmp_path)

@@ -20,6 +20,7 @@ Images are read with Pillow (a matplotlib dependency). Loaded grids are cached p
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import heapq
 import math
@@ -376,7 +377,13 @@ def _theta_star(blocked, si, sj, gi, gj):  # pragma: no cover - compiled
 
 # ---------------------------------------------------------------------------------------------- loading
 def _number(value, file, field: str, low: float | None = None, high: float | None = None, strict=False) -> float:
-    """A finite number from a YAML value, in [low, high] (``strict``: low excluded)."""
+    """A finite number from a YAML value, in [low, high] (``strict``: low excluded).
+
+    A string that spells a number is one: YAML 1.1 reads ``5e-2`` (no dot) as a string, and scenario
+    files accept it, so a map's ``resolution: 5e-2`` does too."""
+    if isinstance(value, str) and len(value) <= 100:
+        with contextlib.suppress(ValueError):
+            value = float(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise GridFileError(file, field, f"must be a finite number (got {value!r})")
     if low is not None and (value <= low if strict else value < low):

@@ -27,6 +27,7 @@ import dataclasses
 import glob
 import hashlib
 import importlib
+import itertools
 import json
 import numbers
 import re
@@ -149,6 +150,7 @@ def import_modules(names) -> None:
 MAX_SEEDS = 10_000  # seeds of one suite: every cell is planned in memory before the sweep
 MAX_EPISODES = 1_000_000  # scenarios x planners x seeds of one suite (each cell is a dict in memory)
 MAX_SCENARIOS = 10_000  # scenarios of one suite, after folders and globs are expanded (each is loaded first)
+MAX_GLOB_MATCHES = 100_000  # paths one glob may match (files and folders) before it is refused unsorted
 _MODULE_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*")
 
 
@@ -226,7 +228,10 @@ def expand_scenarios(ref, base: Path | None) -> list[tuple[Any, str]]:
         return [(ref, "")]
     root = Path(ref) if base is None or Path(ref).is_absolute() else base / ref
     if _GLOB_CHARS & set(ref):
-        files = sorted(Path(p) for p in glob.glob(str(root)) if Path(p).is_file())
+        matches = list(itertools.islice(glob.iglob(str(root)), MAX_GLOB_MATCHES + 1))  # '/*/*/*/*' ends early
+        if len(matches) > MAX_GLOB_MATCHES:
+            raise SuiteError(f"scenarios: '{ref}' matches more than {MAX_GLOB_MATCHES:,} paths; narrow it")
+        files = sorted(Path(p) for p in matches if Path(p).is_file())
         if not files:
             raise SuiteError(f"scenarios: '{ref}' matches no file")
         return [(str(f), _folder_of(ref, base, f)) for f in files]

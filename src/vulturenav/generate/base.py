@@ -41,6 +41,19 @@ class Params(BaseModel):
     steps_factor: Annotated[float, Field(ge=1)] = 8.0  # max_steps = steps_factor x reference length / (speed dt)
     min_steps: Annotated[int, Field(ge=1)] = 1000
 
+    @model_validator(mode="before")
+    @classmethod
+    def _no_booleans_for_numbers(cls, data):
+        """A boolean where a number belongs is refused (pydantic reads ``beams: true`` as 1 beam)."""
+        if isinstance(data, dict):
+            for name, value in data.items():
+                field = cls.model_fields.get(name)
+                if field is None or field.annotation is bool:
+                    continue
+                if isinstance(value, bool) or (isinstance(value, (list, tuple)) and any(isinstance(v, bool) for v in value)):
+                    raise ValueError(f"{name}: must be a number, not a boolean (got {value!r})")
+        return data
+
     @model_validator(mode="after")
     def _within_limits(self):
         """Every parameter named in LIMITS within its bounds (a range or tuple: each of its values)."""
