@@ -234,7 +234,7 @@ def test_hostile_scenario_and_planner_names_stay_inside_out_and_inert(tmp_path):
     base = scenario_to_dict(load_scenario("paper-map3"))
     specs = [{**base, "name": n, "description": "<img src=y onerror=alert(3)>"} for n in HOSTILE]
     planners = [{"name": "straight", "label": "<svg onload=alert(4)>"}]
-    db = tmp_path / "h.sqlite"
+    db = tmp_path / "<img src=z onerror=alert(5)>.sqlite"  # the store's name heads summary.md
     run_suite(make_suite("hostile", specs, planners, 1, max_steps=5), db)
     out = tmp_path / "deep" / "out"
     files = write_report(db, out, baseline="<svg onload=alert(4)>")  # rows carry the label, so it names the baseline
@@ -247,7 +247,7 @@ def test_hostile_scenario_and_planner_names_stay_inside_out_and_inert(tmp_path):
         assert live not in page
     assert page.count("<script>") == 1  # the page's own sorting script only
     summary = (out / "summary.md").read_text()
-    assert "<img src=x" not in summary and "<svg" not in summary
+    assert "<img src=x" not in summary and "<svg" not in summary and "<img src=z" not in summary
 
 
 def test_safe_stems():

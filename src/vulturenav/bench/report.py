@@ -155,8 +155,8 @@ def write_report(db: str | Path, out: str | Path, baseline: str | None = None, f
         codes = len({r["code_hash"] for r in rows})
         mixed = f" **Mixed results: {codes} versions of the code produced these rows.**" if codes > 1 else ""
         errors = sorted({(r["planner"], r["error"]) for r in rows if r["status"] == "error"})
-        md = [f"# Results of {db}\n",
-              f"{len(rows)} episodes ({n_err} errors), vulturenav {rows[0]['version']}, "
+        md = [f"# Results of {md_text(db)}\n",
+              f"{len(rows)} episodes ({n_err} errors), vulturenav {md_text(rows[0]['version'])}, "
               f"{len({r['seed'] for r in rows})} seeds.{mixed}\n",
               "Path length, path ratio (path length / shortest path in the known static map), sim time and "
               "turning are over the episodes that reached the target; rates, clearance and planner time over "
