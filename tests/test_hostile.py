@@ -568,3 +568,22 @@ def test_a_glob_matching_too_many_paths_stops_early(tmp_path, monkeypatch):
         (tmp_path / f"s{i}.yaml").write_text("")
     with pytest.raises(suite_mod.SuiteError, match=r"scenarios: '\*\.yaml' matches more than 3 paths; narrow it"):
         suite_mod.expand_scenarios("*.yaml", tmp_path)
+
+
+BOMB = "[&a [1,1,1,1,1,1,1,1,1]" + "".join(f",&{b} [" + ",".join([f"*{a}"] * 9) + "]" for a, b in zip("abcdefg", "bcdefgh")) + "]"
+
+
+@pytest.mark.parametrize("args", [["generate", "utrap", "--n", "1", "--out", "{tmp}", "--set", f"width_range={BOMB}"],
+                                  ["run", "paper-map1", "--max-steps", "2", "--set", f"alpha2={BOMB}"]])
+def test_an_alias_bomb_in_a_set_value_is_refused_not_expanded(tmp_path, args):
+    """300 characters that expand to 9^8 values: the generator's error message expanded them (a MemoryError)."""
+    res = run(*[a.replace("{tmp}", str(tmp_path / "g")) for a in args])
+    one_line_error(res, "--set", "more than 250,000 values (counting aliases expanded)")
+
+
+def test_set_values_keep_plain_text_and_refuse_what_yaml_cannot_build():
+    from vulturenav.options import OptionsError, parse_set_items
+
+    assert parse_set_items(["escape=a: b: c", "x=5", "y=[1, 2]", "z="]) == {"escape": "a: b: c", "x": 5, "y": [1, 2], "z": ""}
+    with pytest.raises(OptionsError, match="--set d: cannot read this value"):
+        parse_set_items(["d=2021-13-45"])

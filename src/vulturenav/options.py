@@ -6,6 +6,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 import yaml
+from yaml.composer import ComposerError
 
 from vulturenav import safe_yaml
 
@@ -25,14 +26,17 @@ def parse_set_items(items: Iterable[str]) -> dict[str, Any]:
         key = key.strip()
         if not sep or not key:
             raise OptionsError(f"--set {item!r}: expected KEY=VALUE, e.g. --set alpha2=5")
-        try:
-            out[key] = yaml.safe_load(raw) if raw.strip() else ""
-        except yaml.YAMLError:
-            out[key] = raw
+        try:  # with the limits of files: an alias bomb of 300 characters is refused, not expanded
+            out[key] = safe_yaml.load(raw) if raw.strip() else ""
+        except ComposerError as exc:  # too deep, too many values (aliases counted), a recursive alias
+            raise OptionsError(f"--set {key}: {exc.problem}") from None
+        except yaml.YAMLError as exc:
+            problem = str(getattr(exc, "problem", ""))
+            if problem.startswith(("an integer with more than", "cannot read this")):
+                raise OptionsError(f"--set {key}: {problem}") from None
+            out[key] = raw  # not YAML (e.g. 'a: b: c'): the text itself
         except RecursionError:
             raise OptionsError(f"--set {key}: value nested too deeply") from None
-        except ValueError as exc:  # e.g. an integer of more than 4300 digits
-            raise OptionsError(f"--set {key}: {_first_line(exc)}") from None
     return out
 
 
