@@ -392,6 +392,13 @@ def test_a_map_file_given_as_a_scenario_says_how_to_run_it(small_map, tmp_path):
             load_scenario(path)
 
 
+@pytest.mark.parametrize("stem, name", [("evil\x1b[31m", "evil\\x1b[31m"), ("   ", "map"), ("a" * 250, "a" * 200)])
+def test_a_map_file_name_that_is_no_scenario_name_still_runs(tmp_path, stem, name):
+    """The scenario is named after the file: an ESC, a blank or a long file name was refused as a name."""
+    path = write_movingai(tmp_path / f"{stem}.map", ["....", "...."])
+    assert scenario_from_map(path, (0.5, 0.5), (3.5, 1.5), robot={"radius": 0.2}).name == name
+
+
 def test_scenario_from_map_uses_the_grid_extent_and_scenario_defaults(small_map):
     scen = scenario_from_map(small_map, (0.5, 2.0), (5.5, 2.0), robot={"radius": 0.3}, world={"max_steps": 50})
     assert scen.world.bounds == (0.0, 0.0, 6.0, 4.0) and scen.robot.radius == 0.3 and scen.world.max_steps == 50

@@ -721,12 +721,21 @@ def scenario_dict_from_map(path, start, goal, *, resolution=None, origin=None, u
     entry = {"type": "occupancy_grid", "file": str(Path(path).resolve()), "unknown": unknown}
     if is_movingai(path):
         entry.update(resolution=grid.resolution, origin=list(grid.origin))
-    data = {"name": Path(path).stem, "description": f"occupancy grid {Path(path).name}",
+    data = {"name": _name_of(Path(path).stem), "description": f"occupancy grid {_name_of(Path(path).name)}",
             "world": {"bounds": list(grid.extent)}, "robot": {"start": list(start)},
             "target": {"position": list(goal)}, "obstacles": [entry]}
     for key, value in fields.items():
         data[key] = {**data[key], **value} if isinstance(value, dict) and isinstance(data.get(key), dict) else value
     return data
+
+
+def _name_of(file_name: str) -> str:
+    """A scenario name from a map's file name: what a name may hold (control characters escaped, at most
+    200 characters, 'map' when blank), so no file name the user did not choose as a name is refused as one."""
+    from vulturenav.scenario import MAX_NAME_CHARS
+
+    text = safe_yaml.printable(file_name)
+    return text[:MAX_NAME_CHARS] if text.strip() else "map"
 
 
 def grid_png(grid: OccupancyGrid, grey: int = 140) -> bytes:
