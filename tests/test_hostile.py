@@ -407,7 +407,9 @@ def test_a_named_pipe_or_device_as_the_store_is_one_line(fifo, tmp_path):
     suite.write_text("scenarios: [paper-map1]\nplanners: [straight]\nseeds: 1\nmax_steps: 2\n")
     pipe = fifo("r.sqlite")
     one_line_error(run("bench", "--suite", suite, "--db", pipe, "-j", "1"), "r.sqlite: not a regular file")
-    one_line_error(run("report", pipe, "--out", tmp_path / "rep"), "r.sqlite: no such result store")
+    one_line_error(run("report", pipe, "--out", tmp_path / "rep"), "r.sqlite: not a regular file, so not a result store")
+    one_line_error(run("report", tmp_path, "--out", tmp_path / "rep"), ": is a folder, not a result store")
+    one_line_error(run("report", tmp_path / "none.sqlite", "--out", tmp_path / "rep"), "none.sqlite: no such result store")
 
 
 def test_a_negative_inspect_step_is_refused_before_the_episode_runs(monkeypatch):

@@ -185,7 +185,9 @@ class Store:
         """Open an existing store for reading and writing; StoreError if it is missing, foreign or damaged."""
         path = Path(path)
         if not path.is_file():
-            raise StoreError(f"{path}: no such result store")
+            what = ("is a folder, not a result store" if path.is_dir() else
+                    "not a regular file, so not a result store" if path.exists() else "no such result store")
+            raise StoreError(f"{path}: {what}")
         try:
             con = _connect(path)
         except sqlite3.DatabaseError as exc:
