@@ -172,6 +172,7 @@ def test_bad_requests_are_one_line_errors():
              (("crowd", 1, 0, {"speed_range": [2, 1]}), re.escape("speed_range: must be [lo, hi] with 0 <= lo <= hi (got [2.0, 1.0])")),
              (("chase", 1, 0, {"clear": 6}), "chase: the parameters do not fit together"),
              (("crowd", 1, 0, {"start_clear": 20}), "no valid scene in 50 draws .*last draw: no room for a disc"),
+             (("utrap", 1, 0, [("beams", 90)]), "utrap: the parameters must be a mapping of name: value \\(got list\\)"),
              (("utrap", 1, 0, {"beams": True}), re.escape("utrap: beams: must be a number, not a boolean (got True)")),
              (("crowd", 1, 0, {"count_range": [True, True]}), "count_range: must be a number, not a boolean"),
              (("utrap", 1, 0, {"cylinder_radius": 10, "cylinders_range": [200, 200]}),  # was "(high - low < 0)"

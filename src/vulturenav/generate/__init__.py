@@ -55,6 +55,8 @@ def family_params(family: str, params: dict | None = None) -> Params:
     if family not in FAMILIES:
         raise GenerateError(f"no scene family {family!r}" + did_you_mean(family, FAMILIES))
     model = FAMILIES[family].params
+    if params is not None and not isinstance(params, dict):
+        raise GenerateError(f"{family}: the parameters must be a mapping of name: value (got {type(params).__name__})")
     try:
         return model.model_validate(dict(params or {}))
     except ValidationError as exc:
@@ -139,7 +141,8 @@ def scene(family: str, seed: int, index: int, p: Params) -> dict:
 
 def generate(family: str, n: int, seed: int = 0, params: dict | None = None, **more: Any) -> list[dict]:
     """``n`` validated scenes of ``family`` as scenario dicts (parameters in ``params`` or as keywords)."""
-    p = family_params(family, {**(params or {}), **more})
+    bad = params is not None and not isinstance(params, dict)  # refused by family_params, naming its type
+    p = family_params(family, params if bad else {**(params or {}), **more})
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_SCENES:
         raise GenerateError(f"--n: must be an integer from 1 to {MAX_SCENES} (got {n!r})")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
