@@ -4,6 +4,7 @@ Each test is a reproduction of something that once hung, printed a traceback or 
 answer must be one line naming the file, option or field, and (through the CLI) exit status 2.
 """
 
+import json
 import os
 
 import pytest
@@ -589,3 +590,27 @@ def test_set_values_keep_plain_text_and_refuse_what_yaml_cannot_build():
     assert parse_set_items(["escape=a: b: c", "x=5", "y=[1, 2]", "z="]) == {"escape": "a: b: c", "x": 5, "y": [1, 2], "z": ""}
     with pytest.raises(OptionsError, match="--set d: cannot read this value"):
         parse_set_items(["d=2021-13-45"])
+
+
+def test_tune_checks_its_target_first_and_a_failed_write_keeps_the_old_file(tmp_path, monkeypatch):
+    """tune writes the shipped data file by default after ~13 minutes: a full disk then truncated it."""
+    import pathlib
+
+    from vulturenav.planners import fuzzy_wdo
+
+    monkeypatch.setattr(fuzzy_wdo, "default_params_path", lambda: tmp_path / "gone" / "fuzzy_wdo.json")
+    monkeypatch.setattr(fuzzy_wdo, "tune", lambda **kw: pytest.fail("tuned before the target was checked"))
+    one_line_error(run("tune", "fuzzy-wdo"), "--out", "fuzzy_wdo.json", "does not exist")
+    monkeypatch.setattr(fuzzy_wdo, "tune", lambda **kw: {"params": [1.0], "write": kw.get("write")})
+    out = tmp_path / "params.json"
+    assert run("tune", "fuzzy-wdo", "--out", out).exit_code == 0
+    assert json.loads(out.read_text()) == {"params": [1.0], "write": False}
+
+    def full(self, text, **kw):
+        open(self, "w").write(text[:5])
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(pathlib.Path, "write_text", full)
+    res = run("tune", "fuzzy-wdo", "--out", out)
+    assert res.exit_code == 2 and res.output.strip().splitlines()[-1].startswith("error: --out")
+    assert json.loads(out.read_text()) == {"params": [1.0], "write": False} and os.listdir(tmp_path) == ["params.json"]

@@ -160,11 +160,13 @@ def tune_cmd(
     """Re-run an offline tuning (Fuzzy-WDO's membership functions by WDO) and write its data file."""
     if planner != "fuzzy-wdo":
         fail(f"tune: no offline tuning for planner '{planner}' (only fuzzy-wdo has one)")
-    check_output(out, "--out")
     from vulturenav.planners import fuzzy_wdo
 
+    target = check_output(out if out is not None else fuzzy_wdo.default_params_path(), "--out")  # before the run
     with reported():
-        result = fuzzy_wdo.tune(seed=seed, out=out, workers=workers)
+        result = fuzzy_wdo.tune(seed=seed, workers=workers, write=False)
+    with writing(target, "--out"):  # whole or not at all: by default this is the shipped data file
+        write_text(target, json.dumps(result, indent=2) + "\n")
     console.print(result if isinstance(result, str) else json.dumps(result, indent=2, default=str))
 
 
