@@ -614,3 +614,14 @@ def test_tune_checks_its_target_first_and_a_failed_write_keeps_the_old_file(tmp_
     res = run("tune", "fuzzy-wdo", "--out", out)
     assert res.exit_code == 2 and res.output.strip().splitlines()[-1].startswith("error: --out")
     assert json.loads(out.read_text()) == {"params": [1.0], "write": False} and os.listdir(tmp_path) == ["params.json"]
+
+
+def test_report_tables_show_control_and_bidi_characters_escaped():
+    """A report group is the folder a scenario came from, as the suite spells it: 'f\\x1b[31m\\u202eX' went in raw."""
+    from vulturenav.bench.report import md_text
+    from vulturenav.viz.html import _table_html
+
+    name = "f\x1b[31m\u202eX"
+    assert md_text(name) == "f\\x1b&#91;31m\\u202eX"
+    cell = _table_html([{"group": name, "n": 1}])
+    assert "\x1b" not in cell and "\u202e" not in cell and "f\\x1b[31m\\u202eX" in cell

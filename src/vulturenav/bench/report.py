@@ -23,10 +23,13 @@ def fmt(x, digits: int = 3, pct: bool = False) -> str:
 
 
 def md_text(text) -> str:
-    """Text for Markdown: '|', '<', '>', '&', brackets and newlines cannot break a table or add markup or links."""
+    """Text for Markdown: '|', '<', '>', '&', brackets and newlines cannot break a table or add markup or links,
+    and control or bidi characters (from a folder's name, say) are shown escaped."""
     import html
 
-    return (html.escape(" ".join(str(text).split())).replace("|", "&#124;")
+    from vulturenav.safe_yaml import printable
+
+    return (html.escape(printable(text)).replace("|", "&#124;")
             .replace("[", "&#91;").replace("]", "&#93;"))  # no Markdown links or images from a name
 
 

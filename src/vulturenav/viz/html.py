@@ -13,6 +13,7 @@ import numpy as np
 from vulturenav.core import Episode
 from vulturenav.metrics import episode_metrics
 from vulturenav.outputs import write_text
+from vulturenav.safe_yaml import printable
 from vulturenav.viz.animate import PENALTY_FLOOR
 from vulturenav.viz.replay import load, replay_observations
 from vulturenav.viz.templates import REPLAY_TEMPLATE
@@ -151,7 +152,7 @@ def _table_html(rows: list[dict]) -> str:
             if isinstance(v, np.generic):
                 v = v.item()
             if isinstance(v, bool) or not isinstance(v, (int, float)):
-                text = "n/a" if v is None else str(v)
+                text = "n/a" if v is None else printable(str(v))  # no ESC or right-to-left override in a cell
                 cells.append(f'<td data-v="{"" if v is None else _html.escape(text)}">{_html.escape(text)}</td>')
             elif isinstance(v, float) and not math.isfinite(v):
                 cells.append(f'<td class="num" data-v="">{v}</td>')
