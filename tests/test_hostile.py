@@ -625,3 +625,12 @@ def test_report_tables_show_control_and_bidi_characters_escaped():
     assert md_text(name) == "f\\x1b&#91;31m\\u202eX"
     cell = _table_html([{"group": name, "n": 1}])
     assert "\x1b" not in cell and "\u202e" not in cell and "f\\x1b[31m\\u202eX" in cell
+
+
+def test_resume_and_overwrite_together_are_refused_before_running(tmp_path):
+    suite = tmp_path / "suite.yaml"
+    suite.write_text("scenarios: [paper-map1]\nplanners: [straight]\nseeds: 1\nmax_steps: 2\n")
+    db = tmp_path / "r.sqlite"
+    assert run("bench", "--suite", suite, "--db", db, "-j", "1").exit_code == 0
+    one_line_error(run("bench", "--suite", suite, "--db", db, "-j", "1", "--resume", "--overwrite"),
+                   "--resume and --overwrite contradict each other")

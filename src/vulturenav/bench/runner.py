@@ -87,6 +87,9 @@ def plan_cells(cells: list[dict], store: Store, resume: bool = False, overwrite:
     """
     from vulturenav.bench.executors import code_hash
 
+    if resume and overwrite:  # overwrite would win silently: every recorded episode run again
+        raise SweepError("--resume and --overwrite contradict each other: --resume skips the recorded episodes, "
+                         "--overwrite runs them again; give one")
     done = store.statuses()
     live = store.live_sweeps()
     fresh = {c["cell_id"] for c in cells if c["cell_id"] in done and done[c["cell_id"]][2] in live}
