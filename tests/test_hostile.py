@@ -634,3 +634,20 @@ def test_resume_and_overwrite_together_are_refused_before_running(tmp_path):
     assert run("bench", "--suite", suite, "--db", db, "-j", "1").exit_code == 0
     one_line_error(run("bench", "--suite", suite, "--db", db, "-j", "1", "--resume", "--overwrite"),
                    "--resume and --overwrite contradict each other")
+
+
+@pytest.mark.parametrize("name", ["summary.md", "report.html", "paths_x.png"])
+def test_a_report_over_its_own_store_is_refused(tmp_path, name):
+    """A store named like a report file, reported into its own folder, was overwritten by the report."""
+    import shutil
+
+    from vulturenav.bench.runner import run_suite
+    from vulturenav.bench.suite import make_suite
+
+    db = tmp_path / "r.sqlite"
+    run_suite(make_suite("b", ["paper-map1"], ["straight"], 1, max_steps=2), db)
+    store = tmp_path / name
+    shutil.copy(db, store)
+    before = store.read_bytes()
+    one_line_error(run("report", store, "--out", tmp_path, "--no-figures"), "would overwrite the result store")
+    assert store.read_bytes() == before

@@ -123,6 +123,20 @@ def _html_page(out: Path, db, rows: list[dict], summary: list[dict], groups: lis
                              figures)
 
 
+REPORT_FILES = ("summary.md", "summary.csv", "summary.json", "paired.csv", "groups.csv", "report.html")
+
+
+def _is_report_file(db: Path, out: Path) -> bool:
+    """Whether ``db`` is a file the report writes into ``out`` (a table, the page, or a bars_/paths_ figure)."""
+    try:
+        if db.resolve().parent != out.resolve():
+            return False
+    except OSError:
+        return False
+    name = db.resolve().name
+    return name in REPORT_FILES or (name.endswith(".png") and name.startswith(("bars_", "paths_")))
+
+
 def load_results(db: str | Path, cell_ids=None) -> tuple[Store, list[dict]]:
     """Open a store and read its rows (only ``cell_ids`` when given); ReportError when there is none."""
     store = Store.open(db)
@@ -147,6 +161,10 @@ def write_report(db: str | Path, out: str | Path, baseline: str | None = None, f
         raise ReportError(f"--baseline {baseline!r}: no such planner in {db} (its planners: {', '.join(planners)})")
     baseline = "avoa" if baseline is None else baseline
     out = Path(out)
+    if _is_report_file(Path(db), out):
+        store.close()
+        raise ReportError(f"--out {out}: writing the report there would overwrite the result store {db} "
+                          "(it has the name of a report file); give another --out or rename the store")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -181,8 +199,7 @@ def write_report(db: str | Path, out: str | Path, baseline: str | None = None, f
         if errors:
             md.append("\n## Errors\n")
             md.extend(f"- {md_text(p)}: {md_text(e)}\n" for p, e in errors[:20])
-        files = [out / "summary.md", out / "summary.csv", out / "summary.json", out / "paired.csv",
-                 out / "groups.csv"]
+        files = [out / name for name in REPORT_FILES[:5]]
         write_text(files[0], "\n".join(md))
         _write_csv(files[1], summary)
         write_text(files[2], json.dumps({"summary": summary, "groups": groups, "paired": tests}, indent=2))
