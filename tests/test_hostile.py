@@ -651,3 +651,18 @@ def test_a_report_over_its_own_store_is_refused(tmp_path, name):
     before = store.read_bytes()
     one_line_error(run("report", store, "--out", tmp_path, "--no-figures"), "would overwrite the result store")
     assert store.read_bytes() == before
+
+
+def test_path_overlays_are_drawn_for_a_bounded_number_of_scenarios(tmp_path, monkeypatch):
+    """Each overlay re-runs its episodes: a store of 10,000 scenes kept report busy for hours."""
+    from vulturenav.bench import figures, report
+    from vulturenav.bench.runner import run_suite
+    from vulturenav.bench.suite import make_suite
+
+    db = tmp_path / "r.sqlite"
+    run_suite(make_suite("b", ["paper-map1", "paper-map2"], ["straight"], 1, max_steps=2), db)
+    monkeypatch.setattr(figures, "MAX_OVERLAYS", 1)
+    monkeypatch.setattr(report, "MAX_OVERLAYS", 1)
+    files = report.write_report(db, tmp_path / "rep")
+    assert [f.name for f in files if f.name.startswith("paths_")] == ["paths_paper-map1.png"]
+    assert "Path overlays are drawn for the first 1 of the 2 scenarios" in (tmp_path / "rep" / "summary.md").read_text()

@@ -107,14 +107,18 @@ def overlay_choice(rows: list[dict], scenario: str, planners=OVERLAY_PLANNERS) -
     return seed, [next(r for r in ok if r["planner"] == p and r["seed"] == seed) for p in names]
 
 
+MAX_OVERLAYS = 100  # scenarios drawn (each re-runs up to three episodes): a 10,000-scene store took hours
+
+
 def path_overlays(rows: list[dict], specs: dict, out: Path, planners=OVERLAY_PLANNERS) -> list[Path]:
-    """Per scenario, the paths of avoa, apso and fuzzy-wdo on one seed drawn on the map, with the shortest path."""
+    """Per scenario (the first MAX_OVERLAYS by name), the paths of avoa, apso and fuzzy-wdo on one seed drawn on
+    the map, with the shortest path."""
     from vulturenav.reference import reference_path
     from vulturenav.viz.plot import plot_episodes
 
     plt = _plt()
     files = []
-    for scen_name in sorted({r["scenario"] for r in rows}):
+    for scen_name in sorted({r["scenario"] for r in rows})[:MAX_OVERLAYS]:
         seed, chosen = overlay_choice(rows, scen_name, planners)
         if not chosen or chosen[0]["scenario_hash"] not in specs:
             continue
