@@ -666,3 +666,15 @@ def test_path_overlays_are_drawn_for_a_bounded_number_of_scenarios(tmp_path, mon
     files = report.write_report(db, tmp_path / "rep")
     assert [f.name for f in files if f.name.startswith("paths_")] == ["paths_paper-map1.png"]
     assert "Path overlays are drawn for the first 1 of the 2 scenarios" in (tmp_path / "rep" / "summary.md").read_text()
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root may write any file")
+def test_a_read_only_output_stays_protected(tmp_path):
+    from vulturenav.outputs import write_text
+
+    target = tmp_path / "kept.json"
+    target.write_text("old")
+    target.chmod(0o444)
+    with pytest.raises(PermissionError):
+        write_text(target, "new")  # renaming over it would have worked: the folder is writable
+    assert target.read_text() == "old"

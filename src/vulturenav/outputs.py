@@ -4,12 +4,14 @@ A failed write (a full disk, an exception while drawing, Ctrl-C) removes the tem
 whatever was at the target before, so no command leaves a broken figure, page, JSON or scenario file
 behind as if it were its result. A target that exists but is not a regular file (``/dev/stdout``, a
 named pipe) is written in place: renaming over a device would replace the device node itself. A
-symbolic link is followed, so the file it points to is replaced and the link kept.
+symbolic link is followed, so the file it points to is replaced and the link kept; a file the user may not
+write is refused as ``open(path, "w")`` would refuse it.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import stat
 import tempfile
@@ -37,6 +39,8 @@ def replacing(path: str | os.PathLike) -> Iterator[Path]:
         yield path  # a device or a pipe: written in place
         return
     target = path.resolve() if path.is_symlink() else path
+    if mode is not None and not os.access(target, os.W_OK):  # a read-only file stays protected, as with open(path, "w")
+        raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(path))
     fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name[:100]}.", suffix=target.suffix)
     os.close(fd)
     tmp = Path(tmp_name)
