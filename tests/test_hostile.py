@@ -387,6 +387,7 @@ def test_a_bad_animation_request_is_one_line_on_stderr(tmp_path, args, needle):
      "scenarios: [paper-map1, paper-map2, paper-map3, paper-map4, paper-map5, paper-dynamic-obstacles, "
      "paper-dynamic-target, office-floor]\n", "8 scenarios x 13 planners x 10,000 seeds is more than 1,000,000 episodes"),
     ("seeds: [0, 3, 0]\n", "seeds: seed 0 is listed twice"),  # was run once, silently
+    ("seeds: [99999999999999999999999]\n", "seeds: each at most 2^63 - 1"),  # an OverflowError from SQLite
     ('planners: [{name: straight, label: "ok\\e[31m\\u202e"}]\n',  # reached the report as it was
      "planners[0].label: must not contain control or invisible format characters (got '\\x1b' at character 3)"),
     ("planners: [{name: straight, label: '  '}]\n", "planners[0].label: must be a non-blank string (got '"),

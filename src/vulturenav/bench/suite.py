@@ -148,6 +148,7 @@ def import_modules(names) -> None:
 
 
 MAX_SEEDS = 10_000  # seeds of one suite: every cell is planned in memory before the sweep
+MAX_SEED = 2**63 - 1  # an SQLite INTEGER: a larger seed failed inserting the first row (OverflowError)
 MAX_EPISODES = 1_000_000  # scenarios x planners x seeds of one suite (each cell is a dict in memory)
 MAX_SCENARIOS = 10_000  # scenarios of one suite, after folders and globs are expanded (each is loaded first)
 MAX_GLOB_MATCHES = 100_000  # paths one glob may match (files and folders) before it is refused unsorted
@@ -165,6 +166,9 @@ def seed_list(seeds: int | list[int] | tuple[int, ...]) -> tuple[int, ...]:
     if isinstance(seeds, (list, tuple)) and seeds and all(isinstance(s, int) and not isinstance(s, bool) for s in seeds):
         if len(seeds) > MAX_SEEDS or min(seeds) < 0:
             raise SuiteError(f"seeds: at most {MAX_SEEDS:,} seeds, each >= 0")
+        if max(seeds) > MAX_SEED:
+            raise SuiteError(f"seeds: each at most 2^63 - 1, the largest integer the result store keeps "
+                             f"(got {short_repr(max(seeds))})")
         seen: set[int] = set()
         twice = next((s for s in seeds if s in seen or seen.add(s)), None)
         if twice is not None:
