@@ -679,3 +679,22 @@ def test_a_read_only_output_stays_protected(tmp_path):
     with pytest.raises(PermissionError):
         write_text(target, "new")  # renaming over it would have worked: the folder is writable
     assert target.read_text() == "old"
+
+
+def test_a_name_that_is_bad_mathtext_is_drawn_as_it_is(tmp_path):
+    """'$\\undefined$' in a scenario name raised matplotlib's mathtext ValueError in --plot and --animate."""
+    import yaml
+
+    from vulturenav.scenario import load_scenario, scenario_to_dict
+    from vulturenav.viz.inspect import inspect_step, plot_inspection
+    from vulturenav.planners import make_planner
+
+    data = {**scenario_to_dict(load_scenario("paper-map3")), "name": "a$b$ \\frac{ $\\undefined$"}
+    scene = tmp_path / "math.yaml"
+    scene.write_text(yaml.safe_dump(data))
+    res = run("run", scene, "--planner", "straight", "--max-steps", "3", "--plot", tmp_path / "m.png",
+              "--animate", tmp_path / "m.gif")
+    assert res.exit_code == 0, res.output
+    ins = inspect_step(load_scenario(data), make_planner("avoa", {"iterations": 2, "pop_size": 4}), step=90, seed=0)
+    plot_inspection(ins, str(tmp_path / "i.png"))
+    assert (tmp_path / "i.png").stat().st_size > 0

@@ -37,7 +37,9 @@ def _inside(out: Path, file_name: str) -> Path:
 
 def _label(text: str) -> str:
     """Text for a matplotlib label: '$' escaped, so a name is never parsed as mathtext."""
-    return str(text).replace("$", r"\$")
+    from vulturenav.viz.plot import mpl_text
+
+    return mpl_text(text)
 
 
 def _plt():

@@ -24,7 +24,7 @@ from matplotlib.patches import Circle, Wedge  # noqa: E402
 
 from vulturenav.core import Episode  # noqa: E402
 from vulturenav.outputs import replacing  # noqa: E402
-from vulturenav.viz.plot import _aspect, draw_static_map  # noqa: E402
+from vulturenav.viz.plot import _aspect, draw_static_map, mpl_text  # noqa: E402
 from vulturenav.viz.replay import Frame, frames, load  # noqa: E402
 from vulturenav.world import World  # noqa: E402
 
@@ -38,7 +38,7 @@ class SceneRenderer:
 
     def __init__(self, world: World, width_px: int = 640, dpi: int = 100, title: str = "", legend: bool = True):
         self.world = world
-        self.title = title
+        self.title = mpl_text(title)
         self.sensor = world.sensor_spec
         self.radius = world.radius
         self.ray_len = 0.6 * self.sensor.range  # candidate headings are drawn this long

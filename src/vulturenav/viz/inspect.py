@@ -23,7 +23,7 @@ from matplotlib.patches import Circle  # noqa: E402
 from vulturenav.core import Observation  # noqa: E402
 from vulturenav.outputs import replacing  # noqa: E402
 from vulturenav.viz.animate import COST_CMAP, PENALTY_FLOOR  # noqa: E402
-from vulturenav.viz.plot import draw_static_map  # noqa: E402
+from vulturenav.viz.plot import draw_static_map, mpl_text  # noqa: E402
 from vulturenav.viz.replay import load  # noqa: E402
 from vulturenav.world import World  # noqa: E402
 
@@ -175,7 +175,7 @@ def plot_inspection(ins: Inspection, path=None):
     _landscape(axes[0, 1], ins)
     _iterations(axes[1, 0], ins)
     _convergence(axes[1, 1], ins)
-    fig.suptitle(f"{ins.scenario} · {ins.planner} · seed {ins.seed} · step {ins.step} ({ins.mode}): "
+    fig.suptitle(f"{mpl_text(ins.scenario)} · {mpl_text(ins.planner)} · seed {ins.seed} · step {ins.step} ({ins.mode}): "
                  f"best cost {_fmt(ins.best_cost)}, heading {math.degrees(ins.chosen_heading):.1f}°", fontsize=11)
     fig.tight_layout()
     if path:

@@ -39,7 +39,7 @@ def draw_episode(ax, ep: Episode, colour: str = "tab:blue", label: str | None = 
                  sensor_range: float | None = None, radius: float | None = None) -> None:
     """Draw an episode's path, its moving obstacles with trails, and the sensor range at a few poses."""
     traj = ep.trajectory
-    ax.plot(traj[:, 0], traj[:, 1], "-", color=colour, lw=1.6, label=label or f"{ep.planner} ({ep.outcome})")
+    ax.plot(traj[:, 0], traj[:, 1], "-", color=colour, lw=1.6, label=mpl_text(label or f"{ep.planner} ({ep.outcome})"))
     if sensor_range:
         for i in np.linspace(0, len(traj) - 1, 5).astype(int):
             ax.add_patch(Circle(traj[i], sensor_range, fill=False, ls=":", ec=colour, lw=0.7, alpha=0.6))
@@ -52,6 +52,12 @@ def draw_episode(ax, ep: Episode, colour: str = "tab:blue", label: str | None = 
         ax.add_patch(Circle(trail[0], ep.obstacle_radii[k], fill=False, ec="tab:orange", lw=0.5, ls="--"))
     if not np.allclose(ep.targets, ep.targets[0]):
         ax.plot(ep.targets[:, 0], ep.targets[:, 1], ":", color="tab:green", lw=1.0, label="target path")
+
+
+def mpl_text(text) -> str:
+    """Text for a matplotlib title or label: '$' escaped, so a name is never parsed as mathtext
+    (a scenario named '$\\undefined$' raised a ValueError while drawing)."""
+    return str(text).replace("$", r"\$")
 
 
 def plot_episodes(episodes: Sequence[Episode], scenario, path: str | None = None, title: str | None = None):
@@ -72,7 +78,7 @@ def plot_episodes(episodes: Sequence[Episode], scenario, path: str | None = None
     ax.set_ylim(y0 - pad, y1 + pad)
     ax.set_xlabel("x")
     ax.set_ylabel("y")
-    ax.set_title(title or scenario.name)
+    ax.set_title(title if title is not None else mpl_text(scenario.name))  # a given title is the caller's text
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
     if path:
