@@ -4,6 +4,7 @@ Each test is a reproduction of something that once hung, printed a traceback or 
 answer must be one line naming the file, option or field, and (through the CLI) exit status 2.
 """
 
+import json
 import os
 
 import pytest
@@ -385,6 +386,14 @@ def test_a_bad_animation_request_is_one_line_on_stderr(tmp_path, args, needle):
     ("seeds: 10000\nplanners: [" + ", ".join(f"{{name: straight, label: s{i}}}" for i in range(13)) + "]\n"
      "scenarios: [paper-map1, paper-map2, paper-map3, paper-map4, paper-map5, paper-dynamic-obstacles, "
      "paper-dynamic-target, office-floor]\n", "8 scenarios x 13 planners x 10,000 seeds is more than 1,000,000 episodes"),
+    ("seeds: [0, 3, 0]\n", "seeds: seed 0 is listed twice"),  # was run once, silently
+    ("seeds: [99999999999999999999999]\n", "seeds: each at most 2^63 - 1"),  # an OverflowError from SQLite
+    ('planners: [{name: straight, label: "ok\\e[31m\\u202e"}]\n',  # reached the report as it was
+     "planners[0].label: must not contain control or invisible format characters (got '\\x1b' at character 3)"),
+    ("planners: [{name: straight, label: '  '}]\n", "planners[0].label: must be a non-blank string (got '"),
+    ("planners: [{name: straight, label: 5}]\n", "planners[0].label: must be a non-blank string (got 5)"),
+    ("name: {a: 1}\n", "name: must be a non-blank string (got {'a': 1})"),  # was the name "{'a': 1}"
+    ('name: "\\u202eevil"\n', "name: must not contain control or invisible format characters"),
 ])
 def test_a_suite_file_with_bad_values_is_one_line(tmp_path, extra, needle):
     body = {k: v for k, v in (("scenarios", "[paper-map1]"), ("planners", "[straight]"), ("seeds", "1")) if k + ":" not in extra}
@@ -400,7 +409,9 @@ def test_a_named_pipe_or_device_as_the_store_is_one_line(fifo, tmp_path):
     suite.write_text("scenarios: [paper-map1]\nplanners: [straight]\nseeds: 1\nmax_steps: 2\n")
     pipe = fifo("r.sqlite")
     one_line_error(run("bench", "--suite", suite, "--db", pipe, "-j", "1"), "r.sqlite: not a regular file")
-    one_line_error(run("report", pipe, "--out", tmp_path / "rep"), "r.sqlite: no such result store")
+    one_line_error(run("report", pipe, "--out", tmp_path / "rep"), "r.sqlite: not a regular file, so not a result store")
+    one_line_error(run("report", tmp_path, "--out", tmp_path / "rep"), ": is a folder, not a result store")
+    one_line_error(run("report", tmp_path / "none.sqlite", "--out", tmp_path / "rep"), "none.sqlite: no such result store")
 
 
 def test_a_negative_inspect_step_is_refused_before_the_episode_runs(monkeypatch):
@@ -476,3 +487,214 @@ def test_avoa_margins_too_large_are_one_line_not_an_overflow_or_gigabytes(item, 
     result = CliRunner().invoke(app, ["run", "paper-map3", "--planner", "avoa", "--set", item, "--max-steps", "5"])
     assert result.exit_code == 2
     assert item.split("=")[0] in result.output and says in result.output
+
+
+# ---------------------------------------------------------------------------------------- nothing is lost
+def test_a_failed_write_leaves_the_old_file_and_no_scrap(tmp_path):
+    from vulturenav.outputs import replacing, write_text
+
+    target = tmp_path / "out.json"
+    target.write_text("old")
+    with pytest.raises(OSError):
+        with replacing(target) as tmp:
+            assert tmp.parent == tmp_path and tmp.suffix == ".json"  # writers choose the format by the suffix
+            tmp.write_text("half a fi")
+            raise OSError(28, "No space left on device")
+    assert target.read_text() == "old" and sorted(os.listdir(tmp_path)) == ["out.json"]
+    write_text(target, "new")
+    assert target.read_text() == "new" and sorted(os.listdir(tmp_path)) == ["out.json"]
+
+
+def test_a_replaced_file_keeps_its_mode_and_a_link_keeps_pointing(tmp_path):
+    from vulturenav.outputs import write_text
+
+    real, link = tmp_path / "real.txt", tmp_path / "link.txt"
+    real.write_text("old")
+    real.chmod(0o640)
+    link.symlink_to(real)
+    write_text(link, "new")
+    assert link.is_symlink() and real.read_text() == "new" and (real.stat().st_mode & 0o777) == 0o640
+    fresh = write_text(tmp_path / "fresh.txt", "x")
+    assert (fresh.stat().st_mode & 0o777) == 0o666 & ~_umask()
+    write_text(os.devnull, "into the device, not over it")  # a device is written in place
+    assert os.path.exists(os.devnull) and not os.path.isfile(os.devnull)
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def test_a_figure_that_fails_half_written_leaves_the_old_one(tmp_path, monkeypatch):
+    import matplotlib.figure
+
+    def broken(self, path, **kw):
+        open(path, "wb").write(b"\x89PNG half")
+        raise OSError(28, "No space left on device")
+
+    old = tmp_path / "map.png"
+    old.write_bytes(b"the old figure")
+    monkeypatch.setattr(matplotlib.figure.Figure, "savefig", broken)
+    res = run("run", "paper-map1", "--planner", "straight", "--max-steps", "3", "--plot", old)
+    assert res.exit_code == 2 and res.exception is None or isinstance(res.exception, SystemExit)
+    last = res.output.strip().splitlines()[-1]  # after the episode's summary
+    assert last.startswith("error: --plot") and "No space left on device" in last
+    assert old.read_bytes() == b"the old figure" and os.listdir(tmp_path) == ["map.png"]
+
+
+def test_two_outputs_or_an_output_over_an_input_are_refused_before_running(tmp_path):
+    same = tmp_path / "same.json"
+    one_line_error(run("run", "paper-map1", "--json", same, "--html", same), "--html", "also the --json output")
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(open(os.path.join(os.path.dirname(safe_yaml.__file__), "scenarios", "paper-map1.yaml")).read())
+    before = scene.read_text()
+    (tmp_path / "x").mkdir()
+    one_line_error(run("run", scene, "--json", tmp_path / "x" / ".." / "scene.yaml"), "scenario file",
+                   "overwrite an input")
+    assert scene.read_text() == before and not same.exists()
+
+
+def test_generate_checks_its_folder_before_drawing_scenes(tmp_path, monkeypatch):
+    import vulturenav.generate as gen
+
+    monkeypatch.setattr(gen, "generate", lambda *a, **k: pytest.fail("scenes drawn before --out was checked"))
+    afile = tmp_path / "afile"
+    afile.write_text("")
+    one_line_error(run("generate", "utrap", "--n", "1", "--out", afile), "--out", "is a file, not a folder")
+
+
+def test_a_glob_matching_too_many_paths_stops_early(tmp_path, monkeypatch):
+    from vulturenav.bench import suite as suite_mod
+
+    monkeypatch.setattr(suite_mod, "MAX_GLOB_MATCHES", 3)
+    for i in range(5):
+        (tmp_path / f"s{i}.yaml").write_text("")
+    with pytest.raises(suite_mod.SuiteError, match=r"scenarios: '\*\.yaml' matches more than 3 paths; narrow it"):
+        suite_mod.expand_scenarios("*.yaml", tmp_path)
+
+
+BOMB = "[&a [1,1,1,1,1,1,1,1,1]" + "".join(f",&{b} [" + ",".join([f"*{a}"] * 9) + "]" for a, b in zip("abcdefg", "bcdefgh")) + "]"
+
+
+@pytest.mark.parametrize("args", [["generate", "utrap", "--n", "1", "--out", "{tmp}", "--set", f"width_range={BOMB}"],
+                                  ["run", "paper-map1", "--max-steps", "2", "--set", f"alpha2={BOMB}"]])
+def test_an_alias_bomb_in_a_set_value_is_refused_not_expanded(tmp_path, args):
+    """300 characters that expand to 9^8 values: the generator's error message expanded them (a MemoryError)."""
+    res = run(*[a.replace("{tmp}", str(tmp_path / "g")) for a in args])
+    one_line_error(res, "--set", "more than 250,000 values (counting aliases expanded)")
+
+
+def test_set_values_keep_plain_text_and_refuse_what_yaml_cannot_build():
+    from vulturenav.options import OptionsError, parse_set_items
+
+    assert parse_set_items(["escape=a: b: c", "x=5", "y=[1, 2]", "z="]) == {"escape": "a: b: c", "x": 5, "y": [1, 2], "z": ""}
+    with pytest.raises(OptionsError, match="--set d: cannot read this value"):
+        parse_set_items(["d=2021-13-45"])
+
+
+def test_tune_checks_its_target_first_and_a_failed_write_keeps_the_old_file(tmp_path, monkeypatch):
+    """tune writes the shipped data file by default after ~13 minutes: a full disk then truncated it."""
+    import pathlib
+
+    from vulturenav.planners import fuzzy_wdo
+
+    monkeypatch.setattr(fuzzy_wdo, "default_params_path", lambda: tmp_path / "gone" / "fuzzy_wdo.json")
+    monkeypatch.setattr(fuzzy_wdo, "tune", lambda **kw: pytest.fail("tuned before the target was checked"))
+    one_line_error(run("tune", "fuzzy-wdo"), "--out", "fuzzy_wdo.json", "does not exist")
+    monkeypatch.setattr(fuzzy_wdo, "tune", lambda **kw: {"params": [1.0], "write": kw.get("write")})
+    out = tmp_path / "params.json"
+    assert run("tune", "fuzzy-wdo", "--out", out).exit_code == 0
+    assert json.loads(out.read_text()) == {"params": [1.0], "write": False}
+
+    def full(self, text, **kw):
+        open(self, "w").write(text[:5])
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(pathlib.Path, "write_text", full)
+    res = run("tune", "fuzzy-wdo", "--out", out)
+    assert res.exit_code == 2 and res.output.strip().splitlines()[-1].startswith("error: --out")
+    assert json.loads(out.read_text()) == {"params": [1.0], "write": False} and os.listdir(tmp_path) == ["params.json"]
+
+
+def test_report_tables_show_control_and_bidi_characters_escaped():
+    """A report group is the folder a scenario came from, as the suite spells it: 'f\\x1b[31m\\u202eX' went in raw."""
+    from vulturenav.bench.report import md_text
+    from vulturenav.viz.html import _table_html
+
+    name = "f\x1b[31m\u202eX"
+    assert md_text(name) == "f\\x1b&#91;31m\\u202eX"
+    cell = _table_html([{"group": name, "n": 1}])
+    assert "\x1b" not in cell and "\u202e" not in cell and "f\\x1b[31m\\u202eX" in cell
+
+
+def test_resume_and_overwrite_together_are_refused_before_running(tmp_path):
+    suite = tmp_path / "suite.yaml"
+    suite.write_text("scenarios: [paper-map1]\nplanners: [straight]\nseeds: 1\nmax_steps: 2\n")
+    db = tmp_path / "r.sqlite"
+    assert run("bench", "--suite", suite, "--db", db, "-j", "1").exit_code == 0
+    one_line_error(run("bench", "--suite", suite, "--db", db, "-j", "1", "--resume", "--overwrite"),
+                   "--resume and --overwrite contradict each other")
+
+
+@pytest.mark.parametrize("name", ["summary.md", "report.html", "paths_x.png"])
+def test_a_report_over_its_own_store_is_refused(tmp_path, name):
+    """A store named like a report file, reported into its own folder, was overwritten by the report."""
+    import shutil
+
+    from vulturenav.bench.runner import run_suite
+    from vulturenav.bench.suite import make_suite
+
+    db = tmp_path / "r.sqlite"
+    run_suite(make_suite("b", ["paper-map1"], ["straight"], 1, max_steps=2), db)
+    store = tmp_path / name
+    shutil.copy(db, store)
+    before = store.read_bytes()
+    one_line_error(run("report", store, "--out", tmp_path, "--no-figures"), "would overwrite the result store")
+    assert store.read_bytes() == before
+
+
+def test_path_overlays_are_drawn_for_a_bounded_number_of_scenarios(tmp_path, monkeypatch):
+    """Each overlay re-runs its episodes: a store of 10,000 scenes kept report busy for hours."""
+    from vulturenav.bench import figures, report
+    from vulturenav.bench.runner import run_suite
+    from vulturenav.bench.suite import make_suite
+
+    db = tmp_path / "r.sqlite"
+    run_suite(make_suite("b", ["paper-map1", "paper-map2"], ["straight"], 1, max_steps=2), db)
+    monkeypatch.setattr(figures, "MAX_OVERLAYS", 1)
+    monkeypatch.setattr(report, "MAX_OVERLAYS", 1)
+    files = report.write_report(db, tmp_path / "rep")
+    assert [f.name for f in files if f.name.startswith("paths_")] == ["paths_paper-map1.png"]
+    assert "Path overlays are drawn for the first 1 of the 2 scenarios" in (tmp_path / "rep" / "summary.md").read_text()
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() == 0, reason="root may write any file")
+def test_a_read_only_output_stays_protected(tmp_path):
+    from vulturenav.outputs import write_text
+
+    target = tmp_path / "kept.json"
+    target.write_text("old")
+    target.chmod(0o444)
+    with pytest.raises(PermissionError):
+        write_text(target, "new")  # renaming over it would have worked: the folder is writable
+    assert target.read_text() == "old"
+
+
+def test_a_name_that_is_bad_mathtext_is_drawn_as_it_is(tmp_path):
+    """'$\\undefined$' in a scenario name raised matplotlib's mathtext ValueError in --plot and --animate."""
+    import yaml
+
+    from vulturenav.scenario import load_scenario, scenario_to_dict
+    from vulturenav.viz.inspect import inspect_step, plot_inspection
+    from vulturenav.planners import make_planner
+
+    data = {**scenario_to_dict(load_scenario("paper-map3")), "name": "a$b$ \\frac{ $\\undefined$"}
+    scene = tmp_path / "math.yaml"
+    scene.write_text(yaml.safe_dump(data))
+    res = run("run", scene, "--planner", "straight", "--max-steps", "3", "--plot", tmp_path / "m.png",
+              "--animate", tmp_path / "m.gif")
+    assert res.exit_code == 0, res.output
+    ins = inspect_step(load_scenario(data), make_planner("avoa", {"iterations": 2, "pop_size": 4}), step=90, seed=0)
+    plot_inspection(ins, str(tmp_path / "i.png"))
+    assert (tmp_path / "i.png").stat().st_size > 0

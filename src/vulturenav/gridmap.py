@@ -20,6 +20,7 @@ Images are read with Pillow (a matplotlib dependency). Loaded grids are cached p
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import heapq
 import math
@@ -376,7 +377,13 @@ def _theta_star(blocked, si, sj, gi, gj):  # pragma: no cover - compiled
 
 # ---------------------------------------------------------------------------------------------- loading
 def _number(value, file, field: str, low: float | None = None, high: float | None = None, strict=False) -> float:
-    """A finite number from a YAML value, in [low, high] (``strict``: low excluded)."""
+    """A finite number from a YAML value, in [low, high] (``strict``: low excluded).
+
+    A string that spells a number is one: YAML 1.1 reads ``5e-2`` (no dot) as a string, and scenario
+    files accept it, so a map's ``resolution: 5e-2`` does too."""
+    if isinstance(value, str) and len(value) <= 100:
+        with contextlib.suppress(ValueError):
+            value = float(value)
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise GridFileError(file, field, f"must be a finite number (got {value!r})")
     if low is not None and (value <= low if strict else value < low):
@@ -714,12 +721,21 @@ def scenario_dict_from_map(path, start, goal, *, resolution=None, origin=None, u
     entry = {"type": "occupancy_grid", "file": str(Path(path).resolve()), "unknown": unknown}
     if is_movingai(path):
         entry.update(resolution=grid.resolution, origin=list(grid.origin))
-    data = {"name": Path(path).stem, "description": f"occupancy grid {Path(path).name}",
+    data = {"name": _name_of(Path(path).stem), "description": f"occupancy grid {_name_of(Path(path).name)}",
             "world": {"bounds": list(grid.extent)}, "robot": {"start": list(start)},
             "target": {"position": list(goal)}, "obstacles": [entry]}
     for key, value in fields.items():
         data[key] = {**data[key], **value} if isinstance(value, dict) and isinstance(data.get(key), dict) else value
     return data
+
+
+def _name_of(file_name: str) -> str:
+    """A scenario name from a map's file name: what a name may hold (control characters escaped, at most
+    200 characters, 'map' when blank), so no file name the user did not choose as a name is refused as one."""
+    from vulturenav.scenario import MAX_NAME_CHARS
+
+    text = safe_yaml.printable(file_name)
+    return text[:MAX_NAME_CHARS] if text.strip() else "map"
 
 
 def grid_png(grid: OccupancyGrid, grey: int = 140) -> bytes:

@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from vulturenav.outputs import replacing
+
 OVERLAY_PLANNERS = ("avoa", "apso", "fuzzy-wdo")
 BAR_METRICS = (("success_rate", None, "success rate"), ("path_length_mean", "path_length_ci95", "path length"),
                ("path_ratio_mean", "path_ratio_ci95", "path length / shortest path"),
@@ -35,7 +37,9 @@ def _inside(out: Path, file_name: str) -> Path:
 
 def _label(text: str) -> str:
     """Text for a matplotlib label: '$' escaped, so a name is never parsed as mathtext."""
-    return str(text).replace("$", r"\$")
+    from vulturenav.viz.plot import mpl_text
+
+    return mpl_text(text)
 
 
 def _plt():
@@ -73,7 +77,8 @@ def bar_charts(summary: list[dict], out: Path) -> list[Path]:
         ax.legend(fontsize=7, ncol=min(5, len(planners)))
         fig.tight_layout()
         path = _inside(out, f"bars_{key.replace('_mean', '')}.png")
-        fig.savefig(path, dpi=110)
+        with replacing(path) as tmp:
+            fig.savefig(tmp, dpi=110)
         plt.close(fig)
         files.append(path)
     return files
@@ -104,14 +109,18 @@ def overlay_choice(rows: list[dict], scenario: str, planners=OVERLAY_PLANNERS) -
     return seed, [next(r for r in ok if r["planner"] == p and r["seed"] == seed) for p in names]
 
 
+MAX_OVERLAYS = 100  # scenarios drawn (each re-runs up to three episodes): a 10,000-scene store took hours
+
+
 def path_overlays(rows: list[dict], specs: dict, out: Path, planners=OVERLAY_PLANNERS) -> list[Path]:
-    """Per scenario, the paths of avoa, apso and fuzzy-wdo on one seed drawn on the map, with the shortest path."""
+    """Per scenario (the first MAX_OVERLAYS by name), the paths of avoa, apso and fuzzy-wdo on one seed drawn on
+    the map, with the shortest path."""
     from vulturenav.reference import reference_path
     from vulturenav.viz.plot import plot_episodes
 
     plt = _plt()
     files = []
-    for scen_name in sorted({r["scenario"] for r in rows}):
+    for scen_name in sorted({r["scenario"] for r in rows})[:MAX_OVERLAYS]:
         seed, chosen = overlay_choice(rows, scen_name, planners)
         if not chosen or chosen[0]["scenario_hash"] not in specs:
             continue
@@ -134,7 +143,8 @@ def path_overlays(rows: list[dict], specs: dict, out: Path, planners=OVERLAY_PLA
                         label=f"shortest path ({ref.length:.1f})")
                 ax.legend(loc="best", fontsize=8)
         path = _inside(out, f"paths_{safe_stem(scen_name)}.png")
-        fig.savefig(path, dpi=110)
+        with replacing(path) as tmp:
+            fig.savefig(tmp, dpi=110)
         plt.close(fig)
         files.append(path)
     return files

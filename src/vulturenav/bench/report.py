@@ -6,8 +6,10 @@ import csv
 import json
 from pathlib import Path
 
+from vulturenav.bench.figures import MAX_OVERLAYS
 from vulturenav.bench.store import Store
 from vulturenav.bench.summary import paired_tests, summarize, summarize_groups
+from vulturenav.outputs import replacing, write_text
 
 
 class ReportError(ValueError):
@@ -22,10 +24,13 @@ def fmt(x, digits: int = 3, pct: bool = False) -> str:
 
 
 def md_text(text) -> str:
-    """Text for Markdown: '|', '<', '>', '&', brackets and newlines cannot break a table or add markup or links."""
+    """Text for Markdown: '|', '<', '>', '&', brackets and newlines cannot break a table or add markup or links,
+    and control or bidi characters (from a folder's name, say) are shown escaped."""
     import html
 
-    return (html.escape(" ".join(str(text).split())).replace("|", "&#124;")
+    from vulturenav.safe_yaml import printable
+
+    return (html.escape(printable(text)).replace("|", "&#124;")
             .replace("[", "&#91;").replace("]", "&#93;"))  # no Markdown links or images from a name
 
 
@@ -99,7 +104,7 @@ def paired_markdown(tests: list[dict]) -> str:
 
 
 def _write_csv(path: Path, records: list[dict]) -> None:
-    with path.open("w", newline="", encoding="utf-8") as fh:
+    with replacing(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as fh:
         if records:
             w = csv.DictWriter(fh, fieldnames=list(records[0]))
             w.writeheader()
@@ -117,6 +122,20 @@ def _html_page(out: Path, db, rows: list[dict], summary: list[dict], groups: lis
                              [("Per group and planner (pooled; 95 % intervals over scenes)", groups),
                               ("Per scenario and planner", summary), ("Paired tests (Wilcoxon signed-rank)", tests)],
                              figures)
+
+
+REPORT_FILES = ("summary.md", "summary.csv", "summary.json", "paired.csv", "groups.csv", "report.html")
+
+
+def _is_report_file(db: Path, out: Path) -> bool:
+    """Whether ``db`` is a file the report writes into ``out`` (a table, the page, or a bars_/paths_ figure)."""
+    try:
+        if db.resolve().parent != out.resolve():
+            return False
+    except OSError:
+        return False
+    name = db.resolve().name
+    return name in REPORT_FILES or (name.endswith(".png") and name.startswith(("bars_", "paths_")))
 
 
 def load_results(db: str | Path, cell_ids=None) -> tuple[Store, list[dict]]:
@@ -143,6 +162,10 @@ def write_report(db: str | Path, out: str | Path, baseline: str | None = None, f
         raise ReportError(f"--baseline {baseline!r}: no such planner in {db} (its planners: {', '.join(planners)})")
     baseline = "avoa" if baseline is None else baseline
     out = Path(out)
+    if _is_report_file(Path(db), out):
+        store.close()
+        raise ReportError(f"--out {out}: writing the report there would overwrite the result store {db} "
+                          "(it has the name of a report file); give another --out or rename the store")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -154,8 +177,8 @@ def write_report(db: str | Path, out: str | Path, baseline: str | None = None, f
         codes = len({r["code_hash"] for r in rows})
         mixed = f" **Mixed results: {codes} versions of the code produced these rows.**" if codes > 1 else ""
         errors = sorted({(r["planner"], r["error"]) for r in rows if r["status"] == "error"})
-        md = [f"# Results of {db}\n",
-              f"{len(rows)} episodes ({n_err} errors), vulturenav {rows[0]['version']}, "
+        md = [f"# Results of {md_text(db)}\n",
+              f"{len(rows)} episodes ({n_err} errors), vulturenav {md_text(rows[0]['version'])}, "
               f"{len({r['seed'] for r in rows})} seeds.{mixed}\n",
               "Path length, path ratio (path length / shortest path in the known static map), sim time and "
               "turning are over the episodes that reached the target; rates, clearance and planner time over "
@@ -174,15 +197,16 @@ def write_report(db: str | Path, out: str | Path, baseline: str | None = None, f
               "Over the seeds on which both reached the target. Effect size: matched-pairs rank-biserial "
               "correlation r (> 0: the baseline's paths are shorter).\n",
               paired_markdown(tests)]
+        if figures and len(summary_scenarios := {r["scenario"] for r in rows}) > MAX_OVERLAYS:
+            md.append(f"\nPath overlays are drawn for the first {MAX_OVERLAYS} of the {len(summary_scenarios)} "
+                      "scenarios (by name); each re-runs its episodes.\n")
         if errors:
             md.append("\n## Errors\n")
             md.extend(f"- {md_text(p)}: {md_text(e)}\n" for p, e in errors[:20])
-        files = [out / "summary.md", out / "summary.csv", out / "summary.json", out / "paired.csv",
-                 out / "groups.csv"]
-        files[0].write_text("\n".join(md), encoding="utf-8")
+        files = [out / name for name in REPORT_FILES[:5]]
+        write_text(files[0], "\n".join(md))
         _write_csv(files[1], summary)
-        files[2].write_text(json.dumps({"summary": summary, "groups": groups, "paired": tests}, indent=2),
-                            encoding="utf-8")
+        write_text(files[2], json.dumps({"summary": summary, "groups": groups, "paired": tests}, indent=2))
         _write_csv(files[3], tests)
         _write_csv(files[4], groups)
         if figures:

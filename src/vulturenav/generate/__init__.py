@@ -20,6 +20,7 @@ from pydantic import ValidationError
 
 from vulturenav.generate import chase, clutter, crowd, maze, utrap
 from vulturenav.generate.base import MAX_SCENES, Params, Rejected, steps_for
+from vulturenav.outputs import write_text
 
 REFERENCE_QUAD_SEGS = 3  # reference paths of generated scenes: arcs as 12-gons (<= 3.5 % longer on them)
 MAX_DRAWS = 50  # draws per scene before giving up
@@ -54,6 +55,8 @@ def family_params(family: str, params: dict | None = None) -> Params:
     if family not in FAMILIES:
         raise GenerateError(f"no scene family {family!r}" + did_you_mean(family, FAMILIES))
     model = FAMILIES[family].params
+    if params is not None and not isinstance(params, dict):
+        raise GenerateError(f"{family}: the parameters must be a mapping of name: value (got {type(params).__name__})")
     try:
         return model.model_validate(dict(params or {}))
     except ValidationError as exc:
@@ -138,7 +141,8 @@ def scene(family: str, seed: int, index: int, p: Params) -> dict:
 
 def generate(family: str, n: int, seed: int = 0, params: dict | None = None, **more: Any) -> list[dict]:
     """``n`` validated scenes of ``family`` as scenario dicts (parameters in ``params`` or as keywords)."""
-    p = family_params(family, {**(params or {}), **more})
+    bad = params is not None and not isinstance(params, dict)  # refused by family_params, naming its type
+    p = family_params(family, params if bad else {**(params or {}), **more})
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_SCENES:
         raise GenerateError(f"--n: must be an integer from 1 to {MAX_SCENES} (got {n!r})")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -156,7 +160,7 @@ def write(scenes: list[dict], out: str | Path) -> list[Path]:
     try:
         folder.mkdir(parents=True, exist_ok=True)
         for path, text in zip(paths, texts):
-            path.write_text(text, encoding="utf-8")
+            write_text(path, text)
     except OSError as exc:
         raise GenerateError(f"--out {folder}: cannot write there ({exc.strerror or exc})") from None
     return paths

@@ -12,6 +12,8 @@ import numpy as np
 
 from vulturenav.core import Episode
 from vulturenav.metrics import episode_metrics
+from vulturenav.outputs import write_text
+from vulturenav.safe_yaml import printable
 from vulturenav.viz.animate import PENALTY_FLOOR
 from vulturenav.viz.replay import load, replay_observations
 from vulturenav.viz.templates import REPLAY_TEMPLATE
@@ -106,7 +108,7 @@ def render_html_replay(episode: Episode, scenario) -> str:
 def write_html_replay(episode: Episode, scenario, path) -> Path:
     """Write the self-contained replay page of ``episode`` to ``path`` and return the path."""
     path = Path(path)
-    path.write_text(render_html_replay(episode, scenario), encoding="utf-8")
+    write_text(path, render_html_replay(episode, scenario))
     return path
 
 
@@ -130,7 +132,7 @@ def write_html_report(path, title: str, intro: str = "", tables=(), figures=()) 
         parts.extend(_figure_html(f) for f in figures)
     page = REPORT_TEMPLATE.substitute(title=_html.escape(title), body="\n".join(parts))
     path = Path(path)
-    path.write_text(page, encoding="utf-8")
+    write_text(path, page)
     return path
 
 
@@ -150,7 +152,7 @@ def _table_html(rows: list[dict]) -> str:
             if isinstance(v, np.generic):
                 v = v.item()
             if isinstance(v, bool) or not isinstance(v, (int, float)):
-                text = "n/a" if v is None else str(v)
+                text = "n/a" if v is None else printable(str(v))  # no ESC or right-to-left override in a cell
                 cells.append(f'<td data-v="{"" if v is None else _html.escape(text)}">{_html.escape(text)}</td>')
             elif isinstance(v, float) and not math.isfinite(v):
                 cells.append(f'<td class="num" data-v="">{v}</td>')

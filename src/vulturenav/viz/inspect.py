@@ -21,8 +21,9 @@ from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 from vulturenav.core import Observation  # noqa: E402
+from vulturenav.outputs import replacing  # noqa: E402
 from vulturenav.viz.animate import COST_CMAP, PENALTY_FLOOR  # noqa: E402
-from vulturenav.viz.plot import draw_static_map  # noqa: E402
+from vulturenav.viz.plot import draw_static_map, mpl_text  # noqa: E402
 from vulturenav.viz.replay import load  # noqa: E402
 from vulturenav.world import World  # noqa: E402
 
@@ -174,11 +175,12 @@ def plot_inspection(ins: Inspection, path=None):
     _landscape(axes[0, 1], ins)
     _iterations(axes[1, 0], ins)
     _convergence(axes[1, 1], ins)
-    fig.suptitle(f"{ins.scenario} · {ins.planner} · seed {ins.seed} · step {ins.step} ({ins.mode}): "
+    fig.suptitle(f"{mpl_text(ins.scenario)} · {mpl_text(ins.planner)} · seed {ins.seed} · step {ins.step} ({ins.mode}): "
                  f"best cost {_fmt(ins.best_cost)}, heading {math.degrees(ins.chosen_heading):.1f}°", fontsize=11)
     fig.tight_layout()
     if path:
-        fig.savefig(path, dpi=110)
+        with replacing(path) as tmp:
+            fig.savefig(tmp, dpi=110)
         plt.close(fig)
     return fig
 
