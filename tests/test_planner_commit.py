@@ -47,3 +47,18 @@ def test_a_dead_end_still_turns_the_robot_back():
     pos, goal = np.array([7.0, 1.0]), np.array([1.0, 1.0])
     assert commit.committed_plan(g, occ, pos, goal, np.array([1.0, 0.0]), 1.5)
     assert commit.direction(g.path, pos)[0] < -0.9  # back towards the goal
+
+
+def test_the_turning_path_kept_sees_the_map_without_the_arc():
+    """The kept turning path's sight tests (sub-goal, in_sight) use the map it was planned on, not the one with the
+    arc the rejected plan closed (the clearance field is one array, refilled by every plan)."""
+    g = MapGuidance((0.0, 0.0, 10.0, 2.0), 0.1, (0.0, 0.0), 0.1, 0.2, 0.04)
+    occ = np.zeros((100, 20), dtype=bool)
+    occ[80, :] = True  # a dead end at x = 8 m: the arc behind the robot closes the only way on
+    occ[30, 0] = True  # one cell far off the path, so the plan has a clearance field
+    pos, goal = np.array([7.0, 1.0]), np.array([1.0, 1.0])
+    assert commit.committed_plan(g, occ, pos, goal, np.array([1.0, 0.0]), 1.5)
+    assert g.in_sight(pos, np.array([5.0, 1.0]))  # across where the arc was (1 m behind the robot)
+    plain = MapGuidance((0.0, 0.0, 10.0, 2.0), 0.1, (0.0, 0.0), 0.1, 0.2, 0.04)
+    assert plain.plan(occ, pos, goal)
+    assert np.array_equal(g.path, plain.path) and np.array_equal(g.subgoal(pos, 2.0), plain.subgoal(pos, 2.0))

@@ -61,7 +61,8 @@ def committed_plan(guidance, occupied: np.ndarray, position: np.ndarray, goal: n
     now = direction(guidance.path, position)
     if now is None or float(now @ before) >= 0.0:
         return ok
-    turning = (guidance.path, guidance.inflation_used, guidance._clearance)
+    sight = guidance._clearance  # the field is one array, refilled by the next plan (with the arc): keep a copy
+    turning = (guidance.path, guidance.inflation_used, None if sight is None else (sight[0].copy(), sight[1]))
     turning_length = guidance.length_left(position)
     extra = arc_cells(guidance, position, before) - guidance.closed_cells
     guidance.closed_cells |= extra
