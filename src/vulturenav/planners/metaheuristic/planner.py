@@ -356,9 +356,9 @@ def _has_numba_cache(kernel) -> bool:
 
 
 def steps_for(length: float, unit: float, floor: int) -> int:
-    """The steps of ``unit`` each (a step's travel V·dt, or dt) that make up ``length``: at least ``floor``, at most STEPS_CAP."""
+    """The steps of ``unit`` each (a step's travel V·dt, or dt) that make up ``length``: at most STEPS_CAP, at least ``floor``."""
     n = length / unit if unit > 0 else math.inf  # V·dt of two tiny floats can underflow to 0
-    return floor if n <= floor else int(math.ceil(min(n - 1e-9, STEPS_CAP)))
+    return floor if n <= floor else max(floor, int(math.ceil(min(n - 1e-9, STEPS_CAP))))  # the floor wins over the cap
 
 
 _PLANNER_SETS = ("pop_size", "iterations", "seed", "bounds", "method", "fun")  # the planner passes these itself
