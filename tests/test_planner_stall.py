@@ -89,3 +89,22 @@ def test_bad_stall_lengths_are_one_line_and_status_2(item):
     assert result.exit_code == 2, result.output
     lines = result.output.strip().splitlines()
     assert len(lines) == 1 and item.split("=")[0] in lines[0], result.output
+
+
+@pytest.mark.parametrize("dt", [0.1, 1e-8, 1e-9])
+def test_no_mover_sensed_is_never_dynamic_even_at_a_tiny_time_step(dt):
+    """DYNAMIC_S in steps reaches STEPS_CAP at dt <= 1e-8 s; "no moving point sensed yet" must still not count as one
+    sensed within DYNAMIC_S, so a wall across the line to the target enters the escape at once (enter=blocked)."""
+    from vulturenav.world import World
+
+    scene = load_scenario({
+        "name": "wall", "world": {"bounds": [-4, -6, 12, 6], "dt": dt, "max_steps": 10},
+        "robot": {"start": [0, 0], "radius": 0.2, "speed": 0.5},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 180},
+        "target": {"position": [8, 0], "tolerance": 0.2},
+        "obstacles": [{"type": "wall", "from": [2, -3], "to": [2, 3], "thickness": 0.2}]})
+    world = World(scene, 0)
+    planner = make_planner("avoa", {"record": False})
+    planner.reset(world.task(), np.random.default_rng(0))
+    planner.plan(world.observe())
+    assert planner.escape.active and planner.escape.cause == "blocked"

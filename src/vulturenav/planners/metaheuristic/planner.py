@@ -192,7 +192,8 @@ class MetaheuristicPlanner(Planner):
         goal = self._intercept(p, target) if o.intercept else target
         mode = "optimize"
         if self.escape is not None:
-            dynamic = obs.step - self._moving_step <= self.dynamic_steps
+            # NEVER first: at dt <= 1e-8 s the window (STEPS_CAP) reaches back to NEVER itself
+            dynamic = self._moving_step != NEVER and obs.step - self._moving_step <= self.dynamic_steps
             # with movers about the map holds their trails: only a stall enters the escape then
             self.escape.update(math.hypot(target[0] - p[0], target[1] - p[1]), shift, p, target,
                                (lambda radius: False) if dynamic else
