@@ -170,3 +170,21 @@ def test_planner_sized_problem():
     errs = [minimize(lambda X: (X[:, 0] - 1.234) ** 2, [(-5, 5)], pop_size=10, iterations=10, seed=rng).fun
             for _ in range(50)]
     assert np.median(errs) < 1e-3
+
+
+def test_a_block_without_levy_steps_has_the_array_types_of_one_with_them():
+    """A block where no vulture takes Eq. 22's branch (common with 2 agents and 1 iteration) hands the kernels the
+    same array types (numba compiles per type: a read-only empty array was a second compile inside a timed step)."""
+    import numba
+
+    from vulturenav.optim import avoa as A
+
+    lb, ub = np.array([-math.pi]), np.array([math.pi])
+    setup = A._setup(lb, ub, 2, 1, P1, P2, P3, ALPHA, BETA, 1.5, "authors")
+    rng = np.random.default_rng(0)
+    blocks = [A._draw_block(rng, 0, 1, 1, 2, 1, GAMMA, 1.5, setup) for _ in range(50)]
+    without = [b for b in blocks if b.levy_num.shape[0] == 0]
+    with_steps = [b for b in blocks if b.levy_num.shape[0] > 0]
+    assert without and with_steps
+    for field in ("levy_num", "levy_den"):
+        assert numba.typeof(getattr(without[0], field)) == numba.typeof(getattr(with_steps[0], field))

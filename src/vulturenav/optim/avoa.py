@@ -79,7 +79,7 @@ class _Setup(NamedTuple):
     box: kernels.Box
     block: int  # iterations whose randomness is drawn at once
     values0: np.ndarray  # (3,) inf (read-only)
-    no_steps: np.ndarray  # (0, d): no Levy step (read-only)
+    no_steps: np.ndarray  # (0, d): no Levy step (empty: never written)
 
 
 _SETUPS: dict = {}
@@ -103,8 +103,8 @@ def _setup(lb, ub, n, T, p1, p2, p3, alpha, beta, levy_beta, variant) -> _Setup:
     guides0[:] = np.minimum(np.maximum(np.zeros(d), lb), ub)           # the code's origin, clipped into the box
     values0 = np.full(3, _INF)
     thresholds = np.array([p1, p3, p2])
-    no_steps = np.empty((0, d))
-    for a in (guides0, values0, thresholds, no_steps):
+    no_steps = np.empty((0, d))  # writable, like the drawn steps: numba would compile a read-only one apart
+    for a in (guides0, values0, thresholds):
         a.flags.writeable = False
     out = _Setup(thresholds, alpha / (alpha + beta), levy_sigma(levy_beta), guides0, kernels.Box(lb, ub),
                  max(1, min(T, 65536 // (n * d))), values0, no_steps)
