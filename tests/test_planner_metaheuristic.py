@@ -277,3 +277,13 @@ def test_a_point_already_within_the_margin_allows_moving_away_but_not_closer():
     headings = np.array([[math.pi], [math.pi / 2], [0.0], [0.3]]) - fun.context.search_origin  # away, sideways, into, towards
     c = fun(headings)
     assert c[0] < PENALTY and c[1] < PENALTY and c[2] >= PENALTY and c[3] >= PENALTY
+
+
+def test_warm_up_loads_the_paper_paths_kernels_too():
+    """avoa-paper's sensing (the paper's static/moving test, then static_within_reach) is compiled or loaded by
+    warm_up (the session's first act, tests/conftest.py), not in its first timed plan() (12 ms measured)."""
+    from vulturenav.planners.metaheuristic import planner, sensing
+
+    planner.warm_up()
+    for kernel in (sensing.static_within_reach, sensing._seam_close, sensing._paper_test):
+        assert kernel.signatures, kernel.__name__

@@ -324,8 +324,8 @@ def warm_up() -> None:
     from vulturenav.planners.metaheuristic import cost, escape, feasibility, sensing
     from vulturenav.optim import avoa_kernels
 
-    kernels = (sensing.sense_tracked, sensing.track_and_coast, cost.avoa_on_eq5, feasibility.near_points,
-               avoa_kernels.step, escape.farthest_in_sight, escape.line_blocked)
+    kernels = (sensing.sense_tracked, sensing.track_and_coast, sensing.static_within_reach, cost.avoa_on_eq5,
+               feasibility.near_points, avoa_kernels.step, escape.farthest_in_sight, escape.line_blocked)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
               file=sys.stderr, flush=True)
@@ -337,6 +337,7 @@ def warm_up() -> None:
     scenario = Scenario.model_validate(WARM_UP_SCENARIO)
     simulate(scenario, MetaheuristicPlanner(), seed=0)  # AVOA fused with Eq. 5
     simulate(scenario, MetaheuristicPlanner(optimizer="grid"), seed=0)  # the population cost called from Python
+    simulate(scenario, MetaheuristicPlanner(tracking=False), seed=0)  # the paper's static/moving test (avoa-paper)
     minimize(lambda X: X[:, 0] * X[:, 0], [(-1.0, 1.0)], "avoa", pop_size=4, iterations=2, seed=0)  # AVOA's moves
     field = np.ones((2, 2))  # the escape's sight test, with the argument types its caller passes
     escape.farthest_in_sight(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, np.zeros((3, 2)), 0, 2)
