@@ -75,6 +75,7 @@ def test_a_fast_robot_rocking_at_a_thicket_edge_hands_over_to_the_escape_sooner(
 @pytest.mark.parametrize(("length", "unit", "floor", "steps"), [
     (0.8, 0.05, STALL_MIN_STEPS, 16), (0.8, 0.5, STALL_MIN_STEPS, STALL_MIN_STEPS),  # the families', the built-ins'
     (0.8, 0.1, STALL_MIN_STEPS, 8), (10.0, 0.1, 1, 100),  # exact multiples are not rounded up by the float division
+    (10.0, 0.3, 1, 34), (10.0, 20.0, 1, 1),  # DYNAMIC_S at a dt that does not divide it: rounded up, at least 1
     (1e4, 1e-300, 1, 10**9), (1e4, 5e-324, 1, 10**9), (1e4, 1e-200 * 1e-200, 1, 10**9),  # a tiny V·dt: capped
     (1e4, 1e-300, 2 * 10**9, 2 * 10**9),  # a floor above the cap (twice a capped stall window) wins
 ])
