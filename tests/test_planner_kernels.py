@@ -353,3 +353,32 @@ def test_no_kernel_compiles_during_an_episode_after_reset(scene):
     simulate(scene, planner, seed=0, max_steps=40)
     after = planner_dispatchers()
     assert {k: v for k, v in after.items() if v != before.get(k, 0)} == {}
+
+
+@pytest.mark.parametrize(("tracking", "fov", "beams"), [(True, 360, 180), (False, 360, 180), (True, 180, 2),
+                                                        (True, 360, 1), (False, 120, 31)])
+def test_without_the_memory_the_static_points_are_this_scans_hits_within_reach(tracking, fov, beams):
+    """Sensing with memory off (static_within_reach, compiled, in sense_tracked or after the paper's test): this
+    scan's hits within reach, in beam order, and the memory kept for the escape bumps its version when it grows."""
+    scen = load_scenario("paper-map3").model_dump(mode="json", by_alias=True)
+    scen["sensor"] = {**scen["sensor"], "fov_deg": fov, "beams": beams}
+    world = World(load_scenario(scen), seed=0)
+    task, reach = world.task(), 4.0
+    sensing = Sensing(task, 0.25, memory=False, tracking=tracking, keep_memory=True, reach=reach, horizon=2)
+    for step, (x, y) in enumerate([(32.0, 26.0), (29.0, 32.0), (32.0, 26.0), (0.0, 0.0)]):  # near walls, and in the open
+        world.position = np.array([x, y])
+        obs = world.observe()
+        obs = type(obs)(**{**obs.__dict__, "step": step})
+        version = sensing.memory.version
+        percept = sensing.sense(obs)
+        seen = percept.seen_static  # the classifier's static hits (the paper's test: those seen the scan before)
+        if tracking:  # nothing moves on this map: the tracker calls every hit static
+            np.testing.assert_allclose(seen, obs.points.reshape(-1, 2), rtol=0, atol=1e-9)
+        d = seen - obs.position
+        keep = (d * d).sum(axis=1) < reach * reach
+        np.testing.assert_allclose(percept.static, seen[keep].reshape(-1, 2), rtol=0, atol=0)
+        np.testing.assert_allclose(percept.static_offsets, d[keep].reshape(-1, 2), rtol=0, atol=0)
+        np.testing.assert_allclose(percept.static_dist_sq, (d[keep] ** 2).sum(axis=1), rtol=1e-12, atol=0)
+        assert len(percept.static) or not (tracking and beams == 180 and step < 3)  # not vacuous: walls in reach
+        bumped = sensing.memory.version > version
+        assert bumped == bool(len(seen)) if step == 0 else not (step == 2 and tracking and bumped)  # step 2 = step 0
