@@ -192,7 +192,8 @@ class MetaheuristicPlanner(Planner):
         goal = self._intercept(p, target) if o.intercept else target
         mode = "optimize"
         if self.escape is not None:
-            dynamic = obs.step - self._moving_step <= self.dynamic_steps
+            # NEVER first: at dt <= 1e-8 s the window (STEPS_CAP) reaches back to NEVER itself
+            dynamic = self._moving_step != NEVER and obs.step - self._moving_step <= self.dynamic_steps
             # with movers about the map holds their trails: only a stall enters the escape then
             # the distance on Python floats: the same subtractions as on numpy scalars, without their objects
             self.escape.update(math.hypot(tx - float(p[0]), ty - float(p[1])), shift, p, target,
@@ -324,8 +325,8 @@ def warm_up() -> None:
     from vulturenav.planners.metaheuristic import cost, escape, feasibility, sensing
     from vulturenav.optim import avoa_kernels
 
-    kernels = (sensing.sense_tracked, sensing.track_and_coast, cost.avoa_on_eq5, feasibility.near_points,
-               avoa_kernels.step, escape.farthest_in_sight, escape.line_blocked)
+    kernels = (sensing.sense_tracked, sensing.track_and_coast, sensing.static_within_reach, cost.avoa_on_eq5,
+               feasibility.near_points, avoa_kernels.step, escape.farthest_in_sight, escape.line_blocked)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
               file=sys.stderr, flush=True)
@@ -337,6 +338,7 @@ def warm_up() -> None:
     scenario = Scenario.model_validate(WARM_UP_SCENARIO)
     simulate(scenario, MetaheuristicPlanner(), seed=0)  # AVOA fused with Eq. 5
     simulate(scenario, MetaheuristicPlanner(optimizer="grid"), seed=0)  # the population cost called from Python
+    simulate(scenario, MetaheuristicPlanner(tracking=False), seed=0)  # the paper's static/moving test (avoa-paper)
     minimize(lambda X: X[:, 0] * X[:, 0], [(-1.0, 1.0)], "avoa", pop_size=4, iterations=2, seed=0)  # AVOA's moves
     field = np.ones((2, 2))  # the escape's sight test, with the argument types its caller passes
     escape.farthest_in_sight(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, np.zeros((3, 2)), 0, 2)
@@ -357,9 +359,9 @@ def _has_numba_cache(kernel) -> bool:
 
 
 def steps_for(length: float, unit: float, floor: int) -> int:
-    """The steps of ``unit`` each (a step's travel V·dt, or dt) that make up ``length``: at least ``floor``, at most STEPS_CAP."""
+    """The steps of ``unit`` each (a step's travel V·dt, or dt) that make up ``length``: at most STEPS_CAP, at least ``floor``."""
     n = length / unit if unit > 0 else math.inf  # V·dt of two tiny floats can underflow to 0
-    return floor if n <= floor else int(math.ceil(min(n - 1e-9, STEPS_CAP)))
+    return floor if n <= floor else max(floor, int(math.ceil(min(n - 1e-9, STEPS_CAP))))  # the floor wins over the cap
 
 
 _PLANNER_SETS = ("pop_size", "iterations", "seed", "bounds", "method", "fun")  # the planner passes these itself
