@@ -482,7 +482,9 @@ def test_fuzzy_wdo_seconds_beyond_an_hour_are_one_line_not_an_overflow(item):
 
 @pytest.mark.parametrize("item, says", [("safety_margin=1e300", "less than or equal to 100"),
                                         ("safety_margin=1e4", "less than or equal to 100"),
-                                        ("clearance_cap=1e300", "less than or equal to 1000000")])
+                                        ("clearance_cap=1e300", "less than or equal to 1000000"),
+                                        ("plan_cell=1e308", "less than or equal to 100"),
+                                        ("search_bounds=[-1e308,1e308]", "greater than or equal to -100")])
 def test_avoa_margins_too_large_are_one_line_not_an_overflow_or_gigabytes(item, says):
     result = CliRunner().invoke(app, ["run", "paper-map3", "--planner", "avoa", "--set", item, "--max-steps", "5"])
     assert result.exit_code == 2

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import sys
 from pathlib import Path
-from typing import Any, ClassVar, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
@@ -37,6 +37,7 @@ from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, Pr
 from vulturenav.planners.metaheuristic.feasibility import PENALTY
 from vulturenav.planners.metaheuristic.sensing import Percept, Sensing
 
+SearchBound = Annotated[float, Field(ge=-100, le=100)]  # rad: a wider box only dilutes the search (and 1e308 overflows it)
 _PRESETS = {  # preset -> (pop_size, iterations, search bounds, search frame)
     "default": (10, 10, (-math.pi, math.pi), "target"),
     "paper": (10, 10, (-5.0, 5.0), "world"),  # Table 1: 10 agents, 10 iterations, dimension 1, [-5, 5]
@@ -59,7 +60,7 @@ class MetaheuristicOptions(PlannerOptions):
     optimizer_options: dict[str, Any] = Field(default_factory=dict, description="extra options for the optimizer")
     pop_size: int | None = Field(None, ge=2, le=1000, description="search agents (None = preset; at most 1000)")
     iterations: int | None = Field(None, ge=1, le=1000, description="optimizer iterations (None = preset; at most 1000)")
-    search_bounds: tuple[float, float] | None = Field(None, description="bounds of the search variable (rad; None = preset)")
+    search_bounds: tuple[SearchBound, SearchBound] | None = Field(None, description="bounds of the search variable (rad, each within ±100; None = preset)")
     search_frame: Literal["target", "world"] | None = Field(None, description="variable = offset from the goal bearing, or the world heading (None = preset)")
     alpha1: float = Field(1.0, ge=0, description="Eq. 5 weight of dRG (distance to the goal)")
     alpha2: float = Field(2.0, ge=0, description="Eq. 5 weight of 1/dRO (inverse clearance)")
@@ -87,7 +88,7 @@ class MetaheuristicOptions(PlannerOptions):
     commit: float = Field(1.0, ge=1, le=100, description="with escape='map': a replan whose path turns the robot back is taken only if the path going on is longer by this factor (commit.py; 1 = off, the default: docs/planner.md)")
     lookahead: float = Field(2.0, gt=0, description="distance (m) of the escape sub-goal along the path")
     replan_every: int = Field(20, ge=1, description="while escaping, replan at least this often (steps) when the map changed")
-    plan_cell: float | None = Field(None, gt=0, description="cell (m) of the escape's path grid (None = the memory's cell on a memory of at most FINE_PLAN_CELLS cells, else min(0.4, radius))")
+    plan_cell: float | None = Field(None, gt=0, le=100, description="cell (m, at most 100) of the escape's path grid (None = the memory's cell on a memory of at most FINE_PLAN_CELLS cells, else min(0.4, radius))")
     memory_cell: float | None = Field(None, gt=0, description="cell (m) of the static-point memory (None = min(0.2, radius / 2))")
     record: bool = Field(True, description="put the evaluated candidates and costs in Command.info")
 
