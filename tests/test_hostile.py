@@ -698,3 +698,21 @@ def test_a_name_that_is_bad_mathtext_is_drawn_as_it_is(tmp_path):
     ins = inspect_step(load_scenario(data), make_planner("avoa", {"iterations": 2, "pop_size": 4}), step=90, seed=0)
     plot_inspection(ins, str(tmp_path / "i.png"))
     assert (tmp_path / "i.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("planner, item, says", [
+    ("dwa", "horizon=1e308", "less than or equal to 60"),  # round(horizon / dt) overflowed in plan()
+    ("dwa", "distance_cap=1e308", "less than or equal to 100"),  # so did its arc sample count
+    ("dwa", "margin=1e308", "less than or equal to 100"),
+    ("dwa", "max_accel=1e308", "less than or equal to 1000"),  # sqrt(2 dist a) overflowed (a warning)
+    ("dwa", "max_yaw_accel=1e308", "less than or equal to 1000"),
+    ("dwa", "max_yaw_rate=1e308", "less than or equal to 100"),
+    ("dwa", "velocity_weight=1e308", "less than or equal to 1000000"),  # two such weights summed to inf
+    ("tangentbug", "loop_radius=1e308", "less than or equal to 100"),  # int(4 loop_radius / step) overflowed
+    ("tangentbug", "margin=1e308", "less than or equal to 100"),
+    ("tangentbug", "follow_gap=1e308", "less than or equal to 100"),
+    ("tangentbug", "follow_gain=1e308", "less than or equal to 1000"),  # gain x distance error overflowed
+])
+def test_dwa_and_tangentbug_options_too_large_are_one_line_not_an_overflow(planner, item, says):
+    res = run("run", "paper-map3", "--planner", planner, "--set", item, "--max-steps", "5")
+    one_line_error(res, item.split("=")[0], says)

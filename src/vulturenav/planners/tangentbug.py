@@ -45,12 +45,12 @@ from vulturenav.planners.base import Planner, PlannerOptions, register, warm_up_
 class TangentBugOptions(PlannerOptions):
     """Options of the `tangentbug` planner."""
 
-    margin: float = Field(0.15, ge=0, description="clearance (m) kept beyond the robot's radius")
-    follow_gap: float = Field(0.35, ge=0, description="extra distance (m) kept from the boundary while following")
-    follow_gain: float = Field(1.5, ge=0, description="rad per m of distance error while following")
+    margin: float = Field(0.15, ge=0, le=100, description="clearance (m) kept beyond the robot's radius, at most 100")
+    follow_gap: float = Field(0.35, ge=0, le=100, description="extra distance (m) kept from the boundary while following, at most 100")
+    follow_gain: float = Field(1.5, ge=0, le=1000, description="rad per m of distance error while following, at most 1000")
     increase_tol: float = Field(0.25, ge=0, description="rise (m) of the heuristic distance that counts as an increase")
     leave_tol: float = Field(0.05, ge=0, description="leave when d_reach < d_followed - leave_tol")
-    loop_radius: float = Field(0.75, gt=0, description="back within this (m) of the earlier following path = loop closed")
+    loop_radius: float = Field(0.75, gt=0, le=100, description="back within this (m) of the earlier following path = loop closed, at most 100")
     max_follow_steps: int = Field(4000, ge=1, description="give up after this many boundary-following steps")
     memory: bool = Field(True, description="remember seen obstacle points out of the current view")
 
