@@ -716,3 +716,82 @@ def test_a_name_that_is_bad_mathtext_is_drawn_as_it_is(tmp_path):
 def test_dwa_and_tangentbug_options_too_large_are_one_line_not_an_overflow(planner, item, says):
     res = run("run", "paper-map3", "--planner", planner, "--set", item, "--max-steps", "5")
     one_line_error(res, item.split("=")[0], says)
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="no /dev/zero")
+def test_fuzzy_wdo_params_file_is_a_bounded_regular_file_of_json(tmp_path):
+    """/dev/zero was read until memory ran out; a YAML file gave a JSONDecodeError traceback."""
+    go = ("run", "paper-map3", "--planner", "fuzzy-wdo", "--max-steps", "2", "--set")
+    one_line_error(run(*go, "params_file=/dev/zero"), "params_file", "/dev/zero", "is a device")
+    yml = tmp_path / "p.yaml"
+    yml.write_text("params:\n  front_c1: 0.5\n")
+    one_line_error(run(*go, f"params_file={yml}"), "params_file", "p.yaml", "not JSON (line 1, column 1")
+    one_line_error(run(*go, f"params_file={tmp_path / 'gone.json'}"), "params_file", "no such file")
+    big = tmp_path / "big.json"
+    big.write_text(" " * 1_000_001)
+    one_line_error(run(*go, f"params_file={big}"), "params_file", "larger than the limit")
+    for text, says in [("[1, 2]", "expected a JSON object"), ('{"params": 3}', "expected a JSON object"),
+                       ('{"params": {"front_c1": NaN}}', "front_c1: must be a finite number"),
+                       ('{"params": {"front_c": 1}}', "unknown parameter 'front_c' (did you mean 'front_c1'?)"),
+                       ('{"params": {"front_c1": 0.5}}', "lacks front_d2"),
+                       ("[" * 100_000, "not JSON")]:
+        bad = tmp_path / "bad.json"
+        bad.write_text(text)
+        one_line_error(run(*go, f"params_file={bad}"), "params_file", says)
+
+
+@pytest.mark.parametrize("value, says", [
+    ("{front_c1: .nan}", "'params': front_c1: must be a finite number"),  # was a KeyError traceback
+    ("{front_c1: nan}", "'params': front_c1: must be a finite number, got 'nan'"),  # YAML reads nan as text
+    ("{front_c1: true}", "'params': front_c1: must be a finite number, got True"),
+    ("{front_c1: -1}", "'params': front_c1: must be greater than 0"),
+    ("{steer_f1: 2}", "'params': steer_f1: must be at most 1"),
+    ("{front_c1: 1e308}", "'params': front_c1: must be at most 100"),
+    ("{front_c: 1}", "'params': unknown parameter 'front_c' (did you mean 'front_c1'?)"),
+    ("[1, 2]", "'params': expected a mapping of parameter names to numbers"),
+])
+def test_fuzzy_wdo_params_are_known_finite_numbers(value, says):
+    res = run("run", "paper-map3", "--planner", "fuzzy-wdo", "--max-steps", "2", "--set", f"params={value}")
+    one_line_error(res, says)
+
+
+def test_fuzzy_wdo_params_given_in_part_override_the_file():
+    from vulturenav.planners import make_planner
+    from vulturenav.planners.fuzzy_wdo import load_params
+
+    planner = make_planner("fuzzy-wdo", {"params": {"front_c1": 0.5}})
+    assert planner.params == {**load_params(), "front_c1": 0.5}
+
+
+def test_tune_from_python_checks_its_folder_first_and_writes_whole_or_not_at_all(tmp_path, monkeypatch):
+    """fuzzy_wdo.tune(write=True) wrote its JSON in place after ~13 minutes: a full disk left half a file."""
+    import pathlib
+    import types
+
+    import numpy as np
+
+    import vulturenav.optim
+    from vulturenav.planners import fuzzy_wdo
+
+    monkeypatch.setattr(vulturenav.optim, "minimize", lambda *a, **k: pytest.fail("tuned before the target was checked"))
+    with pytest.raises(FileNotFoundError, match="gone"):
+        fuzzy_wdo.tune(scenes=[], out=tmp_path / "gone" / "p.json")
+    best = [fuzzy_wdo.DEFAULT_PARAMS[k] for k in fuzzy_wdo.PARAM_NAMES]
+    monkeypatch.setattr(vulturenav.optim, "minimize", lambda *a, **k: types.SimpleNamespace(x=best, fun=1.0))
+    monkeypatch.setattr(fuzzy_wdo, "objective", lambda X, scenes, **k: np.zeros(len(np.atleast_2d(X))))
+    out = tmp_path / "p.json"
+    out.write_text("old")
+
+    def full(self, text, **kw):
+        open(self, "w").write(text[:5])
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(pathlib.Path, "write_text", full)
+    with pytest.raises(OSError, match="No space"):
+        fuzzy_wdo.tune(scenes=[], out=out)
+    assert out.read_text() == "old" and os.listdir(tmp_path) == ["p.json"]
+    monkeypatch.undo()
+    monkeypatch.setattr(vulturenav.optim, "minimize", lambda *a, **k: types.SimpleNamespace(x=best, fun=1.0))
+    monkeypatch.setattr(fuzzy_wdo, "objective", lambda X, scenes, **k: np.zeros(len(np.atleast_2d(X))))
+    fuzzy_wdo.tune(scenes=[], out=out)
+    assert fuzzy_wdo.load_params(out) == fuzzy_wdo.DEFAULT_PARAMS

@@ -31,19 +31,25 @@ firing-weighted mean).
 
 from __future__ import annotations
 
+import difflib
+import errno
 import json
 import math
+import numbers
 from collections import deque
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from importlib import resources
 from pathlib import Path
+from typing import Mapping
 
 import numpy as np
 from pydantic import Field
 
+from vulturenav import safe_yaml
 from vulturenav.core import Command, Observation, Task
 from vulturenav.metrics import CIRCLING_FRACTION, CIRCLING_WINDOW_S
+from vulturenav.outputs import write_text
 from vulturenav.planners._scan import free_heading, free_travel, obstacle_points, sector_distances, wrap
 from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions, register, warm_up_once
 
@@ -241,19 +247,70 @@ def default_params_path() -> Path:
     return Path(str(resources.files("vulturenav") / "data" / "fuzzy_wdo.json"))
 
 
+MAX_PARAMS_BYTES = 1_000_000  # a parameter file is about 1 kB; a larger one (or a device, a FIFO) is refused unread
+PARAM_MAX = 100.0  # the largest breakpoint increment (s at nominal speed, rad, x robot speed): 1e308 summed to inf
+FRACTIONS = ("steer_f1", "steer_f2", "speed_slow", "speed_medium")  # fractions: at most 1
+
+
+def _number(value) -> float | None:
+    """``value`` as a float if it is a real number or a text of one (YAML reads ``1e-1`` as text), else None."""
+    if isinstance(value, bool) or not isinstance(value, (numbers.Real, str)) or (isinstance(value, str) and len(value) > 100):
+        return None
+    try:
+        return float(value)
+    except (ValueError, OverflowError):  # not a number; an integer beyond a float's range
+        return None
+
+
+def checked_params(params, where: str) -> dict:
+    """The parameters of ``params`` as floats, or PlannerOptionError (``where``: the option): known names, finite numbers > 0."""
+    if not isinstance(params, Mapping):
+        raise PlannerOptionError(f"{where}: expected a mapping of parameter names to numbers (got {type(params).__name__})")
+    out = {}
+    for key, value in params.items():
+        if key not in PARAM_NAMES:
+            hint = difflib.get_close_matches(str(key), PARAM_NAMES, n=1)
+            extra = f" (did you mean '{hint[0]}'?)" if hint else f"; known: {', '.join(PARAM_NAMES)}"
+            raise PlannerOptionError(f"{where}: unknown parameter {str(key)!r}{extra}")
+        number = _number(value)
+        if number is None or not math.isfinite(number):
+            raise PlannerOptionError(f"{where}: {key}: must be a finite number, got {safe_yaml.short_repr(value)}")
+        top = 1.0 if key in FRACTIONS else PARAM_MAX
+        if not 0 < number <= top:
+            bound = f"at most {top:g}" if number > 0 else "greater than 0"
+            raise PlannerOptionError(f"{where}: {key}: must be {bound} (got {safe_yaml.short_repr(value)})")
+        out[key] = number
+    return out
+
+
 def load_params(path: str | Path | None = None) -> dict:
-    """The tuned parameters from ``path`` (default: the shipped file), falling back to hand-set defaults."""
-    p = Path(path) if path else default_params_path()
-    if not p.exists():
-        if path:
-            raise PlannerOptionError(f"planner 'fuzzy-wdo': option 'params_file': no such file {path}")
+    """The tuned parameters from ``path`` (default: the shipped file), falling back to hand-set defaults.
+
+    The file is JSON (``{"params": {...}}`` as ``tune`` writes it, or the mapping itself), a regular
+    file of at most MAX_PARAMS_BYTES, with every parameter (``checked_params``).
+    """
+    if not path and not default_params_path().exists():
         return dict(DEFAULT_PARAMS)
-    data = json.loads(p.read_text())
-    params = data.get("params", data)
+    p = Path(path) if path else default_params_path()
+    where = f"planner 'fuzzy-wdo': option 'params_file': {p}"
+    try:
+        text = safe_yaml.read_text(p, MAX_PARAMS_BYTES)
+    except safe_yaml.UnreadableFile as exc:
+        raise PlannerOptionError(f"{where}: {'no such file' if exc.kind == 'missing' else exc.problem}") from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise PlannerOptionError(f"{where}: not JSON (line {exc.lineno}, column {exc.colno}: {exc.msg})") from None
+    except (ValueError, RecursionError) as exc:  # an integer of more than 4300 digits, nesting Python cannot follow
+        raise PlannerOptionError(f"{where}: not JSON ({str(exc).splitlines()[0] if str(exc) else 'nested too deeply'})") from None
+    params = data.get("params", data) if isinstance(data, dict) else data
+    if not isinstance(params, dict):
+        raise PlannerOptionError(f"{where}: expected a JSON object of the parameters (or one with them under 'params')")
+    params = checked_params(params, where)
     missing = [k for k in PARAM_NAMES if k not in params]
     if missing:
-        raise PlannerOptionError(f"planner 'fuzzy-wdo': option 'params_file': {p} lacks {', '.join(missing)}")
-    return {k: float(params[k]) for k in PARAM_NAMES}
+        raise PlannerOptionError(f"{where}: lacks {', '.join(missing)}")
+    return {k: params[k] for k in PARAM_NAMES}
 
 
 @dataclass
@@ -314,7 +371,12 @@ class FuzzyWdoPlanner(Planner):
 
     def __init__(self, params: dict | None = None, **options) -> None:
         super().__init__(**options)
-        self.params = dict(params) if params is not None else load_params(self.options.params_file)
+        if params is None:
+            self.params = load_params(self.options.params_file)
+        else:  # those given replace those of the file (the shipped one by default)
+            given = checked_params(params, f"planner '{self.name}': option 'params'")
+            rest = {} if len(given) == len(PARAM_NAMES) else load_params(self.options.params_file)
+            self.params = {k: given.get(k, rest.get(k)) for k in PARAM_NAMES}
         self.breakpoints = unpack(self.params)
 
     def config(self) -> dict:
@@ -736,13 +798,17 @@ def tune(seed: int = 0, *, pop_size: int = 12, iterations: int = 20, method: str
     """Tune the membership functions offline by WDO on the training scenes; write and return the result.
 
     The result (``params`` plus how it was obtained) is written to ``out`` (default: the shipped
-    data/fuzzy_wdo.json) when ``write``. About 13 CPU minutes with the defaults (252 evaluations of
+    data/fuzzy_wdo.json) when ``write``, whole or not at all (``vulturenav.outputs``); a missing folder
+    is refused before tuning. About 13 CPU minutes with the defaults (252 evaluations of
     17 episodes); ``workers`` > 1 evaluates a population's rows in that many processes (same result).
     """
     from concurrent.futures import ProcessPoolExecutor
 
     from vulturenav.optim import minimize
 
+    target = Path(out) if out else default_params_path()
+    if write and not target.parent.is_dir():  # before the minutes of tuning, not after them
+        raise FileNotFoundError(errno.ENOENT, "the folder to write the parameters in does not exist", str(target.parent))
     scenes = training_scenes() if scenes is None else scenes
     x0 = np.array([[DEFAULT_PARAMS[k] for k in PARAM_NAMES]])
     workers = min(int(workers), pop_size)  # a population has pop_size rows to evaluate at once
@@ -764,7 +830,6 @@ def tune(seed: int = 0, *, pop_size: int = 12, iterations: int = 20, method: str
                            f"{COLLISION_PENALTY:g} per collision + {TIMEOUT_PENALTY:g} per "
                            f"timeout/give-up + {REMAINING_WEIGHT:g} x distance still to go"},
     }
-    if write:
-        target = Path(out) if out else default_params_path()
-        target.write_text(json.dumps(result, indent=2) + "\n")
+    if write:  # whole or not at all: a failed write keeps the file that was there
+        write_text(target, json.dumps(result, indent=2) + "\n")
     return result
