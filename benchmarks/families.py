@@ -11,12 +11,15 @@ collisions with static obstacles, other collisions (moving obstacles, world boun
 gave_up, the path ratio (mean over successes of path length / reference length; static families
 only: the reference is the shortest path in the known map, ``vulturenav.generate.reference``) and
 the median over episodes of the median planning time per step (ms, wall clock, load-dependent).
-Issue 12's targets are printed beside it. Nothing is asserted.
+Issue 12's targets are printed beside it. Nothing is asserted. The arguments are checked before anything is
+generated (the checks ``variants.py`` and ``peers.py`` share, with the CLI's limits): a refused value, or a family
+the generator cannot draw, is one line ``error: ...`` and exit status 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import statistics
@@ -24,11 +27,17 @@ import sys
 import time
 from collections import defaultdict
 from datetime import datetime, timezone
+from pathlib import Path
+from typing import Iterator
 
 import numpy as np
+import typer
 
 from vulturenav.bench.executors import ProcessExecutor, SerialExecutor
-from vulturenav.generate import FAMILIES, generate, reference
+from vulturenav.bench.suite import MAX_EPISODES, MAX_SEEDS
+from vulturenav.cli._common import check_output
+from vulturenav.generate import FAMILIES, MAX_SCENES, GenerateError, family_params, generate, reference
+from vulturenav.planners import PlannerOptionError, make_planner
 
 PLANNERS = ("avoa", "tangentbug", "dwa", "apf")
 TARGETS = {  # issue 12: success, collisions, path ratio
@@ -36,6 +45,52 @@ TARGETS = {  # issue 12: success, collisions, path ratio
     "crowd": ">= 98 %, 0 at-fault", "chase": "100 %, 0 at-fault",
 }
 STATIC = ("clutter", "utrap", "maze")
+MAX_WORKERS = 256  # as the CLI's --workers
+
+
+class ArgumentError(ValueError):
+    """A command-line value refused: the message names the field."""
+
+
+@contextlib.contextmanager
+def one_line_errors() -> Iterator[None]:
+    """A refused value raised in the block: one line 'error: ...' on stderr and exit status 2 (the CLI's rule)."""
+    try:
+        yield
+    except ArgumentError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
+    except typer.Exit as exc:  # check_output printed its line
+        raise SystemExit(exc.exit_code) from None
+
+
+def check_range(option: str, value: int, top: int) -> None:
+    """Refuse an integer option outside 1..top."""
+    if not 1 <= value <= top:
+        raise ArgumentError(f"{option}: must be an integer from 1 to {top:,} (got {value})")
+
+
+def check_planners(names, options: dict | None = None, option: str = "--planners") -> None:
+    """Refuse an unknown planner name (or options it does not take) before anything runs."""
+    for name in names:
+        try:
+            make_planner(name, options)
+        except PlannerOptionError as exc:
+            raise ArgumentError(f"{option}: {exc}") from None
+
+
+def check_output_file(path, option: str) -> Path | None:
+    """The CLI's output check (the folder exists and takes a file, not a folder itself), before the run."""
+    return check_output(Path(path), option) if path is not None else None
+
+
+def check_families(names, option: str = "--families") -> None:
+    """Refuse a name that is not a scene family (with the generator's did-you-mean)."""
+    for name in names:
+        try:
+            family_params(name)
+        except GenerateError as exc:
+            raise ArgumentError(f"{option}: {exc}") from None
 
 
 def run_episode(cell: dict) -> dict:
@@ -83,7 +138,11 @@ def family_cells(label: str, family: str, scenes: int, gen_seed: int, planners, 
                  params: dict | None = None) -> list[dict]:
     """The episodes of ``scenes`` scenes of ``family`` (generator ``params``) x planners x episode seeds, labelled ``label``."""
     cells = []
-    for scene in generate(family, scenes, gen_seed, params):
+    try:  # parameters valid one by one may still not fit together, or give no valid scene in the draws
+        drawn = generate(family, scenes, gen_seed, params)
+    except GenerateError as exc:
+        raise ArgumentError(f"{'variant ' + label + ': ' if label != family else ''}{exc}") from None
+    for scene in drawn:
         length = reference(scene) if family in STATIC else math.nan
         cells += [{"family": label, "scene": scene, "planner": pl, "seed": s, "reference": length}
                   for pl in planners for s in range(seeds)]
@@ -113,8 +172,19 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args(argv)
     families, planners = args.families.split(","), args.planners.split(",")
+    with one_line_errors():
+        check_range("--scenes", args.scenes, MAX_SCENES)
+        check_range("--seeds", args.seeds, MAX_SEEDS)
+        check_range("--workers", args.workers, MAX_WORKERS)
+        if args.gen_seed < 0:
+            raise ArgumentError(f"--gen-seed: must be an integer >= 0 (got {args.gen_seed})")
+        check_families(families)
+        check_planners(planners)
+        if len(families) * args.scenes * len(planners) * args.seeds > MAX_EPISODES:
+            raise ArgumentError(f"--scenes x --seeds: more than {MAX_EPISODES:,} episodes")
     started, load0, t0 = datetime.now(timezone.utc), os.getloadavg(), time.perf_counter()
-    cells = [c for fam in families for c in family_cells(fam, fam, args.scenes, args.gen_seed, planners, args.seeds)]
+    with one_line_errors():
+        cells = [c for fam in families for c in family_cells(fam, fam, args.scenes, args.gen_seed, planners, args.seeds)]
     t_gen = time.perf_counter() - t0
     rows = run_cells(cells, args.workers)
     wall = time.perf_counter() - t0

@@ -22,6 +22,9 @@ paper-dynamic-obstacles seeds 0-9, the other built-ins, the test families of tes
 and, for reference, its training scenes (``--dev``: generation seed 3 and the training scenes).
 Per group: reached / timeout / collision / circling (episodes with at least one 10 s window of
 circling in place, ``vulturenav.metrics.circling_windows``) and the mean path of the reached ones.
+
+Every argument is checked before anything runs (``families.py``'s checks): ``--set`` read as the CLI reads it and
+validated by the planner, ``--save``'s folder, ``--before`` a JSON file of at most 1 MB, 1 to 256 workers.
 """
 
 from __future__ import annotations
@@ -37,9 +40,21 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from families import (  # noqa: E402
+    MAX_WORKERS,
+    ArgumentError,
+    check_output_file,
+    check_planners,
+    check_range,
+    one_line_errors,
+)
 from peer_scenes import clutter, crowd, with_beams  # noqa: E402
 
+from vulturenav import safe_yaml  # noqa: E402
+from vulturenav.bench.suite import MAX_SEEDS  # noqa: E402
 from vulturenav.metrics import circling_windows, path_length  # noqa: E402
+from vulturenav.options import OptionsError, parse_set_items  # noqa: E402
+from vulturenav.outputs import write_text  # noqa: E402
 from vulturenav.planners import make_planner  # noqa: E402
 from vulturenav.planners.base import Planner  # noqa: E402
 from vulturenav.sim import simulate  # noqa: E402
@@ -164,7 +179,24 @@ def fuzzy_rows(options: dict, workers: int, dev: bool = False) -> dict:
     return out
 
 
-def main() -> None:
+MAX_BEFORE_BYTES = 1_000_000  # a saved run is a few hundred bytes
+
+
+def read_before(path: Path) -> dict:
+    """A run saved with ``--save``: a JSON object of planner@beams -> figures, read as a bounded regular file."""
+    try:
+        data = json.loads(safe_yaml.read_text(path, MAX_BEFORE_BYTES))
+    except safe_yaml.UnreadableFile as exc:
+        raise ArgumentError(f"--before {path}: {exc.problem}") from None
+    except (ValueError, RecursionError) as exc:
+        raise ArgumentError(f"--before {path}: not JSON ({str(exc).splitlines()[0] if str(exc) else 'nested too deeply'})") from None
+    if not isinstance(data, dict) or not all(isinstance(v, dict) for v in data.values()):
+        raise ArgumentError(f"--before {path}: expected the JSON object that --save writes")
+    return {k: {f: x for f, x in v.items() if isinstance(x, (int, float)) and not isinstance(x, bool) and x > 0}
+            for k, v in data.items()}
+
+
+def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--planners", nargs="+", default=["dwa", "tangentbug", "fuzzy-wdo", "apf"])
     ap.add_argument("--seeds", type=int, default=3, help="seeds of each random scene family")
@@ -175,14 +207,24 @@ def main() -> None:
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a fuzzy-wdo option (with --fuzzy)")
     ap.add_argument("--workers", type=int, default=2, help="processes for --fuzzy")
     ap.add_argument("--dev", action="store_true", help="with --fuzzy: the development scenes (generation seed 3)")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
+    with one_line_errors():  # every value checked before anything runs
+        check_range("--seeds", args.seeds, MAX_SEEDS)
+        check_range("--workers", args.workers, MAX_WORKERS)
+        check_planners(args.planners)
+        try:  # as the CLI reads --set: an alias bomb is refused, not expanded
+            options = parse_set_items(args.set)
+        except OptionsError as exc:
+            raise ArgumentError(str(exc)) from None
+        check_planners(["fuzzy-wdo"], options, "--set")
+        check_output_file(args.save, "--save")
+        before = read_before(args.before) if args.before else {}
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"# {platform.processor() or platform.machine()}, python {platform.python_version()}, load {load:.1f}")
     if args.fuzzy:
-        options = dict(kv.split("=", 1) for kv in args.set)
         rows = fuzzy_rows(options, args.workers, args.dev)
         if args.save:
-            args.save.write_text(json.dumps(rows, indent=1) + "\n")
+            write_text(args.save, json.dumps(rows, indent=1) + "\n")
         print(f"# load at the end {os.getloadavg()[0]:.1f}")
         return
     if args.builtins:
@@ -190,7 +232,6 @@ def main() -> None:
         print(f"# load at the end {os.getloadavg()[0]:.1f}")
         return
     now = {f"{p}@{b}": measure(p, b, args.seeds) for p in args.planners for b in BEAMS}
-    before = json.loads(args.before.read_text()) if args.before else {}
     head = "| planner | beams | steps | median ms | p95 ms | mean ms |"
     if before:
         head += " before: median / p95 / mean ms | speed-up: median, p95, mean |"
@@ -206,7 +247,7 @@ def main() -> None:
             row += f" {old} | {ratios} |"
         print(row, flush=True)
     if args.save:
-        args.save.write_text(json.dumps(now, indent=1) + "\n")
+        write_text(args.save, json.dumps(now, indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -10,7 +10,10 @@ lidars, maze cells near the robot's diameter, U-traps of other shapes, faster ta
 (``VARIANTS`` below; ``--add`` gives one more on the command line). Each runs ``--scenes`` scenes per
 generation seed (never 7, 11 or 13: those are held out) through ``families.py``'s episode and table:
 success, collisions by kind and at fault, timeouts, gave up, path ratio, median ms per step.
-``--json`` writes every episode's row, to compare two versions of the planner. Nothing is asserted.
+``--json`` writes every episode's row, to compare two versions of the planner (whole or not at all). Nothing is
+asserted. Every value is checked before anything is generated (``families.py``'s checks, the CLI's limits: at most
+1,000 scenes, 10,000 seeds, 1,000,000 episodes, 1 to 256 workers; ``--json``'s folder; ``--add`` values read as
+``--set`` reads them, so an alias bomb is refused): a refused one is one line ``error: ...`` and exit status 2.
 """
 
 from __future__ import annotations
@@ -22,11 +25,24 @@ import sys
 import time
 from datetime import datetime, timezone
 
-import yaml
-from families import STATIC, family_cells, run_cells, table
+from families import (
+    MAX_WORKERS,
+    STATIC,
+    ArgumentError,
+    check_output_file,
+    check_planners,
+    check_range,
+    family_cells,
+    one_line_errors,
+    run_cells,
+    table,
+)
 
-from vulturenav.generate import GenerateError, family_params
-from vulturenav.planners import PlannerOptionError, make_planner
+from vulturenav.bench.suite import MAX_EPISODES, MAX_SEEDS
+from vulturenav.generate import MAX_SCENES, GenerateError, family_params
+from vulturenav.options import OptionsError, parse_set_items
+from vulturenav.outputs import write_text
+from vulturenav.safe_yaml import short_repr
 
 HELD_OUT = (7, 11, 13)  # generation seeds of the held-out measurement: never probed here
 VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator parameters)
@@ -79,25 +95,22 @@ VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator paramete
 }
 
 
-class ArgumentError(ValueError):
-    """A command-line value refused: the message names the field."""
-
-
 def parse_add(text: str) -> tuple[str, tuple[str, dict]]:
-    """``NAME=FAMILY:KEY=VALUE;KEY=VALUE`` (values as YAML, checked by the generator) -> (NAME, (FAMILY, params))."""
+    """``NAME=FAMILY:KEY=VALUE;KEY=VALUE`` (values as ``--set`` reads them, checked by the generator) -> (NAME, (FAMILY, params))."""
     name, eq, rest = text.partition("=")
     family, _, sets = rest.partition(":")
+    shown = short_repr(text)
     if not eq or not name.strip() or not family.strip():
-        raise ArgumentError(f"--add {text!r}: expected NAME=FAMILY:KEY=VALUE;KEY=VALUE")
-    params = {}
-    for item in filter(None, sets.split(";")):
+        raise ArgumentError(f"--add {shown}: expected NAME=FAMILY:KEY=VALUE;KEY=VALUE")
+    items = list(filter(None, sets.split(";")))
+    for item in items:
         key, eq, value = item.partition("=")
         if not eq or not key.strip():
-            raise ArgumentError(f"--add {text!r}: {item!r} is not KEY=VALUE")
-        try:
-            params[key.strip()] = yaml.safe_load(value)
-        except yaml.YAMLError as exc:
-            raise ArgumentError(f"--add {text!r}: {key.strip()}: not a YAML value ({str(exc).splitlines()[0]})") from None
+            raise ArgumentError(f"--add {shown}: {short_repr(item)} is not KEY=VALUE")
+    try:  # the CLI's limits: an alias bomb of 300 characters is refused, not expanded
+        params = parse_set_items(items)
+    except OptionsError as exc:
+        raise ArgumentError(f"--add {shown}: {str(exc).removeprefix('--set ')}") from None
     try:
         family_params(family.strip(), params)
     except GenerateError as exc:
@@ -131,7 +144,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", help="write every episode's row to this file")
     args = ap.parse_args(argv)
     variants = dict(VARIANTS)
-    try:
+    with one_line_errors():
         added = dict(parse_add(a) for a in args.add)
         variants.update(added)
         names = list(variants) if args.variants == "all" else [v for v in args.variants.split(",") if v] + list(added)
@@ -141,20 +154,17 @@ def main(argv=None) -> int:
             raise ArgumentError(f"--variants: no variant {unknown[0]!r} (known: {', '.join(variants)})")
         gen_seeds = _seeds(args.gen_seeds)
         planners = args.planners.split(",")
-        for name in planners:
-            try:
-                make_planner(name)
-            except PlannerOptionError as exc:
-                raise ArgumentError(f"--planners: {exc}") from None
-        for field in ("scenes", "seeds", "workers"):
-            if getattr(args, field) < 1:
-                raise ArgumentError(f"--{field}: must be an integer >= 1 (got {getattr(args, field)})")
-    except ArgumentError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        raise SystemExit(2) from None
+        check_planners(planners)
+        check_range("--scenes", args.scenes, MAX_SCENES)
+        check_range("--seeds", args.seeds, MAX_SEEDS)
+        check_range("--workers", args.workers, MAX_WORKERS)
+        if len(names) * len(gen_seeds) * args.scenes * len(planners) * args.seeds > MAX_EPISODES:
+            raise ArgumentError(f"--scenes x --gen-seeds x --seeds: more than {MAX_EPISODES:,} episodes")
+        check_output_file(args.json, "--json")  # before the run, not after it
     started, load0, t0 = datetime.now(timezone.utc), os.getloadavg(), time.perf_counter()
-    cells = [c for name in names for g in gen_seeds
-             for c in family_cells(name, variants[name][0], args.scenes, g, planners, args.seeds, variants[name][1])]
+    with one_line_errors():
+        cells = [c for name in names for g in gen_seeds
+                 for c in family_cells(name, variants[name][0], args.scenes, g, planners, args.seeds, variants[name][1])]
     rows = run_cells(cells, args.workers)
     print(f"family variants, {started:%Y-%m-%d %H:%M} UTC: {args.scenes} scenes x generation seeds {gen_seeds} x "
           f"episode seeds 0..{args.seeds - 1}, {args.workers} workers, {time.perf_counter() - t0:.0f} s; load average "
@@ -167,9 +177,8 @@ def main(argv=None) -> int:
                     f"{' at fault' if r['at_fault'] else ''}" for r in rows if r["outcome"] != "reached")
     if failed:
         print("\nnot reached: " + "; ".join(failed))
-    if args.json:
-        with open(args.json, "w", encoding="utf-8") as fh:
-            json.dump(rows, fh, indent=0)
+    if args.json:  # whole or not at all
+        write_text(args.json, json.dumps(rows, indent=0))
     return 0
 
 

@@ -1,5 +1,6 @@
-"""benchmarks/variants.py's command line: hostile --add, --variants and --gen-seeds values are one line naming
-the field and exit status 2, before anything is generated or run (never a traceback)."""
+"""The command lines of benchmarks/variants.py, families.py and peers.py (which share families.py's checks):
+hostile values are one line naming the field and exit status 2, before anything is generated or run (never a
+traceback), and an output path is checked before the run, not after it."""
 
 from __future__ import annotations
 
@@ -9,7 +10,11 @@ from pathlib import Path
 import pytest
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+import families
+import peers
 import variants
+
+BOMB = "[&a [1,1,1,1,1,1,1,1,1]" + "".join(f",&{b} [" + ",".join([f"*{a}"] * 9) + "]" for a, b in zip("abcdefg", "bcdefgh")) + "]"
 
 
 @pytest.mark.parametrize(("argv", "field"), [
@@ -27,17 +32,86 @@ import variants
     (["--scenes", "0"], "--scenes"),
     (["--seeds", "-2"], "--seeds"),
     (["--workers", "0"], "--workers"),
+    (["--workers", "257"], "--workers"),  # the CLI's 1 to 256
+    (["--scenes", "5000"], "--scenes"),  # a GenerateError traceback
+    (["--seeds", "10001"], "--seeds"),
+    (["--add", f"x=utrap:width_range={BOMB}"], "--add"),  # 300 characters that yaml.safe_load expanded to 9^8 values
+    (["--json", "/nonexistent/x.json"], "--json"),  # a FileNotFoundError after the whole run
+    (["--json", "{tmp}"], "--json"),  # a folder
     (["--planners", "avoa,nosuch"], "--planners"),
 ])
-def test_hostile_arguments_are_one_line_and_exit_2(argv, field, capsys):
+def test_hostile_arguments_are_one_line_and_exit_2(argv, field, capsys, monkeypatch, tmp_path):
     """Each is refused with 'error: FIELD ...' on one line and exit status 2."""
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    nothing_runs(monkeypatch, variants)
+    refused(capsys, field, variants.main, ["--variants", ""] + argv if argv[0] != "--variants" else argv)
+
+
+def nothing_runs(monkeypatch, module) -> None:
+    """Generating or running anything in ``module`` fails the test (every check comes first)."""
+    for name in ("family_cells", "run_cells", "fuzzy_rows", "builtin_rows", "measure"):
+        if hasattr(module, name):
+            monkeypatch.setattr(module, name, lambda *a, **k: pytest.fail("ran before the arguments were checked"))
+
+
+def refused(capsys, field, main, argv) -> str:
+    """``main(argv)`` exits with status 2 and one line 'error: FIELD ...' on stderr; the line."""
     with pytest.raises(SystemExit) as exc:
-        variants.main(["--variants", ""] + argv if argv[0] != "--variants" else argv)
+        main(argv)
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith(f"error: {field}") and "\n" not in err and "Traceback" not in err, err
+    return err
+
+
+@pytest.mark.parametrize(("argv", "field"), [
+    (["--scenes", "5000"], "--scenes"),
+    (["--scenes", "0"], "--scenes"),
+    (["--seeds", "0"], "--seeds"),
+    (["--workers", "257"], "--workers"),
+    (["--gen-seed", "-1"], "--gen-seed"),
+    (["--families", "clutter,nosuch"], "--families"),
+    (["--planners", "nosuch"], "--planners"),
+])
+def test_families_hostile_arguments_are_one_line_and_exit_2(argv, field, capsys, monkeypatch):
+    nothing_runs(monkeypatch, families)
+    refused(capsys, field, families.main, argv)
+
+
+@pytest.mark.parametrize(("argv", "field"), [
+    (["--workers", "0"], "--workers"),
+    (["--workers", "257"], "--workers"),
+    (["--seeds", "0"], "--seeds"),
+    (["--planners", "nosuch"], "--planners"),
+    (["--fuzzy", "--set", f"params={BOMB}"], "--set"),  # the values were not read as YAML at all
+    (["--fuzzy", "--set", "nokey"], "--set"),  # a ValueError traceback
+    (["--fuzzy", "--set", "stall_s=1e308"], "--set"),  # refused only in the workers, after the scenes were built
+    (["--save", "/nonexistent/now.json"], "--save"),  # a FileNotFoundError after the whole run
+    (["--before", "/nonexistent/before.json"], "--before"),
+    (["--before", "/dev/zero"], "--before"),  # read until memory ran out
+    (["--before", "{tmp}/bad.json"], "--before"),  # a JSONDecodeError traceback
+])
+def test_peers_hostile_arguments_are_one_line_and_exit_2(argv, field, capsys, monkeypatch, tmp_path):
+    (tmp_path / "bad.json").write_text("{not json")
+    nothing_runs(monkeypatch, peers)
+    refused(capsys, field, peers.main, [a.replace("{tmp}", str(tmp_path)) for a in argv])
+
+
+def test_a_variant_that_cannot_be_generated_is_one_line(capsys, monkeypatch):
+    """A generator's GenerateError while drawing the scenes (parameters valid one by one) was a traceback."""
+    from vulturenav.generate import GenerateError
+
+    def cannot(label, *a, **k):
+        raise GenerateError("clutter: no valid scene in 50 draws (seed 100, scene 0)")
+
+    monkeypatch.setattr(families, "generate", cannot)
+    monkeypatch.setattr(variants, "run_cells", lambda *a, **k: pytest.fail("ran after a generation failed"))
+    err = refused(capsys, "variant clutter-packed", variants.main, ["--variants", "clutter-packed", "--scenes", "1"])
+    assert "no valid scene in 50 draws" in err
 
 
 def test_add_reads_values_as_yaml():
-    """A valid --add: the name, the family and the parameters read as YAML."""
+    """A valid --add: the name, the family and the parameters read as YAML (with the CLI's limits)."""
     assert variants.parse_add("v=clutter:density=1.0;gap=1.2") == ("v", ("clutter", {"density": 1.0, "gap": 1.2}))
+    with pytest.raises(variants.ArgumentError, match=r": width_range: more than 250,000 values \(counting aliases"):
+        variants.parse_add(f"x=utrap:width_range={BOMB}")
