@@ -26,9 +26,9 @@ import statistics
 import sys
 import time
 from collections import defaultdict
+from collections.abc import Iterator
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 import typer
@@ -36,7 +36,14 @@ import typer
 from vulturenav.bench.executors import ProcessExecutor, SerialExecutor
 from vulturenav.bench.suite import MAX_EPISODES, MAX_SEEDS
 from vulturenav.cli._common import check_output
-from vulturenav.generate import FAMILIES, MAX_SCENES, GenerateError, family_params, generate, reference
+from vulturenav.generate import (
+    FAMILIES,
+    MAX_SCENES,
+    GenerateError,
+    family_params,
+    generate,
+    reference,
+)
 from vulturenav.planners import PlannerOptionError, make_planner
 
 PLANNERS = ("avoa", "tangentbug", "dwa", "apf")

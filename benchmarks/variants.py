@@ -104,7 +104,7 @@ def parse_add(text: str) -> tuple[str, tuple[str, dict]]:
         raise ArgumentError(f"--add {shown}: expected NAME=FAMILY:KEY=VALUE;KEY=VALUE")
     items = list(filter(None, sets.split(";")))
     for item in items:
-        key, eq, value = item.partition("=")
+        key, eq, _ = item.partition("=")
         if not eq or not key.strip():
             raise ArgumentError(f"--add {shown}: {short_repr(item)} is not KEY=VALUE")
     try:  # the CLI's limits: an alias bomb of 300 characters is refused, not expanded

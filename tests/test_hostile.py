@@ -783,7 +783,8 @@ def test_tune_from_python_checks_its_folder_first_and_writes_whole_or_not_at_all
     out.write_text("old")
 
     def full(self, text, **kw):
-        open(self, "w").write(text[:5])
+        with open(self, "w") as f:
+            f.write(text[:5])
         raise OSError(28, "No space left on device")
 
     monkeypatch.setattr(pathlib.Path, "write_text", full)

@@ -37,11 +37,11 @@ import json
 import math
 import numbers
 from collections import deque
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache, partial
 from importlib import resources
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 from pydantic import Field
@@ -50,8 +50,20 @@ from vulturenav import safe_yaml
 from vulturenav.core import Command, Observation, Task
 from vulturenav.metrics import CIRCLING_FRACTION, CIRCLING_WINDOW_S
 from vulturenav.outputs import write_text
-from vulturenav.planners._scan import free_heading, free_travel, obstacle_points, sector_distances, wrap
-from vulturenav.planners.base import Planner, PlannerOptionError, PlannerOptions, register, warm_up_once
+from vulturenav.planners._scan import (
+    free_heading,
+    free_travel,
+    obstacle_points,
+    sector_distances,
+    wrap,
+)
+from vulturenav.planners.base import (
+    Planner,
+    PlannerOptionError,
+    PlannerOptions,
+    register,
+    warm_up_once,
+)
 
 # ---------------------------------------------------------------------------------------------- the rule base
 DIST_TERMS = ("near", "medium", "far")
