@@ -2,8 +2,11 @@
 
 A failed write (a full disk, an exception while drawing, Ctrl-C) removes the temporary file and leaves
 whatever was at the target before, so no command leaves a broken figure, page, JSON or scenario file
-behind as if it were its result. A target that exists but is not a regular file (``/dev/stdout``, a
-named pipe) is written in place: renaming over a device would replace the device node itself. A
+behind as if it were its result. A target that exists but is not a regular file (a terminal, a
+named pipe) is written in place: renaming over a device would replace the device node itself. So is a
+path under /dev or /proc (``/dev/stdout`` redirected to a file, ``/dev/fd/3``): the rename would land on
+the file the shell opened, replacing what ``>>`` appends to and orphaning the program's other output. A
+file the user may write in a folder they may not is written in place too, as ``open(path, "w")`` would. A
 symbolic link is followed, so the file it points to is replaced and the link kept; a file the user may not
 write is refused as ``open(path, "w")`` would refuse it.
 """
@@ -26,6 +29,25 @@ def _umask() -> int:
     return mask
 
 
+def _through_a_descriptor(path: Path) -> bool:
+    """Whether ``path`` or a symbolic link on the way to its file lies under /dev or /proc (an open file's alias)."""
+    p = Path(os.path.abspath(path))
+    for _ in range(40):  # the kernel's own limit on a chain of links
+        if p.parts[1:2] in (("dev",), ("proc",)):
+            return True
+        if not p.is_symlink():
+            return False
+        p = Path(os.path.abspath(p.parent / os.readlink(p)))
+    return False
+
+
+def _short(name: str, limit: int) -> str:
+    """``name`` cut to at most ``limit`` bytes in the file system's encoding (whole characters)."""
+    while len(os.fsencode(name)) > limit:
+        name = name[:-1]
+    return name
+
+
 @contextlib.contextmanager
 def replacing(path: str | os.PathLike) -> Iterator[Path]:
     """A temporary path beside ``path`` (same suffix, so writers pick the format by it) that replaces
@@ -35,13 +57,20 @@ def replacing(path: str | os.PathLike) -> Iterator[Path]:
         mode = os.stat(path).st_mode  # follows a symbolic link
     except (FileNotFoundError, NotADirectoryError):
         mode = None
-    if mode is not None and not stat.S_ISREG(mode):
-        yield path  # a device or a pipe: written in place
+    if mode is not None and (not stat.S_ISREG(mode) or _through_a_descriptor(path)):
+        yield path  # a device, a pipe or an open file's alias: written in place
         return
     target = path.resolve() if path.is_symlink() else path
     if mode is not None and not os.access(target, os.W_OK):  # a read-only file stays protected, as with open(path, "w")
         raise PermissionError(errno.EACCES, os.strerror(errno.EACCES), str(path))
-    fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name[:100]}.", suffix=target.suffix)
+    suffix = target.suffix if len(os.fsencode(target.suffix)) <= 32 else ""  # a name's limit is 255 bytes
+    try:
+        fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{_short(target.name, 100)}.", suffix=suffix)
+    except PermissionError:
+        if mode is None:
+            raise  # a new file in a folder the user may not write
+        yield path  # a writable file in a read-only folder: no temporary file can sit beside it
+        return
     os.close(fd)
     tmp = Path(tmp_name)
     try:

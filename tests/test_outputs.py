@@ -1,0 +1,54 @@
+"""The atomic writer (vulturenav.outputs) where a rename would be wrong: file descriptors, read-only folders, long names."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from vulturenav.outputs import replacing, write_text
+
+
+def test_dev_stdout_redirected_to_a_file_is_written_in_place_not_renamed_over(tmp_path):
+    log = tmp_path / "log.txt"
+    log.write_text("earlier lines\n")
+    inode = log.stat().st_ino
+    code = ("import sys; print('before', flush=True); from vulturenav.outputs import write_text; "
+            "write_text('/dev/stdout', 'JSON\\n'); print('after', flush=True)")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)}
+    with log.open("a") as fh:  # `... --json /dev/stdout >> log.txt`
+        subprocess.run([sys.executable, "-c", code], stdout=fh, check=True, env=env)
+    # as open('/dev/stdout', 'w') does (it truncates); a rename orphaned the shell's file and 'after' with it
+    assert log.stat().st_ino == inode and log.read_text() == "JSON\nafter\n" and os.listdir(tmp_path) == ["log.txt"]
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes any folder")
+def test_a_writable_file_in_a_read_only_folder_is_written_in_place(tmp_path):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    target = folder / "out.json"
+    target.write_text("old")
+    folder.chmod(0o555)
+    try:
+        write_text(target, "new")
+        assert target.read_text() == "new" and os.listdir(folder) == ["out.json"]
+    finally:
+        folder.chmod(0o755)
+
+
+def test_a_long_non_ascii_name_gets_a_temporary_name_the_system_accepts(tmp_path):
+    target = tmp_path / ("😀" * 62 + ".png")  # 252 bytes: a legal name; its temporary twin must be one too
+    with replacing(target) as tmp:
+        assert tmp.suffix == ".png" and len(os.fsencode(tmp.name)) <= 255
+        tmp.write_bytes(b"x")
+    assert target.read_bytes() == b"x" and os.listdir(tmp_path) == [target.name]
+
+
+def test_ctrl_c_while_writing_leaves_no_scrap_and_the_old_file(tmp_path):
+    target = tmp_path / "out.gif"
+    target.write_bytes(b"old")
+    with pytest.raises(KeyboardInterrupt):
+        with replacing(target) as tmp:
+            tmp.write_bytes(b"half")
+            raise KeyboardInterrupt
+    assert target.read_bytes() == b"old" and os.listdir(tmp_path) == ["out.gif"]
