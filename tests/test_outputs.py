@@ -52,3 +52,15 @@ def test_ctrl_c_while_writing_leaves_no_scrap_and_the_old_file(tmp_path):
             tmp.write_bytes(b"half")
             raise KeyboardInterrupt
     assert target.read_bytes() == b"old" and os.listdir(tmp_path) == ["out.gif"]
+
+
+def test_two_outputs_into_one_device_are_not_refused_as_the_same_file():
+    from typer.testing import CliRunner
+
+    from vulturenav.cli import app
+
+    for device in (os.devnull, "/dev/stdout"):  # discard both, or print both
+        res = CliRunner().invoke(app, ["run", "paper-map1", "--planner", "straight", "--max-steps", "3",
+                                       "--json", device, "--html", device])
+        assert res.exit_code == 0, res.output
+        assert "also the --json output" not in res.output

@@ -41,6 +41,15 @@ def _through_a_descriptor(path: Path) -> bool:
     return False
 
 
+def in_place(path: str | os.PathLike) -> bool:
+    """Whether ``path`` is written in place, not replaced: an existing device or pipe, or a path via /dev or /proc."""
+    try:
+        mode = os.stat(path).st_mode
+    except (OSError, ValueError):
+        return False
+    return not stat.S_ISREG(mode) or _through_a_descriptor(Path(path))
+
+
 def _short(name: str, limit: int) -> str:
     """``name`` cut to at most ``limit`` bytes in the file system's encoding (whole characters)."""
     while len(os.fsencode(name)) > limit:
@@ -57,7 +66,7 @@ def replacing(path: str | os.PathLike) -> Iterator[Path]:
         mode = os.stat(path).st_mode  # follows a symbolic link
     except (FileNotFoundError, NotADirectoryError):
         mode = None
-    if mode is not None and (not stat.S_ISREG(mode) or _through_a_descriptor(path)):
+    if mode is not None and in_place(path):
         yield path  # a device, a pipe or an open file's alias: written in place
         return
     target = path.resolve() if path.is_symlink() else path

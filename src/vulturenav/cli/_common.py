@@ -122,7 +122,11 @@ def check_output(path: Path | None, option: str, suffixes: Iterable[str] | None 
 
 
 def check_distinct(outputs: Iterable[tuple[Path | None, str]], inputs: Iterable[tuple[object, str]] = ()) -> None:
-    """Fail in one line when two outputs name one file, or an output names an input file (it would be overwritten)."""
+    """Fail in one line when two outputs name one file, or an output names an input file (it would be overwritten).
+
+    Outputs into a device (``/dev/null``, ``/dev/stdout``) may share it: each is written in place, in turn."""
+    from vulturenav.outputs import in_place
+
     seen: dict[Path, str] = {}
     for path, what in inputs:
         if path is not None and isinstance(path, (str, Path)):
@@ -131,7 +135,7 @@ def check_distinct(outputs: Iterable[tuple[Path | None, str]], inputs: Iterable[
                     seen.setdefault(Path(path).resolve(), what)
     inputs_seen = dict(seen)
     for path, option in outputs:
-        if path is None:
+        if path is None or in_place(path):
             continue
         with _path_errors(option, Path(path)):
             key = Path(path).resolve()
