@@ -587,6 +587,13 @@ def test_an_alias_bomb_in_a_set_value_is_refused_not_expanded(tmp_path, args):
     one_line_error(res, "--set", "more than 250,000 values (counting aliases expanded)")
 
 
+def test_a_set_value_that_only_looks_like_an_alias_stays_text_as_before():
+    from vulturenav.options import parse_set_items
+
+    # '*x' named no anchor: before safe_yaml it was the text itself, as every other unparsable value still is
+    assert parse_set_items(["label=*fast*", "o=*x"]) == {"label": "*fast*", "o": "*x"}
+
+
 def test_set_values_keep_plain_text_and_refuse_what_yaml_cannot_build():
     from vulturenav.options import OptionsError, parse_set_items
 

@@ -64,3 +64,4 @@ def test_two_outputs_into_one_device_are_not_refused_as_the_same_file():
                                        "--json", device, "--html", device])
         assert res.exit_code == 0, res.output
         assert "also the --json output" not in res.output
+

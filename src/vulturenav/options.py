@@ -29,7 +29,9 @@ def parse_set_items(items: Iterable[str]) -> dict[str, Any]:
         try:  # with the limits of files: an alias bomb of 300 characters is refused, not expanded
             out[key] = safe_yaml.load(raw) if raw.strip() else ""
         except ComposerError as exc:  # too deep, too many values (aliases counted), a recursive alias
-            raise OptionsError(f"--set {key}: {exc.problem}") from None
+            if not str(exc.problem).startswith("found undefined alias"):
+                raise OptionsError(f"--set {key}: {exc.problem}") from None
+            out[key] = raw  # '*fast*' names no anchor: the text itself, as before
         except yaml.YAMLError as exc:
             problem = str(getattr(exc, "problem", ""))
             if problem.startswith(("an integer with more than", "cannot read this")):
