@@ -278,6 +278,15 @@ def _scene(tmp_path, rel: str, name: str, tags=()) -> None:
     path.write_text(json.dumps(scenario_to_dict(scen)) if path.suffix == ".json" else dump_scenario(scen))
 
 
+def test_a_folder_of_scenes_skips_hidden_files_such_as_a_killed_writers_temporary_file(tmp_path):
+    _scene(tmp_path, "scenes/a.yaml", "a")
+    (tmp_path / "scenes" / ".a.yaml.k3j2x9.yaml").write_text("")  # vulturenav.outputs' temporary file, left by a kill -9
+    _scene(tmp_path, "scenes/.b.yaml", "b")  # hidden: as a glob's '*' skips it
+    suite = tmp_path / "s.yaml"
+    suite.write_text("scenarios: [scenes]\nplanners: [straight]\nseeds: 1\n")
+    assert [s.name for s in load_suite(suite).scenarios] == ["a"]
+
+
 def test_suites_accept_folders_and_globs_relative_to_the_file(tmp_path):
     _scene(tmp_path, "scenes/b.yaml", "b", ["dense"])
     _scene(tmp_path, "scenes/a.yaml", "a", ["open"])

@@ -222,7 +222,7 @@ _SCENE_SUFFIXES = (".yaml", ".yml", ".json")
 
 
 def expand_scenarios(ref, base: Path | None) -> list[tuple[Any, str]]:
-    """A suite's scenario entry as (reference, folder) pairs: a folder or a glob gives its files, sorted.
+    """A suite's scenario entry as (reference, folder) pairs: a folder or a glob gives its (not hidden) files, sorted.
 
     Paths are relative to ``base`` (the suite file's folder); messages spell the entry as the user did.
     """
@@ -240,7 +240,10 @@ def expand_scenarios(ref, base: Path | None) -> list[tuple[Any, str]]:
             raise SuiteError(f"scenarios: '{ref}' matches no file")
         return [(str(f), _folder_of(ref, base, f)) for f in files]
     if root.is_dir():
-        files = sorted(f for f in root.iterdir() if f.suffix.lower() in _SCENE_SUFFIXES and f.is_file())
+        # hidden files skipped, as a glob's '*' skips them: '.a.yaml.k3j2.yaml' is the temporary file of a
+        # write (vulturenav.outputs) that a kill -9 stopped before its rename
+        files = sorted(f for f in root.iterdir()
+                       if f.suffix.lower() in _SCENE_SUFFIXES and not f.name.startswith(".") and f.is_file())
         if not files:
             raise SuiteError(f"scenarios: the folder '{ref}' has no .yaml, .yml or .json file")
         return [(str(f), ref.rstrip("/") or ref) for f in files]
