@@ -65,3 +65,19 @@ def test_two_outputs_into_one_device_are_not_refused_as_the_same_file():
         assert res.exit_code == 0, res.output
         assert "also the --json output" not in res.output
 
+
+
+def test_a_file_that_cannot_be_renamed_over_a_bind_mount_is_copied_into(tmp_path, monkeypatch):
+    import errno
+
+    import vulturenav.outputs as outputs
+
+    def busy(src, dst):  # what rename(2) says over a file bind-mounted into a container (docker -v out.json:...)
+        raise OSError(errno.EBUSY, os.strerror(errno.EBUSY), str(dst))
+
+    target = tmp_path / "out.json"
+    target.write_text("old")
+    inode = target.stat().st_ino
+    monkeypatch.setattr(outputs.os, "replace", busy)
+    write_text(target, "new")
+    assert target.read_text() == "new" and target.stat().st_ino == inode and os.listdir(tmp_path) == ["out.json"]

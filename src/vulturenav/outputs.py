@@ -6,9 +6,11 @@ behind as if it were its result. A target that exists but is not a regular file 
 named pipe) is written in place: renaming over a device would replace the device node itself. So is a
 path under /dev or /proc (``/dev/stdout`` redirected to a file, ``/dev/fd/3``): the rename would land on
 the file the shell opened, replacing what ``>>`` appends to and orphaning the program's other output. A
-file the user may write in a folder they may not is written in place too, as ``open(path, "w")`` would. A
-symbolic link is followed, so the file it points to is replaced and the link kept; a file the user may not
-write is refused as ``open(path, "w")`` would refuse it.
+file the user may write in a folder they may not is written in place too, as ``open(path, "w")`` would, and
+one that cannot be renamed over (a file bind-mounted into a container: EBUSY) is filled from the temporary
+file. A symbolic link is followed, so the file it points to is replaced and the link kept; a file the user
+may not write is refused as ``open(path, "w")`` would refuse it. A replaced file keeps its permission bits
+(not its owner, nor its hard links: a rename makes a new file).
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import shutil
 import stat
 import tempfile
 from pathlib import Path
@@ -85,7 +88,13 @@ def replacing(path: str | os.PathLike) -> Iterator[Path]:
     try:
         os.chmod(tmp, stat.S_IMODE(mode) if mode is not None else 0o666 & ~_umask())
         yield tmp
-        os.replace(tmp, target)
+        try:
+            os.replace(tmp, target)
+        except OSError as exc:
+            if exc.errno not in (errno.EBUSY, errno.EXDEV) or mode is None:
+                raise
+            shutil.copyfile(tmp, target)  # a file bind-mounted into a container cannot be renamed over: filled in place
+            tmp.unlink()
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()
