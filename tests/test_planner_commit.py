@@ -29,10 +29,11 @@ def test_committing_to_the_way_round_shortens_the_way_out_of_a_wide_u_without_co
 
 
 def test_direction_and_the_arc_behind_the_robot():
-    path = np.column_stack((np.linspace(0.0, 5.0, 51), np.zeros(51)))
-    assert np.allclose(commit.direction(path, np.array([1.0, 0.3])), [0.95, -0.3], atol=0.05)
-    assert commit.direction(path[:1], np.zeros(2)) is None
     g = MapGuidance((-5.0, -5.0, 5.0, 5.0), 0.1, (-5.0, -5.0), 0.1, 0.2, 0.04)
+    g.path = np.column_stack((np.linspace(0.0, 5.0, 51), np.zeros(51)))
+    assert np.allclose(commit.direction(g, np.array([1.0, 0.3])), [0.95, -0.3], atol=0.05)
+    g.path = g.path[:1]
+    assert commit.direction(g, np.zeros(2)) is None
     cells = commit.arc_cells(g, np.array([0.0, 0.0]), np.array([1.0, 0.0]))
     xy = np.array([(-5.0 + (i + 0.5) * 0.1, -5.0 + (j + 0.5) * 0.1) for i, j in cells])
     assert (xy[:, 0] < 0.1).all()  # behind the robot only
@@ -46,7 +47,7 @@ def test_a_dead_end_still_turns_the_robot_back():
     occ[80, :] = True  # a wall across the corridor at x = 8 m
     pos, goal = np.array([7.0, 1.0]), np.array([1.0, 1.0])
     assert commit.committed_plan(g, occ, pos, goal, np.array([1.0, 0.0]), 1.5)
-    assert commit.direction(g.path, pos)[0] < -0.9  # back towards the goal
+    assert commit.direction(g, pos)[0] < -0.9  # back towards the goal
 
 
 def test_the_turning_path_kept_sees_the_map_without_the_arc():

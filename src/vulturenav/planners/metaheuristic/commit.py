@@ -26,15 +26,13 @@ ARC_RADII = 4.0  # radius of the arc behind the robot, in plan inflations (r + m
 AHEAD = 1.0  # m along a path that gives its direction at the robot
 
 
-def direction(path: np.ndarray | None, position: np.ndarray) -> np.ndarray | None:
-    """Unit vector from the path's point nearest to ``position`` to its point AHEAD metres further on (None if none)."""
+def direction(guidance, position: np.ndarray) -> np.ndarray | None:
+    """Unit vector from ``position`` to the point AHEAD metres along the current path beyond its point nearest to
+    ``position`` (None without a path)."""
+    path = guidance.path
     if path is None or len(path) < 2:
         return None
-    d = np.hypot(path[:, 0] - position[0], path[:, 1] - position[1])
-    i = int(np.argmin(d))
-    seg = np.hypot(*np.diff(path[i:], axis=0).T)
-    k = min(i + int(np.cumsum(seg).searchsorted(AHEAD)) + 1, len(path) - 1)
-    v = path[k] - position
+    v = path[guidance.point_ahead(position, AHEAD)] - position
     n = math.hypot(v[0], v[1])
     return None if n < 1e-9 else v / n
 
@@ -58,11 +56,10 @@ def committed_plan(guidance, occupied: np.ndarray, position: np.ndarray, goal: n
     ok = guidance.plan(occupied, position, goal)
     if not ok or before is None or commit <= 1.0:
         return ok
-    now = direction(guidance.path, position)
+    now = direction(guidance, position)
     if now is None or float(now @ before) >= 0.0:
         return ok
-    sight = guidance._clearance  # the field is one array, refilled by the next plan (with the arc): keep a copy
-    turning = (guidance.path, guidance.inflation_used, None if sight is None else (sight[0].copy(), sight[1]))
+    turning = guidance.saved_plan()
     turning_length = guidance.length_left(position)
     extra = arc_cells(guidance, position, before) - guidance.closed_cells
     guidance.closed_cells |= extra
@@ -72,5 +69,5 @@ def committed_plan(guidance, occupied: np.ndarray, position: np.ndarray, goal: n
         guidance.closed_cells -= extra
     if on and guidance.inflation_used == turning[1] and guidance.length_left(position) <= commit * turning_length:
         return True  # go on: the path that does not turn back
-    guidance.path, guidance.inflation_used, guidance._clearance = turning
+    guidance.restore_plan(turning)
     return True

@@ -208,13 +208,30 @@ class MapGuidance:
         i, _ = self._nearest(position)
         c = self._ahead
         if c is None or c[0] is not self.path or c[1] != i or c[2] != lookahead:
-            k = min(i + along_index(self._path_geometry()[2], i, lookahead) + 1, len(self.path) - 1)
+            k = self._along(i, lookahead)
             if self._clearance is not None:
                 field, need = self._clearance
                 k = farthest_in_sight(field, float(need), self.x0, self.y0, self.memory_cell, float(position[0]),
                                       float(position[1]), np.ascontiguousarray(self.path, dtype=float), i, k)
             c = self._ahead = (self.path, i, lookahead, k)
         return self.path[c[3]]
+
+    def _along(self, i: int, length: float) -> int:
+        """Index of the current path's point ``length`` along it beyond its point ``i`` (at most the last)."""
+        return min(i + along_index(self._path_geometry()[2], i, length) + 1, len(self.path) - 1)
+
+    def point_ahead(self, position: np.ndarray, length: float) -> int:
+        """Index of the current path's point ``length`` along it beyond its point nearest to ``position``."""
+        return self._along(self._nearest(position)[0], length)
+
+    def saved_plan(self) -> tuple:
+        """The current plan, to put back with :meth:`restore_plan` (the sight field copied: the next plan refills it)."""
+        sight = self._clearance
+        return self.path, self.inflation_used, None if sight is None else (sight[0].copy(), sight[1])
+
+    def restore_plan(self, saved: tuple) -> None:
+        """Put back a plan kept by :meth:`saved_plan`."""
+        self.path, self.inflation_used, self._clearance = saved
 
     def in_sight(self, a: np.ndarray, b: np.ndarray) -> bool:
         """Whether the segment a -> b keeps the plan's inflation from the remembered cells (sampled per memory cell)."""
@@ -363,7 +380,7 @@ class EscapeMode:
                 or (version != self.planned_version and g.blocked(seen, position, 8.0)))
         if need:
             # the previous path's direction only when the commitment rule reads it (commit > 1; 1 = off)
-            before = commit.direction(g.path, position) if self.planned_version >= 0 and self.commit > 1.0 else None
+            before = commit.direction(g, position) if self.planned_version >= 0 and self.commit > 1.0 else None
             ok = commit.committed_plan(g, occupied_fn(), position, target, before, self.commit)
             self.plans += 1
             self.planned_version, self.planned_step = version, step

@@ -828,10 +828,6 @@ class StaticMemory:
                                      False)
         return pts, cells
 
-    def query_all(self, center: np.ndarray, radius: float, step: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Every remembered point within the square around ``center``: (points, flat cell indices, live mask)."""
-        return memory_query(self.grid, float(center[0]), float(center[1]), float(radius), step, self.recent, True)
-
     def clear(self, k: np.ndarray) -> None:
         """Forget the given cells (flat indices)."""
         if len(k) and memory_clear(self.grid, np.asarray(k, dtype=np.intp)):
