@@ -539,7 +539,7 @@ def test_a_figure_that_fails_half_written_leaves_the_old_one(tmp_path, monkeypat
     old.write_bytes(b"the old figure")
     monkeypatch.setattr(matplotlib.figure.Figure, "savefig", broken)
     res = run("run", "paper-map1", "--planner", "straight", "--max-steps", "3", "--plot", old)
-    assert res.exit_code == 2 and res.exception is None or isinstance(res.exception, SystemExit)
+    assert res.exit_code == 2, res.output
     last = res.output.strip().splitlines()[-1]  # after the episode's summary
     assert last.startswith("error: --plot") and "No space left on device" in last
     assert old.read_bytes() == b"the old figure" and os.listdir(tmp_path) == ["map.png"]
@@ -661,6 +661,20 @@ def test_a_report_over_its_own_store_is_refused(tmp_path, name):
     before = store.read_bytes()
     one_line_error(run("report", store, "--out", tmp_path, "--no-figures"), "would overwrite the result store")
     assert store.read_bytes() == before
+
+
+def test_a_report_whose_file_links_to_its_store_is_refused(tmp_path):
+    """The report's writer follows links: a summary.csv in --out linked to the store would overwrite the store."""
+    from vulturenav.bench.runner import run_suite
+    from vulturenav.bench.suite import make_suite
+
+    db = tmp_path / "r.sqlite"
+    run_suite(make_suite("b", ["paper-map1"], ["straight"], 1, max_steps=2), db)
+    (tmp_path / "rep").mkdir()
+    (tmp_path / "rep" / "summary.csv").symlink_to(db)
+    before = db.read_bytes()
+    one_line_error(run("report", db, "--out", tmp_path / "rep", "--no-figures"), "would overwrite the result store")
+    assert db.read_bytes() == before
 
 
 def test_path_overlays_are_drawn_for_a_bounded_number_of_scenarios(tmp_path, monkeypatch):

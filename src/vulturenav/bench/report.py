@@ -128,14 +128,17 @@ REPORT_FILES = ("summary.md", "summary.csv", "summary.json", "paired.csv", "grou
 
 
 def _is_report_file(db: Path, out: Path) -> bool:
-    """Whether ``db`` is a file the report writes into ``out`` (a table, the page, or a bars_/paths_ figure)."""
+    """Whether ``db`` is a file the report writes into ``out`` (a table, the page, or a bars_/paths_ figure),
+    directly or through a symbolic link there (the writer follows links)."""
     try:
-        if db.resolve().parent != out.resolve():
+        store = db.resolve()
+        if any((out / n).resolve() == store for n in REPORT_FILES):
+            return True
+        if store.parent != out.resolve():
             return False
     except OSError:
         return False
-    name = db.resolve().name
-    return name in REPORT_FILES or (name.endswith(".png") and name.startswith(("bars_", "paths_")))
+    return store.name.endswith(".png") and store.name.startswith(("bars_", "paths_"))
 
 
 def load_results(db: str | Path, cell_ids=None) -> tuple[Store, list[dict]]:

@@ -254,8 +254,6 @@ def _write_mp4(images, path: Path, fps: float) -> None:
             log.seek(0)
             lines = log.read().decode(errors="replace").strip().splitlines()
             first = re.sub(r"^\[[^\]]*\]\s*", "", lines[0]) if lines else "no message"  # drop "[out#0/mp4 @ 0x..]"
-            if path.is_file() and not path.is_symlink():
-                path.unlink()  # a broken video is not left behind as if it were the result
             raise OSError(errno.EIO, f"ffmpeg failed (exit status {status}): {first[:200]}")
 
 
