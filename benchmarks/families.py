@@ -28,14 +28,12 @@ import time
 from collections import defaultdict
 from collections.abc import Iterator
 from datetime import datetime, timezone
-from pathlib import Path
 
 import numpy as np
 import typer
 
 from vulturenav.bench.executors import ProcessExecutor, SerialExecutor
 from vulturenav.bench.suite import MAX_EPISODES, MAX_SEEDS
-from vulturenav.cli._common import check_output
 from vulturenav.generate import (
     FAMILIES,
     MAX_SCENES,
@@ -84,11 +82,6 @@ def check_planners(names, options: dict | None = None, option: str = "--planners
             make_planner(name, options)
         except PlannerOptionError as exc:
             raise ArgumentError(f"{option}: {exc}") from None
-
-
-def check_output_file(path, option: str) -> Path | None:
-    """The CLI's output check (the folder exists and takes a file, not a folder itself), before the run."""
-    return check_output(Path(path), option) if path is not None else None
 
 
 def check_families(names, option: str = "--families") -> None:

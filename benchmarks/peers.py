@@ -20,7 +20,7 @@ outcome counts, the mean path of the reached episodes, and the CPU time of ``pla
 and after"): generated clutter and crowd of generation seed 7, clutter of seed 1,
 paper-dynamic-obstacles seeds 0-9, the other built-ins, the test families of tests/peer_scenes.py,
 and, for reference, its training scenes (``--dev``: generation seed 3 and the training scenes).
-Per group: reached / timeout / collision / circling (episodes with at least one 10 s window of
+Per group: reached / timeout or gave up / collision / circling (episodes with at least one 10 s window of
 circling in place, ``vulturenav.metrics.circling_windows``) and the mean path of the reached ones.
 
 Every argument is checked before anything runs (``families.py``'s checks): ``--set`` read as the CLI reads it and
@@ -43,7 +43,6 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from families import (  # noqa: E402
     MAX_WORKERS,
     ArgumentError,
-    check_output_file,
     check_planners,
     check_range,
     one_line_errors,
@@ -52,6 +51,7 @@ from peer_scenes import clutter, crowd, with_beams  # noqa: E402
 
 from vulturenav import safe_yaml  # noqa: E402
 from vulturenav.bench.suite import MAX_SEEDS  # noqa: E402
+from vulturenav.cli._common import check_output  # noqa: E402
 from vulturenav.metrics import circling_windows, path_length  # noqa: E402
 from vulturenav.options import OptionsError, parse_set_items  # noqa: E402
 from vulturenav.outputs import write_text  # noqa: E402
@@ -164,7 +164,7 @@ def fuzzy_rows(options: dict, workers: int, dev: bool = False) -> dict:
     jobs = [job for _, js in groups for job in js]
     with ProcessPoolExecutor(workers) as pool:
         results = list(pool.map(partial(fuzzy_episode, options=options), jobs, chunksize=1))
-    print("| scenes | reached / timeout / collision / circling | mean path (reached) | circling windows |")
+    print("| scenes | reached / timeout or gave up / collision / circling | mean path (reached) | circling windows |")
     print("|---|---|---|---|")
     out, k = {}, 0
     for label, js in groups:
@@ -217,7 +217,7 @@ def main(argv=None) -> None:
         except OptionsError as exc:
             raise ArgumentError(str(exc)) from None
         check_planners(["fuzzy-wdo"], options, "--set")
-        check_output_file(args.save, "--save")
+        check_output(args.save, "--save")
         before = read_before(args.before) if args.before else {}
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"# {platform.processor() or platform.machine()}, python {platform.python_version()}, load {load:.1f}")

@@ -29,7 +29,6 @@ from families import (
     MAX_WORKERS,
     STATIC,
     ArgumentError,
-    check_output_file,
     check_planners,
     check_range,
     family_cells,
@@ -39,6 +38,7 @@ from families import (
 )
 
 from vulturenav.bench.suite import MAX_EPISODES, MAX_SEEDS
+from vulturenav.cli._common import check_output
 from vulturenav.generate import MAX_SCENES, GenerateError, family_params
 from vulturenav.options import OptionsError, parse_set_items
 from vulturenav.outputs import write_text
@@ -114,7 +114,7 @@ def parse_add(text: str) -> tuple[str, tuple[str, dict]]:
     try:
         family_params(family.strip(), params)
     except GenerateError as exc:
-        raise ArgumentError(f"--add {text!r}: {exc}") from None
+        raise ArgumentError(f"--add {shown}: {exc}") from None
     return name.strip(), (family.strip(), params)
 
 
@@ -160,7 +160,7 @@ def main(argv=None) -> int:
         check_range("--workers", args.workers, MAX_WORKERS)
         if len(names) * len(gen_seeds) * args.scenes * len(planners) * args.seeds > MAX_EPISODES:
             raise ArgumentError(f"--scenes x --gen-seeds x --seeds: more than {MAX_EPISODES:,} episodes")
-        check_output_file(args.json, "--json")  # before the run, not after it
+        check_output(args.json, "--json")  # before the run, not after it
     started, load0, t0 = datetime.now(timezone.utc), os.getloadavg(), time.perf_counter()
     with one_line_errors():
         cells = [c for name in names for g in gen_seeds

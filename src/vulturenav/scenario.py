@@ -383,12 +383,12 @@ class Scenario(_Model):
     def _printable_name(cls, v):
         if not v.strip():
             raise ValueError("must not be empty or blank (it names output files, tables and figures)")
-        return _printable(v, "")
+        return printable(v, "")
 
     @field_validator("description")
     @classmethod
     def _printable_description(cls, v):
-        return _printable(v, "\n\t")
+        return printable(v, "\n\t")
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -420,7 +420,7 @@ class Scenario(_Model):
         return [o for o in self.obstacles if o.type == "random_circles"]
 
 
-def _printable(text: str, allowed: str) -> str:
+def printable(text: str, allowed: str) -> str:
     """``text`` unless it holds a control, line-separator or invisible format character (other than ``allowed``).
 
     A name or description is printed on terminals and put into HTML and file names: an escape

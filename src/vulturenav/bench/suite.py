@@ -170,9 +170,10 @@ def seed_list(seeds: int | list[int] | tuple[int, ...]) -> tuple[int, ...]:
             raise SuiteError(f"seeds: each at most 2^63 - 1, the largest integer the result store keeps "
                              f"(got {short_repr(max(seeds))})")
         seen: set[int] = set()
-        twice = next((s for s in seeds if s in seen or seen.add(s)), None)
-        if twice is not None:
-            raise SuiteError(f"seeds: seed {twice} is listed twice (each seed is one episode per scenario and planner)")
+        for s in seeds:
+            if s in seen:
+                raise SuiteError(f"seeds: seed {s} is listed twice (each seed is one episode per scenario and planner)")
+            seen.add(s)
         return tuple(int(s) for s in seeds)
     raise SuiteError(f"seeds: must be a count or a non-empty list of integers (got {seeds!r})")
 
@@ -276,14 +277,14 @@ def _load_scenario(ref, base: Path | None) -> Scenario:
 def shown_name(value, where: str) -> str:
     """A suite's name or a planner's label: a non-blank string of at most MAX_NAME_CHARS without control or
     invisible format characters (it reaches terminals, report pages and file names, as a scenario name does)."""
-    from vulturenav.scenario import MAX_NAME_CHARS, _printable
+    from vulturenav.scenario import MAX_NAME_CHARS, printable
 
     if not isinstance(value, str) or not value.strip():
         raise SuiteError(f"{where}: must be a non-blank string (got {short_repr(value)})")
     if len(value) > MAX_NAME_CHARS:
         raise SuiteError(f"{where}: at most {MAX_NAME_CHARS} characters (got {len(value):,})")
     try:
-        return _printable(value, "")
+        return printable(value, "")
     except ValueError as exc:
         raise SuiteError(f"{where}: {exc}") from None
 

@@ -166,7 +166,7 @@ def tune_cmd(
     with reported():
         result = fuzzy_wdo.tune(seed=seed, workers=workers, write=False)
     with writing(target, "--out"):  # whole or not at all: by default this is the shipped data file
-        write_text(target, json.dumps(result, indent=2) + "\n")
+        fuzzy_wdo.write_params(target, result)
     console.print(result if isinstance(result, str) else json.dumps(result, indent=2, default=str))
 
 

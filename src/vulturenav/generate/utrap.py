@@ -100,7 +100,7 @@ def _cylinders(rng: np.random.Generator, p: UTrapParams, bounds, walls, start, g
     by a robot diameter (no draw when the range is (0, 0))."""
     if p.cylinders_range[1] == 0:
         return []
-    count, out, placed = uniform_int(rng, p.cylinders_range), [], []
+    count, placed = uniform_int(rng, p.cylinders_range), []
     clear = p.cylinder_radius + 2 * p.robot_radius
     if bounds[2] - bounds[0] <= 2 * clear or bounds[3] - bounds[1] <= 2 * clear:
         raise Rejected(f"utrap: no room for a cylinder of radius {p.cylinder_radius:g} in the world")

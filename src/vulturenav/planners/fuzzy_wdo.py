@@ -362,9 +362,9 @@ class FuzzyWdoOptions(PlannerOptions):
     side_deg: float = Field(100.0, gt=0, le=180, description="outer edge of the left/right sectors (deg; they meet at 0)")
     max_steer_deg: float = Field(90.0, gt=0, le=180, description="steering range per step (deg); capped by the turn rates")
     turn_rate_deg: float = Field(180.0, gt=0, description="most turning per second (deg/s) when the task sets no turn rate")
-    speed_rules: bool = Field(True, description="set the speed by the speed rules (front distance, approach); else nominal")
+    speed_rules: bool = Field(True, description="set the speed by the speed rules (front distance, approach, bearing drift); else nominal")
     min_speed_frac: float = Field(0.1, gt=0, le=1, description="least speed, as a fraction of the nominal one")
-    guard: bool = Field(True, description="cut the step short of the sensed points along the commanded heading")
+    guard: bool = Field(True, description="cut the rules' step short of the sensed points along the commanded heading (boundary following and leaving always guard)")
     universe_points: int = Field(181, ge=11, le=10001, description="samples of the output universe")
     local_target: bool = Field(True, description="switch to a local target when the distance to the target stops shrinking")
     stall_s: float = Field(10.0, gt=0, le=3600, description="seconds without progress (of one robot radius) before switching")
@@ -842,6 +842,11 @@ def tune(seed: int = 0, *, pop_size: int = 12, iterations: int = 20, method: str
                            f"{COLLISION_PENALTY:g} per collision + {TIMEOUT_PENALTY:g} per "
                            f"timeout/give-up + {REMAINING_WEIGHT:g} x distance still to go"},
     }
-    if write:  # whole or not at all: a failed write keeps the file that was there
-        write_text(target, json.dumps(result, indent=2) + "\n")
+    if write:
+        write_params(target, result)
     return result
+
+
+def write_params(path: str | Path, result: dict) -> None:
+    """Write a tuning result as the parameter file, whole or not at all (a failed write keeps the file there)."""
+    write_text(path, json.dumps(result, indent=2) + "\n")
