@@ -421,21 +421,44 @@ def normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly):
 
 @_jit
 def _group_by_cluster(points, labels, k):
-    """The points grouped by cluster (stable: each cluster's in beam order) and the clusters' start offsets."""
+    """The points grouped by cluster (stable: each cluster's in beam order), the clusters' start offsets and their
+    mean points.
+
+    Labels come in runs (a cluster is consecutive beams; only the seam's cluster 0 has two runs), so the points
+    are counted and copied run by run, and each mean summed over the cluster's grouped points: the same points
+    in the same order as :func:`_centroids`, so the same floats.
+    """
     n = points.shape[0]
     start = np.zeros(k + 1, dtype=np.intp)
-    for i in range(n):
-        start[labels[i] + 1] += 1
+    i = 0
+    while i < n:
+        e = i + 1
+        while e < n and labels[e] == labels[i]:
+            e += 1
+        start[labels[i] + 1] += e - i
+        i = e
     for c in range(k):
         start[c + 1] += start[c]
     fill = start[:k].copy()
     grouped = np.empty((n, 2))
-    for i in range(n):
-        c = labels[i]
-        grouped[fill[c], 0] = points[i, 0]
-        grouped[fill[c], 1] = points[i, 1]
-        fill[c] += 1
-    return grouped, start
+    i = 0
+    while i < n:
+        e = i + 1
+        while e < n and labels[e] == labels[i]:
+            e += 1
+        q = fill[labels[i]]
+        grouped[q:q + e - i] = points[i:e]
+        fill[labels[i]] = q + e - i
+        i = e
+    cent = np.empty((k, 2))
+    for c in range(k):
+        sx = sy = 0.0
+        for q in range(start[c], start[c + 1]):
+            sx += grouped[q, 0]
+            sy += grouped[q, 1]
+        cnt = float(start[c + 1] - start[c])
+        cent[c, 0], cent[c, 1] = sx / cnt, sy / cnt
+    return grouped, start, cent
 
 
 @_jit
@@ -516,8 +539,7 @@ def track(points, beams, seam_close, link, par, prev):
     """
     n = points.shape[0]
     labels, k = _linked_labels(points, beams, seam_close, link)
-    grouped, start = _group_by_cluster(points, labels, k)
-    cent = _centroids(points, labels, k)
+    grouped, start, cent = _group_by_cluster(points, labels, k)
     vel = np.zeros((k, 2))
     age = np.zeros(k, dtype=np.intp)
     moving = np.zeros(k, dtype=np.bool_)
@@ -963,14 +985,36 @@ def static_within_reach(g, seen, step, px, py, reach, recent, a0, a_last, ranges
     return bump, kept, rel, rho2
 
 
+class SenseConstants(NamedTuple):
+    """What :func:`sense_tracked` reads that stays the same for an episode, built once by :class:`Sensing` (one
+    argument instead of fifteen: each crossing's argument costs the call, and more so on a cold cache)."""
+
+    rel: np.ndarray  # (beams,) the beams' angles to the heading (hit_points' cache)
+    cos_rel: np.ndarray
+    sin_rel: np.ndarray
+    link_scale: float  # m per m of range: LINK_BEAMS beam spacings
+    link_floor: float  # m: the least link distance
+    full_circle: bool
+    par: tuple  # the TrackerParams, as a plain tuple
+    coast_steps: int
+    g: tuple  # the MemoryGrid, as a plain tuple (its arrays are the memory's: written in place)
+    reach: float
+    recent: int
+    max_range: float
+    margin: float  # the carve's
+    use_memory: bool
+    keep_memory: bool
+
+
 @_jit
-def sense_tracked(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale, link_floor, full_circle,
-                  par, prev, coast_steps, g, step, reach, recent, max_range, margin, use_memory, keep_memory):
+def sense_tracked(hit, angles, ranges, px, py, heading, step, prev, const):
     """:meth:`Sensing.sense`'s compiled part with the layer ``tracking``, in one call: the hit points and their
-    link distances (:func:`linked_hit_points`), the tracker (:func:`track_and_coast`; ``par``, ``prev``: a
-    TrackerParams and a TrackState as plain tuples), then :func:`static_within_reach` of the static hits.
+    link distances (:func:`linked_hit_points`), the tracker (:func:`track_and_coast`; ``prev``: the TrackState as
+    a plain tuple), then :func:`static_within_reach` of the static hits; ``const``: a SenseConstants as a plain tuple.
     Returns (the hit points, the static points within reach, their offsets, squared distances, this scan's static
     points, its moving points, their velocities, the memory's version bump, the next TrackState's six arrays)."""
+    (rel, cos_rel, sin_rel, link_scale, link_floor, full_circle, par, coast_steps, g, reach, recent, max_range, margin,
+     use_memory, keep_memory) = const
     beams, pts, link = linked_hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale,
                                          link_floor)
     n = pts.shape[0]
@@ -1039,6 +1083,10 @@ class Sensing:
         self.link_floor = 4.0 * noise
         rel = np.asarray(task.sensor.relative_angles, dtype=float)
         self._trig = (rel, np.cos(rel), np.sin(rel))  # the beams' angles to the heading (hit_points' cache)
+        m, tr = self.memory, self.tracker
+        self._constants = tuple(SenseConstants(  # sense_tracked's, as a plain tuple (numba types a namedtuple in Python)
+            *self._trig, LINK_BEAMS * self.beam_spacing, self.link_floor, self.full_circle, tr._params, tr.coast_steps,
+            m.grid_tuple, self.reach, m.recent, float(task.sensor.range), self.carve_margin, memory, keep_memory))
         self._coasting = (_NONE, _NONE, np.zeros(0, int))
 
     def sense(self, obs) -> Percept:
@@ -1047,9 +1095,7 @@ class Sensing:
         if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
             tr = self.tracker
             pts, static, rel, rho2, seen, mpts, mvel, bump, *state = sense_tracked(
-                obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, *self._trig, LINK_BEAMS * self.beam_spacing,
-                self.link_floor, self.full_circle, tr._params, tuple(tr.state), tr.coast_steps, m.grid_tuple,
-                obs.step, self.reach, m.recent, self.task.sensor.range, self.carve_margin, self.use_memory, self.keep_memory)
+                obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, obs.step, tuple(tr.state), self._constants)
             tr.state = TrackState(*state)
             if not self.full_circle:
                 mpts, mvel = self._coast(obs, mpts, mvel)
