@@ -283,6 +283,27 @@ def test_the_shift_fits_box_search_is_the_full_scan_bit_for_bit(seed, noise):
             assert got == nearest_on_polyline_scan(float(q[0]), float(q[1]), P, a, len(P), 0.36)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_clusters_grouped_run_by_run_are_the_stable_grouping_and_their_means_the_same_floats(seed):
+    """sensing._group_by_cluster (counted and copied run by run, the means summed over the grouped points) gives
+    the stable grouping by label and, bit for bit, the means of sensing._centroids (summed in beam order), with
+    and without the seam joining the last run to cluster 0."""
+    from vulturenav.planners.metaheuristic.sensing import _centroids, _group_by_cluster, _linked_labels
+
+    rng = np.random.default_rng(seed)
+    for _ in range(20):
+        n = int(rng.integers(1, 300))
+        pts = rng.normal(0.0, 3.0, (n, 2)) * rng.choice([1.0, 1e-3, 1e3])
+        beams = np.cumsum(rng.choice([1, 1, 1, 1, 2], n))
+        link = np.full(n, float(rng.choice([0.5, 2.0, 8.0])))
+        labels, k = _linked_labels(pts, beams, bool(rng.random() < 0.5), link)
+        grouped, start, cent = _group_by_cluster(pts, labels, k)
+        order = np.argsort(labels, kind="stable")
+        np.testing.assert_array_equal(grouped, pts[order])
+        np.testing.assert_array_equal(start, np.concatenate(([0], np.cumsum(np.bincount(labels, minlength=k)))))
+        np.testing.assert_array_equal(cent, _centroids(pts, labels, k))
+
+
 @pytest.mark.parametrize("seed", range(8))
 def test_eq5_reads_only_the_points_that_can_be_nearest_and_finds_the_same_minimum(seed):
     """cost.contenders drops the columns that are never the nearest point (the oracle's triangle inequality)
