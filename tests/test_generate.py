@@ -17,7 +17,7 @@ from oracles import obstacle_shape, static_shapes
 from vulturenav.generate import FAMILIES, GenerateError, families_suite, generate, reference, write
 from vulturenav.generate.command import generate_command
 from vulturenav.generate.crowd import fold
-from vulturenav.generate.maze import backtracker, wilson
+from vulturenav.generate.maze import backtracker, braid, wilson
 from vulturenav.motion import LinearGroup
 from vulturenav.scenario import Scenario, load_scenario
 
@@ -120,6 +120,27 @@ def test_maze_carvers_make_perfect_mazes(carve):
                     reached.add(other)
                     todo.append(other)
     assert len(reached) == rows * cols
+
+
+@pytest.mark.parametrize("carve", [backtracker, wilson])
+def test_a_fully_braided_maze_has_no_dead_end_and_keeps_every_passage(carve):
+    rows, cols = 5, 7
+    perfect = carve(np.random.default_rng(2), rows, cols)
+    braided = braid(np.random.default_rng(3), perfect, rows, cols, 1.0)
+    assert perfect <= braided and len(braided) > len(perfect)  # loops: more passages than a spanning tree
+    for cell in itertools.product(range(rows), range(cols)):
+        assert sum(cell in pair for pair in braided) >= 2
+    assert all(sum(abs(a - b) for a, b in zip(*sorted(pair))) == 1 for pair in braided)  # neighbours only
+
+
+def test_braid_zero_draws_the_perfect_mazes_of_before_and_a_braided_one_has_a_shorter_or_equal_way():
+    params = {"width": 5.0, "height": 4.0, "cell_sizes": [1.0]}
+    assert generate("maze", 2, 3, {**params, "braid": 0.0}) == generate("maze", 2, 3, params)
+    for perfect, braided in zip(generate("maze", 2, 3, params), generate("maze", 2, 3, {**params, "braid": 1.0})):
+        assert "braided 1" in braided["description"]
+        shapes = [obstacle_shape(o) for o in load_scenario(braided).obstacles]
+        assert unary_union(shapes).area < unary_union([obstacle_shape(o) for o in load_scenario(perfect).obstacles]).area
+        assert reference(braided) <= reference(perfect) + 1e-9
 
 
 def test_maze_uses_the_given_cell_sizes_and_corridors_of_cell_minus_thickness():

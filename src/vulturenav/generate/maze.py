@@ -6,7 +6,10 @@ winding corridors, few branches) or by Wilson's algorithm (a uniform spanning tr
 dead ends), as ``algorithm`` says ("mixed" alternates by drawing one per scene). The robot starts at
 the centre of the bottom-left cell and the goal is the centre of the top-right one. Collinear wall
 pieces are merged into one wall; the outer walls are walls too (the world's bounds lie
-``margin`` outside them). Corridors are ``cell - thickness`` wide.
+``margin`` outside them). Corridors are ``cell - thickness`` wide. With ``braid`` > 0 the maze is no
+longer perfect: that share of its dead ends is opened into a neighbouring cell (a braided maze, with
+loops; Walter Pullen's "braid" operation), drawn after the carving, so ``braid: 0`` gives the same
+mazes as before the parameter existed.
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from pydantic import Field
 
 from vulturenav.generate.base import Params, Positive, sections, wall
 
+Fraction = Annotated[float, Field(ge=0, le=1)]
+
 
 class MazeParams(Params):
     """Parameters of the ``maze`` family."""
@@ -28,6 +33,7 @@ class MazeParams(Params):
     thickness: Positive = 0.1
     algorithm: Literal["backtracker", "wilson", "mixed"] = "mixed"
     margin: Positive = 0.5
+    braid: Fraction = 0.0  # share of dead ends opened into a neighbour (0: a perfect maze)
 
 
 def backtracker(rng: np.random.Generator, rows: int, cols: int) -> set[frozenset]:
@@ -67,6 +73,32 @@ def wilson(rng: np.random.Generator, rows: int, cols: int) -> set[frozenset]:
     return open_
 
 
+def braid(rng: np.random.Generator, open_: set[frozenset], rows: int, cols: int, share: float) -> set[frozenset]:
+    """``open_`` with each dead end (a cell with one passage), in a random order, opened with probability
+    ``share`` into a neighbour it has no passage to (a neighbouring dead end first): loops appear."""
+    degree = {(r, c): 0 for r in range(rows) for c in range(cols)}
+    for pair in open_:
+        for cell in pair:
+            degree[cell] += 1
+    out = set(open_)
+    ends = [cell for cell in degree if degree[cell] == 1]
+    for k in rng.permutation(len(ends)):
+        cell = ends[int(k)]
+        if degree[cell] != 1 or rng.random() >= share:  # no longer a dead end: opened from its neighbour
+            continue
+        r, c = cell
+        shut = [(r + dr, c + dc) for dr, dc in ((1, 0), (-1, 0), (0, 1), (0, -1))
+                if 0 <= r + dr < rows and 0 <= c + dc < cols and frozenset((cell, (r + dr, c + dc))) not in out]
+        if not shut:
+            continue
+        pick = [q for q in shut if degree[q] == 1] or shut
+        other = pick[int(rng.integers(len(pick)))]
+        out.add(frozenset((cell, other)))
+        degree[cell] += 1
+        degree[other] += 1
+    return out
+
+
 def _runs(flags: list[bool]) -> list[tuple[int, int]]:
     """(first, last + 1) of each run of True in ``flags``."""
     out, begin = [], None
@@ -97,9 +129,11 @@ def build(rng: np.random.Generator, p: MazeParams) -> dict:
     cols, rows = max(2, round(p.width / cell)), max(2, round(p.height / cell))
     algorithm = p.algorithm if p.algorithm != "mixed" else ("backtracker", "wilson")[int(rng.integers(2))]
     open_ = (backtracker if algorithm == "backtracker" else wilson)(rng, rows, cols)
+    if p.braid > 0:
+        open_ = braid(rng, open_, rows, cols, p.braid)
     start, goal = (cell / 2, cell / 2), ((cols - 0.5) * cell, (rows - 0.5) * cell)
     m = p.margin
     data = sections(p, (-m, -m, cols * cell + m, rows * cell + m), start, goal)
     data["obstacles"] = [wall(a, b, p.thickness) for a, b in maze_walls(open_, rows, cols, cell, p.thickness)]
-    data["description"] = f"{rows} x {cols} cells of {cell:g} m, {algorithm}"
+    data["description"] = f"{rows} x {cols} cells of {cell:g} m, {algorithm}" + (f", braided {p.braid:g}" if p.braid else "")
     return data
