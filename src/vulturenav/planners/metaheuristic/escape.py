@@ -276,6 +276,7 @@ class MapGuidance:
         return self._nearest(position)[1]
 
 
+RESTARTS_KEPT = 8  # places of the stuck count's restarts remembered (EscapeMode._replanned)
 NARROW_SHARE = 0.25  # share of the safety margin kept on an escape path through a narrow passage (docs/planner.md)
 
 
@@ -310,6 +311,7 @@ class EscapeMode:
         self.plans = 0  # MapGuidance.plan calls this episode
         self.closed = False  # the last plan found the target enclosed
         self._along = (np.inf, 0)  # (least length left along the path (m), steps since)
+        self._restarts: list[np.ndarray] = []  # where the stuck count restarted from a longer path (the last RESTARTS_KEPT)
         self.guidance.closed_cells.clear()
 
     def margin(self, margin: float) -> float:
@@ -404,10 +406,17 @@ class EscapeMode:
 
     def _replanned(self, position: np.ndarray) -> None:
         """A new path longer than the least length left so far is new knowledge, not a lack of
-        progress: the stuck count (``_stuck``) restarts from it."""
+        progress: the stuck count (``_stuck``) restarts from it, unless the robot stands within a
+        diameter of a place where it restarted before. There the longer path is the same place seen
+        again: under range noise a gap looks closed from close by and open from afar (carving), and the
+        plan swings between the way through it and the way round, each longer than the other's least
+        (docs/planner.md, "Scenes beyond the families"); the count then goes on, and the stuck rule
+        closes the passage ahead."""
         left = self.guidance.length_left(position)
         if left > self._along[0] + self.monitor.min_gain:
-            self._along = (left, 0)
+            if not any(math.dist(position, q) < 2 * self.guidance.radius for q in self._restarts):
+                self._along = (left, 0)
+                self._restarts = [*self._restarts[-RESTARTS_KEPT + 1:], np.array(position, dtype=float)]
 
     def _stuck(self, position: np.ndarray) -> bool:
         """Whether the length left along the path did not shrink by ``min_gain`` for ``stuck_window`` steps
