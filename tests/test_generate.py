@@ -264,3 +264,12 @@ def test_utrap_start_and_goal_off_the_axis_a_turned_u_and_cylinders_round_it():
         a, g = np.subtract(arm.end, arm.start), np.subtract(scen.target.position, scen.robot.start)
         angle = math.degrees(math.acos(abs(a @ g) / (np.hypot(*a) * np.hypot(*g))))
         assert 20.0 < angle < 40.0  # 30 degrees against the frame, the start within a quarter width of it
+
+
+def test_the_lidar_field_of_view_is_a_parameter_of_every_family():
+    for fam in FAMILIES:
+        scen = load_scenario(generate(fam, 1, 3, {**SMALL[fam], "fov_deg": 180.0})[0])
+        assert scen.sensor.fov_deg == 180.0
+    assert load_scenario(generate("maze", 1, 3, SMALL["maze"])[0]).sensor.fov_deg == 360.0
+    with pytest.raises(GenerateError, match="fov_deg"):
+        generate("maze", 1, 3, {"fov_deg": 400.0})

@@ -36,6 +36,7 @@ class Params(BaseModel):
     dt: Positive = 0.1
     sensor_range: Positive = 5.0
     beams: Annotated[int, Field(ge=1)] = 720
+    fov_deg: Annotated[float, Field(gt=0, le=360)] = 360.0  # the lidar's field of view, centred on the heading
     noise_std: NonNegative = 0.0
     tolerance: Positive = 0.25  # target reached within this distance of the robot's centre
     steps_factor: Annotated[float, Field(ge=1)] = 8.0  # max_steps = steps_factor x reference length / (speed dt)
@@ -94,7 +95,7 @@ def sections(p: Params, bounds, start, goal, length: float | None = None) -> dic
     return {
         "world": {"bounds": box(*bounds), "dt": p.dt, "max_steps": steps_for(p, length)},
         "robot": {"start": pt(*start), "radius": p.robot_radius, "speed": p.speed},
-        "sensor": {"range": p.sensor_range, "fov_deg": 360.0, "beams": p.beams, "noise_std": p.noise_std},
+        "sensor": {"range": p.sensor_range, "fov_deg": p.fov_deg, "beams": p.beams, "noise_std": p.noise_std},
         "target": {"position": pt(*goal), "tolerance": p.tolerance},
     }
 
