@@ -255,7 +255,7 @@ def test_line_blocked_matches_shapely_on_dense_memories_and_lines_leaving_the_gr
 def test_a_plan_swinging_between_two_ways_at_the_same_places_is_stuck():
     """A gap that looks closed from close by and open from afar (range noise): the plan swings between the
     way through it and the way round, each longer than the other's least. The count goes on (new knowledge
-    only at a new place), so the stuck rule ends the swing; the first restart at each place still counts."""
+    only at a place not left and come back to), so the stuck rule ends the swing."""
     from vulturenav.planners.metaheuristic.escape import EscapeMode
 
     g = MapGuidance((0, -5, 30, 5), 0.2, (0.0, -5.0), 0.4, radius=0.2)
@@ -275,8 +275,9 @@ def test_a_plan_swinging_between_two_ways_at_the_same_places_is_stuck():
         if stuck:
             break
     assert stuck and steps <= 6 * mode.stuck_window  # before: never, over the 120 steps
-    mode.reset(np.inf)  # a new place: the restart counts as new knowledge again
-    g.path = round_
-    mode._along = (5.0, 3)
-    mode._replanned(near)
-    assert mode._along == (g.length_left(near), 0)
+    mode.reset(np.inf)  # one dead end after another seen from one place, not left: each restart counts
+    for path in (through, round_):
+        g.path = path
+        mode._along = (1.0, 3)
+        mode._replanned(near)
+        assert mode._along == (g.length_left(near), 0)
