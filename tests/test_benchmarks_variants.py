@@ -115,3 +115,10 @@ def test_add_reads_values_as_yaml():
     assert variants.parse_add("v=clutter:density=1.0;gap=1.2") == ("v", ("clutter", {"density": 1.0, "gap": 1.2}))
     with pytest.raises(variants.ArgumentError, match=r": width_range: more than 250,000 values \(counting aliases"):
         variants.parse_add(f"x=utrap:width_range={BOMB}")
+
+
+def test_every_listed_variant_is_a_valid_family_request():
+    from vulturenav.generate import family_params
+
+    for name, (family, params) in variants.VARIANTS.items():
+        assert family_params(family, params), name
