@@ -4,6 +4,7 @@ traceback), and an output path is checked before the run, not after it."""
 
 from __future__ import annotations
 
+import math
 import sys
 from pathlib import Path
 
@@ -12,6 +13,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 import families
 import peers
+import stress
 import variants
 
 BOMB = "[&a [1,1,1,1,1,1,1,1,1]" + "".join(f",&{b} [" + ",".join([f"*{a}"] * 9) + "]" for a, b in zip("abcdefg", "bcdefgh")) + "]"
@@ -49,7 +51,7 @@ def test_hostile_arguments_are_one_line_and_exit_2(argv, field, capsys, monkeypa
 
 def nothing_runs(monkeypatch, module) -> None:
     """Generating or running anything in ``module`` fails the test (every check comes first)."""
-    for name in ("family_cells", "run_cells", "fuzzy_rows", "builtin_rows", "measure"):
+    for name in ("family_cells", "run_cells", "fuzzy_rows", "builtin_rows", "measure", "shape_scene"):
         if hasattr(module, name):
             monkeypatch.setattr(module, name, lambda *a, **k: pytest.fail("ran before the arguments were checked"))
 
@@ -122,3 +124,39 @@ def test_every_listed_variant_is_a_valid_family_request():
 
     for name, (family, params) in variants.VARIANTS.items():
         assert family_params(family, params), name
+
+
+@pytest.mark.parametrize(("argv", "field"), [
+    (["--shapes", "nosuch"], "--shapes"), (["--shapes", ","], "--shapes"), (["--gen-seed", "7"], "--gen-seed"),
+    (["--gen-seed", "-1"], "--gen-seed"), (["--scenes", "0"], "--scenes"), (["--planners", "nosuch"], "--planners"),
+    (["--json", "/nonexistent-folder/x.json"], "--json"),
+])
+def test_stress_refuses_bad_values_in_one_line_before_anything_runs(monkeypatch, capsys, argv, field):
+    nothing_runs(monkeypatch, stress)
+    refused(capsys, field, stress.main, argv)
+
+
+def test_every_stress_shape_loads_and_a_static_one_has_a_way_longer_than_the_straight_line():
+    from vulturenav.generate import reference
+    from vulturenav.scenario import load_scenario
+
+    for name, (_, _, static) in stress.SHAPES.items():
+        if name in stress.FROM_FAMILY:  # a family scene edited: the generator's own tests cover the drawing
+            continue
+        data = stress.shape_scene(name, 200, 0)
+        scen = load_scenario(data)
+        assert scen.is_static == static, name
+        if static and name != "trap-spiral":
+            assert reference(data) > math.dist(scen.robot.start, scen.target.position) + 0.5, name
+    import numpy as np
+    from shapely.geometry import Point, Polygon
+
+    cylinders = [{"type": "circle", "center": [float(i), 0.0], "radius": 0.2} for i in range(20)]
+    data = {"obstacles": [dict(c) for c in cylinders]}
+    stress._polygons(data, np.random.default_rng(0))
+    kinds = {o["type"] for o in data["obstacles"]}
+    assert kinds == {"circle", "polygon"}
+    for c, o in zip(cylinders, data["obstacles"]):  # inscribed (convex, corners on the circle): a gap never narrows
+        if o["type"] == "polygon":
+            assert Polygon(o["points"]).is_valid and Polygon(o["points"]).convex_hull.equals(Polygon(o["points"]))
+            assert max(Point(c["center"]).distance(Point(q)) for q in o["points"]) <= 0.2 + 1e-4
