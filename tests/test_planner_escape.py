@@ -250,34 +250,3 @@ def test_line_blocked_matches_shapely_on_dense_memories_and_lines_leaving_the_gr
         got = line_blocked(g.count, g.last, g.sum_x, g.sum_y, step - mem.recent, mem.x0, mem.y0, mem.cell, mem.ny,
                            *map(float, a), *map(float, b), radius)
         assert got == want, trial
-
-
-def test_a_plan_swinging_between_two_ways_at_the_same_places_is_stuck():
-    """A gap that looks closed from close by and open from afar (range noise): the plan swings between the
-    way through it and the way round, each longer than the other's least. The count goes on (new knowledge
-    only at a place not left and come back to), so the stuck rule ends the swing."""
-    from vulturenav.planners.metaheuristic.escape import EscapeMode
-
-    g = MapGuidance((0, -5, 30, 5), 0.2, (0.0, -5.0), 0.4, radius=0.2)
-    mode = EscapeMode(g, ProgressMonitor(window=5, min_gain=0.25), 0.5, 2.0, 20, leave="gain", enter="stall")
-    through = np.column_stack((np.linspace(0, 7, 71), np.zeros(71)))  # from (0, 0) through the gap at x = 1
-    round_ = np.vstack((np.column_stack((np.zeros(31), np.linspace(0, 3, 31)))[:-1],
-                        np.column_stack((np.linspace(0, 7, 71), np.full(71, 3.0)))))  # up, and round: 10 m
-    near, far = np.array([0.8, 0.0]), np.array([0.0, 1.0])
-    stuck, steps = False, 0
-    for _ in range(10):  # near the gap the plan goes round, from afar through it
-        for path, walk in ((round_, np.linspace(near, far, 6)), (through, np.linspace(far, near, 6))):
-            g.path = path
-            mode._replanned(walk[0])
-            for q in walk:
-                steps += 1
-                stuck = stuck or mode._stuck(q)
-        if stuck:
-            break
-    assert stuck and steps <= 6 * mode.stuck_window  # before: never, over the 120 steps
-    mode.reset(np.inf)  # one dead end after another seen from one place, not left: each restart counts
-    for path in (through, round_):
-        g.path = path
-        mode._along = (1.0, 3)
-        mode._replanned(near)
-        assert mode._along == (g.length_left(near), 0)

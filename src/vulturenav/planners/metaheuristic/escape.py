@@ -276,8 +276,6 @@ class MapGuidance:
         return self._nearest(position)[1]
 
 
-RESTARTS_KEPT = 8  # places of the stuck count's restarts remembered (EscapeMode._replanned)
-AWAY_RADII = 3.0  # how far (robot radii) the robot must have gone from such a place for a return to count
 NARROW_SHARE = 0.25  # share of the safety margin kept on an escape path through a narrow passage (docs/planner.md)
 
 
@@ -312,7 +310,6 @@ class EscapeMode:
         self.plans = 0  # MapGuidance.plan calls this episode
         self.closed = False  # the last plan found the target enclosed
         self._along = (np.inf, 0)  # (least length left along the path (m), steps since)
-        self._restarts: list[tuple[np.ndarray, bool]] = []  # (place, left since) of the stuck count's last restarts
         self.guidance.closed_cells.clear()
 
     def margin(self, margin: float) -> float:
@@ -407,29 +404,15 @@ class EscapeMode:
 
     def _replanned(self, position: np.ndarray) -> None:
         """A new path longer than the least length left so far is new knowledge, not a lack of
-        progress: the stuck count (``_stuck``) restarts from it, unless the robot has come back to
-        within a diameter of a place where it restarted before, after having been more than
-        ``AWAY_RADII`` radii from it. Such a longer path is the same place seen again: under range
-        noise a gap looks closed from close by and open from afar (carving), and the plan swings
-        between the way through it and the way round, each longer than the other's least
-        (docs/planner.md, "Scenes beyond the families"); the count then goes on, and the stuck rule
-        closes the passage ahead. Restarts at one place without leaving it (a maze junction showing
-        one dead end after another) still count."""
+        progress: the stuck count (``_stuck``) restarts from it."""
         left = self.guidance.length_left(position)
         if left > self._along[0] + self.monitor.min_gain:
-            near = 2 * self.guidance.radius
-            if not any(away and math.dist(position, q) < near for q, away in self._restarts):
-                self._along = (left, 0)
-                self._restarts = [*self._restarts[-RESTARTS_KEPT + 1:], (np.array(position, dtype=float), False)]
+            self._along = (left, 0)
 
     def _stuck(self, position: np.ndarray) -> bool:
         """Whether the length left along the path did not shrink by ``min_gain`` for ``stuck_window`` steps
         (the planner's option ``stuck_travel``; 2 x the monitor's window when not given)."""
         left = self.guidance.length_left(position)
-        far = AWAY_RADII * self.guidance.radius
-        for k, (q, away) in enumerate(self._restarts):
-            if not away and math.dist(position, q) > far:
-                self._restarts[k] = (q, True)
         best, since = self._along
         if left < best - self.monitor.min_gain:
             self._along = (left, 0)
