@@ -229,3 +229,33 @@ def test_sensing_keeps_every_moving_point_the_hard_contact_test_must_see(speed, 
     assert len(percept.moving) == 1
     f = planner.cost_function(obs, np.array([10.0, 0.0]), percept, near_bounds=False).feasibility
     assert feas.infeasible(1.0, 0.0, f)  # the relative motion over the horizon comes within r + margin
+
+
+def test_a_lane_beside_a_faster_disc_wide_enough_for_the_robot_but_not_its_margin_is_squeezed_through():
+    """A corridor whose only lane beside two head-on discs (0.62 m/s, faster than the robot) is 0.425 m: wide enough
+    for the 0.4 m robot, not with its 0.04 m margin from the wall. Fleeing cannot outrun the disc (an at-fault
+    collision before the squeeze); the fallback keeps a quarter of the margin and passes, clear of the walls."""
+    from shapely.geometry import Point
+    from shapely.ops import unary_union
+
+    from oracles import static_shapes
+
+    scen = load_scenario({
+        "name": "squeeze", "world": {"bounds": [-2, -1.5, 12, 1.5], "dt": 0.1, "max_steps": 600},
+        "robot": {"start": [0, 0.9], "radius": 0.2, "speed": 0.5},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 720},
+        "target": {"position": [10, 0.9], "tolerance": 0.25},
+        "obstacles": [{"type": "wall", "from": [-2, 1.2], "to": [12, 1.2], "thickness": 0.1},
+                      {"type": "wall", "from": [-2, -1.2], "to": [12, -1.2], "thickness": 0.1},
+                      {"type": "circle", "center": [6, 0.48], "radius": 0.245,
+                       "motion": {"type": "linear", "velocity": [-0.62, 0], "bounce": False}},
+                      {"type": "circle", "center": [6, -0.31], "radius": 0.5,
+                       "motion": {"type": "linear", "velocity": [-0.62, 0], "bounce": False}}]})
+    walls = unary_union(static_shapes(scen))
+    margin = 0.2 * 0.2  # the default safety margin for r = 0.2 m
+    for seed in range(2):
+        ep = simulate(scen, make_planner("avoa"), seed)
+        assert ep.outcome == "reached", (seed, ep.outcome, ep.collisions)
+        assert any(i and i["mode"].endswith("+squeeze") for i in ep.infos)
+        clearance = min(walls.distance(Point(p)) for p in ep.trajectory[:, :2])
+        assert clearance >= 0.2 + feas.SQUEEZE_SHARE * margin - 0.01  # a quarter of the margin kept (a step's rounding)

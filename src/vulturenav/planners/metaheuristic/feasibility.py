@@ -26,6 +26,7 @@ import numpy as np
 
 PENALTY = 1.0e6  # added to the cost of an infeasible heading (Eq. 5 + constraint)
 FAN = 144  # headings of the fallback fan
+SQUEEZE_SHARE = 0.25  # share of the static margin a squeeze past a mover keeps (as on a narrow escape path)
 SHORT = (0.5, 0.25)  # fractions of the step at which the fallback tries the fan again (option short_steps)
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
@@ -263,7 +264,8 @@ def near_bounds(position: np.ndarray, bounds, step: float, r_eff: float) -> bool
     return x - xmin < m or xmax - x < m or y - ymin < m or ymax - y < m
 
 
-def fallback(fun, origin: float, turn_limit: float | None, mode: str, shorter=None, nominal_speed: float = 0.0):
+def fallback(fun, origin: float, turn_limit: float | None, mode: str, shorter=None, nominal_speed: float = 0.0,
+             tighter=None):
     """No feasible heading among the optimizer's candidates: a dense fan, else the latest contact, else the fan
     at shorter steps, else turn in place, else stop.
 
@@ -271,6 +273,10 @@ def fallback(fun, origin: float, turn_limit: float | None, mode: str, shorter=No
     feasible headings and stopping are ranked by how long the robot stays clear of every moving point
     predicted at its velocity: first of contact (its radius), then of its margin, both capped at the
     horizon, then by Eq. 5; the robot takes the latest contact (mode ``…+evade``, speed 0 if stopping is best).
+    If even that one meets a moving point (within its radius) inside the horizon and ``tighter()`` is given (this
+    step's cost keeping ``SQUEEZE_SHARE`` of the static margin), a heading feasible with that smaller margin is
+    taken instead (mode ``…+squeeze``): a lane beside a disc coming head-on that is wide enough for the robot
+    but not for its margin (docs/planner.md, "Scenes beyond the families").
     ``shorter(k)``, if given, is this step's cost at ``k`` times the step (Eq. 5 and the feasibility test
     evaluated at k·V·dt): the fan is tried at each k of ``SHORT`` in turn and the best feasible heading taken
     at speed ``k·nominal_speed`` (mode ``…+short``), before turning in place or stopping (issue 12).
@@ -289,6 +295,12 @@ def fallback(fun, origin: float, turn_limit: float | None, mode: str, shorter=No
         eq5 = np.append(costs - PENALTY * (costs >= PENALTY), math.inf)  # stopping: no Eq. 5 value, last in ties
         keys = np.lexsort((eq5, -np.minimum(order[:, 2], h), -np.minimum(order[:, 1], h), -order[:, 0]))
         j = int(keys[0])
+        if order[j, 0] and tighter is not None and order[j, 1] < h:  # contact within the horizon all the same
+            tight = tighter()
+            tight_costs = tight(fan)
+            k = int(tight_costs.argmin())
+            if tight_costs[k] < PENALTY:
+                return float(fan[k, 0]) + origin, float(tight_costs[k]), None, mode.replace("+fan", "+squeeze")
         if order[j, 0]:
             mode = mode.replace("+fan", "+evade")
             if j == FAN:

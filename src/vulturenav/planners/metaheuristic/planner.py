@@ -266,9 +266,9 @@ class MetaheuristicPlanner(Planner):
 
     # ------------------------------------------------------------------ path calculation phase
     def cost_function(self, obs: Observation, goal: np.ndarray, percept: Percept, near_bounds: bool,
-                      escaping: bool = False, fraction: float = 1.0) -> PopulationCost:
+                      escaping: bool = False, fraction: float = 1.0, margin_share: float = 1.0) -> PopulationCost:
         """This step's population cost: Eq. 5 (cost.py) plus the feasibility penalty (feasibility.py), for a step
-        of ``fraction`` times V·dt."""
+        of ``fraction`` times V·dt, keeping ``margin_share`` of the margin (the fallback's squeeze past a mover)."""
         o, p, s = self.options, obs.position, self.step_len * fraction
         g = goal - p
         gb = math.atan2(g[1], g[0])
@@ -278,6 +278,7 @@ class MetaheuristicPlanner(Planner):
             margin = self.escape.margin(self.margin)  # less on a path through a narrow passage (escape.py) ...
             if margin < self.margin and o.escape_alpha2 is None:
                 escape_alpha2 *= margin / self.margin  # ... and α2 with it: 2·α1·r·margin with the margin kept
+        margin *= margin_share
         self.step_margin = margin
         ctx = eq5_context(o, percept, p, goal, obs.heading, origin, s, self.task.dt, self.r, escaping,
                           margin=margin, alpha3=self.alpha3, escape_alpha2=escape_alpha2)
@@ -298,7 +299,13 @@ class MetaheuristicPlanner(Planner):
         if best >= PENALTY:  # only the feasibility layer adds the penalty
             shorter = (lambda k: self.cost_function(obs, goal, percept, near_bounds, mode == "escape", k)) \
                 if self.options.short_steps else None
-            heading, best, speed, mode = feas.fallback(fun, origin, self.turn_limit, mode, shorter, self.task.speed)
+            kept = self.step_margin
+            tighter = lambda: self.cost_function(obs, goal, percept, near_bounds, mode == "escape",  # noqa: E731
+                                                 margin_share=feas.SQUEEZE_SHARE)
+            heading, best, speed, mode = feas.fallback(fun, origin, self.turn_limit, mode, shorter, self.task.speed,
+                                                       tighter)
+            if "+squeeze" not in mode:
+                self.step_margin = kept  # the squeeze's cost was asked for and not taken
         heading = wrap_angle(heading)
         info = None
         if fun.log is not None:  # candidates as world headings (not wrapped), their costs, the choice
