@@ -7,7 +7,8 @@ already closer than r + margin forbids only the steps that bring it closer still
 headings get ``PENALTY`` added to their Eq. 5 cost; when the optimizer found none feasible,
 :func:`fallback` searches a dense fan; if moving points make every heading of the fan meet one
 within the horizon (the planner's default: 1 s), it takes the statically feasible heading, or the
-stop, whose predicted contact comes latest (:func:`escape_order`); else (option ``short_steps``) it tries
+stop, whose predicted contact comes latest (:func:`escape_order`), or, when even that one meets a mover,
+a heading feasible with a quarter of the static margin (the squeeze); else (option ``short_steps``) it tries
 the fan at half and a quarter of the step, at that speed; else it turns in place or stops.
 
 Beyond the horizon, the look-ahead (:func:`step_cost`, option ``contact_lookahead``) adds to a
