@@ -92,20 +92,21 @@ VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator paramete
     "utrap-wide-lidar2-far": ("utrap", {"sensor_range": 2.0, "beams": 360, "width_range": [4.0, 8.0],
                                         "approach_range": [6.0, 10.0], "beyond_range": [6.0, 10.0]}),
     "utrap-start-off": ("utrap", {"start_offset_range": [1.5, 2.5]}),
-    # the stress test (docs/planner.md, "Scenes beyond the families"): generation seeds 200 and up
-    "clutter-noise0.05": ("clutter", {"noise_std": 0.05, "density": 1.0}),
-    "clutter-noise0.03": ("clutter", {"noise_std": 0.03, "density": 1.0}),
-    "clutter-full-big": ("clutter", {"width": 14.0, "height": 10.0, "density": 1.0, "open_density": 1.0}),
-    "clutter-fov180-lidar2": ("clutter", {"fov_deg": 180.0, "sensor_range": 2.0, "beams": 360, "density": 1.0}),
-    "maze-braid": ("maze", {"braid": 0.5}),
-    "maze-braid-0.7": ("maze", {"braid": 1.0, "cell_sizes": [0.7], "width": 12.0, "height": 9.0}),
-    "maze-fov180": ("maze", {"fov_deg": 180.0}),
-    "maze-lidar2": ("maze", {"sensor_range": 2.0, "beams": 360, "cell_sizes": [0.7, 1.0]}),
-    "utrap-goal-off-cyl": ("utrap", {"goal_offset_range": [2.0, 4.0], "cylinders_range": [10, 20]}),
-    "utrap-fov180-lidar2": ("utrap", {"fov_deg": 180.0, "sensor_range": 2.0, "beams": 360}),
-    "crowd-faster-dense": ("crowd", {"speed_range": [1.2, 1.5], "count_range": [12, 16], "lateral": 3.0}),
-    "crowd-fov180": ("crowd", {"fov_deg": 180.0, "speed_range": [0.8, 1.5]}),
-    "chase-near-speed": ("chase", {"speed_range": [0.85, 1.0], "count_range": [10, 16]}),
+    # the stress test (docs/planner.md, "Scenes beyond the families"): generation seeds 200 and up; avoa on
+    # --scenes 4 --gen-seeds 200,203: reached, path ratio (static) or collisions at fault
+    "clutter-noise0.05": ("clutter", {"noise_std": 0.05, "density": 1.0}),  # avoa 6/8, 3.18 (seeds 200, 203)
+    "clutter-noise0.03": ("clutter", {"noise_std": 0.03, "density": 1.0}),  # 7/8, 1.63
+    "clutter-full-big": ("clutter", {"width": 14.0, "height": 10.0, "density": 1.0, "open_density": 1.0}),  # 8/8, 1.48
+    "clutter-fov180-lidar2": ("clutter", {"fov_deg": 180.0, "sensor_range": 2.0, "beams": 360, "density": 1.0}),  # 8/8, 1.35
+    "maze-braid": ("maze", {"braid": 0.5}),  # 8/8, 1.15
+    "maze-braid-0.7": ("maze", {"braid": 1.0, "cell_sizes": [0.7], "width": 12.0, "height": 9.0}),  # 8/8, 1.78
+    "maze-fov180": ("maze", {"fov_deg": 180.0}),  # 8/8, 1.32
+    "maze-lidar2": ("maze", {"sensor_range": 2.0, "beams": 360, "cell_sizes": [0.7, 1.0]}),  # 8/8, 2.02
+    "utrap-goal-off-cyl": ("utrap", {"goal_offset_range": [2.0, 4.0], "cylinders_range": [10, 20]}),  # 8/8, 1.64
+    "utrap-fov180-lidar2": ("utrap", {"fov_deg": 180.0, "sensor_range": 2.0, "beams": 360}),  # 8/8, 1.62
+    "crowd-faster-dense": ("crowd", {"speed_range": [1.2, 1.5], "count_range": [12, 16], "lateral": 3.0}),  # 6/8, 0 at fault
+    "crowd-fov180": ("crowd", {"fov_deg": 180.0, "speed_range": [0.8, 1.5]}),  # 7/8, 1 at fault
+    "chase-near-speed": ("chase", {"speed_range": [0.85, 1.0], "count_range": [10, 16]}),  # 8/8
 }
 
 
