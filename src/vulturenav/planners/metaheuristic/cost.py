@@ -6,7 +6,7 @@ at p' = p + V·dt·(cos θ, sin θ) (Eqs. 1-2): dRG (Eq. 3) the distance from p'
 (Eq. 4) the clearance from the robot's surface at p' to the nearest obstacle point, clamped to
 [0.001, clearance_cap]. With the layer ``feasibility`` an infeasible heading costs ``PENALTY`` more
 and a feasible one the contact look-ahead term (feasibility.step_cost). Every Eq. 5 quantity of a
-step is derived in :func:`eq5_context` from the options and the percept, and evaluated in
+step is derived in :func:`eq5_setup` (and :func:`step_columns`) from the options and the percept, and evaluated in
 :func:`eq5`: a change to one term of Eq. 5 is made in cost.py.
 """
 
@@ -39,7 +39,7 @@ class Eq5Context(NamedTuple):
     points, then the moving points predicted one step ahead) and, in the last column, dRG².
     ``contenders`` / ``contenders_sq`` are the same columns without those that can never be the
     nearest (:func:`columns`): :func:`eq5` reads these, the feasibility layer the full ``columns``.
-    Built by :func:`eq5_context`.
+    Built by :func:`eq5_setup` (without the columns) and :func:`with_columns`.
     """
 
     columns: np.ndarray  # (2, m + 1): 2·s·(q − p) per point; last 2·s·(goal − p)
@@ -159,10 +159,31 @@ def _all_columns(d, rho2, near_sq, mov_pts, mov_vel, p, g, dt, s):
     return B, R
 
 
-def eq5_context(options, percept, position: np.ndarray, goal: np.ndarray, heading: float, search_origin: float,
-                step_len: float, dt: float, robot_radius: float, escaping: bool = False, *, margin: float,
-                alpha3: float, escape_alpha2: float) -> Eq5Context:
-    """One step's :class:`Eq5Context` from the planner's options and resolved weights, and the percept.
+class ColumnsInputs(NamedTuple):
+    """One step's arguments of :func:`step_columns`, in its order (what Eq5Context's columns are computed from)."""
+
+    offsets: np.ndarray  # (n, 2) static points minus the robot's position
+    dist_sq: np.ndarray  # (n,) their squared distances
+    near_sq: float  # feasibility's near points (rho2 < near_sq) first; 0 without the layer
+    moving: np.ndarray  # (k, 2) moving points
+    moving_velocity: np.ndarray  # (k, 2)
+    position: np.ndarray  # (2,)
+    goal_offset: np.ndarray  # (2,) goal − position
+    dt: float
+    step: float  # V·dt (times the fallback's fraction)
+    hits: np.ndarray  # (h, 2) this scan's hit points
+    r_eff2: float  # (r + margin)²
+    swept: bool  # the layer feasibility: select its near points too
+
+
+_NO_COLUMNS, _NO_VALUES = np.zeros((2, 0)), np.zeros(0)  # a context's columns before they are computed
+
+
+def eq5_setup(options, percept, position: np.ndarray, goal: np.ndarray, heading: float, search_origin: float,
+              step_len: float, dt: float, robot_radius: float, escaping: bool = False, *, margin: float,
+              alpha3: float, escape_alpha2: float) -> tuple[ColumnsInputs, Eq5Context]:
+    """One step's :class:`Eq5Context` without its columns (empty, to be filled in by :func:`with_columns` from
+    :func:`step_columns` of the returned inputs), from the planner's options and resolved weights, and the percept.
 
     ``margin``, ``alpha3`` and ``escape_alpha2`` are the planner's resolved values (its options may leave
     them to scale-aware defaults, docs/planner.md); α1, α2, clearance_cap and heading_term come from ``options``.
@@ -170,17 +191,38 @@ def eq5_context(options, percept, position: np.ndarray, goal: np.ndarray, headin
     o, r = options, robot_radius
     g = np.asarray(goal, dtype=float) - position
     near_sq = near_sq_of(step_len, r + margin) if o.feasibility else 0.0  # feasibility's points first
-    B, R, C, CR, near, K = step_columns(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
-                                        percept.moving_velocity, position, g, dt, step_len, percept.hits,
-                                        (r + margin) * (r + margin), o.feasibility)
+    inputs = ColumnsInputs(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
+                           percept.moving_velocity, position, g, dt, step_len, percept.hits,
+                           (r + margin) * (r + margin), o.feasibility)
     cap_sq = (r + o.clearance_cap) ** 2
     alpha2 = escape_alpha2 if escaping else o.alpha2
     ref = heading if o.heading_term == "turn" else math.atan2(g[1], g[0])  # Eq. 5's θ_ref (Eq. 6 with "bearing")
-    return Eq5Context(  # by position, in the fields' order (by keyword costs 0.6 us more a step)
-        B, R, len(R) - 1, C, CR, len(CR) - 1,  # columns, columns_sq, n_obstacles, contenders, contenders_sq, n_contenders
+    B, R = _NO_COLUMNS, _NO_VALUES
+    return inputs, Eq5Context(  # by position, in the fields' order (by keyword costs 0.6 us more a step)
+        B, R, -1, B, R, -1,  # columns, columns_sq, n_obstacles, contenders, contenders_sq, n_contenders: not yet
         search_origin, ref - math.pi, r, (r + 1e-3) ** 2, cap_sq,  # heading_ref, robot_radius, clearance floor², cap²
         o.alpha1, alpha2, alpha3, alpha2 / (cap_sq ** 0.5 - r),  # no_obstacle_term
-        near, K)  # swept_columns, swept_thresholds
+        B, R)  # swept_columns, swept_thresholds: not yet
+
+
+@_jit_inline
+def with_columns(c, B, R, C, CR, near, K):
+    """The context ``c`` with this step's columns (:func:`step_columns`' outputs); called from Python as
+    ``with_columns.py_func``."""
+    return Eq5Context(B, R, R.shape[0] - 1, C, CR, CR.shape[0] - 1, c.search_origin, c.heading_ref,
+                      c.robot_radius, c.clearance_floor_sq, c.clearance_cap_sq, c.alpha1, c.alpha2, c.alpha3,
+                      c.no_obstacle_term, near, K)
+
+
+@_jit_inline
+def with_near(f, near, K):
+    """The feasibility test ``f`` with the swept test's near points (feasibility.near_points) if the layer is on;
+    called from Python as ``with_near.py_func``."""
+    if not f.enabled:
+        return f
+    return Feasibility(f.enabled, near, K, f.moving_x, f.moving_y, f.moving_dx, f.moving_dy, f.moving_contact_sq,
+                       f.horizon, f.step, f.x, f.y, f.check_bounds, f.x_lo, f.y_lo, f.x_hi, f.y_hi, f.lookahead,
+                       f.lookahead_weight)
 
 
 @_jit_inline
@@ -231,8 +273,23 @@ def avoa_on_eq5(X0, archive, draws, box, p_best1, history, unit, c, f):
 
     Returns (the first iteration whose costs hold a NaN, else -1; pops, headings, costs).
     """
-    archive, draws, box = Archive(*archive), Draws(*draws), Box(*box)
-    c, f = Eq5Context(*c), Feasibility(*f)
+    return _avoa_run(X0, Archive(*archive), Draws(*draws), Box(*box), p_best1, history, unit, Eq5Context(*c),
+                     Feasibility(*f))
+
+
+@_jit
+def avoa_on_step(X0, archive, draws, box, p_best1, history, unit, inputs, c, f):
+    """:func:`avoa_on_eq5` with the step's columns computed first in the same call (one crossing the fewer):
+    ``inputs`` a ColumnsInputs, ``c`` and ``f`` the context and feasibility test without them (:func:`eq5_setup`),
+    all as plain tuples."""
+    B, R, C, CR, near, K = step_columns(*inputs)
+    return _avoa_run(X0, Archive(*archive), Draws(*draws), Box(*box), p_best1, history, unit,
+                     with_columns(Eq5Context(*c), B, R, C, CR, near, K), with_near(Feasibility(*f), near, K))
+
+
+@_jit_inline
+def _avoa_run(X0, archive, draws, box, p_best1, history, unit, c, f):
+    """The body of :func:`avoa_on_eq5`, on records."""
     block = avoa_folded(draws, box, p_best1)
     T = history.shape[0]
     n, d = X0.shape
@@ -260,16 +317,42 @@ def avoa_on_eq5(X0, archive, draws, box, p_best1, history, unit, c, f):
 class PopulationCost:
     """``fun(X) -> costs`` of a population for ``vulturenav.optim.minimize``; logs (headings, costs) if asked.
 
-    Its ``avoa_fused`` hook lets AVOA run every iteration, cost included, in one compiled call.
+    Built from :func:`eq5_setup`'s ``inputs`` and column-less ``context`` (and a Feasibility whose near points
+    are still empty): the columns are computed on first use of ``fun(X)``, ``.context`` or ``.feasibility``,
+    or, by the ``avoa_fused`` hook that lets AVOA run every iteration, cost included, in one compiled call,
+    inside that call.
     """
 
-    def __init__(self, context: Eq5Context, feasible: Feasibility, log: list | None):
-        self.context, self.feasibility, self.log = context, feasible, log
+    def __init__(self, inputs: ColumnsInputs, context: Eq5Context, feasible: Feasibility, log: list | None):
+        self.inputs, self._context, self._feasibility, self.log = inputs, context, feasible, log
+        self.search_origin = context.search_origin
+        self._filled = False
+
+    def _fill(self) -> None:
+        """Compute the step's columns (once) into the context and the feasibility test."""
+        if not self._filled:
+            B, R, C, CR, near, K = step_columns(*self.inputs)
+            self._context = with_columns.py_func(self._context, B, R, C, CR, near, K)
+            self._feasibility = with_near.py_func(self._feasibility, near, K)
+            self._filled = True
+
+    @property
+    def context(self) -> Eq5Context:
+        """This step's Eq5Context, columns included."""
+        self._fill()
+        return self._context
+
+    @property
+    def feasibility(self) -> Feasibility:
+        """This step's Feasibility, near points included."""
+        self._fill()
+        return self._feasibility
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
+        self._fill()
         n = X.shape[0]
         th, cost = np.empty(n), np.empty(n)
-        population_cost(X, self.context, self.feasibility, th, cost)
+        population_cost(X, self._context, self._feasibility, th, cost)
         if self.log is not None:
             self.log.append((th, cost))
         return cost
@@ -277,8 +360,13 @@ class PopulationCost:
     def avoa_fused(self, X0, archive, draws, box, p_best1, history, unit=False):
         """All of AVOA's iterations from population X0 (``unit``: uniforms to map into the box first) and their
         draws (records of vulturenav.optim.avoa_kernels)."""
-        bad, pops, th, cost = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
-                                          tuple(self.context), tuple(self.feasibility))
+        if self._filled:
+            bad, pops, th, cost = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
+                                              tuple(self._context), tuple(self._feasibility))
+        else:  # the columns computed in the same compiled call
+            bad, pops, th, cost = avoa_on_step(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history,
+                                               unit, tuple(self.inputs), tuple(self._context),
+                                               tuple(self._feasibility))
         if self.log is not None:
             self.log.append((th.ravel(), cost.ravel()))
         return bad, pops, cost

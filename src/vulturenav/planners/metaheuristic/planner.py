@@ -32,7 +32,7 @@ from vulturenav.angles import wrap_angle
 from vulturenav.core import Command, Observation, Task
 from vulturenav.planners.base import WARM_UP_SCENARIO, Planner, PlannerOptionError, PlannerOptions
 from vulturenav.planners.metaheuristic import feasibility as feas
-from vulturenav.planners.metaheuristic.cost import PopulationCost, eq5_context
+from vulturenav.planners.metaheuristic.cost import PopulationCost, eq5_setup
 from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, ProgressMonitor, line_blocked
 from vulturenav.planners.metaheuristic.feasibility import PENALTY
 from vulturenav.planners.metaheuristic.sensing import Percept, Sensing
@@ -279,18 +279,20 @@ class MetaheuristicPlanner(Planner):
             if margin < self.margin and o.escape_alpha2 is None:
                 escape_alpha2 *= margin / self.margin  # ... and α2 with it: 2·α1·r·margin with the margin kept
         self.step_margin = margin
-        ctx = eq5_context(o, percept, p, goal, obs.heading, origin, s, self.task.dt, self.r, escaping,
-                          margin=margin, alpha3=self.alpha3, escape_alpha2=escape_alpha2)
+        # the columns (and the swept test's near points) are left to PopulationCost: with the default AVOA they are
+        # computed inside its one compiled call, saving a crossing (docs/planner.md, "Eighth pass")
+        inputs, ctx = eq5_setup(o, percept, p, goal, obs.heading, origin, s, self.task.dt, self.r, escaping,
+                                margin=margin, alpha3=self.alpha3, escape_alpha2=escape_alpha2)
         f = feas.feasibility(o.feasibility, ctx.columns, percept.static_offsets, percept.static_dist_sq,
                              percept.moving, percept.moving_velocity, p, self.task.dt, s, self.r + margin, self.horizon,
                              self.task.bounds if near_bounds else None, percept.hits, self.lookahead,
                              self.lookahead_weight, near=(ctx.swept_columns, ctx.swept_thresholds))
-        return PopulationCost(ctx, f, [] if o.record else None)
+        return PopulationCost(inputs, ctx, f, [] if o.record else None)
 
     def _optimize(self, obs, goal, percept: Percept, near_bounds: bool, mode: str) -> Command:
         """Minimise Eq. 5 over the heading; with the feasibility layer, fall back if nothing feasible was found."""
         fun = self.cost_function(obs, goal, percept, near_bounds, mode == "escape")
-        origin = fun.context.search_origin
+        origin = fun.search_origin
         bounds = self.search_bounds if self.turn_limit is None else [(-self.turn_limit, self.turn_limit)]
         res = self.minimizer(fun, bounds, self.method_name, pop_size=self.pop_size,
                              iterations=self.iterations, seed=self.rng, **self.optimizer_options)
@@ -326,7 +328,7 @@ def warm_up() -> None:
     from vulturenav.planners.metaheuristic import cost, escape, feasibility, sensing
     from vulturenav.optim import avoa_kernels
 
-    kernels = (sensing.sense_tracked, sensing.track_and_coast, sensing.static_within_reach, cost.avoa_on_eq5,
+    kernels = (sensing.sense_tracked, sensing.track_and_coast, sensing.static_within_reach, cost.avoa_on_step,
                feasibility.near_points, avoa_kernels.step, escape.farthest_in_sight, escape.line_blocked)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
