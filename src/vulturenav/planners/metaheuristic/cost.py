@@ -271,7 +271,8 @@ def avoa_on_eq5(X0, archive, draws, box, p_best1, history, unit, c, f):
     (an avoa_kernels Archive, Draws and Box, the Eq5Context and the Feasibility) come as plain tuples (numba types
     a namedtuple argument in Python, ~0.3 us a field).
 
-    Returns (the first iteration whose costs hold a NaN, else -1; pops, headings, costs).
+    Returns (the first iteration whose costs hold a NaN, else -1; pops; logs: the headings logs[0], the costs
+    logs[1], each (T, n): one array returned the fewer, ~3 us cold).
     """
     return _avoa_run(X0, Archive(*archive), Draws(*draws), Box(*box), p_best1, history, unit, Eq5Context(*c),
                      Feasibility(*f))
@@ -301,7 +302,8 @@ def _avoa_run(X0, archive, draws, box, p_best1, history, unit, c, f):
             for i in range(n):
                 x = pops[0, i, k] * span
                 pops[0, i, k] = x + box.lower[k]
-    th_log, cost_log = np.empty((T, n)), np.empty((T, n))
+    logs = np.empty((2, T, n))
+    th_log, cost_log = logs[0], logs[1]
     bad = -1
     for t in range(T):
         population_cost(pops[t], c, f, th_log[t], cost_log[t])
@@ -311,7 +313,7 @@ def _avoa_run(X0, archive, draws, box, p_best1, history, unit, c, f):
             bad = t
             break
         history[t] = archive.values[0]
-    return bad, pops, th_log, cost_log
+    return bad, pops, logs
 
 
 class PopulationCost:
@@ -361,12 +363,12 @@ class PopulationCost:
         """All of AVOA's iterations from population X0 (``unit``: uniforms to map into the box first) and their
         draws (records of vulturenav.optim.avoa_kernels)."""
         if self._filled:
-            bad, pops, th, cost = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
+            bad, pops, logs = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
                                               tuple(self._context), tuple(self._feasibility))
         else:  # the columns computed in the same compiled call
-            bad, pops, th, cost = avoa_on_step(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history,
+            bad, pops, logs = avoa_on_step(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history,
                                                unit, tuple(self.inputs), tuple(self._context),
                                                tuple(self._feasibility))
         if self.log is not None:
-            self.log.append((th.ravel(), cost.ravel()))
-        return bad, pops, cost
+            self.log.append((logs[0].ravel(), logs[1].ravel()))
+        return bad, pops, logs[1]
