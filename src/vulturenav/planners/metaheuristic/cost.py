@@ -179,17 +179,18 @@ class ColumnsInputs(NamedTuple):
 _NO_COLUMNS, _NO_VALUES = np.zeros((2, 0)), np.zeros(0)  # a context's columns before they are computed
 
 
-def eq5_setup(options, percept, position: np.ndarray, goal: np.ndarray, heading: float, search_origin: float,
+def eq5_setup(options, percept, position: np.ndarray, goal_offset: np.ndarray, heading: float, search_origin: float,
               step_len: float, dt: float, robot_radius: float, escaping: bool = False, *, margin: float,
               alpha3: float, escape_alpha2: float) -> tuple[ColumnsInputs, Eq5Context]:
     """One step's :class:`Eq5Context` without its columns (empty, to be filled in by :func:`with_columns` from
-    :func:`step_columns` of the returned inputs), from the planner's options and resolved weights, and the percept.
+    :func:`step_columns` of the returned inputs), from the planner's options and resolved weights, and the percept
+    (``goal_offset``: the goal minus the position, float).
 
     ``margin``, ``alpha3`` and ``escape_alpha2`` are the planner's resolved values (its options may leave
     them to scale-aware defaults, docs/planner.md); α1, α2, clearance_cap and heading_term come from ``options``.
     """
     o, r = options, robot_radius
-    g = np.asarray(goal, dtype=float) - position
+    g = goal_offset
     near_sq = near_sq_of(step_len, r + margin) if o.feasibility else 0.0  # feasibility's points first
     inputs = ColumnsInputs(percept.static_offsets, percept.static_dist_sq, near_sq, percept.moving,
                            percept.moving_velocity, position, g, dt, step_len, percept.hits,
