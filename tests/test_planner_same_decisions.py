@@ -103,6 +103,43 @@ def test_fused_avoa_is_the_general_path(pop_size, iterations):
         np.testing.assert_array_equal(fused.history, plain.history)
 
 
+def test_columns_in_the_fused_call_are_the_columns_computed_first():
+    """A step's Eq. 5 columns computed inside the fused AVOA call (cost.avoa_on_step) give what the columns
+    computed by their own call first give, fused or called per iteration, bit for bit, in the log too; the
+    context filled afterwards holds cost.step_columns' arrays."""
+    from vulturenav.optim import minimize
+    from vulturenav.planners.metaheuristic.cost import PopulationCost, step_columns
+
+    planner = make_planner("avoa", {})
+    parts, reset = [], planner.reset
+
+    def watched_reset(task, rng=None):
+        reset(task, rng)
+        planner.minimizer = lambda fun, *args, **kwargs: (
+            parts.append((fun.inputs, fun._context, fun._feasibility)) or minimize(fun, *args, **kwargs))
+
+    planner.reset = watched_reset
+    simulate(load_scenario(generate("crowd", 1, 0)[0]), planner, seed=0, max_steps=40, record_infos=False)
+    assert len(parts) > 10
+    for inputs, context, feasible in parts[::4]:
+        inside, first = PopulationCost(inputs, context, feasible, []), PopulationCost(inputs, context, feasible, [])
+        first._fill()
+        runs = [minimize(fun, [(-np.pi, np.pi)], "avoa", pop_size=10, iterations=10, seed=3)
+                for fun in (inside, first, lambda X: first(X))]
+        for res in runs[1:]:
+            assert res.fun == runs[0].fun
+            np.testing.assert_array_equal(res.x, runs[0].x)
+            np.testing.assert_array_equal(res.history, runs[0].history)
+        np.testing.assert_array_equal(inside.log[0][1], first.log[0][1])
+        np.testing.assert_array_equal(inside.log[0][0], np.concatenate([h for h, _ in first.log[1:]]))
+        B, R, C, CR, near, K = step_columns(*inputs)
+        for got, want in zip((inside.context.columns, inside.context.contenders, inside.context.contenders_sq,
+                              inside.feasibility.near_columns, inside.feasibility.near_thresholds),
+                             (B, C, CR, near, K)):
+            np.testing.assert_array_equal(got, want)
+        assert inside.context.n_obstacles == len(R) - 1 and inside.context.n_contenders == len(CR) - 1
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_nearest_on_polyline_box_search_changes_nothing(seed):
     """The tracker's nearest-point search with its bounding-box skips is the full scan, bit for bit, on random
