@@ -125,7 +125,7 @@ def test_columns_in_the_fused_call_are_the_columns_computed_first():
         inside, first = PopulationCost(inputs, context, feasible, []), PopulationCost(inputs, context, feasible, [])
         first._fill()
         runs = [minimize(fun, [(-np.pi, np.pi)], "avoa", pop_size=10, iterations=10, seed=3)
-                for fun in (inside, first, lambda X: first(X))]
+                for fun in (inside, first, first.__call__)]
         for res in runs[1:]:
             assert res.fun == runs[0].fun
             np.testing.assert_array_equal(res.x, runs[0].x)
