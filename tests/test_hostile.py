@@ -6,6 +6,7 @@ answer must be one line naming the file, option or field, and (through the CLI) 
 
 import json
 import os
+import re
 
 import pytest
 from test_cli import assert_one_line_error as one_line_error
@@ -819,3 +820,30 @@ def test_tune_from_python_checks_its_folder_first_and_writes_whole_or_not_at_all
     monkeypatch.setattr(fuzzy_wdo, "objective", lambda X, scenes, **k: np.zeros(len(np.atleast_2d(X))))
     fuzzy_wdo.tune(scenes=[], out=out)
     assert fuzzy_wdo.load_params(out) == fuzzy_wdo.DEFAULT_PARAMS
+
+
+# ---------------------------------------------------------------------------------------- safe_yaml's refusals by type
+@pytest.mark.parametrize("text, problem", [
+    ("[" * 70 + "]" * 70, "nested more than 64 levels deep"),
+    (BOMB, "more than 250,000 values (counting aliases expanded)"),
+    ("&a [*a]", "is used inside the node it names"),
+    ("1" * 5000, "an integer with more than 4300 digits"),
+    ("2021-13-45", "cannot read this value"),
+    ("{a: 1, a: 2}", "key 'a' is given twice"),
+    ("{[a]: 1}", "a key must be a plain value"),
+])
+def test_every_limit_of_safe_yaml_is_a_limit_error(text, problem):
+    with pytest.raises(safe_yaml.LimitError, match=re.escape(problem)) as info:
+        safe_yaml.load(text)
+    assert info.value.problem_mark is not None and "\n" not in info.value.problem
+
+
+def test_set_refuses_a_limit_error_whatever_its_text():
+    """options.py matched safe_yaml's errors by their text: a repeated key (another text) became the value's text."""
+    from vulturenav.options import OptionsError, parse_set_items
+
+    with pytest.raises(OptionsError, match=r"^--set w: key 'a' is given twice$"):
+        parse_set_items(["w={a: 1, a: 2}"])
+    with pytest.raises(OptionsError, match=r"^--set w: nested more than 64 levels deep$"):
+        parse_set_items(["w=" + "[" * 70 + "]" * 70])
+    assert parse_set_items(["w=*fast*", "v=a: b: c"]) == {"w": "*fast*", "v": "a: b: c"}  # not YAML: the text

@@ -6,7 +6,6 @@ from pathlib import Path
 from typing import Any, Iterable
 
 import yaml
-from yaml.composer import ComposerError
 
 from vulturenav import safe_yaml
 
@@ -28,15 +27,10 @@ def parse_set_items(items: Iterable[str]) -> dict[str, Any]:
             raise OptionsError(f"--set {item!r}: expected KEY=VALUE, e.g. --set alpha2=5")
         try:  # with the limits of files: an alias bomb of 300 characters is refused, not expanded
             out[key] = safe_yaml.load(raw) if raw.strip() else ""
-        except ComposerError as exc:  # too deep, too many values (aliases counted), a recursive alias
-            if not str(exc.problem).startswith("found undefined alias"):
-                raise OptionsError(f"--set {key}: {exc.problem}") from None
-            out[key] = raw  # '*fast*' names no anchor: the text itself, as before
-        except yaml.YAMLError as exc:
-            problem = str(getattr(exc, "problem", ""))
-            if problem.startswith(("an integer with more than", "cannot read this")):
-                raise OptionsError(f"--set {key}: {problem}") from None
-            out[key] = raw  # not YAML (e.g. 'a: b: c'): the text itself
+        except safe_yaml.LimitError as exc:  # too deep, too many values, a value YAML cannot build, a key twice
+            raise OptionsError(f"--set {key}: {exc.problem}") from None
+        except yaml.YAMLError:  # not YAML ('a: b: c', '*fast*' naming no anchor): the text itself, as before
+            out[key] = raw
         except RecursionError:
             raise OptionsError(f"--set {key}: value nested too deeply") from None
     return out

@@ -16,7 +16,9 @@ is refused before anything is read from it, so a named pipe without a writer can
 read), at most ``max_bytes``, UTF-8; every refusal is a one-line ``UnreadableFile``.
 
 Every refusal of ``load`` is a ``yaml.MarkedYAMLError`` (a ``yaml.YAMLError``) whose ``problem`` is one line and
-whose ``problem_mark`` is where it happened, so callers report it as they report a syntax error.
+whose ``problem_mark`` is where it happened, so callers report it as they report a syntax error; each
+refusal listed above is a ``LimitError`` (a subclass), so a caller tells it from plain YAML syntax by its
+type, never by its text.
 The C parser of libyaml is used when PyYAML has it (about 3x faster). A document without anchors,
 aliases, merge keys or tags on its lists and mappings (every scenario file we know) is built straight
 from the parser's events, with the same limits, the same scalar resolution and constructors, and
@@ -35,7 +37,7 @@ import unicodedata
 from typing import Any
 
 import yaml
-from yaml.composer import Composer, ComposerError
+from yaml.composer import Composer
 from yaml.constructor import ConstructorError, SafeConstructor
 from yaml.events import (
     AliasEvent,
@@ -130,6 +132,14 @@ def read_text(path: str | os.PathLike, max_bytes: int) -> str:
         raise UnreadableFile(f"not UTF-8 text (byte {exc.start})", "not_utf8") from None
 
 
+class LimitError(yaml.MarkedYAMLError):
+    """A document ``load`` refuses beyond YAML's syntax: too deep, too many values, a recursive alias, an
+    integer of too many digits, a value that cannot be built, a repeated or unhashable key."""
+
+    def __init__(self, problem: str, mark=None):
+        super().__init__(None, None, problem, mark)
+
+
 class _LimitedComposer(Composer):
     """PyYAML's composer with a depth limit, counted alias expansion and no recursive aliases."""
 
@@ -149,7 +159,7 @@ class _LimitedComposer(Composer):
         """Add ``size`` nodes to the document's count; refuse the document beyond MAX_NODES."""
         self._nodes += size
         if self._nodes > MAX_NODES:
-            raise ComposerError(None, None, f"more than {MAX_NODES:,} values{how}", event.start_mark)
+            raise LimitError(f"more than {MAX_NODES:,} values{how}", event.start_mark)
 
     def compose_node(self, parent, index):
         """A node; an alias adds the expanded size of the node it names to the document's count."""
@@ -159,15 +169,12 @@ class _LimitedComposer(Composer):
             if node is not None:
                 size = self._sizes.get(id(node))
                 if size is None:
-                    raise ComposerError(
-                        None, None, f"alias *{event.anchor} is used inside the node it names (a recursive structure)",
-                        event.start_mark,
-                    )
+                    raise LimitError(f"alias *{event.anchor} is used inside the node it names (a recursive structure)", event.start_mark)
                 self._count(size, event, " (counting aliases expanded)")
             return super().compose_node(parent, index)
         self._depth += 1
         if self._depth > MAX_DEPTH:
-            raise ComposerError(None, None, f"nested more than {MAX_DEPTH} levels deep", self.peek_event().start_mark)
+            raise LimitError(f"nested more than {MAX_DEPTH} levels deep", self.peek_event().start_mark)
         before = self._nodes
         self._count(1, self.peek_event(), "")
         node = super().compose_node(parent, index)
@@ -186,17 +193,15 @@ class _LimitedConstructor(SafeConstructor):
         except yaml.YAMLError:
             raise
         except (ValueError, TypeError, OverflowError) as exc:
-            raise ConstructorError(None, None, f"cannot read this {_kind(node)}: {_first_line(exc)}", node.start_mark) from None
+            raise LimitError(f"cannot read this {_kind(node)}: {_first_line(exc)}", node.start_mark) from None
 
     def construct_yaml_int(self, node):
         """An int, refusing more digits than Python converts (before trying)."""
         if len(str(node.value)) > MAX_INT_DIGITS:
-            raise ConstructorError(
-                None, None, f"an integer with more than {MAX_INT_DIGITS} digits", node.start_mark
-            )
+            raise LimitError(f"an integer with more than {MAX_INT_DIGITS} digits", node.start_mark)
         value = super().construct_yaml_int(node)
         if abs(value).bit_length() > _MAX_INT_BITS:  # 0x... and 0b... literals are not limited by Python
-            raise ConstructorError(None, None, f"an integer with more than {MAX_INT_DIGITS} digits", node.start_mark)
+            raise LimitError(f"an integer with more than {MAX_INT_DIGITS} digits", node.start_mark)
         return value
 
     def construct_unique_mapping(self, node, deep=False):
@@ -211,11 +216,9 @@ class _LimitedConstructor(SafeConstructor):
             try:
                 hash(key)
             except TypeError:
-                raise ConstructorError(
-                    None, None, f"a key must be a plain value, not a {type(key).__name__}", key_node.start_mark
-                ) from None
+                raise LimitError(f"a key must be a plain value, not a {type(key).__name__}", key_node.start_mark) from None
             if key in seen:
-                raise ConstructorError(None, None, f"key {short_repr(key)} is given twice", key_node.start_mark)
+                raise LimitError(f"key {short_repr(key)} is given twice", key_node.start_mark)
             seen.add(key)
         self.flatten_mapping(node)
         return {self.construct_object(k, deep=deep): self.construct_object(v, deep=deep) for k, v in node.value}
@@ -307,8 +310,8 @@ def _load_full(text: str) -> Any:
     try:
         return loader.get_single_data()
     except yaml.MarkedYAMLError as exc:
-        if "maximum nesting depth" in str(exc.problem):  # libyaml's own limit (PyYAML >= 6.0.4): same message as ours
-            exc.problem, exc.context, exc.context_mark = f"nested more than {MAX_DEPTH} levels deep", None, None
+        if "maximum nesting depth" in str(exc.problem):  # libyaml's own limit (PyYAML >= 6.0.4): same as ours
+            raise LimitError(f"nested more than {MAX_DEPTH} levels deep", exc.problem_mark) from None
         raise
     finally:
         loader.dispose()
