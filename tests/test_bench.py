@@ -390,3 +390,32 @@ def test_reproduce_counts_each_episode_once_and_says_where_the_rest_came_from():
     assert "executed 9 of them" in resumed and "(serial, 1 worker)" in resumed
     assert "80 were already in `results.sqlite` and 30 were run by a concurrent sweep" in resumed
     assert (seed_range(1), seed_range(4)) == ("seed 0", "seeds 0–3")
+
+
+def test_report_csvs_show_formula_like_names_as_text(tmp_path):
+    """A scenario named '=HYPERLINK(..)' (or a label '+1+1', a folder '@SUM(..)') opened as a formula in a spreadsheet."""
+    import csv
+
+    from vulturenav.bench.report import csv_cell
+
+    evil = '=HYPERLINK("http://example.invalid/?x","open me")'
+    _scene(tmp_path, "@SUM(A1:A9)/a.yaml", evil)
+    suite = tmp_path / "s.yaml"
+    suite.write_text("scenarios: ['@SUM(A1:A9)']\ngroup_by: folder\nplanners: [straight, {name: apf, label: '+1+1'}, {name: dwa, label: '-2'}]\n"
+                     "seeds: 1\nmax_steps: 3\n")
+    db = tmp_path / "f.sqlite"
+    run_suite(load_suite(suite), db)
+    write_report(db, tmp_path / "rep", baseline="straight", figures=False)
+    cells = {}
+    for name in ("summary.csv", "groups.csv", "paired.csv"):
+        with open(tmp_path / "rep" / name, newline="", encoding="utf-8") as fh:
+            rows = list(csv.DictReader(fh))
+        assert rows, name
+        cells[name] = rows
+        for row in rows:  # no cell a spreadsheet would evaluate
+            assert not any(v.startswith(("=", "+", "-", "@", "\t", "\r")) for v in row.values()), (name, row)
+    assert {r["scenario"] for r in cells["summary.csv"]} == {"'" + evil}
+    assert {r["planner"] for r in cells["summary.csv"]} == {"straight", "'+1+1", "'-2"}
+    assert "'@SUM(A1:A9)" in {r["group"] for r in cells["groups.csv"]}
+    assert {r["other"] for r in cells["paired.csv"]} == {"'+1+1", "'-2"}
+    assert csv_cell(-2.5) == -2.5 and csv_cell("a=b") == "a=b" and csv_cell("\tx") == "'\tx"  # numbers stay numbers

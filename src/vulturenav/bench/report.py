@@ -103,12 +103,22 @@ def paired_markdown(tests: list[dict]) -> str:
     return _md_table(head, lines)
 
 
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")  # a cell starting so is a formula to a spreadsheet (OWASP)
+
+
+def csv_cell(value):
+    """``value`` for a CSV cell: a text a spreadsheet would run as a formula ('=HYPERLINK(...)', '@SUM(..)',
+    '-2+3') gets a leading single quote, which shows it as text; numbers and other text are unchanged."""
+    return "'" + value if isinstance(value, str) and value.startswith(FORMULA_STARTS) else value
+
+
 def _write_csv(path: Path, records: list[dict]) -> None:
+    """Write ``records`` as a CSV file (whole or not at all), text cells neutralised by ``csv_cell``."""
     with replacing(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as fh:
         if records:
             w = csv.DictWriter(fh, fieldnames=list(records[0]))
             w.writeheader()
-            w.writerows(records)
+            w.writerows({k: csv_cell(v) for k, v in r.items()} for r in records)
 
 
 def _html_page(out: Path, db, rows: list[dict], summary: list[dict], groups: list[dict], tests: list[dict],
