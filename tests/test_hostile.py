@@ -847,3 +847,19 @@ def test_set_refuses_a_limit_error_whatever_its_text():
     with pytest.raises(OptionsError, match=r"^--set w: nested more than 64 levels deep$"):
         parse_set_items(["w=" + "[" * 70 + "]" * 70])
     assert parse_set_items(["w=*fast*", "v=a: b: c"]) == {"w": "*fast*", "v": "a: b: c"}  # not YAML: the text
+
+
+def test_run_says_when_it_subsamples_an_animation_and_refuses_an_overlong_replay_after_the_other_outputs(
+        tmp_path, monkeypatch):
+    from vulturenav.viz import animate, html
+
+    monkeypatch.setitem(animate.MAX_FRAMES, ".gif", 4)
+    monkeypatch.setattr(html, "MAX_REPLAY_STEPS", 5)
+    out = tmp_path / "a.json"
+    res = run("run", "paper-map3", "--planner", "straight", "--max-steps", "12", "--json", out,
+              "--animate", tmp_path / "a.gif", "--html", tmp_path / "a.html")
+    assert res.exit_code == 2 and "--animate: 12 steps drawn every 4th step (at most 4 frames in a GIF)" in res.output
+    assert res.output.strip().splitlines()[-1] == ("error: the episode has 12 steps; an HTML replay holds at most 5 "
+                                                   "(use --max-steps, or --animate, which draws every N-th step)")
+    assert json.loads(out.read_text())["steps"] == 12 and (tmp_path / "a.gif").exists()
+    assert not (tmp_path / "a.html").exists()

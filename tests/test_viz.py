@@ -272,3 +272,36 @@ def test_run_writes_animation_and_html(tmp_path):
     assert "episode-data" in page.read_text(encoding="utf-8")
     res = runner.invoke(app, ["run", "paper-dynamic-obstacles", "--animate", str(tmp_path / "a.avi")])
     assert res.exit_code == 2 and ".gif or .mp4" in res.output
+
+
+def test_a_long_episode_animates_at_most_max_frames(dyn, tmp_path, monkeypatch):
+    """No frame cap: an episode of 10^6 steps was rendered frame by frame, every GIF frame held in memory."""
+    from vulturenav.viz import animate
+
+    for suffix, cap in animate.MAX_FRAMES.items():
+        for steps in (1, cap - 1, cap, 10 ** 6):
+            s = animate.frame_stride(steps, 1, "a" + suffix)
+            n = len(range(0, steps + 1, s)) + (steps % s != 0)  # what viz.replay.frames draws
+            assert n <= cap and (s == 1 or len(range(0, steps + 1, s - 1)) + (steps % (s - 1) != 0) > cap)
+    scen, ep = dyn
+    monkeypatch.setitem(animate.MAX_FRAMES, ".gif", 5)
+    out = animate_episode(ep, scen, tmp_path / "ep.gif", stride=1, progress=False, width_px=100)
+    with Image.open(out) as im:
+        assert im.n_frames == 5
+    with pytest.raises(AnimationError, match=r"^width_px must be an integer from 64 to 4096 \(got 100000\)$"):
+        animate_episode(ep, scen, tmp_path / "ep.gif", progress=False, width_px=100_000)
+
+
+def test_an_html_replay_too_long_for_one_page_is_one_line(dyn, tmp_path, monkeypatch):
+    """No cap: 10^6 steps of scans went into one page (gigabytes of JSON a browser cannot open)."""
+    from vulturenav.viz import html as html_mod
+
+    scen, ep = dyn
+    monkeypatch.setattr(html_mod, "MAX_REPLAY_STEPS", ep.steps - 1)
+    with pytest.raises(html_mod.ReplayError, match=f"the episode has {ep.steps} steps; an HTML replay holds at most"):
+        replay_data(ep, scen)
+    monkeypatch.setattr(html_mod, "MAX_REPLAY_STEPS", 10 ** 6)
+    monkeypatch.setattr(html_mod, "MAX_REPLAY_VALUES", 100)
+    with pytest.raises(html_mod.ReplayError, match="exceed 100 values by step"):
+        write_html_replay(ep, scen, tmp_path / "r.html")
+    assert not (tmp_path / "r.html").exists()

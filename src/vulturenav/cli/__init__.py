@@ -128,14 +128,19 @@ def run_cmd(
         with writing(plot, "--plot"):
             plot_episodes([ep], scen, str(plot))
     if animate is not None:
-        from vulturenav.viz.animate import animate_episode
+        from vulturenav.viz.animate import MAX_FRAMES, animate_episode, frame_stride
 
+        drawn = frame_stride(ep.steps, stride, animate)
+        if drawn != stride:
+            console.print(f"--animate: {ep.steps:,} steps drawn every {drawn:,}th step (at most "
+                          f"{MAX_FRAMES[animate.suffix.lower()]:,} frames in a {animate.suffix.lower()[1:].upper()})",
+                          highlight=False)
         with writing(animate, "--animate"):
             animate_episode(ep, scen, animate, stride=stride, fps=fps, progress=True)
     if html is not None:
         from vulturenav.viz.html import write_html_replay
 
-        with writing(html, "--html"):
+        with reported(), writing(html, "--html"):  # a replay too long for one page: one line, exit 2
             write_html_replay(ep, scen, html)
 
 

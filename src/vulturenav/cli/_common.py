@@ -49,10 +49,11 @@ def user_errors() -> tuple[type[Exception], ...]:
     from vulturenav.planners.base import PlannerOptionError
     from vulturenav.scenario import ScenarioError
     from vulturenav.viz.animate import AnimationError
+    from vulturenav.viz.html import ReplayError
     from vulturenav.viz.inspect import InspectError
 
     return (ScenarioError, PlannerOptionError, OptionsError, AnimationError, InspectError,
-            SuiteError, StoreError, SweepError, ReportError, ExecutorError)
+            SuiteError, StoreError, SweepError, ReportError, ExecutorError, ReplayError)
 
 
 @contextlib.contextmanager

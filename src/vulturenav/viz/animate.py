@@ -30,6 +30,11 @@ from vulturenav.world import World  # noqa: E402
 
 PENALTY_FLOOR = 1.0e5  # a cost at least this large marks an infeasible heading (the planner adds 1e6)
 MP4_CRF = 15  # H.264 constant rate factor: visually lossless for flat-colour plots
+# At most this many frames per animation; a longer episode is drawn every N-th step (frame_stride).
+# Pillow holds every GIF frame until the file is written (640 px square: ~0.4 MB a frame); an MP4 is
+# streamed to ffmpeg, bounded by time instead (about 20 ms a frame on one core).
+MAX_FRAMES = {".gif": 600, ".mp4": 20_000}
+WIDTH_PX_RANGE = (64, 4096)
 COST_CMAP = matplotlib.colormaps["viridis"].with_extremes(bad="0.6")  # NaN (infeasible) drawn grey
 
 
@@ -166,7 +171,14 @@ class AnimationError(ValueError):
     """A user's bad animation request: unknown format, bad stride or fps, MP4 without imageio-ffmpeg."""
 
 
-def check_animation(path, stride: int = 1, fps: float = 20) -> Path:
+def frame_stride(steps: int, stride: int, path) -> int:
+    """The stride drawn: ``stride``, raised so that an episode of ``steps`` steps makes at most
+    ``MAX_FRAMES`` frames of the format of ``path`` (the last instant is always one of them)."""
+    cap = MAX_FRAMES[Path(path).suffix.lower()]
+    return max(int(stride), -(-int(steps) // (cap - 1)))  # frames = ceil(steps / stride) + 1
+
+
+def check_animation(path, stride: int = 1, fps: float = 20, width_px: int = 640) -> Path:
     """Validate an animation request before any rendering; raise AnimationError in one line."""
     path = Path(path)
     suffix = path.suffix.lower()
@@ -176,6 +188,9 @@ def check_animation(path, stride: int = 1, fps: float = 20) -> Path:
         raise AnimationError(f"--fps must be from 0.1 to 100 (got {fps})")
     if int(stride) != stride or not 1 <= stride <= 1_000_000:
         raise AnimationError(f"--stride must be an integer from 1 to 1,000,000 (got {stride})")
+    lo, hi = WIDTH_PX_RANGE
+    if isinstance(width_px, bool) or int(width_px) != width_px or not lo <= width_px <= hi:
+        raise AnimationError(f"width_px must be an integer from {lo} to {hi} (got {width_px})")
     if suffix == ".mp4":
         try:
             import imageio_ffmpeg  # noqa: F401
@@ -187,9 +202,11 @@ def check_animation(path, stride: int = 1, fps: float = 20) -> Path:
 
 def animate_episode(episode: Episode, scenario, path, stride: int = 1, fps: float = 20,
                     progress: bool = True, width_px: int = 640) -> Path:
-    """Write the episode as an animated GIF or an MP4 (by the file's suffix) and return its path."""
-    path = check_animation(path, stride, fps)
-    stride = int(stride)
+    """Write the episode as an animated GIF or an MP4 (by the file's suffix) and return its path.
+
+    At most ``MAX_FRAMES`` frames: a longer episode is drawn every ``frame_stride(...)``-th step."""
+    path = check_animation(path, stride, fps, width_px)
+    stride = frame_stride(episode.steps, stride, path)
     n_frames = len(range(0, episode.steps + 1, stride)) + (episode.steps % stride != 0)
     images = render_frames(episode, scenario, stride, width_px)
     with _progress(progress, n_frames, f"rendering {path.name}") as tick:

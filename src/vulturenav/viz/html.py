@@ -20,18 +20,34 @@ from vulturenav.viz.templates import REPLAY_TEMPLATE
 from vulturenav.world import World
 
 
+# One page holds at most this much (a browser parses it whole): ~20 bytes of JSON a value, so ~100 MB.
+MAX_REPLAY_STEPS = 20_000
+MAX_REPLAY_VALUES = 5_000_000  # lidar hit coordinates, candidate headings and their costs, over all steps
+
+
+class ReplayError(ValueError):
+    """An episode too long, or with too many scans, for one HTML replay page: one line."""
+
+
 def _r(a, nd: int = 3) -> list:
     """A float array as a nested list rounded to ``nd`` decimals (compact JSON)."""
     return np.round(np.asarray(a, dtype=float), nd).tolist()
 
 
 def replay_data(episode: Episode, scenario) -> dict[str, Any]:
-    """The JSON-ready data the replay page draws: map, per-step state, scans, candidates, metrics."""
+    """The JSON-ready data the replay page draws: map, per-step state, scans, candidates, metrics.
+
+    Raises ReplayError beyond MAX_REPLAY_STEPS steps or MAX_REPLAY_VALUES values of scans and candidates."""
+    if episode.steps > MAX_REPLAY_STEPS:
+        raise ReplayError(f"the episode has {episode.steps:,} steps; an HTML replay holds at most "
+                          f"{MAX_REPLAY_STEPS:,} (use --max-steps, or --animate, which draws every N-th step)")
     scen = load(scenario)
     world = World(scen, episode.seed)
     hits, cands, costs, chosen, modes = [], [], [], [], []
+    values = 0
     for i, obs in enumerate(replay_observations(episode, scen)):
         hits.append(np.round(obs.points, 2).ravel().tolist())  # flat x0, y0, x1, y1, ...
+        values += len(hits[-1])
         info = episode.infos[i] if i < len(episode.infos) else None
         c = k = None
         ch = float(episode.commands[i, 0]) if i < episode.steps else None
@@ -41,6 +57,10 @@ def replay_data(episode: Episode, scenario) -> dict[str, Any]:
             if "candidates" in info:
                 c = _r(info["candidates"], 3)
                 k = _normalised_costs(np.asarray(info["costs"], dtype=float))
+                values += len(c) + len(k)
+        if values > MAX_REPLAY_VALUES:
+            raise ReplayError(f"the episode's scans and candidates exceed {MAX_REPLAY_VALUES:,} values by step {i} "
+                              "(too much for one HTML page: use --max-steps, fewer beams, or --animate)")
         cands.append(c)
         costs.append(k)
         chosen.append(None if ch is None else round(ch, 4))
