@@ -863,3 +863,29 @@ def test_run_says_when_it_subsamples_an_animation_and_refuses_an_overlong_replay
                                                    "(use --max-steps, or --animate, which draws every N-th step)")
     assert json.loads(out.read_text())["steps"] == 12 and (tmp_path / "a.gif").exists()
     assert not (tmp_path / "a.html").exists()
+
+
+def test_apf_options_have_upper_bounds():
+    """influence=1e308 raised OverflowError inside simulate (a traceback from `run --set influence=1e308`)."""
+    from vulturenav.planners import make_planner
+    from vulturenav.planners.base import PlannerOptionError
+
+    for key, value in (("influence", 1e308), ("k_att", 1e308), ("k_rep", 1e9), ("d_att", 1e5), ("min_rho", 1e3)):
+        with pytest.raises(PlannerOptionError, match=f"option '{key}': Input should be less than or equal to"):
+            make_planner("apf", {key: value})
+    one_line_error(run("run", "paper-map3", "--planner", "apf", "--set", "influence=1e308"), "influence")
+
+
+def test_simulate_takes_a_scenario_dict_and_refuses_other_objects_in_one_line():
+    """simulate(dict, ...) and simulate(None, ...) were AttributeErrors ('dict' object has no attribute 'world')."""
+    from vulturenav.planners import make_planner
+    from vulturenav.scenario import ScenarioError, load_scenario, scenario_to_dict
+    from vulturenav.sim import simulate
+
+    spec = scenario_to_dict(load_scenario("paper-map3"))
+    assert simulate(spec, make_planner("straight"), seed=0, max_steps=3).steps == 3
+    for bad in (None, 3, b"paper-map3"):
+        with pytest.raises(ScenarioError, match=r"^scenario: expected a built-in name, a file path, a dict or a Scenario"):
+            simulate(bad, make_planner("straight"))
+    with pytest.raises(ValueError, match=r"^max_steps: must be at most 1,000,000 \(got 1000000000\)$"):
+        simulate(spec, make_planner("straight"), max_steps=10 ** 9)

@@ -871,6 +871,9 @@ def load_scenario(source: str | os.PathLike | dict | Scenario) -> Scenario:
         return source
     if isinstance(source, dict):
         return scenario_from_dict(source)
+    if not isinstance(source, (str, os.PathLike)):
+        raise ScenarioError("scenario", "", "expected a built-in name, a file path, a dict or a Scenario "
+                            f"(got {type(source).__name__})")
     if isinstance(source, os.PathLike) or _looks_like_path(str(source)):
         return _load_file(Path(source), str(source))
     name = str(source)

@@ -13,7 +13,7 @@ from vulturenav.world import World
 
 
 def simulate(
-    scenario: "sc.Scenario | str",
+    scenario: "sc.Scenario | str | dict",
     planner: Planner,
     seed: int = 0,
     *,
@@ -29,7 +29,9 @@ def simulate(
     if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer))
                                   or max_steps < 1):
         raise ValueError(f"max_steps: must be an integer >= 1 or None (got {max_steps!r})")
-    if isinstance(scenario, str):
+    if max_steps is not None and max_steps > sc.MAX_STEPS:  # the scenario files' own limit
+        raise ValueError(f"max_steps: must be at most {sc.MAX_STEPS:,} (got {max_steps!r})")
+    if not isinstance(scenario, sc.Scenario):  # a name, a path or a dict (a dict was an AttributeError)
         scenario = sc.load_scenario(scenario)
     world = world if world is not None else World(scenario, seed)
     limit = world.max_steps if max_steps is None else int(max_steps)

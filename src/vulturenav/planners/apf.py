@@ -30,14 +30,14 @@ WALL_SPACING = 0.1  # m between the virtual points on the world's bounds
 class ApfOptions(PlannerOptions):
     """Options of the `apf` planner."""
 
-    k_att: float = Field(1.0, gt=0, description="attractive gain")
-    d_att: float = Field(2.0, gt=0, description="distance (m) where the attraction turns from quadratic to conic")
-    k_rep: float = Field(0.5, ge=0, description="repulsive gain")
-    influence: float = Field(2.0, gt=0, description="influence distance rho_0 (m) from the robot's surface")
-    min_rho: float = Field(0.05, gt=0, description="floor on the surface distance in the repulsion (m)")
-    stall_window: int = Field(40, ge=2, description="steps over which the net displacement is checked")
-    stall_radius: float = Field(1.0, ge=0, description="give up when the net displacement over the window is below this (m)")
-    progress_window: int = Field(200, ge=2, description="give up when the best target distance has not improved for this many steps")
+    k_att: float = Field(1.0, gt=0, le=1e6, description="attractive gain")
+    d_att: float = Field(2.0, gt=0, le=100, description="distance (m) where the attraction turns from quadratic to conic")
+    k_rep: float = Field(0.5, ge=0, le=1e6, description="repulsive gain")
+    influence: float = Field(2.0, gt=0, le=100, description="influence distance rho_0 (m) from the robot's surface")
+    min_rho: float = Field(0.05, gt=0, le=100, description="floor on the surface distance in the repulsion (m)")
+    stall_window: int = Field(40, ge=2, le=1_000_000, description="steps over which the net displacement is checked")
+    stall_radius: float = Field(1.0, ge=0, le=10_000, description="give up when the net displacement over the window is below this (m)")
+    progress_window: int = Field(200, ge=2, le=1_000_000, description="give up when the best target distance has not improved for this many steps")
     detect_trap: bool = Field(True, description="enable the no-progress detector (off = run until timeout)")
 
 
