@@ -65,7 +65,13 @@ def test_a_corrupt_page_is_one_line(tmp_path):
     ("UPDATE meta SET value = 'abc' WHERE key = 'schema_version'", False, "schema 'abc'"),
     ("ALTER TABLE episodes ADD COLUMN smuggled TEXT", False, "unknown column 'smuggled'"),
     ("UPDATE episodes SET config = '{not json' WHERE cell_id = 'c1'", True, "episode 'c1': config is not valid JSON"),
-], ids=["schema-abc", "other-columns", "config-not-json"])
+    # a RecursionError traceback from json.loads, and TypeErrors from the report's grouping:
+    ("UPDATE episodes SET groups = '" + "[" * 100_000 + "]" * 100_000 + "' WHERE cell_id = 'c1'", True,
+     "episode 'c1': groups is JSON nested too deeply"),
+    ("UPDATE episodes SET groups = '5' WHERE cell_id = 'c1'", True, "episode 'c1': groups is not a list of names"),
+    ("UPDATE episodes SET groups = '[[1]]' WHERE cell_id = 'c1'", True, "episode 'c1': groups is not a list of names"),
+    ("UPDATE episodes SET config = '[1]' WHERE cell_id = 'c1'", True, "episode 'c1': config is not a JSON object"),
+], ids=["schema-abc", "other-columns", "config-not-json", "groups-deep", "groups-int", "groups-lists", "config-list"])
 def test_a_tampered_store_is_one_line(tmp_path, sql, reads, match):
     db = small_store(tmp_path / "tampered.sqlite")
     with sqlite3.connect(db) as con:

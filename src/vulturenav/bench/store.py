@@ -356,6 +356,13 @@ class Store:
             d = dict(r)
             for key in _JSON_FIELDS:
                 d[key] = self._json(d[key], f"episode {d['cell_id']!r}: {key}")
+            groups, config = d["groups"], d["config"]
+            if groups is not None and not (isinstance(groups, list) and all(isinstance(g, str) for g in groups)):
+                raise StoreError(f"{self.path}: episode {d['cell_id']!r}: groups is not a list of names "
+                                 "(a damaged or foreign store)")
+            if config is not None and not isinstance(config, dict):
+                raise StoreError(f"{self.path}: episode {d['cell_id']!r}: config is not a JSON object "
+                                 "(a damaged or foreign store)")
             self._check_types(d)
             d["success"] = None if d["success"] is None else bool(d["success"])
             d["groups"] = d["groups"] or []
@@ -388,6 +395,8 @@ class Store:
             return json.loads(text)
         except (TypeError, ValueError):
             raise StoreError(f"{self.path}: {what} is not valid JSON (a damaged or foreign store)") from None
+        except RecursionError:  # '[[[[...' nested deeper than Python recurses
+            raise StoreError(f"{self.path}: {what} is JSON nested too deeply (a damaged or foreign store)") from None
 
     @_guarded
     def scenario_specs(self) -> dict[str, dict]:
