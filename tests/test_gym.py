@@ -163,10 +163,13 @@ def test_turn_rate_limit_bounds_the_action():
 
 
 BAD_ACTIONS = [  # (speed_control, action, what the message must name)
-    (False, None, "None"), (False, [None], "finite"), (False, np.array([np.nan]), "finite"),
+    (False, None, "None"), (False, [None], "real numbers"), (False, np.array([np.nan]), "finite"),
     (False, [np.inf], "finite"), (False, [], r"shape \(1,\)"), (False, [0.1, 0.2, 0.3], r"shape \(1,\)"),
     (False, [[0.1]], r"shape \(1,\)"), (False, 0.1, r"shape \(1,\)"), (False, "left", "numbers"),
-    (False, [1 + 2j], "numbers"), (False, np.array([1 + 2j]), "real numbers"), (True, np.array([0.1, np.nan]), "finite"), (True, [0.1, None], "finite"),
+    (False, [1 + 2j], "numbers"), (False, np.array([1 + 2j]), "real numbers"), (True, np.array([0.1, np.nan]), "finite"), (True, [0.1, None], "real numbers"),
+    # a boolean was 1 rad and a date its day count (numpy casts both to float64 silently):
+    (False, np.array([True]), "real numbers"), (False, np.array(["2020-01-01"], dtype="datetime64[D]"), "real numbers"),
+    (False, [[0.1], [0.1, 0.2]], "numbers"),
     (True, [0.1], r"shape \(2,\)"), (True, [[0.1, 1.0]], r"shape \(2,\)"),
 ]
 

@@ -7,8 +7,8 @@ imports the module itself. Needs the optional extra: ``pip install "vulturenav[g
 Observation (float32): the lidar ranges (beams,), the target vector in the robot frame (2,: ahead,
 left), and the previous command (heading change in rad, speed fraction). Action (float64): the
 heading change (rad) relative to the current heading, and with ``speed_control=True`` also a speed
-fraction in [0, 1]; an action of another shape, or with a NaN, an infinity or None in it, is a
-ValueError naming the problem (finite values beyond the bounds are clipped to them). Reward: progress towards the target (m) minus ``time_penalty`` per step, plus
+fraction in [0, 1]; an action of another shape, of other than integers or floats (booleans, complex
+numbers, dates, objects), or with a NaN or an infinity in it, is a ValueError naming the problem (finite values beyond the bounds are clipped to them). Reward: progress towards the target (m) minus ``time_penalty`` per step, plus
 ``reach_bonus`` on reaching and minus ``collision_penalty`` on a collision. Episodes end on reaching
 or colliding (terminated) or after the scenario's ``max_steps`` (truncated). See docs/gym.md.
 """
@@ -165,12 +165,14 @@ class UnknownNavEnv(gymnasium.Env):
         what = "[heading change (rad), speed fraction]" if self.speed_control else "[heading change (rad)]"
         if action is None:
             raise ValueError(f"action is None; expected an array of shape {shape}: {what}")
-        if np.iscomplexobj(action):  # casting would drop the imaginary part with only a warning
-            raise ValueError(f"action must be real numbers of shape {shape}: {what} (got {action!r})")
         try:
-            a = np.asarray(action, dtype=np.float64)
-        except (TypeError, ValueError):
+            raw = np.asarray(action)
+        except (TypeError, ValueError):  # a ragged list
             raise ValueError(f"action must be numbers of shape {shape}: {what} (got {action!r})") from None
+        if raw.dtype.kind not in "iuf":  # complex (its imaginary part dropped), bool (True: 1 rad), dates, objects
+            raise ValueError(f"action must be real numbers of shape {shape}: {what} (got {raw.dtype} values: "
+                             f"{action!r})")
+        a = raw.astype(np.float64)
         if a.shape != shape:
             raise ValueError(f"action must have shape {shape}: {what} (got shape {a.shape}: {action!r})")
         if not np.isfinite(a).all():  # None inside an array becomes NaN
