@@ -889,3 +889,10 @@ def test_simulate_takes_a_scenario_dict_and_refuses_other_objects_in_one_line():
             simulate(bad, make_planner("straight"))
     with pytest.raises(ValueError, match=r"^max_steps: must be at most 1,000,000 \(got 1000000000\)$"):
         simulate(spec, make_planner("straight"), max_steps=10 ** 9)
+
+
+def test_generate_shows_its_folder_name_with_control_characters_escaped(tmp_path):
+    """The closing line printed --out raw: a folder named with ESC [2J cleared the user's terminal."""
+    out = tmp_path / "g\x1b[2J"
+    res = run("generate", "utrap", "--n", "1", "--out", out)
+    assert res.exit_code == 0 and "\x1b" not in res.output and "g\\x1b[2J" in res.output

@@ -92,11 +92,11 @@ class Suite:
     def cells(self) -> list[dict]:
         """Every episode of the suite as a JSON-ready dict (what a worker needs to run it)."""
         import_modules(self.imports)
-        configs = {}
+        configs, by_hash = {}, {}
         for p in self.planners:
             config = _planner_config(p, self.strict)
-            twin = next((label for label, c in configs.items() if c == config), None)
-            if twin:
+            twin = by_hash.setdefault(digest(config), p.label or p.name)  # a dict: linear in the planners
+            if twin != (p.label or p.name):
                 raise SuiteError(f"planners '{twin}' and '{p.label or p.name}' have the same configuration")
             configs[p.label or p.name] = config
         out = []
@@ -203,18 +203,26 @@ def make_suite(name: str, scenarios, planners, seeds, max_steps: int | None = No
     scens = tuple(_load_scenario(ref, base) for ref, _ in expanded)
     folders = tuple(folder for _, folder in expanded)
     specs = tuple(_planner_spec(p, i) for i, p in enumerate(planners))
-    labels = [p.label or p.name for p in specs]
-    dup = next((l for l in labels if labels.count(l) > 1), None)
-    if dup:
+    dup = _first_repeated(p.label or p.name for p in specs)  # linear: a suite may list 10^5 planners
+    if dup is not None:
         raise SuiteError(f"planners: the label '{dup}' is used twice; give each option set its own label")
-    names = [s.name for s in scens]
-    same = next((n for n in names if names.count(n) > 1), None)
-    if same:
+    same = _first_repeated(s.name for s in scens)
+    if same is not None:
         raise SuiteError(f"scenarios: two scenarios are named '{same}'; give each file its own name")
     if not scens or not specs:
         raise SuiteError("a suite needs at least one scenario and one planner")
     return Suite(name, scens, specs, seeds, None if max_steps is None else int(max_steps), tuple(imports),
                  group_by=group_by, folders=folders)
+
+
+def _first_repeated(items):
+    """The first item seen a second time, or None."""
+    seen = set()
+    for item in items:
+        if item in seen:
+            return item
+        seen.add(item)
+    return None
 
 
 GROUP_BY = ("tag", "folder")

@@ -22,6 +22,7 @@ def generate_command(
     from vulturenav.cli._common import check_folder, fail
     from vulturenav.generate import FAMILIES, GenerateError, generate, write
     from vulturenav.options import OptionsError, parse_set_items
+    from vulturenav.safe_yaml import printable
 
     check_folder(out, "--out")  # before the scenes are drawn, which can take minutes
     try:
@@ -29,4 +30,4 @@ def generate_command(
         paths = write(scenes, out)
     except (GenerateError, OptionsError) as exc:
         fail(str(exc))
-    typer.echo(f"wrote {len(paths)} {family} scenes ({FAMILIES[family].summary}) to {out}")
+    typer.echo(f"wrote {len(paths)} {family} scenes ({FAMILIES[family].summary}) to {printable(out)}")
