@@ -896,3 +896,23 @@ def test_generate_shows_its_folder_name_with_control_characters_escaped(tmp_path
     out = tmp_path / "g\x1b[2J"
     res = run("generate", "utrap", "--n", "1", "--out", out)
     assert res.exit_code == 0 and "\x1b" not in res.output and "g\\x1b[2J" in res.output
+
+
+def test_report_on_a_full_disk_is_one_line_and_keeps_the_old_files(tmp_path, monkeypatch):
+    """A full disk while the report wrote its files was an OSError traceback (exit status 1)."""
+    from vulturenav.bench import report
+
+    db = tmp_path / "r.sqlite"
+    suite = tmp_path / "s.yaml"
+    suite.write_text("scenarios: [paper-map3]\nplanners: [straight]\nseeds: 1\nmax_steps: 3\n")
+    assert run("bench", "--suite", suite, "--db", db, "-j", "1").exit_code == 0
+    out = tmp_path / "rep"
+    out.mkdir()
+    (out / "summary.md").write_text("the old summary")
+
+    def full(path, text):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(report, "write_text", full)
+    one_line_error(run("report", db, "--out", out, "--no-figures"), f"--out {out}: cannot write", "No space left")
+    assert (out / "summary.md").read_text() == "the old summary"

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
+import errno
 from pathlib import Path
-from typing import List, Optional
+from typing import Iterator, List, Optional
 
 import typer
 
@@ -88,10 +90,23 @@ def report_cmd(
     from vulturenav.bench.report import write_report
 
     check_folder(out, "--out")
-    with reported():
+    with reported(), _writing_into(out):
         files = write_report(db, out, baseline=baseline, figures=figures)
     console.print(f"wrote {len(files)} files to {plain(out)}/ ({plain(', '.join(f.name for f in files[:4]))}, ...)",
                   highlight=False)
+
+
+@contextlib.contextmanager
+def _writing_into(out: Path) -> Iterator[None]:
+    """A failed write of a file into the folder ``out`` (a full disk, a removed folder) as one line, exit 2;
+    each file is whole or as it was (vulturenav.outputs)."""
+    try:
+        yield
+    except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:
+            raise  # reported() says it
+        where = f" {exc.filename}" if getattr(exc, "filename", None) else ""
+        fail(f"--out {out}: cannot write{where} ({exc.strerror or exc})")
 
 
 def reproduce_cmd(
@@ -105,6 +120,6 @@ def reproduce_cmd(
     from vulturenav.bench.reproduce import reproduce
 
     check_folder(out, "--out")
-    with reported():
+    with reported(), _writing_into(out):
         path = reproduce(out, seeds=seeds, executor=make_executor(workers, dask), console=console)
     console.print(f"wrote {plain(path)}", highlight=False)
