@@ -916,3 +916,12 @@ def test_report_on_a_full_disk_is_one_line_and_keeps_the_old_files(tmp_path, mon
     monkeypatch.setattr(report, "write_text", full)
     one_line_error(run("report", db, "--out", out, "--no-figures"), f"--out {out}: cannot write", "No space left")
     assert (out / "summary.md").read_text() == "the old summary"
+
+
+@pytest.mark.parametrize("args, end", [(["run", "paper-map3", "--planner", "x" * 100_000], "'; known: apf, apso"),
+                                       (["run", "paper-map3", "--set", "k" * 100_000 + "=1"], "memory_cell, record"),
+                                       (["generate", "y" * 100_000, "--out", "g"], "crowd, chase)")])
+def test_an_error_line_quoting_a_huge_value_is_shortened(args, end):
+    """A 100,000-character planner name or --set key was quoted whole: a 100 kB error line."""
+    line = one_line_error(run(*args), "characters left out")
+    assert len(line) < 1200 and end in line[-330:]  # the start names the option, the end what is expected

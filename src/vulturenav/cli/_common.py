@@ -27,9 +27,16 @@ FIGURE_SUFFIXES = (".png", ".svg", ".pdf")  # what --plot and inspect --out writ
 MAX_STEPS_LIMIT = 1_000_000  # the largest --max-steps: a step budget, not a way to run for days
 
 
+MAX_ERROR_CHARS = 1000  # an error line quotes what the user typed: a 100,000-character name is shortened
+
+
 def fail(message: str) -> NoReturn:
-    """Report a user's error in one line on stderr and exit with status 2."""
-    err_console.print(f"[bold red]error:[/] {plain(message)}", highlight=False, soft_wrap=True)
+    """Report a user's error in one line (of at most about MAX_ERROR_CHARS) on stderr and exit with status 2."""
+    text = printable(message)
+    if len(text) > MAX_ERROR_CHARS:  # the start names the option or file, the end usually says what is expected
+        head, tail = text[: MAX_ERROR_CHARS * 2 // 3], text[-(MAX_ERROR_CHARS // 3):]
+        text = f"{head} ... ({len(text) - len(head) - len(tail):,} characters left out) ... {tail}"
+    err_console.print(f"[bold red]error:[/] {escape(text)}", highlight=False, soft_wrap=True)
     raise typer.Exit(2)
 
 
