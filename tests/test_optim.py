@@ -161,6 +161,10 @@ def test_infinite_values_are_allowed():
     ({"pop_size": 1}, r"pop_size must be >= 2"),
     ({"pop_size": 2.5}, r"integers"),
     ({"iterations": 0}, r"iterations must be >= 1"),
+    # a MemoryError only after numpy tried (pop_size 10**9 reserved 15 GB: the machine swapped or killed it)
+    ({"pop_size": 10 ** 9}, r"pop_size x dimensions must be at most 100,000,000 .*got 1,000,000,000 x 1 and 3"),
+    ({"bounds": [(-1, 1)] * 1000, "pop_size": 10 ** 6}, r"got 1,000,000 x 1,000"),
+    ({"iterations": 10 ** 12}, r"iterations at most 10,000,000"),
     ({"x0": [[0.0, 0.0]]}, r"x0 must have shape \(1,\)"),
     ({"x0": np.zeros((5, 1))}, r"x0 has 5 points but pop_size is 4"),
     ({"x0": [math.nan]}, r"NaN"),

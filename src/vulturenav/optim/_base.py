@@ -158,6 +158,10 @@ def _x0(x0, lb, ub, pop_size) -> np.ndarray:
     return np.minimum(np.maximum(x, lb), ub)
 
 
+MAX_POPULATION_VALUES = 10 ** 8  # pop_size x dimensions: one (n, d) float array is then 800 MB
+MAX_ITERATIONS = 10 ** 7  # the history holds one value per iteration
+
+
 def minimize(fun: Callable[[np.ndarray], np.ndarray], bounds, method: str = "avoa", *,
              pop_size: int = 30, iterations: int = 500, seed=None, x0=None, record: bool = False,
              **options) -> OptimizeResult:
@@ -187,6 +191,9 @@ def minimize(fun: Callable[[np.ndarray], np.ndarray], bounds, method: str = "avo
         raise ValueError(f"pop_size must be >= 2; got {n}")
     if T < 1:
         raise ValueError(f"iterations must be >= 1; got {T}")
+    if n * lb.shape[0] > MAX_POPULATION_VALUES or T > MAX_ITERATIONS:  # before allocating: no swapping machine
+        raise ValueError(f"pop_size x dimensions must be at most {MAX_POPULATION_VALUES:,} and iterations at most "
+                         f"{MAX_ITERATIONS:,}; got {n:,} x {lb.shape[0]:,} and {T:,}")
     if seed.__class__ is not _Generator:
         if isinstance(seed, _Generator):
             rng = seed
