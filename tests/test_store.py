@@ -290,6 +290,8 @@ def test_dask_over_tls_with_self_signed_certificates(tmp_path):
         DaskExecutor("tcp://127.0.0.1:8786", tls=tls)
     with pytest.raises(ExecutorError, match="--tls-ca .*: no such file"):
         DaskExecutor("tls://127.0.0.1:1", tls=TLSFiles(str(tmp_path / "nope.pem"))).__enter__()
+    with pytest.raises(ExecutorError, match="--tls-ca /dev/zero: not a regular file"):  # was 'no such file'
+        DaskExecutor("tls://127.0.0.1:1", tls=TLSFiles("/dev/zero")).__enter__()
     res = runner.invoke(app, ["bench", "--suite", "paper", "--db", str(tmp_path / "x.sqlite"), "--tls-ca",
                               str(tmp_path / "ca.pem")])
     assert res.exit_code == 2 and "only with --dask tls://" in res.output

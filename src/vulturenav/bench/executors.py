@@ -166,7 +166,8 @@ class TLSFiles:
 
         for flag, value in (("--tls-ca", self.ca), ("--tls-cert", self.cert), ("--tls-key", self.key)):
             if value is not None and not Path(value).is_file():
-                raise ExecutorError(f"{flag} {value}: no such file")
+                what = "not a regular file (a PEM file is needed)" if Path(value).exists() else "no such file"
+                raise ExecutorError(f"{flag} {value}: {what}")
         if self.key and not self.cert:
             raise ExecutorError("--tls-key: needs --tls-cert (the client certificate it belongs to)")
         kw = {k: v for k, v in (("tls_ca_file", self.ca), ("tls_client_cert", self.cert),
