@@ -243,3 +243,14 @@ def test_utrap_start_and_goal_off_the_axis_a_turned_u_and_cylinders_round_it():
         a, g = np.subtract(arm.end, arm.start), np.subtract(scen.target.position, scen.robot.start)
         angle = math.degrees(math.acos(abs(a @ g) / (np.hypot(*a) * np.hypot(*g))))
         assert 20.0 < angle < 40.0  # 30 degrees against the frame, the start within a quarter width of it
+
+
+@pytest.mark.parametrize("family, key, value", [("clutter", "gap", 1e308), ("maze", "cell_sizes", [1e308]),
+                                                ("crowd", "jitter", 1e308), ("chase", "radius_range", [1e308, 1e308]),
+                                                ("chase", "speed_range", [0, 0]), ("clutter", "tolerance", 1e308)])
+def test_extreme_family_parameters_are_one_line_not_a_traceback(family, key, value):
+    """IndexError, OverflowError and ZeroDivisionError tracebacks while drawing (probe9)."""
+    from vulturenav.generate import GenerateError
+
+    with pytest.raises(GenerateError, match=f"{key}: must be"):
+        generate(family, 1, 0, {key: value})

@@ -22,7 +22,9 @@ LIMITS = {
     "count_range": (None, 500), "waypoint_range": (None, 1000), "speed": (None, 100.0),
     "robot_radius": (0.02, 10.0), "cylinder_radius": (0.01, 10.0), "ca_cell": (0.1, None),
     "thickness": (0.01, None), "start_offset_range": (None, 50.0), "goal_offset_range": (None, 50.0),
-    "turn_range": (None, 180.0), "cylinders_range": (None, 200), "cell_sizes": (0.5, None), "dt": (0.001, 10.0), "margin": (None, 50.0),
+    "turn_range": (None, 180.0), "cylinders_range": (None, 200), "cell_sizes": (0.5, 30.0), "dt": (0.001, 10.0), "margin": (None, 50.0),
+    # 1e308 here was an IndexError, OverflowError or ZeroDivisionError traceback while drawing (probe9):
+    "gap": (None, 50.0), "jitter": (None, 1000.0), "tolerance": (None, 10.0), "radius_range": (None, 10.0), "speed_range": (0.01, 100.0),
 }
 
 
