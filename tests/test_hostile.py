@@ -925,3 +925,17 @@ def test_an_error_line_quoting_a_huge_value_is_shortened(args, end):
     """A 100,000-character planner name or --set key was quoted whole: a 100 kB error line."""
     line = one_line_error(run(*args), "characters left out")
     assert len(line) < 1200 and end in line[-330:]  # the start names the option, the end what is expected
+
+
+def test_inspect_step_checks_its_planner_and_step_before_running(monkeypatch):
+    """A planner name for the instance was an AttributeError, step='3' a TypeError after the whole episode."""
+    import vulturenav.sim
+    from vulturenav.planners import make_planner
+    from vulturenav.viz.inspect import InspectError, inspect_step
+
+    monkeypatch.setattr(vulturenav.sim, "simulate", lambda *a, **k: pytest.fail("ran before checking"))
+    with pytest.raises(InspectError, match=r"^planner: expected a planner instance"):
+        inspect_step("paper-map3", "avoa", step=3)
+    for step in ("3", -1, 2.5, True):
+        with pytest.raises(InspectError, match=r"--step .*: must be an integer >= 0"):
+            inspect_step("paper-map3", make_planner("avoa"), step=step)

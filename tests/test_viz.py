@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import html
 import json
 import re
@@ -171,6 +172,7 @@ def test_html_keeps_hostile_names_and_descriptions_inert(dyn, case):
     scen, ep = dyn
     name, description = HOSTILE_TEXT[case]
     evil = scen.model_copy(update={"name": name, "description": description})
+    ep = dataclasses.replace(ep, scenario=name)  # as if run in the renamed scenario (replays check the name)
     text = render_html_replay(ep, evil)
     assert text.lower().count("<script") == 2 and text.lower().count("</script") == 2
     assert "<img" not in text and "<!--" not in text
@@ -305,3 +307,19 @@ def test_an_html_replay_too_long_for_one_page_is_one_line(dyn, tmp_path, monkeyp
     with pytest.raises(html_mod.ReplayError, match="exceed 100 values by step"):
         write_html_replay(ep, scen, tmp_path / "r.html")
     assert not (tmp_path / "r.html").exists()
+
+
+def test_an_episode_is_not_replayed_in_another_scenario(dyn, tmp_path):
+    """An episode of one map drawn on another gave a wrong animation, page or figure without a word."""
+    from vulturenav.viz.plot import plot_episodes
+
+    scen, ep = dyn
+    other = load_scenario("paper-map2")  # the same start and time step
+    for call in (lambda: write_html_replay(ep, other, tmp_path / "r.html"),
+                 lambda: animate_episode(ep, other, tmp_path / "a.gif", progress=False),
+                 lambda: plot_episodes([ep], other, str(tmp_path / "p.png"))):
+        with pytest.raises(ValueError, match="the episode was run in scenario 'paper-dynamic-obstacles'"):
+            call()
+    with pytest.raises(ValueError, match="at least one episode"):
+        plot_episodes([], scen)
+    assert not list(tmp_path.iterdir())

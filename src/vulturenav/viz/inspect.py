@@ -78,8 +78,13 @@ def inspect_step(scenario, planner, step: int | None = None, seed: int = 0, reso
     from vulturenav.sim import simulate
 
     scen = load(scenario)
+    from vulturenav.planners.base import Planner
     from vulturenav.planners.metaheuristic import MetaheuristicPlanner
 
+    if not isinstance(planner, Planner):
+        raise InspectError(f"planner: expected a planner instance (e.g. make_planner('avoa')), got {planner!r}")
+    if step is not None and (isinstance(step, bool) or not isinstance(step, (int, np.integer)) or step < 0):
+        raise InspectError(f"--step {step!r}: must be an integer >= 0")  # before the episode is run
     if not isinstance(planner, MetaheuristicPlanner):
         raise InspectError(f"planner '{planner.name}' has no optimizer to inspect; "
                            "inspect works with the metaheuristic planners (avoa, apso, pso, gwo, wdo, grid)")

@@ -62,6 +62,13 @@ def mpl_text(text) -> str:
 
 def plot_episodes(episodes: Sequence[Episode], scenario, path: str | None = None, title: str | None = None):
     """Draw one or more episodes of the same scenario on its map; save to ``path`` when given."""
+    from vulturenav.viz.replay import check_episode, load
+
+    scenario = load(scenario)
+    if not episodes:
+        raise ValueError("episodes: give at least one episode to draw")
+    for ep in episodes:
+        check_episode(ep, scenario)
     world = World(scenario, episodes[0].seed)
     fig, ax = plt.subplots(figsize=(7, 7 * _aspect(world.bounds)))
     draw_static_map(ax, world)

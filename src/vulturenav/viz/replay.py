@@ -41,9 +41,22 @@ def load(scenario) -> sc.Scenario:
     return scenario if isinstance(scenario, sc.Scenario) else sc.load_scenario(scenario)
 
 
+def check_episode(episode: Episode, scenario: sc.Scenario) -> None:
+    """ValueError unless ``episode`` can have been run in ``scenario`` (its name, start and time step):
+    replayed in another scenario, the recorded commands would draw a wrong picture silently."""
+    if not isinstance(episode, Episode):
+        raise TypeError(f"episode: expected an Episode (from simulate), got {type(episode).__name__}")
+    if (episode.scenario != scenario.name or episode.dt != scenario.world.dt
+            or not np.allclose(episode.trajectory[0], scenario.robot.start)):
+        raise ValueError(f"the episode was run in scenario {episode.scenario!r} (start "
+                         f"{tuple(round(float(v), 3) for v in episode.trajectory[0])}), not in {scenario.name!r}")
+
+
 def replay_observations(episode: Episode, scenario) -> Iterator[Observation]:
     """The observation the planner saw at each instant 0..n (the last one is taken after the end)."""
-    world = World(load(scenario), episode.seed)
+    scenario = load(scenario)
+    check_episode(episode, scenario)
+    world = World(scenario, episode.seed)
     for i in range(episode.steps + 1):
         yield world.observe()
         if i < episode.steps:
