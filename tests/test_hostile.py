@@ -939,3 +939,25 @@ def test_inspect_step_checks_its_planner_and_step_before_running(monkeypatch):
     for step in ("3", -1, 2.5, True):
         with pytest.raises(InspectError, match=r"--step .*: must be an integer >= 0"):
             inspect_step("paper-map3", make_planner("avoa"), step=step)
+
+
+def test_bar_charts_show_a_bounded_number_of_scenarios(tmp_path, monkeypatch):
+    """Every scenario was a group of bars: 1,000 scenarios took 40 s per report (10,000 minutes) and were unreadable."""
+    import matplotlib.axes
+
+    from vulturenav.bench import figures, report
+    from vulturenav.bench.runner import run_suite
+    from vulturenav.bench.suite import make_suite
+
+    db = tmp_path / "r.sqlite"
+    run_suite(make_suite("b", ["paper-map1", "paper-map2", "paper-map3"], ["straight"], 1, max_steps=2), db)
+    monkeypatch.setattr(figures, "MAX_BAR_SCENARIOS", 2)
+    monkeypatch.setattr(report, "MAX_BAR_SCENARIOS", 2)
+    ticks = []
+    real = matplotlib.axes.Axes.set_xticklabels
+    monkeypatch.setattr(matplotlib.axes.Axes, "set_xticklabels",
+                        lambda self, labels, **kw: (ticks.append(list(labels)), real(self, labels, **kw))[1])
+    monkeypatch.setattr(figures, "path_overlays", lambda *a, **k: [])
+    report.write_report(db, tmp_path / "rep")
+    assert ticks and all(t == ["map1", "map2"] for t in ticks)
+    assert "bar charts show the first 2" in (tmp_path / "rep" / "summary.md").read_text()

@@ -51,15 +51,19 @@ def _plt():
     return plt
 
 
+MAX_BAR_SCENARIOS = 100  # scenarios on a bar chart's axis (the first by name): 1,000 took 40 s and were unreadable
+
+
 def bar_charts(summary: list[dict], out: Path) -> list[Path]:
-    """One grouped bar chart per metric: scenarios on the x axis, one bar per planner, CI whiskers."""
+    """One grouped bar chart per metric: scenarios (the first MAX_BAR_SCENARIOS by name) on the x axis, one bar
+    per planner, CI whiskers."""
     plt = _plt()
     planners = sorted({r["planner"] for r in summary})
     by = {(r["scenario"], r["planner"]): r for r in summary}
     files = []
     width = 0.8 / max(1, len(planners))
     for key, ci_key, label in BAR_METRICS:
-        scenarios = sorted({s for (s, _), r in by.items() if r[key] is not None})
+        scenarios = sorted({s for (s, _), r in by.items() if r[key] is not None})[:MAX_BAR_SCENARIOS]
         if not scenarios:
             continue
         fig, ax = plt.subplots(figsize=(min(14.0, 3.0 + 1.6 * len(scenarios)), 4.5))

@@ -6,7 +6,7 @@ import csv
 import json
 from pathlib import Path
 
-from vulturenav.bench.figures import MAX_OVERLAYS
+from vulturenav.bench.figures import MAX_BAR_SCENARIOS, MAX_OVERLAYS
 from vulturenav.bench.store import Store
 from vulturenav.bench.summary import paired_tests, summarize, summarize_groups
 from vulturenav.outputs import replacing, write_text
@@ -210,9 +210,10 @@ def write_report(db: str | Path, out: str | Path, baseline: str | None = None, f
               "Over the seeds on which both reached the target. Effect size: matched-pairs rank-biserial "
               "correlation r (> 0: the baseline's paths are shorter).\n",
               paired_markdown(tests)]
-        if figures and len(summary_scenarios := {r["scenario"] for r in rows}) > MAX_OVERLAYS:
+        if figures and len(summary_scenarios := {r["scenario"] for r in rows}) > min(MAX_OVERLAYS, MAX_BAR_SCENARIOS):
             md.append(f"\nPath overlays are drawn for the first {MAX_OVERLAYS} of the {len(summary_scenarios)} "
-                      "scenarios (by name); each re-runs its episodes.\n")
+                      f"scenarios (by name), each re-running its episodes, and bar charts show the first "
+                      f"{MAX_BAR_SCENARIOS}.\n")
         if errors:
             md.append("\n## Errors\n")
             md.extend(f"- {md_text(p)}: {md_text(e)}\n" for p, e in errors[:20])
