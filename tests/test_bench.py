@@ -419,3 +419,21 @@ def test_report_csvs_show_formula_like_names_as_text(tmp_path):
     assert "'@SUM(A1:A9)" in {r["group"] for r in cells["groups.csv"]}
     assert {r["other"] for r in cells["paired.csv"]} == {"'+1+1", "'-2"}
     assert csv_cell(-2.5) == -2.5 and csv_cell("a=b") == "a=b" and csv_cell("\tx") == "'\tx"  # numbers stay numbers
+
+
+def test_a_glob_is_expanded_as_glob_does_and_bounded_in_what_it_looks_at(tmp_path, monkeypatch):
+    """A pattern matching nothing ('/*/*/*/*/*/*/*/*/*/*.nomatch') walked the whole disk for minutes."""
+    import glob as glob_mod
+
+    from vulturenav.bench import suite as suite_mod
+
+    for rel in ("a/x.yaml", "a/.h.yaml", "a/b/y.yaml", "c/z.yml", "c/d/e/w.yaml", "f.yaml", ".g/v.yaml", "a/[k].yaml"):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text("")
+    monkeypatch.chdir(tmp_path)
+    for pattern in ("*/*.yaml", "*/*/*.yaml", "a/*", "*.yaml", ".g/*", ".*/*.yaml", "?/*.y*ml", "[ac]/*", "a/[[]k].yaml",
+                    "c/d/*/w.yaml", str(tmp_path / "*" / "*.yaml"), "nothing/*", "*/nothing"):
+        assert sorted(suite_mod._bounded_glob(pattern, pattern)) == sorted(glob_mod.glob(pattern)), pattern
+    monkeypatch.setattr(suite_mod, "MAX_GLOB_LISTED", 5)
+    with pytest.raises(suite_mod.SuiteError, match=r"'\*/\*/\*\.nomatch' looks at more than 5 folder entries; narrow it"):
+        suite_mod.expand_scenarios("*/*/*.nomatch", tmp_path)

@@ -24,12 +24,12 @@ planner generators from it, so every planner meets the same obstacle motion for 
 from __future__ import annotations
 
 import dataclasses
-import glob
+import fnmatch
 import hashlib
 import importlib
-import itertools
 import json
 import numbers
+import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -152,6 +152,7 @@ MAX_SEED = 2**63 - 1  # an SQLite INTEGER: a larger seed failed inserting the fi
 MAX_EPISODES = 1_000_000  # scenarios x planners x seeds of one suite (each cell is a dict in memory)
 MAX_SCENARIOS = 10_000  # scenarios of one suite, after folders and globs are expanded (each is loaded first)
 MAX_GLOB_MATCHES = 100_000  # paths one glob may match (files and folders) before it is refused unsorted
+MAX_GLOB_LISTED = 1_000_000  # folder entries one glob may look at: '/*/*/*/*/*/*/*/*.x' walked the disk for minutes
 _MODULE_NAME = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*")
 
 
@@ -241,9 +242,7 @@ def expand_scenarios(ref, base: Path | None) -> list[tuple[Any, str]]:
         return [(ref, "")]
     root = Path(ref) if base is None or Path(ref).is_absolute() else base / ref
     if _GLOB_CHARS & set(ref):
-        matches = list(itertools.islice(glob.iglob(str(root)), MAX_GLOB_MATCHES + 1))  # '/*/*/*/*' ends early
-        if len(matches) > MAX_GLOB_MATCHES:
-            raise SuiteError(f"scenarios: '{ref}' matches more than {MAX_GLOB_MATCHES:,} paths; narrow it")
+        matches = _bounded_glob(ref, str(root))
         files = sorted(Path(p) for p in matches if Path(p).is_file())
         if not files:
             raise SuiteError(f"scenarios: '{ref}' matches no file")
@@ -259,6 +258,39 @@ def expand_scenarios(ref, base: Path | None) -> list[tuple[Any, str]]:
     if not root.exists() and ("/" in ref or Path(ref).suffix.lower() in _SCENE_SUFFIXES):
         raise SuiteError(f"scenarios: '{ref}': no such built-in scenario, file or folder")
     return [(ref, _folder_of(ref, base, root) if root.exists() else "")]
+
+
+def _bounded_glob(ref: str, pattern: str) -> list[str]:
+    """``glob.glob(pattern)`` (``*``, ``?``, ``[...]``; hidden names only for a pattern starting with '.'), level by
+    level, refused in one line beyond MAX_GLOB_MATCHES paths at a level or MAX_GLOB_LISTED folder entries looked at
+    (a pattern matching nothing still walked every folder it could reach)."""
+    parts = Path(pattern).parts
+    current, levels = ([parts[0]], parts[1:]) if Path(pattern).is_absolute() else ([""], parts)
+    looked_at = 0
+    for i, part in enumerate(levels):
+        last, found = i == len(levels) - 1, []
+        for folder in current:
+            if not _GLOB_CHARS & set(part):
+                path = os.path.join(folder, part)
+                if os.path.lexists(path) if last else os.path.isdir(path):
+                    found.append(path)
+                continue
+            try:
+                with os.scandir(folder or ".") as entries:
+                    for entry in entries:
+                        looked_at += 1
+                        if looked_at > MAX_GLOB_LISTED:
+                            raise SuiteError(f"scenarios: '{ref}' looks at more than {MAX_GLOB_LISTED:,} folder "
+                                             "entries; narrow it")
+                        hidden = entry.name.startswith(".") and not part.startswith(".")
+                        if not hidden and fnmatch.fnmatchcase(entry.name, part) and (last or entry.is_dir()):
+                            found.append(os.path.join(folder, entry.name))
+            except OSError:  # an unreadable folder matches nothing, as in glob
+                continue
+        if len(found) > MAX_GLOB_MATCHES:
+            raise SuiteError(f"scenarios: '{ref}' matches more than {MAX_GLOB_MATCHES:,} paths; narrow it")
+        current = found
+    return current
 
 
 def _folder_of(ref: str, base: Path | None, file: Path) -> str:
