@@ -7,6 +7,7 @@ must draw from its inline data alone.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import shutil
 import tempfile
@@ -157,6 +158,7 @@ def test_hostile_scenario_text_runs_no_script_and_the_replay_still_plays(browser
     path, ep = replay_page
     name, description = INJECTIONS[case]
     evil = load_scenario("paper-dynamic-obstacles").model_copy(update={"name": name, "description": description})
+    ep = dataclasses.replace(ep, scenario=name)  # as if run in the renamed scenario (replays check the name)
     page = write_html_replay(ep, evil, tmp_path / "evil.html")
     browser.get(page.as_uri())
     assert browser.title == f"{name} · {ep.planner} · seed {ep.seed}"
@@ -184,6 +186,7 @@ def test_the_injection_check_detects_a_naively_filled_page(browser, replay_page,
     path, ep = replay_page
     name, description = INJECTIONS["placeholder"]
     evil = load_scenario("paper-dynamic-obstacles").model_copy(update={"name": name, "description": description})
+    ep = dataclasses.replace(ep, scenario=name)
     naive = (REPLAY_TEMPLATE.template.replace("$title", html.escape(f"{name} · {ep.planner}"))
              .replace("$data", json.dumps(replay_data(ep, evil))))
     page = tmp_path / "naive.html"
