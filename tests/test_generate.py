@@ -273,3 +273,14 @@ def test_the_lidar_field_of_view_is_a_parameter_of_every_family():
     assert load_scenario(generate("maze", 1, 3, SMALL["maze"])[0]).sensor.fov_deg == 360.0
     with pytest.raises(GenerateError, match="fov_deg"):
         generate("maze", 1, 3, {"fov_deg": 400.0})
+
+
+@pytest.mark.parametrize("family, key, value", [("clutter", "gap", 1e308), ("maze", "cell_sizes", [1e308]),
+                                                ("crowd", "jitter", 1e308), ("chase", "radius_range", [1e308, 1e308]),
+                                                ("chase", "speed_range", [0, 0]), ("clutter", "tolerance", 1e308)])
+def test_extreme_family_parameters_are_one_line_not_a_traceback(family, key, value):
+    """IndexError, OverflowError and ZeroDivisionError tracebacks while drawing (probe9)."""
+    from vulturenav.generate import GenerateError
+
+    with pytest.raises(GenerateError, match=f"{key}: must be"):
+        generate(family, 1, 0, {key: value})

@@ -6,6 +6,7 @@ answer must be one line naming the file, option or field, and (through the CLI) 
 
 import json
 import os
+import re
 
 import pytest
 from test_cli import assert_one_line_error as one_line_error
@@ -819,3 +820,144 @@ def test_tune_from_python_checks_its_folder_first_and_writes_whole_or_not_at_all
     monkeypatch.setattr(fuzzy_wdo, "objective", lambda X, scenes, **k: np.zeros(len(np.atleast_2d(X))))
     fuzzy_wdo.tune(scenes=[], out=out)
     assert fuzzy_wdo.load_params(out) == fuzzy_wdo.DEFAULT_PARAMS
+
+
+# ---------------------------------------------------------------------------------------- safe_yaml's refusals by type
+@pytest.mark.parametrize("text, problem", [
+    ("[" * 70 + "]" * 70, "nested more than 64 levels deep"),
+    (BOMB, "more than 250,000 values (counting aliases expanded)"),
+    ("&a [*a]", "is used inside the node it names"),
+    ("1" * 5000, "an integer with more than 4300 digits"),
+    ("2021-13-45", "cannot read this value"),
+    ("{a: 1, a: 2}", "key 'a' is given twice"),
+    ("{[a]: 1}", "a key must be a plain value"),
+])
+def test_every_limit_of_safe_yaml_is_a_limit_error(text, problem):
+    with pytest.raises(safe_yaml.LimitError, match=re.escape(problem)) as info:
+        safe_yaml.load(text)
+    assert info.value.problem_mark is not None and "\n" not in info.value.problem
+
+
+def test_set_refuses_a_limit_error_whatever_its_text():
+    """options.py matched safe_yaml's errors by their text: a repeated key (another text) became the value's text."""
+    from vulturenav.options import OptionsError, parse_set_items
+
+    with pytest.raises(OptionsError, match=r"^--set w: key 'a' is given twice$"):
+        parse_set_items(["w={a: 1, a: 2}"])
+    with pytest.raises(OptionsError, match=r"^--set w: nested more than 64 levels deep$"):
+        parse_set_items(["w=" + "[" * 70 + "]" * 70])
+    assert parse_set_items(["w=*fast*", "v=a: b: c"]) == {"w": "*fast*", "v": "a: b: c"}  # not YAML: the text
+
+
+def test_run_says_when_it_subsamples_an_animation_and_refuses_an_overlong_replay_after_the_other_outputs(
+        tmp_path, monkeypatch):
+    from vulturenav.viz import animate, html
+
+    monkeypatch.setitem(animate.MAX_FRAMES, ".gif", 4)
+    monkeypatch.setattr(html, "MAX_REPLAY_STEPS", 5)
+    out = tmp_path / "a.json"
+    res = run("run", "paper-map3", "--planner", "straight", "--max-steps", "12", "--json", out,
+              "--animate", tmp_path / "a.gif", "--html", tmp_path / "a.html")
+    assert res.exit_code == 2 and "--animate: 12 steps drawn every 4th step (at most 4 frames in a GIF)" in res.output
+    assert res.output.strip().splitlines()[-1] == ("error: the episode has 12 steps; an HTML replay holds at most 5 "
+                                                   "(use --max-steps, or --animate, which draws every N-th step)")
+    assert json.loads(out.read_text())["steps"] == 12 and (tmp_path / "a.gif").exists()
+    assert not (tmp_path / "a.html").exists()
+
+
+def test_apf_options_have_upper_bounds():
+    """influence=1e308 raised OverflowError inside simulate (a traceback from `run --set influence=1e308`)."""
+    from vulturenav.planners import make_planner
+    from vulturenav.planners.base import PlannerOptionError
+
+    for key, value in (("influence", 1e308), ("k_att", 1e308), ("k_rep", 1e9), ("d_att", 1e5), ("min_rho", 1e3)):
+        with pytest.raises(PlannerOptionError, match=f"option '{key}': Input should be less than or equal to"):
+            make_planner("apf", {key: value})
+    one_line_error(run("run", "paper-map3", "--planner", "apf", "--set", "influence=1e308"), "influence")
+
+
+def test_simulate_takes_a_scenario_dict_and_refuses_other_objects_in_one_line():
+    """simulate(dict, ...) and simulate(None, ...) were AttributeErrors ('dict' object has no attribute 'world')."""
+    from vulturenav.planners import make_planner
+    from vulturenav.scenario import ScenarioError, load_scenario, scenario_to_dict
+    from vulturenav.sim import simulate
+
+    spec = scenario_to_dict(load_scenario("paper-map3"))
+    assert simulate(spec, make_planner("straight"), seed=0, max_steps=3).steps == 3
+    for bad in (None, 3, b"paper-map3"):
+        with pytest.raises(ScenarioError, match=r"^scenario: expected a built-in name, a file path, a dict or a Scenario"):
+            simulate(bad, make_planner("straight"))
+    with pytest.raises(ValueError, match=r"^max_steps: must be at most 1,000,000 \(got 1000000000\)$"):
+        simulate(spec, make_planner("straight"), max_steps=10 ** 9)
+
+
+def test_generate_shows_its_folder_name_with_control_characters_escaped(tmp_path):
+    """The closing line printed --out raw: a folder named with ESC [2J cleared the user's terminal."""
+    out = tmp_path / "g\x1b[2J"
+    res = run("generate", "utrap", "--n", "1", "--out", out)
+    assert res.exit_code == 0 and "\x1b" not in res.output and "g\\x1b[2J" in res.output
+
+
+def test_report_on_a_full_disk_is_one_line_and_keeps_the_old_files(tmp_path, monkeypatch):
+    """A full disk while the report wrote its files was an OSError traceback (exit status 1)."""
+    from vulturenav.bench import report
+
+    db = tmp_path / "r.sqlite"
+    suite = tmp_path / "s.yaml"
+    suite.write_text("scenarios: [paper-map3]\nplanners: [straight]\nseeds: 1\nmax_steps: 3\n")
+    assert run("bench", "--suite", suite, "--db", db, "-j", "1").exit_code == 0
+    out = tmp_path / "rep"
+    out.mkdir()
+    (out / "summary.md").write_text("the old summary")
+
+    def full(path, text):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(report, "write_text", full)
+    one_line_error(run("report", db, "--out", out, "--no-figures"), f"--out {out}: cannot write", "No space left")
+    assert (out / "summary.md").read_text() == "the old summary"
+
+
+@pytest.mark.parametrize("args, end", [(["run", "paper-map3", "--planner", "x" * 100_000], "'; known: apf, apso"),
+                                       (["run", "paper-map3", "--set", "k" * 100_000 + "=1"], "memory_cell, record"),
+                                       (["generate", "y" * 100_000, "--out", "g"], "crowd, chase)")])
+def test_an_error_line_quoting_a_huge_value_is_shortened(args, end):
+    """A 100,000-character planner name or --set key was quoted whole: a 100 kB error line."""
+    line = one_line_error(run(*args), "characters left out")
+    assert len(line) < 1200 and end in line[-330:]  # the start names the option, the end what is expected
+
+
+def test_inspect_step_checks_its_planner_and_step_before_running(monkeypatch):
+    """A planner name for the instance was an AttributeError, step='3' a TypeError after the whole episode."""
+    import vulturenav.sim
+    from vulturenav.planners import make_planner
+    from vulturenav.viz.inspect import InspectError, inspect_step
+
+    monkeypatch.setattr(vulturenav.sim, "simulate", lambda *a, **k: pytest.fail("ran before checking"))
+    with pytest.raises(InspectError, match=r"^planner: expected a planner instance"):
+        inspect_step("paper-map3", "avoa", step=3)
+    for step in ("3", -1, 2.5, True):
+        with pytest.raises(InspectError, match=r"--step .*: must be an integer >= 0"):
+            inspect_step("paper-map3", make_planner("avoa"), step=step)
+
+
+def test_bar_charts_show_a_bounded_number_of_scenarios(tmp_path, monkeypatch):
+    """Every scenario was a group of bars: 1,000 scenarios took 40 s per report (10,000 minutes) and were unreadable."""
+    import matplotlib.axes
+
+    from vulturenav.bench import figures, report
+    from vulturenav.bench.runner import run_suite
+    from vulturenav.bench.suite import make_suite
+
+    db = tmp_path / "r.sqlite"
+    run_suite(make_suite("b", ["paper-map1", "paper-map2", "paper-map3"], ["straight"], 1, max_steps=2), db)
+    monkeypatch.setattr(figures, "MAX_BAR_SCENARIOS", 2)
+    monkeypatch.setattr(report, "MAX_BAR_SCENARIOS", 2)
+    ticks = []
+    real = matplotlib.axes.Axes.set_xticklabels
+    monkeypatch.setattr(matplotlib.axes.Axes, "set_xticklabels",
+                        lambda self, labels, **kw: (ticks.append(list(labels)), real(self, labels, **kw))[1])
+    monkeypatch.setattr(figures, "path_overlays", lambda *a, **k: [])
+    report.write_report(db, tmp_path / "rep")
+    assert ticks and all(t == ["map1", "map2"] for t in ticks)
+    assert "bar charts show the first 2" in (tmp_path / "rep" / "summary.md").read_text()

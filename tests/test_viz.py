@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import html
 import json
 import re
@@ -171,6 +172,7 @@ def test_html_keeps_hostile_names_and_descriptions_inert(dyn, case):
     scen, ep = dyn
     name, description = HOSTILE_TEXT[case]
     evil = scen.model_copy(update={"name": name, "description": description})
+    ep = dataclasses.replace(ep, scenario=name)  # as if run in the renamed scenario (replays check the name)
     text = render_html_replay(ep, evil)
     assert text.lower().count("<script") == 2 and text.lower().count("</script") == 2
     assert "<img" not in text and "<!--" not in text
@@ -272,3 +274,52 @@ def test_run_writes_animation_and_html(tmp_path):
     assert "episode-data" in page.read_text(encoding="utf-8")
     res = runner.invoke(app, ["run", "paper-dynamic-obstacles", "--animate", str(tmp_path / "a.avi")])
     assert res.exit_code == 2 and ".gif or .mp4" in res.output
+
+
+def test_a_long_episode_animates_at_most_max_frames(dyn, tmp_path, monkeypatch):
+    """No frame cap: an episode of 10^6 steps was rendered frame by frame, every GIF frame held in memory."""
+    from vulturenav.viz import animate
+
+    for suffix, cap in animate.MAX_FRAMES.items():
+        for steps in (1, cap - 1, cap, 10 ** 6):
+            s = animate.frame_stride(steps, 1, "a" + suffix)
+            n = len(range(0, steps + 1, s)) + (steps % s != 0)  # what viz.replay.frames draws
+            assert n <= cap and (s == 1 or len(range(0, steps + 1, s - 1)) + (steps % (s - 1) != 0) > cap)
+    scen, ep = dyn
+    monkeypatch.setitem(animate.MAX_FRAMES, ".gif", 5)
+    out = animate_episode(ep, scen, tmp_path / "ep.gif", stride=1, progress=False, width_px=100)
+    with Image.open(out) as im:
+        assert im.n_frames == 5
+    with pytest.raises(AnimationError, match=r"^width_px must be an integer from 64 to 4096 \(got 100000\)$"):
+        animate_episode(ep, scen, tmp_path / "ep.gif", progress=False, width_px=100_000)
+
+
+def test_an_html_replay_too_long_for_one_page_is_one_line(dyn, tmp_path, monkeypatch):
+    """No cap: 10^6 steps of scans went into one page (gigabytes of JSON a browser cannot open)."""
+    from vulturenav.viz import html as html_mod
+
+    scen, ep = dyn
+    monkeypatch.setattr(html_mod, "MAX_REPLAY_STEPS", ep.steps - 1)
+    with pytest.raises(html_mod.ReplayError, match=f"the episode has {ep.steps} steps; an HTML replay holds at most"):
+        replay_data(ep, scen)
+    monkeypatch.setattr(html_mod, "MAX_REPLAY_STEPS", 10 ** 6)
+    monkeypatch.setattr(html_mod, "MAX_REPLAY_VALUES", 100)
+    with pytest.raises(html_mod.ReplayError, match="exceed 100 values by step"):
+        write_html_replay(ep, scen, tmp_path / "r.html")
+    assert not (tmp_path / "r.html").exists()
+
+
+def test_an_episode_is_not_replayed_in_another_scenario(dyn, tmp_path):
+    """An episode of one map drawn on another gave a wrong animation, page or figure without a word."""
+    from vulturenav.viz.plot import plot_episodes
+
+    scen, ep = dyn
+    other = load_scenario("paper-map2")  # the same start and time step
+    for call in (lambda: write_html_replay(ep, other, tmp_path / "r.html"),
+                 lambda: animate_episode(ep, other, tmp_path / "a.gif", progress=False),
+                 lambda: plot_episodes([ep], other, str(tmp_path / "p.png"))):
+        with pytest.raises(ValueError, match="the episode was run in scenario 'paper-dynamic-obstacles'"):
+            call()
+    with pytest.raises(ValueError, match="at least one episode"):
+        plot_episodes([], scen)
+    assert not list(tmp_path.iterdir())

@@ -6,7 +6,7 @@ import csv
 import json
 from pathlib import Path
 
-from vulturenav.bench.figures import MAX_OVERLAYS
+from vulturenav.bench.figures import MAX_BAR_SCENARIOS, MAX_OVERLAYS
 from vulturenav.bench.store import Store
 from vulturenav.bench.summary import paired_tests, summarize, summarize_groups
 from vulturenav.outputs import replacing, write_text
@@ -103,12 +103,22 @@ def paired_markdown(tests: list[dict]) -> str:
     return _md_table(head, lines)
 
 
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")  # a cell starting so is a formula to a spreadsheet (OWASP)
+
+
+def csv_cell(value):
+    """``value`` for a CSV cell: a text a spreadsheet would run as a formula ('=HYPERLINK(...)', '@SUM(..)',
+    '-2+3') gets a leading single quote, which shows it as text; numbers and other text are unchanged."""
+    return "'" + value if isinstance(value, str) and value.startswith(FORMULA_STARTS) else value
+
+
 def _write_csv(path: Path, records: list[dict]) -> None:
+    """Write ``records`` as a CSV file (whole or not at all), text cells neutralised by ``csv_cell``."""
     with replacing(path) as tmp, tmp.open("w", newline="", encoding="utf-8") as fh:
         if records:
             w = csv.DictWriter(fh, fieldnames=list(records[0]))
             w.writeheader()
-            w.writerows(records)
+            w.writerows({k: csv_cell(v) for k, v in r.items()} for r in records)
 
 
 def _html_page(out: Path, db, rows: list[dict], summary: list[dict], groups: list[dict], tests: list[dict],
@@ -200,9 +210,10 @@ def write_report(db: str | Path, out: str | Path, baseline: str | None = None, f
               "Over the seeds on which both reached the target. Effect size: matched-pairs rank-biserial "
               "correlation r (> 0: the baseline's paths are shorter).\n",
               paired_markdown(tests)]
-        if figures and len(summary_scenarios := {r["scenario"] for r in rows}) > MAX_OVERLAYS:
+        if figures and len(summary_scenarios := {r["scenario"] for r in rows}) > min(MAX_OVERLAYS, MAX_BAR_SCENARIOS):
             md.append(f"\nPath overlays are drawn for the first {MAX_OVERLAYS} of the {len(summary_scenarios)} "
-                      "scenarios (by name); each re-runs its episodes.\n")
+                      f"scenarios (by name), each re-running its episodes, and bar charts show the first "
+                      f"{MAX_BAR_SCENARIOS}.\n")
         if errors:
             md.append("\n## Errors\n")
             md.extend(f"- {md_text(p)}: {md_text(e)}\n" for p, e in errors[:20])
