@@ -222,6 +222,16 @@ def test_dwa_matches_the_straightforward_evaluation(scenarios, name):
     assert a.outcome == b.outcome
 
 
+def test_dwa_rolls_out_in_bounded_steps_at_a_tiny_dt(scenarios):
+    """A dt of 1e-6 s asked for 2e6 rollout steps an arc (over 100 s for 30 steps; probe9): at most 200 now."""
+    assert dwa.rollout_steps(2.0, 0.1) == (20, 0.1)  # the simulator's own step where it is fine enough
+    assert dwa.rollout_steps(2.0, 1e-9) == (dwa.MAX_ROLLOUT_STEPS, 2.0 / dwa.MAX_ROLLOUT_STEPS)
+    spec = scenarios["paper-map3"].model_dump(mode="json")
+    spec["world"].update(dt=1e-6, max_steps=5)
+    ep = simulate(load_scenario(spec), make_planner("dwa"), seed=0)
+    assert len(ep.trajectory) == 6 and ep.outcome == "timeout"
+
+
 def test_fuzzy_wdo_ships_tuned_parameters():
     data = json.loads(fuzzy_wdo.default_params_path().read_text())
     assert set(fuzzy_wdo.PARAM_NAMES) <= set(data["params"])

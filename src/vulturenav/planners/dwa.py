@@ -6,7 +6,8 @@ IEEE Robotics & Automation Magazine 4(1):23-33, 1997.
 Each step: the dynamic window is the set of velocities (v, w) reachable within one step from
 the current ones under the acceleration limits, intersected with the velocity limits. Each
 sampled (v, w) is forward-simulated for ``horizon`` seconds with the simulator's own motion
-model (turn by w*dt, then move v*dt along the new heading, Eq. 1-2 of the seed paper);
+model (turn by w*dt, then move v*dt along the new heading, Eq. 1-2 of the seed paper; in steps of
+horizon / MAX_ROLLOUT_STEPS instead of dt when dt is tinier than that);
 arcs that come closer than the robot's radius plus a margin to a sensed (or remembered)
 obstacle point, or to the world's bounds, are rejected as inadmissible. The survivors are
 scored, as in Fox et al., by G = a*heading + b*clearance + c*velocity, each term normalised
@@ -30,6 +31,7 @@ from vulturenav.planners._scan import PointMemory, free_travel, kernels, obstacl
 from vulturenav.planners.base import Planner, PlannerOptions, register, warm_up_once
 
 ARC_STEP = 0.2  # m between the samples of an arc in dist(v, w)
+MAX_ROLLOUT_STEPS = 200  # an arc is forward-simulated in at most this many steps (a tiny dt: steps of horizon / 200)
 
 
 class DwaOptions(PlannerOptions):
@@ -51,6 +53,13 @@ class DwaOptions(PlannerOptions):
     stuck_steps: int = Field(3, ge=1, description="stuck steps before the recovery rotation")
     recovery_steps: int = Field(6, ge=1, description="longest recovery rotation (steps)")
     memory: bool = Field(True, description="remember seen obstacle points out of the current view")
+
+
+def rollout_steps(horizon: float, dt: float) -> tuple[int, float]:
+    """The forward simulation's (steps, step length in s): the simulator's dt, or horizon / MAX_ROLLOUT_STEPS when
+    dt is so small that more steps would be needed (a dt of 1e-9 s asked for 2e9 steps an arc)."""
+    k = max(1, round(horizon / dt))
+    return (k, dt) if k <= MAX_ROLLOUT_STEPS else (MAX_ROLLOUT_STEPS, horizon / MAX_ROLLOUT_STEPS)
 
 
 @register("dwa")
@@ -113,10 +122,10 @@ class DwaPlanner(Planner):
         here = self.nearest(obs.position, pts, bound) - task.robot_radius
         # forward simulation, admissibility and Fox's dist(v, w), compiled (_scan_kernels.dwa_arcs): an
         # arc must keep the margin; if the robot is already inside it, it must not get closer
-        k = max(1, round(o.horizon / task.dt))
+        k, step = rollout_steps(o.horizon, task.dt)
         ends, theta_end, admissible, dist = kernels().dwa_arcs(
             pts[:, 0].copy(), pts[:, 1].copy(), float(obs.position[0]), float(obs.position[1]), float(obs.heading),
-            V, W, task.dt, k, task.robot_radius, o.margin, bound, min(o.margin, here - 0.02),
+            V, W, step, k, task.robot_radius, o.margin, bound, min(o.margin, here - 0.02),
             ARC_STEP, int(np.ceil(o.distance_cap / ARC_STEP)), o.distance_cap)
         if not admissible.any():
             return self._start_recovery(obs, pts, "no admissible arc")
