@@ -446,11 +446,12 @@ def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
 def normal_shift_oracle(t, H, sse, n_in, Q, noise, aperture=0.1, significance=3.0):
     """The observed part of a fitted shift: without its component along a line the points Q follow (spread
     across within ``aperture`` of the spread along, plus 2·noise, and at most half of it) or along H's weak eigenvector (eigenvalue
-    below ``aperture`` of the other); zero when within ``significance`` standard deviations of zero."""
+    below ``aperture`` of the other); zero when within ``significance`` standard deviations of zero, the
+    residual variance taken at least 2·noise² (two scans' range noise)."""
     w, V = np.linalg.eigh(H)
     if w[1] <= 0:
         return np.zeros(2)
-    var = sse / max(n_in - 2, 1)
+    var = max(sse / max(n_in - 2, 1), 2 * noise ** 2)
     cw, cV = np.linalg.eigh(np.cov(Q.T, bias=True))
     across, along = math.sqrt(max(cw[0], 0)), math.sqrt(max(cw[1], 0))
     line = across <= aperture * along + 2 * noise and along >= 2.0 * across  # sensing.ELONGATION

@@ -391,21 +391,25 @@ def line_direction(Q, noise):
 
 
 @_jit
-def normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly):
+def normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly, noise=0.0):
     """The shift without its component along a direction the surface hardly constrains (the aperture problem).
 
     The eigenvector of Σ n nᵀ with the smaller eigenvalue, when that is below APERTURE of the larger, is a
     direction along which the surface looks the same (a straight wall, a narrow arc): motion along it is
     not observed, and a sliding visible part (occlusions, range) would pass for it, so it is dropped.
     What is left is zero unless it exceeds SIGNIFICANCE standard deviations of the fit (residual variance
-    sse / (n - 2) over the kept eigenvalues): sensor noise alone does not make a surface move. Under noise
+    sse / (n - 2) over the kept eigenvalues): sensor noise alone does not make a surface move. The residual
+    variance is taken at least 2·noise² (``noise``: the sensor's range noise, its spec): each residual is the
+    difference of two scans' noisy ranges, and the fit's own residuals understate it (each point is matched
+    to the nearest of a zigzag through the previous scan's noisy points, and the shift is fitted to make
+    them small; docs/planner.md, "Static or moving under range noise"). Under noise
     the normals of a straight surface scatter and Σ n nᵀ no longer shows it straight, so ``is_line`` (the
     points' own spread, :func:`line_direction`) drops the component along (lx, ly) as well.
     """
     lo, hi, ex, ey = _minor_eigen(h00, h01, h11)
     if hi <= 0.0:
         return 0.0, 0.0
-    var = sse / max(n_in - 2, 1)
+    var = max(sse / max(n_in - 2, 1), 2.0 * noise * noise)
     if is_line:
         ex, ey = lx, ly
     elif lo >= APERTURE * hi:
@@ -583,7 +587,7 @@ def track(points, beams, seam_close, link, par, prev):
                     tx, ty, cost, h00, h01, h11, sse, n_in = ux, uy, cost_o, g00, g01, g11, sse_o, n_o
             if cost <= tol * tol and math.hypot(tx, ty) <= par.gate:  # the surfaces agree: a measurement
                 is_line, lx, ly = line_direction(Q, par.noise)
-                tx, ty = normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly)
+                tx, ty = normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly, par.noise)
                 rx, ry = tx / par.dt, ty / par.dt
                 if age[c] == 0:  # a track's first measurement is its velocity
                     vel[c, 0], vel[c, 1] = rx, ry
