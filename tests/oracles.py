@@ -473,23 +473,24 @@ class MotionTrackerOracle:
     smaller shift; a fit whose cost is at most tol² and whose shift is within the gate is a measurement:
     velocity = its observed part (:func:`normal_shift_oracle`) / dt (a track's first measurement as it
     is, later ones smoothed). Without a measurement the track's velocity carries on. Moving =
-    faster than the threshold. Tracks no cluster took are carried forward at their velocity for
+    faster than the threshold and, under noise, confirmed: ``confirm`` consecutive measurements faster than
+    it (a slower one ends an unconfirmed streak; a confirmed one lasts while the track is faster). Tracks no cluster took are carried forward at their velocity for
     ``coast_steps`` scans.
     """
 
     def __init__(self, dt, gap, gate, speed_threshold, smoothing=0.5, fit_tolerance=0.05, fit_points=24,
-                 min_points=4, coast_steps=0, noise=0.0):
+                 min_points=4, coast_steps=0, noise=0.0, confirm=2):
         self.dt, self.gap, self.gate, self.threshold, self.noise = dt, gap, gate, speed_threshold, noise
         self.smoothing, self.tol, self.fit_points, self.min_points = smoothing, fit_tolerance, fit_points, min_points
-        self.coast_steps = coast_steps
-        self.tracks = []  # dicts: surface, centroid, velocity, age (measurements), missed (scans unseen)
+        self.coast_steps, self.confirm = coast_steps, confirm
+        self.tracks = []  # dicts: surface, centroid, velocity, age (measurements), missed (scans unseen), streak
 
     def update(self, points, beams, n_beams, full_circle) -> TrackResult:
         """Classify one scan and remember its clusters."""
         labels, k = cluster_scan(points, beams, n_beams, self.gap, full_circle)
         surfaces = [points[labels == c] for c in range(k)]
         cent = np.array([s.mean(axis=0) for s in surfaces]).reshape(-1, 2)
-        vel, moving, age = np.zeros((k, 2)), np.zeros(k, bool), np.zeros(k, int)
+        vel, moving, age, streak = np.zeros((k, 2)), np.zeros(k, bool), np.zeros(k, int), np.zeros(k, int)
         used = np.zeros(len(self.tracks), bool)
         for c in range(k):
             if not self.tracks:
@@ -500,7 +501,7 @@ class MotionTrackerOracle:
                 continue
             used[j] = True
             tr, s = self.tracks[j], surfaces[c]
-            vel[c], age[c] = tr["velocity"], tr["age"]
+            vel[c], age[c], streak[c] = tr["velocity"], tr["age"], tr["streak"]
             if len(s) < self.min_points or len(tr["surface"]) < self.min_points:
                 continue
             nfit = min(len(s), self.fit_points)
@@ -518,9 +519,16 @@ class MotionTrackerOracle:
                 raw = normal_shift_oracle(t, H, sse, n_in, Q, self.noise) / self.dt
                 vel[c] = raw if tr["age"] == 0 else self.smoothing * raw + (1 - self.smoothing) * tr["velocity"]
                 age[c] += 1
+                if np.hypot(*raw) > self.threshold:
+                    streak[c] = min(streak[c] + 1, self.confirm)
+                elif streak[c] < self.confirm:
+                    streak[c] = 0
         for c in range(k):
             moving[c] = np.hypot(*vel[c]) > self.threshold
-        new = [{"surface": surfaces[c], "centroid": cent[c], "velocity": vel[c], "age": age[c], "missed": 0}
+            streak[c] = streak[c] if moving[c] else 0
+            moving[c] &= self.noise == 0 or streak[c] >= self.confirm
+        new = [{"surface": surfaces[c], "centroid": cent[c], "velocity": vel[c], "age": age[c], "missed": 0,
+                "streak": streak[c]}
                for c in range(k)]
         for j, tr in enumerate(self.tracks):
             if not used[j] and tr["missed"] < self.coast_steps:

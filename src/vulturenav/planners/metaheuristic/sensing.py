@@ -184,12 +184,13 @@ class TrackState(NamedTuple):
     velocity: np.ndarray  # (k, 2) smoothed velocity estimate (m/s)
     age: np.ndarray  # (k,) the track's velocity measurements so far (0 = none yet)
     missed: np.ndarray  # (k,) scans since the track was last seen (0 = in the previous scan; coasted otherwise)
+    streak: np.ndarray  # (k,) consecutive measurements faster than the threshold (held at CONFIRM once moving)
 
 
 def empty_track_state() -> TrackState:
     """No previous clusters."""
     return TrackState(np.zeros((0, 2)), np.zeros(1, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2)),
-                      np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
+                      np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
 
 
 ALL_SEEN, NO_CANDIDATE, TRACKED = 0, 1, 2  # track()'s outcomes
@@ -200,6 +201,7 @@ APERTURE = 0.1  # a shift direction constrained less than this fraction of the o
 SIGNIFICANCE = 3.0  # a fitted shift within this many of its standard deviations of zero is no motion
 ELONGATION = 2.0  # points count as a line only if they spread this many times more along it than across
 MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keeps the track's velocity
+CONFIRM = 2  # under sensor noise, a track is moving after this many consecutive measurements faster than the threshold
 
 
 @_jit_inline
@@ -530,14 +532,17 @@ def _centroids(points, labels, k):
 @_jit
 def track(points, beams, seam_close, link, par, prev):
     """One scan through the tracker (layer ``tracking``): (labels, centroids, velocity, moving, point_moving,
-    the next TrackState's points, start and age, which previous tracks were associated).
+    the next TrackState's points, start, age and streak, which previous tracks were associated).
 
     A cluster is associated with the previous cluster whose centroid is nearest, within the gate. Its
     displacement is not its centroid's (the visible part of a wall slides with the robot) but the
     translation that lays the previous cluster's surface onto its points (:func:`fit_shift`), fitted
     from the track's predicted shift and from the centroid's; the smaller fit cost wins, ties going to
-    the smaller shift. Velocity = shift / dt, smoothed exponentially; moving = faster than the threshold.
-    A cluster or previous surface of fewer than MIN_FIT_POINTS points, or a fit whose mean cost exceeds
+    the smaller shift. Velocity = shift / dt, smoothed exponentially; moving = faster than the threshold,
+    and, under sensor noise (``par.noise`` > 0), confirmed: the streak of consecutive measurements faster than
+    the threshold has reached CONFIRM (a single outlying fit among the many clusters of a scan is not a mover;
+    once confirmed the streak holds while the track stays faster; a slower measurement ends an unconfirmed
+    streak). A cluster or previous surface of fewer than MIN_FIT_POINTS points, or a fit whose mean cost exceeds
     tol² (the surfaces do not agree: a partial view, a merge), gives no measurement: the track keeps its
     velocity.
     """
@@ -546,6 +551,7 @@ def track(points, beams, seam_close, link, par, prev):
     grouped, start, cent = _group_by_cluster(points, labels, k)
     vel = np.zeros((k, 2))
     age = np.zeros(k, dtype=np.intp)
+    streak = np.zeros(k, dtype=np.intp)
     moving = np.zeros(k, dtype=np.bool_)
     m = prev.centroids.shape[0]
     used = np.zeros(m, dtype=np.bool_)
@@ -572,6 +578,7 @@ def track(points, beams, seam_close, link, par, prev):
         px, py = prev.velocity[j, 0] * par.dt, prev.velocity[j, 1] * par.dt
         vel[c, 0], vel[c, 1] = prev.velocity[j, 0], prev.velocity[j, 1]  # no measurement: the track's velocity
         age[c] = prev.age[j]
+        streak[c] = prev.streak[j]
         if cnt >= MIN_FIT_POINTS and pb - pa >= MIN_FIT_POINTS:
             nfit = min(cnt, FIT_POINTS)
             Q = np.empty((nfit, 2))
@@ -595,11 +602,19 @@ def track(points, beams, seam_close, link, par, prev):
                     vel[c, 0] = par.smoothing * rx + (1 - par.smoothing) * prev.velocity[j, 0]
                     vel[c, 1] = par.smoothing * ry + (1 - par.smoothing) * prev.velocity[j, 1]
                 age[c] += 1
+                if math.hypot(rx, ry) > par.speed_threshold:
+                    streak[c] = min(streak[c] + 1, CONFIRM)
+                elif streak[c] < CONFIRM:
+                    streak[c] = 0
         moving[c] = math.hypot(vel[c, 0], vel[c, 1]) > par.speed_threshold
+        if not moving[c]:
+            streak[c] = 0
+        elif par.noise > 0.0 and streak[c] < CONFIRM:
+            moving[c] = False
     point_moving = np.empty(n, dtype=np.bool_)
     for i in range(n):
         point_moving[i] = moving[labels[i]]
-    return labels, cent, vel, moving, point_moving, grouped, start, age, used
+    return labels, cent, vel, moving, point_moving, grouped, start, age, streak, used
 
 
 @dataclass
@@ -676,24 +691,25 @@ def track_and_coast(points, beams, n_beams, full_circle, link, par, prev, coast_
     the previous tracks no cluster took (occluded, say), moved on one step at their velocity for up to
     ``coast_steps`` scans, so a body that reappears keeps its velocity (:func:`_coasted`). ``par`` and ``prev``
     are a TrackerParams and a TrackState as plain tuples. Returns (labels, centroids, velocity, moving,
-    point_moving, the TrackState's six arrays)."""
+    point_moving, the TrackState's seven arrays)."""
     par, prev = TrackerParams(*par), TrackState(*prev)
     link = np.minimum(link, par.gap)
     seam_close = _seam_close(points, beams, n_beams, min(link[0], link[-1]), full_circle)
-    labels, cent, vel, moving, point_moving, grouped, start, age, used = track(points, beams, seam_close, link,
-                                                                                par, prev)
+    labels, cent, vel, moving, point_moving, grouped, start, age, streak, used = track(points, beams, seam_close,
+                                                                                        link, par, prev)
     missed = np.zeros(cent.shape[0], dtype=np.intp)
     if prev.missed.shape[0] == 0:
-        return labels, cent, vel, moving, point_moving, grouped, start, cent, vel, age, missed
-    P, S, C, V, A, M = _coasted(grouped, start, cent, vel, age, missed, prev.points, prev.start, prev.centroids,
-                                prev.velocity, prev.age, prev.missed, used, coast_steps, par.dt)
-    return labels, cent, vel, moving, point_moving, P, S, C, V, A, M
+        return labels, cent, vel, moving, point_moving, grouped, start, cent, vel, age, missed, streak
+    P, S, C, V, A, M, K = _coasted(grouped, start, cent, vel, age, missed, streak, prev.points, prev.start,
+                                   prev.centroids, prev.velocity, prev.age, prev.missed, prev.streak, used,
+                                   coast_steps, par.dt)
+    return labels, cent, vel, moving, point_moving, P, S, C, V, A, M, K
 
 
 @_jit
-def _coasted(points, start, centroids, velocity, age, missed, o_points, o_start, o_centroids, o_velocity, o_age,
-             o_missed, used, coast_steps, dt):
-    """The coasting of :func:`track_and_coast`: this scan's tracks (the first six arrays), then the previous
+def _coasted(points, start, centroids, velocity, age, missed, streak, o_points, o_start, o_centroids, o_velocity,
+             o_age, o_missed, o_streak, used, coast_steps, dt):
+    """The coasting of :func:`track_and_coast`: this scan's tracks (the first seven arrays), then the previous
     tracks (``o_*``) not ``used`` and missed fewer than ``coast_steps`` times, shifted by velocity · dt."""
     m = o_missed.shape[0]
     nk = 0
@@ -716,6 +732,8 @@ def _coasted(points, start, centroids, velocity, age, missed, o_points, o_start,
     A[:k] = age
     M = np.empty(k + nk, dtype=missed.dtype)
     M[:k] = missed
+    K = np.empty(k + nk, dtype=streak.dtype)
+    K[:k] = streak
     q, c = n, k
     for j in range(m):
         if used[j] or o_missed[j] >= coast_steps:
@@ -732,8 +750,9 @@ def _coasted(points, start, centroids, velocity, age, missed, o_points, o_start,
         V[c, 0], V[c, 1] = o_velocity[j, 0], o_velocity[j, 1]
         A[c] = o_age[j]
         M[c] = o_missed[j] + 1
+        K[c] = o_streak[j]
         c += 1
-    return P, S, C, V, A, M
+    return P, S, C, V, A, M, K
 
 
 # ----------------------------------------------------------------------------- static memory
@@ -1016,7 +1035,7 @@ def sense_tracked(hit, angles, ranges, px, py, heading, step, prev, const):
     link distances (:func:`linked_hit_points`), the tracker (:func:`track_and_coast`; ``prev``: the TrackState as
     a plain tuple), then :func:`static_within_reach` of the static hits; ``const``: a SenseConstants as a plain tuple.
     Returns (the hit points, the static points within reach, their offsets, squared distances, this scan's static
-    points, its moving points, their velocities, the memory's version bump, the next TrackState's six arrays)."""
+    points, its moving points, their velocities, the memory's version bump, the next TrackState's seven arrays)."""
     (rel, cos_rel, sin_rel, link_scale, link_floor, full_circle, par, coast_steps, g, reach, recent, max_range, margin,
      use_memory, keep_memory) = const
     beams, pts, link = linked_hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale,
@@ -1025,10 +1044,10 @@ def sense_tracked(hit, angles, ranges, px, py, heading, step, prev, const):
     if n == 0:  # no hit: no track is kept
         labels, vel, point_moving = np.zeros(0, dtype=np.intp), np.zeros((0, 2)), np.zeros(0, dtype=np.bool_)
         P, S, C, V = np.zeros((0, 2)), np.zeros(1, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2))
-        A, M = np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+        A, M, K = np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
     else:
-        labels, _, vel, _, point_moving, P, S, C, V, A, M = track_and_coast(pts, beams, angles.shape[0], full_circle,
-                                                                           link, par, prev, coast_steps)
+        labels, _, vel, _, point_moving, P, S, C, V, A, M, K = track_and_coast(pts, beams, angles.shape[0],
+                                                                              full_circle, link, par, prev, coast_steps)
     k = 0
     for i in range(n):
         k += point_moving[i]
@@ -1046,7 +1065,7 @@ def sense_tracked(hit, angles, ranges, px, py, heading, step, prev, const):
             b += 1
     bump, static, offsets, rho2 = static_within_reach(g, seen, step, px, py, reach, recent, angles[0], angles[-1],
                                                       ranges, max_range, margin, full_circle, use_memory, keep_memory)
-    return pts, static, offsets, rho2, seen, mpts, mvel, bump, P, S, C, V, A, M
+    return pts, static, offsets, rho2, seen, mpts, mvel, bump, P, S, C, V, A, M, K
 
 
 # ----------------------------------------------------------------------------- one step's percept
