@@ -16,8 +16,9 @@ Otherwise, the obstacle is dynamic." Here that test is made per cluster of lidar
   lays the track's previous surface onto its points (point-to-line Gauss-Newton, :func:`fit_shift`).
   A centroid would not do: the visible part of a wall slides with the robot. Motion along a straight
   surface is not observable (the aperture problem) and is dropped, and so is a shift within three
-  standard deviations of the fit's residuals (:func:`normal_shift`). The velocity is the shift per
-  step, smoothed; a cluster is moving when it is faster than a threshold. Tracks no cluster takes
+  standard deviations of the fit's residuals, their variance at least twice the sensor's noise variance
+  (:func:`normal_shift`). The velocity is the shift per step, smoothed; a cluster is moving when it is
+  faster than a threshold (under sensor noise: after CONFIRM consecutive measurements faster than it). Tracks no cluster takes
   (occluded) coast for ``TRACK_COAST_S``. Moving points are predicted at their velocity (and coasted
   when they leave a limited view).
 * layer ``memory`` (ours): static points go into :class:`StaticMemory`, a bounded grid; cells the
