@@ -443,11 +443,11 @@ def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
     return t, cost, H, sse, n_in
 
 
-def normal_shift_oracle(t, H, sse, n_in, Q, noise, aperture=0.1, significance=3.0):
+def normal_shift_oracle(t, H, sse, n_in, Q, noise, aperture=0.1, significance=3.0, keep=False):
     """The observed part of a fitted shift: without its component along a line the points Q follow (spread
     across within ``aperture`` of the spread along, plus 2·noise, and at most half of it) or along H's weak eigenvector (eigenvalue
     below ``aperture`` of the other); zero when within ``significance`` standard deviations of zero, the
-    residual variance taken at least 2·noise² (two scans' range noise)."""
+    residual variance taken at least 2·noise² (two scans' range noise), unless ``keep`` (a confirmed mover)."""
     w, V = np.linalg.eigh(H)
     if w[1] <= 0:
         return np.zeros(2)
@@ -456,10 +456,10 @@ def normal_shift_oracle(t, H, sse, n_in, Q, noise, aperture=0.1, significance=3.
     across, along = math.sqrt(max(cw[0], 0)), math.sqrt(max(cw[1], 0))
     line = across <= aperture * along + 2 * noise and along >= 2.0 * across  # sensing.ELONGATION
     if not line and w[0] >= aperture * w[1]:
-        return np.zeros(2) if t @ t <= significance ** 2 * var * (1 / w[0] + 1 / w[1]) else t
+        return np.zeros(2) if not keep and t @ t <= significance ** 2 * var * (1 / w[0] + 1 / w[1]) else t
     e = cV[:, 1] if line else V[:, 0]  # the line's direction, or H's weak one
     t = t - (t @ e) * e
-    return np.zeros(2) if t @ t <= significance ** 2 * var / w[1] else t
+    return np.zeros(2) if not keep and t @ t <= significance ** 2 * var / w[1] else t
 
 
 class MotionTrackerOracle:
@@ -473,8 +473,9 @@ class MotionTrackerOracle:
     smaller shift; a fit whose cost is at most tol² and whose shift is within the gate is a measurement:
     velocity = its observed part (:func:`normal_shift_oracle`) / dt (a track's first measurement as it
     is, later ones smoothed). Without a measurement the track's velocity carries on. Moving =
-    faster than the threshold and, under noise, confirmed: ``confirm`` consecutive measurements faster than
-    it (a slower one ends an unconfirmed streak; a confirmed one lasts while the track is faster). Tracks no cluster took are carried forward at their velocity for
+    faster than the threshold and, under noise, confirmed: its first measurement, or ``confirm`` consecutive
+    measurements faster than it (a slower one ends an unconfirmed streak; a confirmed one lasts while the
+    track is faster, and its insignificant shifts are kept, not zeroed). Tracks no cluster took are carried forward at their velocity for
     ``coast_steps`` scans.
     """
 
@@ -516,11 +517,12 @@ class MotionTrackerOracle:
                     fit = other
             t, cost, H, sse, n_in = fit
             if cost <= self.tol ** 2 and np.hypot(*t) <= self.gate:
-                raw = normal_shift_oracle(t, H, sse, n_in, Q, self.noise) / self.dt
+                keep = self.noise > 0 and streak[c] >= self.confirm  # a confirmed mover's shift is not zeroed
+                raw = normal_shift_oracle(t, H, sse, n_in, Q, self.noise, keep=keep) / self.dt
                 vel[c] = raw if tr["age"] == 0 else self.smoothing * raw + (1 - self.smoothing) * tr["velocity"]
                 age[c] += 1
-                if np.hypot(*raw) > self.threshold:
-                    streak[c] = min(streak[c] + 1, self.confirm)
+                if np.hypot(*raw) > self.threshold:  # a first measurement is confirmed at once
+                    streak[c] = self.confirm if age[c] == 1 else min(streak[c] + 1, self.confirm)
                 elif streak[c] < self.confirm:
                     streak[c] = 0
         for c in range(k):

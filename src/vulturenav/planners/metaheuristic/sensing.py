@@ -18,7 +18,8 @@ Otherwise, the obstacle is dynamic." Here that test is made per cluster of lidar
   surface is not observable (the aperture problem) and is dropped, and so is a shift within three
   standard deviations of the fit's residuals, their variance at least twice the sensor's noise variance
   (:func:`normal_shift`). The velocity is the shift per step, smoothed; a cluster is moving when it is
-  faster than a threshold (under sensor noise: after CONFIRM consecutive measurements faster than it). Tracks no cluster takes
+  faster than a threshold (under sensor noise a track measured slower before: after CONFIRM consecutive
+  measurements faster than it). Tracks no cluster takes
   (occluded) coast for ``TRACK_COAST_S``. Moving points are predicted at their velocity (and coasted
   when they leave a limited view).
 * layer ``memory`` (ours): static points go into :class:`StaticMemory`, a bounded grid; cells the
@@ -202,7 +203,7 @@ APERTURE = 0.1  # a shift direction constrained less than this fraction of the o
 SIGNIFICANCE = 3.0  # a fitted shift within this many of its standard deviations of zero is no motion
 ELONGATION = 2.0  # points count as a line only if they spread this many times more along it than across
 MIN_FIT_POINTS = 4  # a cluster (or its previous surface) with fewer points keeps the track's velocity
-CONFIRM = 2  # under sensor noise, a track is moving after this many consecutive measurements faster than the threshold
+CONFIRM = 2  # under sensor noise, a track measured slower before is moving after this many consecutive faster measurements
 
 
 @_jit_inline
@@ -394,7 +395,7 @@ def line_direction(Q, noise):
 
 
 @_jit
-def normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly, noise=0.0):
+def normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly, noise=0.0, keep=False):
     """The shift without its component along a direction the surface hardly constrains (the aperture problem).
 
     The eigenvector of Σ n nᵀ with the smaller eigenvalue, when that is below APERTURE of the larger, is a
@@ -407,7 +408,8 @@ def normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly, noise=0.0):
     to the nearest of a zigzag through the previous scan's noisy points, and the shift is fitted to make
     them small; docs/planner.md, "Static or moving under range noise"). Under noise
     the normals of a straight surface scatter and Σ n nᵀ no longer shows it straight, so ``is_line`` (the
-    points' own spread, :func:`line_direction`) drops the component along (lx, ly) as well.
+    points' own spread, :func:`line_direction`) drops the component along (lx, ly) as well. With ``keep`` (a
+    track confirmed moving: its hypothesis is motion, not rest) an insignificant shift is kept, not zeroed.
     """
     lo, hi, ex, ey = _minor_eigen(h00, h01, h11)
     if hi <= 0.0:
@@ -416,12 +418,12 @@ def normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly, noise=0.0):
     if is_line:
         ex, ey = lx, ly
     elif lo >= APERTURE * hi:
-        if tx * tx + ty * ty <= SIGNIFICANCE ** 2 * var * (1.0 / lo + 1.0 / hi):
+        if not keep and tx * tx + ty * ty <= SIGNIFICANCE ** 2 * var * (1.0 / lo + 1.0 / hi):
             return 0.0, 0.0
         return tx, ty
     along = tx * ex + ty * ey
     tx, ty = tx - along * ex, ty - along * ey
-    if tx * tx + ty * ty <= SIGNIFICANCE ** 2 * var / hi:
+    if not keep and tx * tx + ty * ty <= SIGNIFICANCE ** 2 * var / hi:
         return 0.0, 0.0
     return tx, ty
 
@@ -540,10 +542,11 @@ def track(points, beams, seam_close, link, par, prev):
     translation that lays the previous cluster's surface onto its points (:func:`fit_shift`), fitted
     from the track's predicted shift and from the centroid's; the smaller fit cost wins, ties going to
     the smaller shift. Velocity = shift / dt, smoothed exponentially; moving = faster than the threshold,
-    and, under sensor noise (``par.noise`` > 0), confirmed: the streak of consecutive measurements faster than
-    the threshold has reached CONFIRM (a single outlying fit among the many clusters of a scan is not a mover;
-    once confirmed the streak holds while the track stays faster; a slower measurement ends an unconfirmed
-    streak). A cluster or previous surface of fewer than MIN_FIT_POINTS points, or a fit whose mean cost exceeds
+    and, under sensor noise (``par.noise`` > 0), confirmed: by the track's first measurement (nothing to
+    contradict), or by CONFIRM consecutive measurements faster than the threshold (a track measured slower
+    before that reads fast once is an outlying fit among the scan's many, not a mover); once confirmed it
+    holds while the track stays faster, and its shifts are kept even when insignificant (its hypothesis
+    is motion: a zeroed shift would stop it); a slower measurement ends an unconfirmed streak. A cluster or previous surface of fewer than MIN_FIT_POINTS points, or a fit whose mean cost exceeds
     tol² (the surfaces do not agree: a partial view, a merge), gives no measurement: the track keeps its
     velocity.
     """
@@ -595,7 +598,8 @@ def track(points, beams, seam_close, link, par, prev):
                     tx, ty, cost, h00, h01, h11, sse, n_in = ux, uy, cost_o, g00, g01, g11, sse_o, n_o
             if cost <= tol * tol and math.hypot(tx, ty) <= par.gate:  # the surfaces agree: a measurement
                 is_line, lx, ly = line_direction(Q, par.noise)
-                tx, ty = normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly, par.noise)
+                keep = par.noise > 0.0 and streak[c] >= CONFIRM  # under noise a confirmed mover's shift is kept
+                tx, ty = normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly, par.noise, keep)
                 rx, ry = tx / par.dt, ty / par.dt
                 if age[c] == 0:  # a track's first measurement is its velocity
                     vel[c, 0], vel[c, 1] = rx, ry
@@ -603,8 +607,8 @@ def track(points, beams, seam_close, link, par, prev):
                     vel[c, 0] = par.smoothing * rx + (1 - par.smoothing) * prev.velocity[j, 0]
                     vel[c, 1] = par.smoothing * ry + (1 - par.smoothing) * prev.velocity[j, 1]
                 age[c] += 1
-                if math.hypot(rx, ry) > par.speed_threshold:
-                    streak[c] = min(streak[c] + 1, CONFIRM)
+                if math.hypot(rx, ry) > par.speed_threshold:  # a track's first measurement has nothing to contradict
+                    streak[c] = CONFIRM if age[c] == 1 else min(streak[c] + 1, CONFIRM)
                 elif streak[c] < CONFIRM:
                     streak[c] = 0
         moving[c] = math.hypot(vel[c, 0], vel[c, 1]) > par.speed_threshold
