@@ -1,7 +1,7 @@
 """Range noise and the tracker's static/moving test (issue 12, docs/planner.md "Static or moving under range
 noise"): a field of small static cylinders seen through a noisy lidar is sensed static (before the fix, 70-97 %
 of the steps at σ = 0.02-0.05 m held a moving point), and a disc crossing the robot's way is still sensed moving
-within a few steps of being seen. The world's truth (the movers' positions) is the oracle.
+within a step of being seen. The world's truth (the movers' positions) is the oracle.
 """
 
 from __future__ import annotations
@@ -53,7 +53,7 @@ def test_static_cylinders_under_range_noise_are_sensed_static(noise):
     assert moving_steps <= 1, moving_steps  # before: 40 and more of the 60
 
 
-@pytest.mark.parametrize("noise, within", [(0.0, 1), (0.02, 2)])  # steps: the first measurement, and one to confirm it
+@pytest.mark.parametrize("noise, within", [(0.0, 1), (0.02, 1)])  # steps: its first measurement decides
 def test_a_crossing_disc_is_sensed_moving_soon_after_it_is_seen(noise, within):
     disc = {"type": "circle", "center": [3.3, -3.0], "radius": 0.3,
             "motion": {"type": "linear", "velocity": [0.0, 0.6], "bounce": True}}  # 1.2 x the robot's speed
