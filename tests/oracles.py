@@ -443,22 +443,23 @@ def fit_shift_oracle(Q, surface, gap, t0, tol, iterations=4):
     return t, cost, H, sse, n_in
 
 
-def normal_shift_oracle(t, H, sse, n_in, Q, noise, aperture=0.1, significance=3.0):
+def normal_shift_oracle(t, H, sse, n_in, Q, noise, aperture=0.1, significance=3.0, keep=False):
     """The observed part of a fitted shift: without its component along a line the points Q follow (spread
     across within ``aperture`` of the spread along, plus 2·noise, and at most half of it) or along H's weak eigenvector (eigenvalue
-    below ``aperture`` of the other); zero when within ``significance`` standard deviations of zero."""
+    below ``aperture`` of the other); zero when within ``significance`` standard deviations of zero, the
+    residual variance taken at least 2·noise² (two scans' range noise), unless ``keep`` (a confirmed mover)."""
     w, V = np.linalg.eigh(H)
     if w[1] <= 0:
         return np.zeros(2)
-    var = sse / max(n_in - 2, 1)
+    var = max(sse / max(n_in - 2, 1), 2 * noise ** 2)
     cw, cV = np.linalg.eigh(np.cov(Q.T, bias=True))
     across, along = math.sqrt(max(cw[0], 0)), math.sqrt(max(cw[1], 0))
     line = across <= aperture * along + 2 * noise and along >= 2.0 * across  # sensing.ELONGATION
     if not line and w[0] >= aperture * w[1]:
-        return np.zeros(2) if t @ t <= significance ** 2 * var * (1 / w[0] + 1 / w[1]) else t
+        return np.zeros(2) if not keep and t @ t <= significance ** 2 * var * (1 / w[0] + 1 / w[1]) else t
     e = cV[:, 1] if line else V[:, 0]  # the line's direction, or H's weak one
     t = t - (t @ e) * e
-    return np.zeros(2) if t @ t <= significance ** 2 * var / w[1] else t
+    return np.zeros(2) if not keep and t @ t <= significance ** 2 * var / w[1] else t
 
 
 class MotionTrackerOracle:
@@ -472,23 +473,25 @@ class MotionTrackerOracle:
     smaller shift; a fit whose cost is at most tol² and whose shift is within the gate is a measurement:
     velocity = its observed part (:func:`normal_shift_oracle`) / dt (a track's first measurement as it
     is, later ones smoothed). Without a measurement the track's velocity carries on. Moving =
-    faster than the threshold. Tracks no cluster took are carried forward at their velocity for
+    faster than the threshold and, under noise, confirmed: its first measurement, or ``confirm`` consecutive
+    measurements faster than it (a slower one ends an unconfirmed streak; a confirmed one lasts while the
+    track is faster, and its insignificant shifts are kept, not zeroed). Tracks no cluster took are carried forward at their velocity for
     ``coast_steps`` scans.
     """
 
     def __init__(self, dt, gap, gate, speed_threshold, smoothing=0.5, fit_tolerance=0.05, fit_points=24,
-                 min_points=4, coast_steps=0, noise=0.0):
+                 min_points=4, coast_steps=0, noise=0.0, confirm=2):
         self.dt, self.gap, self.gate, self.threshold, self.noise = dt, gap, gate, speed_threshold, noise
         self.smoothing, self.tol, self.fit_points, self.min_points = smoothing, fit_tolerance, fit_points, min_points
-        self.coast_steps = coast_steps
-        self.tracks = []  # dicts: surface, centroid, velocity, age (measurements), missed (scans unseen)
+        self.coast_steps, self.confirm = coast_steps, confirm
+        self.tracks = []  # dicts: surface, centroid, velocity, age (measurements), missed (scans unseen), streak
 
     def update(self, points, beams, n_beams, full_circle) -> TrackResult:
         """Classify one scan and remember its clusters."""
         labels, k = cluster_scan(points, beams, n_beams, self.gap, full_circle)
         surfaces = [points[labels == c] for c in range(k)]
         cent = np.array([s.mean(axis=0) for s in surfaces]).reshape(-1, 2)
-        vel, moving, age = np.zeros((k, 2)), np.zeros(k, bool), np.zeros(k, int)
+        vel, moving, age, streak = np.zeros((k, 2)), np.zeros(k, bool), np.zeros(k, int), np.zeros(k, int)
         used = np.zeros(len(self.tracks), bool)
         for c in range(k):
             if not self.tracks:
@@ -499,7 +502,7 @@ class MotionTrackerOracle:
                 continue
             used[j] = True
             tr, s = self.tracks[j], surfaces[c]
-            vel[c], age[c] = tr["velocity"], tr["age"]
+            vel[c], age[c], streak[c] = tr["velocity"], tr["age"], tr["streak"]
             if len(s) < self.min_points or len(tr["surface"]) < self.min_points:
                 continue
             nfit = min(len(s), self.fit_points)
@@ -514,12 +517,20 @@ class MotionTrackerOracle:
                     fit = other
             t, cost, H, sse, n_in = fit
             if cost <= self.tol ** 2 and np.hypot(*t) <= self.gate:
-                raw = normal_shift_oracle(t, H, sse, n_in, Q, self.noise) / self.dt
+                keep = self.noise > 0 and streak[c] >= self.confirm  # a confirmed mover's shift is not zeroed
+                raw = normal_shift_oracle(t, H, sse, n_in, Q, self.noise, keep=keep) / self.dt
                 vel[c] = raw if tr["age"] == 0 else self.smoothing * raw + (1 - self.smoothing) * tr["velocity"]
                 age[c] += 1
+                if np.hypot(*raw) > self.threshold:  # a first measurement is confirmed at once
+                    streak[c] = self.confirm if age[c] == 1 else min(streak[c] + 1, self.confirm)
+                elif streak[c] < self.confirm:
+                    streak[c] = 0
         for c in range(k):
             moving[c] = np.hypot(*vel[c]) > self.threshold
-        new = [{"surface": surfaces[c], "centroid": cent[c], "velocity": vel[c], "age": age[c], "missed": 0}
+            streak[c] = streak[c] if moving[c] else 0
+            moving[c] &= self.noise == 0 or streak[c] >= self.confirm
+        new = [{"surface": surfaces[c], "centroid": cent[c], "velocity": vel[c], "age": age[c], "missed": 0,
+                "streak": streak[c]}
                for c in range(k)]
         for j, tr in enumerate(self.tracks):
             if not used[j] and tr["missed"] < self.coast_steps:
