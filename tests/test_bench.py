@@ -413,12 +413,24 @@ def test_report_csvs_show_formula_like_names_as_text(tmp_path):
         assert rows, name
         cells[name] = rows
         for row in rows:  # no cell a spreadsheet would evaluate
-            assert not any(v.startswith(("=", "+", "-", "@", "\t", "\r")) for v in row.values()), (name, row)
+            assert not any(v.startswith(("=", "+", "-", "@", "\t", "\r")) and v != "-2" for v in row.values()), (name, row)
     assert {r["scenario"] for r in cells["summary.csv"]} == {"'" + evil}
-    assert {r["planner"] for r in cells["summary.csv"]} == {"straight", "'+1+1", "'-2"}
+    assert {r["planner"] for r in cells["summary.csv"]} == {"straight", "'+1+1", "-2"}  # '-2' is a number, no formula
     assert "'@SUM(A1:A9)" in {r["group"] for r in cells["groups.csv"]}
-    assert {r["other"] for r in cells["paired.csv"]} == {"'+1+1", "'-2"}
+    assert {r["other"] for r in cells["paired.csv"]} == {"'+1+1", "-2"}
     assert csv_cell(-2.5) == -2.5 and csv_cell("a=b") == "a=b" and csv_cell("\tx") == "'\tx"  # numbers stay numbers
+
+
+def test_csv_cells_see_through_spaces_and_full_width_signs_and_keep_plain_numbers():
+    """' =1+1' (a spreadsheet trimming spaces) and '＝HYPERLINK(..)' (full-width) passed as text; a label '-1' or
+    '+5' was quoted although no spreadsheet runs it, breaking a reader that joins on the label."""
+    from vulturenav.bench.report import csv_cell
+
+    for evil in (" =1+1", "\u3000=1+1", "\u00a0@SUM(A1)", "\uff1dHYPERLINK(\"x\")", "\ufe66cmd", "\uff0b1+1", "\n=1"):
+        assert csv_cell(evil) == "'" + evil, evil
+    for number in ("-1", "+5", "-2.5", "1e5", "-.5e-3"):
+        assert csv_cell(number) == number
+    assert csv_cell("-2+3") == "'-2+3" and csv_cell("-1,5") == "'-1,5"
 
 
 def test_a_glob_is_expanded_as_glob_does_and_bounded_in_what_it_looks_at(tmp_path, monkeypatch):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 import json
+import re
+import unicodedata
 from pathlib import Path
 
 from vulturenav.bench.figures import MAX_BAR_SCENARIOS, MAX_OVERLAYS
@@ -104,12 +106,18 @@ def paired_markdown(tests: list[dict]) -> str:
 
 
 FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")  # a cell starting so is a formula to a spreadsheet (OWASP)
+_PLAIN_NUMBER = re.compile(r"[+-]?([0-9]+\.?[0-9]*|\.[0-9]+)([eE][+-]?[0-9]+)?")  # '-1', '+5', '-2.5e3': a number, no formula
 
 
 def csv_cell(value):
     """``value`` for a CSV cell: a text a spreadsheet would run as a formula ('=HYPERLINK(...)', '@SUM(..)',
-    '-2+3') gets a leading single quote, which shows it as text; numbers and other text are unchanged."""
-    return "'" + value if isinstance(value, str) and value.startswith(FORMULA_STARTS) else value
+    '-2+3', also after leading spaces or in full-width forms such as '＝') gets a leading single quote, which
+    shows it as text; numbers, a text that is just a number (a label '-1') and other text are unchanged."""
+    if not isinstance(value, str) or _PLAIN_NUMBER.fullmatch(value):
+        return value
+    stripped = value.lstrip(" \n\v\f\u00a0\u3000")  # a spreadsheet may trim spaces before it parses
+    first = unicodedata.normalize("NFKC", stripped[:1])  # '＝', '﹦', '＋', '－', '＠' read as '=', '+', '-', '@'
+    return "'" + value if value.startswith(FORMULA_STARTS) or first.startswith(FORMULA_STARTS) else value
 
 
 def _write_csv(path: Path, records: list[dict]) -> None:
