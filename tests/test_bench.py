@@ -446,6 +446,11 @@ def test_a_glob_is_expanded_as_glob_does_and_bounded_in_what_it_looks_at(tmp_pat
     for pattern in ("*/*.yaml", "*/*/*.yaml", "a/*", "*.yaml", ".g/*", ".*/*.yaml", "?/*.y*ml", "[ac]/*", "a/[[]k].yaml",
                     "c/d/*/w.yaml", str(tmp_path / "*" / "*.yaml"), "nothing/*", "*/nothing"):
         assert sorted(suite_mod._bounded_glob(pattern, pattern)) == sorted(glob_mod.glob(pattern)), pattern
+    (tmp_path / "lnk").symlink_to(tmp_path / "a")
+    (tmp_path / "broken.yaml").symlink_to(tmp_path / "nowhere")
+    for pattern in ("*/", "a/*/", "lnk/*", "**/*.yaml", "**", "*", "broken.*", "x[!y]*/*", "[.]g/*", "a//*.yaml"):
+        assert sorted(map(os.path.normpath, suite_mod._bounded_glob(pattern, pattern))) == sorted(
+            map(os.path.normpath, glob_mod.glob(pattern))), pattern  # '*/' listed the files too
     monkeypatch.setattr(suite_mod, "MAX_GLOB_LISTED", 5)
     with pytest.raises(suite_mod.SuiteError, match=r"'\*/\*/\*\.nomatch' looks at more than 5 folder entries; narrow it"):
         suite_mod.expand_scenarios("*/*/*.nomatch", tmp_path)

@@ -261,14 +261,15 @@ def expand_scenarios(ref, base: Path | None) -> list[tuple[Any, str]]:
 
 
 def _bounded_glob(ref: str, pattern: str) -> list[str]:
-    """``glob.glob(pattern)`` (``*``, ``?``, ``[...]``; hidden names only for a pattern starting with '.'), level by
+    """``glob.glob(pattern)`` (``*``, ``?``, ``[...]``, ``**`` as ``*``; hidden names only for a pattern starting with
+    '.'; a trailing '/' for folders only), level by
     level, refused in one line beyond MAX_GLOB_MATCHES paths at a level or MAX_GLOB_LISTED folder entries looked at
     (a pattern matching nothing still walked every folder it could reach)."""
     parts = Path(pattern).parts
     current, levels = ([parts[0]], parts[1:]) if Path(pattern).is_absolute() else ([""], parts)
-    looked_at = 0
+    looked_at, dir_only = 0, pattern.endswith(os.sep)  # 'maps/*/' matches folders only, as in glob
     for i, part in enumerate(levels):
-        last, found = i == len(levels) - 1, []
+        last, found = i == len(levels) - 1 and not dir_only, []
         for folder in current:
             if not _GLOB_CHARS & set(part):
                 path = os.path.join(folder, part)
