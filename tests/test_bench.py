@@ -266,6 +266,16 @@ def test_an_unreachable_dask_scheduler_is_one_clear_error(tmp_path):
         run_suite(tiny_suite(), tmp_path / "d.sqlite", DaskExecutor("tcp://127.0.0.1:1", timeout=1))
 
 
+def test_a_dask_address_with_a_bad_port_is_refused_at_once():
+    """'tcp://host:99999' waited the 20 s connection timeout, then said it could not reach the scheduler."""
+    from vulturenav.bench.executors import ExecutorError
+
+    for address in ("tcp://host:99999", "tls://[::1]:70000", "host:0", "tcp://host:x"):
+        with pytest.raises(ExecutorError, match=r"^--dask .*: not a scheduler address with a port from 1 to 65535"):
+            DaskExecutor(address)
+    DaskExecutor("tcp://host:8786"), DaskExecutor("host:8786"), DaskExecutor("local")  # not connected yet
+
+
 # ------------------------------------------------------------------------------------------- folders, groups, score
 def _scene(tmp_path, rel: str, name: str, tags=()) -> None:
     import json

@@ -175,6 +175,19 @@ class TLSFiles:
         return Security(require_encryption=True, **kw)
 
 
+def _check_port(address: str) -> None:
+    """ExecutorError unless the port of a scheduler address (if it names one) is 1..65535: 'tcp://host:99999'
+    waited the whole connection timeout before failing."""
+    from urllib.parse import urlsplit
+
+    try:
+        port = urlsplit(address if "://" in address else f"tcp://{address}").port  # dask reads 'host:8786' as tcp
+    except ValueError as exc:  # 'Port out of range 0-65535', "Port could not be cast to integer value as 'x'"
+        raise ExecutorError(f"--dask {address}: not a scheduler address with a port from 1 to 65535 ({exc})") from None
+    if port == 0:
+        raise ExecutorError(f"--dask {address}: not a scheduler address with a port from 1 to 65535 (port 0)")
+
+
 class DaskExecutor:
     """Run cells on Dask: ``'local'`` starts a LocalCluster, ``'tcp://host:8786'`` or ``'tls://...'`` joins one.
 
@@ -192,6 +205,8 @@ class DaskExecutor:
         self._client = self._cluster = None
         if self.tls and not str(address).startswith("tls://"):
             raise ExecutorError(f"--dask {address}: --tls-ca/--tls-cert/--tls-key need a tls:// scheduler address")
+        if address != "local":
+            _check_port(str(address))
 
     def __enter__(self):
         try:
