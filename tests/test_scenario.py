@@ -438,3 +438,13 @@ def test_every_obstacle_and_motion_example_in_the_docs_validates():
             scenario_from_dict(base(target=data["target"]), "docs/scenarios.md")
             seen.add(data["target"].get("motion", {}).get("type", "static"))
     assert {"circle", "polygon", "wall", "random_circles", "static", "linear", "waypoints", "random_walk"} <= seen
+
+
+def test_a_byte_order_mark_is_skipped_in_json_as_in_yaml(tmp_path):
+    """A JSON scenario saved by an editor with a UTF-8 BOM was 'not valid JSON: Unexpected UTF-8 BOM'; YAML took it."""
+    from vulturenav.scenario import load_scenario, scenario_to_dict
+
+    spec = scenario_to_dict(load_scenario("paper-map3"))
+    (tmp_path / "bom.json").write_bytes(b"\xef\xbb\xbf" + json.dumps(spec).encode())
+    (tmp_path / "bom.yaml").write_bytes(b"\xef\xbb\xbf" + yaml.safe_dump(spec).encode())
+    assert load_scenario(tmp_path / "bom.json") == load_scenario(tmp_path / "bom.yaml") == load_scenario(spec)

@@ -13,7 +13,7 @@
 
 ``read_text(path, max_bytes)`` reads such a file: a regular file only (a FIFO, a device or a socket
 is refused before anything is read from it, so a named pipe without a writer cannot block the
-read), at most ``max_bytes``, UTF-8; every refusal is a one-line ``UnreadableFile``.
+read), at most ``max_bytes``, UTF-8 (a leading byte order mark dropped); every refusal is a one-line ``UnreadableFile``.
 
 Every refusal of ``load`` is a ``yaml.MarkedYAMLError`` (a ``yaml.YAMLError``) whose ``problem`` is one line and
 whose ``problem_mark`` is where it happened, so callers report it as they report a syntax error; each
@@ -124,10 +124,11 @@ def read_bytes(path: str | os.PathLike, max_bytes: int) -> bytes:
 
 
 def read_text(path: str | os.PathLike, max_bytes: int) -> str:
-    """The UTF-8 text of a regular file of at most ``max_bytes`` (``read_bytes``), refusing any other bytes."""
+    """The UTF-8 text of a regular file of at most ``max_bytes`` (``read_bytes``), refusing any other bytes; a
+    leading byte order mark is dropped (YAML skips it; ``json.loads`` refused a JSON file that has one)."""
     raw = read_bytes(path, max_bytes)
     try:
-        return raw.decode("utf-8")
+        return raw.decode("utf-8").removeprefix("\ufeff")
     except UnicodeDecodeError as exc:
         raise UnreadableFile(f"not UTF-8 text (byte {exc.start})", "not_utf8") from None
 
