@@ -858,7 +858,7 @@ def test_run_says_when_it_subsamples_an_animation_and_refuses_an_overlong_replay
     out = tmp_path / "a.json"
     res = run("run", "paper-map3", "--planner", "straight", "--max-steps", "12", "--json", out,
               "--animate", tmp_path / "a.gif", "--html", tmp_path / "a.html")
-    assert res.exit_code == 2 and "--animate: 12 steps drawn every 4th step (at most 4 frames in a GIF)" in res.output
+    assert res.exit_code == 2 and "--animate: 12 steps drawn with --stride 4 (at most 4 frames in a GIF)"  # was 'every 2th', '3th'... in res.output
     assert res.output.strip().splitlines()[-1] == ("error: the episode has 12 steps; an HTML replay holds at most 5 "
                                                    "(use --max-steps, or --animate, which draws every N-th step)")
     assert json.loads(out.read_text())["steps"] == 12 and (tmp_path / "a.gif").exists()

@@ -322,4 +322,12 @@ def test_an_episode_is_not_replayed_in_another_scenario(dyn, tmp_path):
             call()
     with pytest.raises(ValueError, match="at least one episode"):
         plot_episodes([], scen)
+    # the same name in another file: the message named no difference ('run in scenario X, not in X')
+    moved = scen.model_copy(update={"robot": scen.robot.model_copy(update={"start": (1.25, 2.5)})})
+    with pytest.raises(ValueError, match=r"^the episode starts at \(.*\); scenario 'paper-dynamic-obstacles' has "
+                                         r"robot.start \(1.25, 2.5\)$"):
+        plot_episodes([ep], moved)
+    slower = scen.model_copy(update={"world": scen.world.model_copy(update={"dt": 0.25})})
+    with pytest.raises(ValueError, match=r"^the episode was run with world.dt 0.5 s; scenario .* has 0.25 s$"):
+        write_html_replay(ep, slower, tmp_path / "r.html")
     assert not list(tmp_path.iterdir())

@@ -132,7 +132,7 @@ def run_cmd(
 
         drawn = frame_stride(ep.steps, stride, animate)
         if drawn != stride:
-            console.print(f"--animate: {ep.steps:,} steps drawn every {drawn:,}th step (at most "
+            console.print(f"--animate: {ep.steps:,} steps drawn with --stride {drawn:,} (at most "
                           f"{MAX_FRAMES[animate.suffix.lower()]:,} frames in a {animate.suffix.lower()[1:].upper()})",
                           highlight=False)
         with writing(animate, "--animate"):

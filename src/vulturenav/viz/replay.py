@@ -46,10 +46,16 @@ def check_episode(episode: Episode, scenario: sc.Scenario) -> None:
     replayed in another scenario, the recorded commands would draw a wrong picture silently."""
     if not isinstance(episode, Episode):
         raise TypeError(f"episode: expected an Episode (from simulate), got {type(episode).__name__}")
-    if (episode.scenario != scenario.name or episode.dt != scenario.world.dt
-            or not np.allclose(episode.trajectory[0], scenario.robot.start)):
-        raise ValueError(f"the episode was run in scenario {episode.scenario!r} (start "
-                         f"{tuple(round(float(v), 3) for v in episode.trajectory[0])}), not in {scenario.name!r}")
+    start = tuple(round(float(v), 3) for v in episode.trajectory[0])
+    if episode.scenario != scenario.name:
+        raise ValueError(f"the episode was run in scenario {episode.scenario!r} (start {start}), not in "
+                         f"{scenario.name!r}")
+    if episode.dt != scenario.world.dt:  # the same name, another file: say which field differs
+        raise ValueError(f"the episode was run with world.dt {episode.dt} s; scenario {scenario.name!r} has "
+                         f"{scenario.world.dt} s")
+    if not np.allclose(episode.trajectory[0], scenario.robot.start):
+        raise ValueError(f"the episode starts at {start}; scenario {scenario.name!r} has robot.start "
+                         f"{tuple(scenario.robot.start)}")
 
 
 def replay_observations(episode: Episode, scenario) -> Iterator[Observation]:
