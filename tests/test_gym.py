@@ -171,6 +171,7 @@ BAD_ACTIONS = [  # (speed_control, action, what the message must name)
     (False, np.array([True]), "real numbers"), (False, np.array(["2020-01-01"], dtype="datetime64[D]"), "real numbers"),
     (False, [[0.1], [0.1, 0.2]], "numbers"),
     (True, [0.1], r"shape \(2,\)"), (True, [[0.1, 1.0]], r"shape \(2,\)"),
+    (False, [0.1] * 100_000, r"shape \(1,\)"),  # the message quoted all 100,000 values
 ]
 
 
@@ -182,7 +183,7 @@ def test_a_bad_action_is_one_value_error_and_leaves_the_episode_as_it_was(speed_
     before = (env.world.step_count, env.world.position.copy(), env.world.heading)
     with pytest.raises(ValueError, match=message) as err:
         env.step(action)
-    assert "action" in str(err.value) and "\n" not in str(err.value)
+    assert "action" in str(err.value) and "\n" not in str(err.value) and len(str(err.value)) < 300
     assert before[0] == env.world.step_count and np.array_equal(before[1], env.world.position)
     assert before[2] == env.world.heading
     obs, *_ = env.step(np.array([0.0, 1.0]) if speed_control else np.array([0.0]))  # the episode goes on

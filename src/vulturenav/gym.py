@@ -26,6 +26,7 @@ from vulturenav import scenario as sc
 from vulturenav.core import Command, Observation
 from vulturenav.angles import wrap_angle
 from vulturenav.world import World
+from vulturenav.safe_yaml import short_repr
 
 ENV_ID = "vulturenav/UnknownNav-v0"
 MAX_RENDER_WIDTH = 4096  # pixels of a rendered frame's width
@@ -168,15 +169,15 @@ class UnknownNavEnv(gymnasium.Env):
         try:
             raw = np.asarray(action)
         except (TypeError, ValueError):  # a ragged list
-            raise ValueError(f"action must be numbers of shape {shape}: {what} (got {action!r})") from None
+            raise ValueError(f"action must be numbers of shape {shape}: {what} (got {short_repr(action)})") from None
         if raw.dtype.kind not in "iuf":  # complex (its imaginary part dropped), bool (True: 1 rad), dates, objects
             raise ValueError(f"action must be real numbers of shape {shape}: {what} (got {raw.dtype} values: "
-                             f"{action!r})")
+                             f"{short_repr(action)})")
         a = raw.astype(np.float64)
         if a.shape != shape:
-            raise ValueError(f"action must have shape {shape}: {what} (got shape {a.shape}: {action!r})")
+            raise ValueError(f"action must have shape {shape}: {what} (got shape {a.shape}: {short_repr(action)})")
         if not np.isfinite(a).all():  # None inside an array becomes NaN
-            raise ValueError(f"action must be finite: {what} (got {action!r})")
+            raise ValueError(f"action must be finite: {what} (got {short_repr(action)})")
         return a
 
     def heading_change(self, heading: float) -> float:
