@@ -266,6 +266,16 @@ def test_an_unreachable_dask_scheduler_is_one_clear_error(tmp_path):
         run_suite(tiny_suite(), tmp_path / "d.sqlite", DaskExecutor("tcp://127.0.0.1:1", timeout=1))
 
 
+def test_a_dask_address_with_a_bad_port_is_refused_at_once():
+    """'tcp://host:99999' waited the 20 s connection timeout, then said it could not reach the scheduler."""
+    from vulturenav.bench.executors import ExecutorError
+
+    for address in ("tcp://host:99999", "tls://[::1]:70000", "host:0", "tcp://host:x"):
+        with pytest.raises(ExecutorError, match=r"^--dask .*: not a scheduler address with a port from 1 to 65535"):
+            DaskExecutor(address)
+    DaskExecutor("tcp://host:8786"), DaskExecutor("host:8786"), DaskExecutor("local")  # not connected yet
+
+
 # ------------------------------------------------------------------------------------------- folders, groups, score
 def _scene(tmp_path, rel: str, name: str, tags=()) -> None:
     import json
@@ -413,12 +423,24 @@ def test_report_csvs_show_formula_like_names_as_text(tmp_path):
         assert rows, name
         cells[name] = rows
         for row in rows:  # no cell a spreadsheet would evaluate
-            assert not any(v.startswith(("=", "+", "-", "@", "\t", "\r")) for v in row.values()), (name, row)
+            assert not any(v.startswith(("=", "+", "-", "@", "\t", "\r")) and v != "-2" for v in row.values()), (name, row)
     assert {r["scenario"] for r in cells["summary.csv"]} == {"'" + evil}
-    assert {r["planner"] for r in cells["summary.csv"]} == {"straight", "'+1+1", "'-2"}
+    assert {r["planner"] for r in cells["summary.csv"]} == {"straight", "'+1+1", "-2"}  # '-2' is a number, no formula
     assert "'@SUM(A1:A9)" in {r["group"] for r in cells["groups.csv"]}
-    assert {r["other"] for r in cells["paired.csv"]} == {"'+1+1", "'-2"}
+    assert {r["other"] for r in cells["paired.csv"]} == {"'+1+1", "-2"}
     assert csv_cell(-2.5) == -2.5 and csv_cell("a=b") == "a=b" and csv_cell("\tx") == "'\tx"  # numbers stay numbers
+
+
+def test_csv_cells_see_through_spaces_and_full_width_signs_and_keep_plain_numbers():
+    """' =1+1' (a spreadsheet trimming spaces) and '＝HYPERLINK(..)' (full-width) passed as text; a label '-1' or
+    '+5' was quoted although no spreadsheet runs it, breaking a reader that joins on the label."""
+    from vulturenav.bench.report import csv_cell
+
+    for evil in (" =1+1", "\u3000=1+1", "\u00a0@SUM(A1)", "\uff1dHYPERLINK(\"x\")", "\ufe66cmd", "\uff0b1+1", "\n=1"):
+        assert csv_cell(evil) == "'" + evil, evil
+    for number in ("-1", "+5", "-2.5", "1e5", "-.5e-3"):
+        assert csv_cell(number) == number
+    assert csv_cell("-2+3") == "'-2+3" and csv_cell("-1,5") == "'-1,5"
 
 
 def test_a_glob_is_expanded_as_glob_does_and_bounded_in_what_it_looks_at(tmp_path, monkeypatch):
@@ -434,6 +456,11 @@ def test_a_glob_is_expanded_as_glob_does_and_bounded_in_what_it_looks_at(tmp_pat
     for pattern in ("*/*.yaml", "*/*/*.yaml", "a/*", "*.yaml", ".g/*", ".*/*.yaml", "?/*.y*ml", "[ac]/*", "a/[[]k].yaml",
                     "c/d/*/w.yaml", str(tmp_path / "*" / "*.yaml"), "nothing/*", "*/nothing"):
         assert sorted(suite_mod._bounded_glob(pattern, pattern)) == sorted(glob_mod.glob(pattern)), pattern
+    (tmp_path / "lnk").symlink_to(tmp_path / "a")
+    (tmp_path / "broken.yaml").symlink_to(tmp_path / "nowhere")
+    for pattern in ("*/", "a/*/", "lnk/*", "**/*.yaml", "**", "*", "broken.*", "x[!y]*/*", "[.]g/*", "a//*.yaml"):
+        assert sorted(map(os.path.normpath, suite_mod._bounded_glob(pattern, pattern))) == sorted(
+            map(os.path.normpath, glob_mod.glob(pattern))), pattern  # '*/' listed the files too
     monkeypatch.setattr(suite_mod, "MAX_GLOB_LISTED", 5)
     with pytest.raises(suite_mod.SuiteError, match=r"'\*/\*/\*\.nomatch' looks at more than 5 folder entries; narrow it"):
         suite_mod.expand_scenarios("*/*/*.nomatch", tmp_path)
