@@ -870,7 +870,7 @@ def test_apf_options_have_upper_bounds():
     from vulturenav.planners import make_planner
     from vulturenav.planners.base import PlannerOptionError
 
-    for key, value in (("influence", 1e308), ("k_att", 1e308), ("k_rep", 1e9), ("d_att", 1e5), ("min_rho", 1e3)):
+    for key, value in (("influence", 1e308), ("k_att", 1e308), ("k_rep", 1e9), ("d_att", 1e7), ("min_rho", 1e3)):
         with pytest.raises(PlannerOptionError, match=f"option '{key}': Input should be less than or equal to"):
             make_planner("apf", {key: value})
     one_line_error(run("run", "paper-map3", "--planner", "apf", "--set", "influence=1e308"), "influence")

@@ -31,7 +31,7 @@ class ApfOptions(PlannerOptions):
     """Options of the `apf` planner."""
 
     k_att: float = Field(1.0, gt=0, le=1e6, description="attractive gain")
-    d_att: float = Field(2.0, gt=0, le=100, description="distance (m) where the attraction turns from quadratic to conic")
+    d_att: float = Field(2.0, gt=0, le=1e6, description="distance (m) where the attraction turns from quadratic to conic (at most 1e6: a purely quadratic pull on a 427 m map needs ~1000)")
     k_rep: float = Field(0.5, ge=0, le=1e6, description="repulsive gain")
     influence: float = Field(2.0, gt=0, le=100, description="influence distance rho_0 (m) from the robot's surface")
     min_rho: float = Field(0.05, gt=0, le=100, description="floor on the surface distance in the repulsion (m)")
