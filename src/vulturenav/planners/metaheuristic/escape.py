@@ -77,6 +77,10 @@ def _warm_up() -> None:
     nearest_point(px, px, 0.5, 0.5)
     along_index(px, 0, 1.0)
     any_within(px[1:], px[1:], np.zeros((2, 2)), 0.25)
+    path = np.zeros((3, 2))
+    for points, field in ((_NO_POINTS, _NO_FIELD), (np.zeros((2, 2)), np.ones((2, 2)))):
+        follow_path(px, px, px[1:].copy(), path, 0.5, 0.5, points, 3, 0.25, -1, -1, 1.0, field.size > 0, field, 0.5,
+                    0.0, 0.0, 1.0)
 
 
 class MapGuidance:
@@ -197,8 +201,31 @@ class MapGuidance:
         i, d = self._nearest(position)
         c = self._left
         if c is None or c[0] is not self.path or c[1] != i:  # the sum beyond the nearest point, once per (path, index)
-            c = self._left = (self.path, i, float(np.add.reduce(self._path_geometry()[2][i:])))  # ndarray.sum, unwrapped
+            c = self._left = (self.path, i, float(np.add.reduce(self._path_geometry()[2][i:])))  # as numpy_sum
         return c[2] + d
+
+    def follow(self, position: np.ndarray, seen: np.ndarray, test_blocked: bool, ahead: float,
+               lookahead: float) -> tuple[float, bool]:
+        """distance_to_path and (when ``test_blocked``) blocked(seen, position, ahead) in one compiled call that
+        also fills what length_left and subgoal(position, lookahead) will read (a step that does not replan)."""
+        x, y = float(position[0]), float(position[1])
+        px, py, seg = self._path_geometry()
+        path = self.path
+        lc, ac = self._left, self._ahead
+        left_from = lc[1] if lc is not None and lc[0] is path else -1
+        ahead_from = ac[1] if ac is not None and ac[0] is path and ac[2] == lookahead else -1
+        points = np.ascontiguousarray(seen, dtype=float) if test_blocked and len(seen) else _NO_POINTS
+        tol = max((self.inflation_used or 0.0) - 1.5 * self.cell, 0.25 * self.radius)
+        field, need = self._clearance if self._clearance is not None else (_NO_FIELD, 0.0)
+        i, d, hit, left, k = follow_path(px, py, seg, path, x, y, points, int(ahead / self.cell) + 2, tol * tol,
+                                         left_from, ahead_from, lookahead, self._clearance is not None, field,
+                                         float(need), self.x0, self.y0, self.memory_cell)
+        self._near = (path, x, y, i, d)
+        if i != left_from:
+            self._left = (path, i, left)
+        if i != ahead_from:
+            self._ahead = (path, i, lookahead, k)
+        return d, hit
 
     def subgoal(self, position: np.ndarray, lookahead: float) -> np.ndarray | None:
         """The farthest point of the current path within ``lookahead`` ahead of its point nearest to
@@ -374,10 +401,12 @@ class EscapeMode:
         g = self.guidance
         if g.path is None and self.planned_version >= 0 and step - self.planned_step < self.replan_every:
             return target  # found closed: aim at the target until the retry
-        need = (g.path is None or self.planned_version < 0
-                or g.distance_to_path(position) > 2 * self.lookahead
-                or (version != self.planned_version and step - self.planned_step >= self.replan_every)
-                or (version != self.planned_version and g.blocked(seen, position, 8.0)))
+        need = g.path is None or self.planned_version < 0 or not len(g.path)
+        if not need:  # the tests below, and what _stuck and subgoal read, in one compiled call (MapGuidance.follow)
+            changed = version != self.planned_version
+            due = changed and step - self.planned_step >= self.replan_every
+            away, hit = g.follow(position, seen, changed and not due, 8.0, self.lookahead)
+            need = away > 2 * self.lookahead or due or hit
         if need:
             # the previous path's direction only when the commitment rule reads it (commit > 1; 1 = off)
             before = commit.direction(g, position) if self.planned_version >= 0 and self.commit > 1.0 else None
@@ -422,6 +451,53 @@ class EscapeMode:
             self._along = (np.inf, 0)
             return True
         return False
+
+
+_NO_POINTS = np.empty((0, 2))  # follow_path's points when the blocked test is not asked
+_NO_FIELD = np.empty((0, 0))  # and its field without a sight field
+
+
+@numba.njit(cache=True, nogil=True)
+def numpy_sum(a, lo, n):
+    """``np.add.reduce(a[lo:lo + n])`` of a float64 array, bit for bit: numpy's pairwise summation (blocks of up to
+    128 summed in 8 interleaved partial sums, longer runs halved at a multiple of 8)."""
+    if n < 8:
+        res = 0.0
+        for q in range(lo, lo + n):
+            res += a[q]
+        return res
+    if n <= 128:
+        r0, r1, r2, r3, r4, r5, r6, r7 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3], a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+        q = lo + 8
+        while q < lo + n - n % 8:
+            r0, r1, r2, r3 = r0 + a[q], r1 + a[q + 1], r2 + a[q + 2], r3 + a[q + 3]
+            r4, r5, r6, r7 = r4 + a[q + 4], r5 + a[q + 5], r6 + a[q + 6], r7 + a[q + 7]
+            q += 8
+        res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+        while q < lo + n:
+            res += a[q]
+            q += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return numpy_sum(a, lo, n2) + numpy_sum(a, lo + n2, n - n2)
+
+
+@numba.njit(cache=True, nogil=True)
+def follow_path(px, py, seg, path, x, y, points, ahead_points, tol_sq, left_from, ahead_from, lookahead, sight,
+                field, need, x0, y0, cell):
+    """What an escaping step asks of its path in one call: the nearest point i and its distance, whether a point
+    lies on the path's next ``ahead_points`` points (MapGuidance.blocked), the length beyond i (if i != left_from)
+    and the sub-goal's index (if i != ahead_from; MapGuidance.subgoal), each from the kernel MapGuidance uses."""
+    i, d = nearest_point(px, py, x, y)
+    hit = points.shape[0] > 0 and any_within(px[i:i + ahead_points], py[i:i + ahead_points], points, tol_sq)
+    left = numpy_sum(seg, i, seg.shape[0] - i) if i != left_from else 0.0
+    k = -1
+    if i != ahead_from:
+        k = min(i + along_index(seg, i, lookahead) + 1, px.shape[0] - 1)
+        if sight:
+            k = farthest_in_sight(field, need, x0, y0, cell, x, y, path, i, k)
+    return i, d, hit, left, k
 
 
 ANY_WITHIN_RUN = 8  # path points per bounding box in any_within
