@@ -152,6 +152,46 @@ def test_along_index_is_cumsum_searchsorted():
         assert along_index(seg, i, length) == int(np.cumsum(seg[i:]).searchsorted(length))
 
 
+def test_numpy_sum_is_numpys_add_reduce_bit_for_bit():
+    """escape.numpy_sum(a, lo, n): np.add.reduce(a[lo:lo + n]) to the last bit, at every length regime of numpy's
+    pairwise summation (< 8, <= 128, halved beyond) and at every start offset."""
+    from vulturenav.planners.metaheuristic.escape import numpy_sum
+
+    rng = np.random.default_rng(11)
+    for n in [*range(0, 140), 255, 256, 257, 1000, 9001]:
+        a = rng.uniform(0, 1, n + 9) * float(rng.choice([1e-3, 1.0, 1e3]))
+        for lo in (0, 1, 5, 8, 9):
+            assert numpy_sum(a, lo, n) == np.add.reduce(a[lo:lo + n]), (n, lo)
+
+
+def test_follow_path_answers_as_the_separate_kernels():
+    """escape.follow_path: the nearest point, the blocked test, the length left and the sub-goal's index, each as
+    nearest_point, any_within, np.add.reduce and along_index + farthest_in_sight called one by one."""
+    from vulturenav.planners.metaheuristic.escape import (along_index, any_within, farthest_in_sight, follow_path,
+                                                          nearest_point)
+
+    rng = np.random.default_rng(13)
+    for t in range(300):
+        path = np.cumsum(rng.choice([-0.1, 0.0, 0.1], (int(rng.integers(1, 60)), 2)), axis=0) + 1.5
+        px, py = path[:, 0].copy(), path[:, 1].copy()
+        seg = np.hypot(np.diff(px), np.diff(py))
+        x, y = (float(v) for v in path[int(rng.integers(len(path)))] + rng.normal(0, 0.2, 2))
+        points = path[rng.integers(0, len(path), 10)] + rng.normal(0, 0.3, (10, 2)) if t % 3 else np.empty((0, 2))
+        field = rng.uniform(0, 1, (40, 40)) if t % 2 else np.empty((0, 0))
+        ahead, tol_sq, lookahead = int(rng.integers(2, 20)), float(rng.uniform(0, 0.05)), float(rng.uniform(0, 2))
+        i, d = nearest_point(px, py, x, y)
+        left_from, ahead_from = (i, -1) if t % 5 == 0 else (-1, i) if t % 5 == 1 else (-1, -1)
+        got = follow_path(px, py, seg, path, x, y, points, ahead, tol_sq, left_from, ahead_from, lookahead,
+                          field.size > 0, field, 0.3, 0.0, 0.0, 0.1)
+        assert got[:2] == (i, d)
+        assert got[2] == (len(points) > 0 and any_within(px[i:i + ahead], py[i:i + ahead], points, tol_sq))
+        if i != left_from:
+            assert got[3] == np.add.reduce(seg[i:])
+        if i != ahead_from:
+            k = min(i + along_index(seg, i, lookahead) + 1, len(path) - 1)
+            assert got[4] == (farthest_in_sight(field, 0.3, 0.0, 0.0, 0.1, x, y, path, i, k) if field.size else k)
+
+
 def test_work_buffers_grow_for_larger_grids_and_are_not_kept_above_the_limit():
     from vulturenav.planners.metaheuristic import gridsearch
 
