@@ -192,6 +192,33 @@ def test_follow_path_answers_as_the_separate_kernels():
             assert got[4] == (farthest_in_sight(field, 0.3, 0.0, 0.0, 0.1, x, y, path, i, k) if field.size else k)
 
 
+def test_follow_gives_what_the_separate_questions_give():
+    """MapGuidance.follow then length_left and subgoal: what distance_to_path, blocked, length_left and subgoal
+    answer asked one by one (a twin guidance with the same plans), along a walk that keeps and changes the nearest
+    point."""
+    rng = np.random.default_rng(17)
+    cell, n = 0.2, 60
+    twins = [MapGuidance((0, 0, n * cell, n * cell), cell, (0.0, 0.0), 0.4, radius=0.5, margin=0.1) for _ in "ab"]
+    walks = 0
+    for _ in range(6):
+        occupied = random_grid(rng, n, n, 0.01)
+        p, q = rng.uniform(1, n * cell - 1, 2), rng.uniform(1, n * cell - 1, 2)
+        if not all(g.plan(occupied, p, q) for g in twins):
+            continue
+        fused, single = twins
+        for s in range(40):
+            x = fused.path[min(s // 3, len(fused.path) - 1)] + rng.normal(0, 0.05, 2)
+            seen = rng.uniform(0, n * cell, (int(rng.integers(0, 30)), 2))
+            test_blocked = s % 4 != 0
+            got = fused.follow(x, seen, test_blocked, 8.0, 1.5)
+            want = (single.distance_to_path(x), test_blocked and single.blocked(seen, x, 8.0))
+            assert got == want
+            assert fused.length_left(x) == single.length_left(x)
+            np.testing.assert_array_equal(fused.subgoal(x, 1.5), single.subgoal(x, 1.5))
+        walks += 1
+    assert walks >= 3
+
+
 def test_work_buffers_grow_for_larger_grids_and_are_not_kept_above_the_limit():
     from vulturenav.planners.metaheuristic import gridsearch
 
