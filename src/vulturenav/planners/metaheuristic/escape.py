@@ -79,11 +79,8 @@ def _warm_up() -> None:
     any_within(px[1:], px[1:], np.zeros((2, 2)), 0.25)
     path = np.zeros((3, 2))
     for points, field in ((_NO_POINTS, _NO_FIELD), (np.zeros((2, 2)), np.ones((2, 2)))):
-        args = (px, px, px[1:].copy(), path, 0.5, 0.5, points, 3, 0.25, -1, -1, 1.0, field.size > 0, field, 0.5,
-                0.0, 0.0, 1.0)
-        follow_path(*args)
-        count, sums = np.zeros(4, np.int32), np.zeros(4)  # the memory's dtypes (sensing.MemoryGrid)
-        follow_path_and_line(count, count, sums, sums, -1, 0.0, 0.0, 1.0, 2, 1.5, 1.5, 0.5, *args)
+        follow_path(px, px, px[1:].copy(), path, 0.5, 0.5, points, 3, 0.25, -1, -1, 1.0, field.size > 0, field, 0.5,
+                    0.0, 0.0, 1.0)
 
 
 class MapGuidance:
@@ -208,10 +205,9 @@ class MapGuidance:
         return c[2] + d
 
     def follow(self, position: np.ndarray, seen: np.ndarray, test_blocked: bool, ahead: float,
-               lookahead: float, line: tuple | None = None) -> tuple[float, bool, bool | None]:
-        """distance_to_path, (when ``test_blocked``) blocked(seen, position, ahead) and (given ``line``, line_blocked's
-        arguments but the segment's start) line_blocked in one compiled call that also fills what length_left and
-        subgoal(position, lookahead) will read (a step that does not replan)."""
+               lookahead: float) -> tuple[float, bool]:
+        """distance_to_path and (when ``test_blocked``) blocked(seen, position, ahead) in one compiled call that
+        also fills what length_left and subgoal(position, lookahead) will read (a step that does not replan)."""
         x, y = float(position[0]), float(position[1])
         px, py, seg = self._path_geometry()
         path = self.path
@@ -221,18 +217,15 @@ class MapGuidance:
         points = np.ascontiguousarray(seen, dtype=float) if test_blocked and len(seen) else _NO_POINTS
         tol = max((self.inflation_used or 0.0) - 1.5 * self.cell, 0.25 * self.radius)
         field, need = self._clearance if self._clearance is not None else (_NO_FIELD, 0.0)
-        args = (px, py, seg, path, x, y, points, int(ahead / self.cell) + 2, tol * tol, left_from, ahead_from,
-                lookahead, self._clearance is not None, field, float(need), self.x0, self.y0, self.memory_cell)
-        if line is None:
-            (i, d, hit, left, k), on_line = follow_path(*args), None
-        else:
-            i, d, hit, left, k, on_line = follow_path_and_line(*line, *args)
+        i, d, hit, left, k = follow_path(px, py, seg, path, x, y, points, int(ahead / self.cell) + 2, tol * tol,
+                                         left_from, ahead_from, lookahead, self._clearance is not None, field,
+                                         float(need), self.x0, self.y0, self.memory_cell)
         self._near = (path, x, y, i, d)
         if i != left_from:
             self._left = (path, i, left)
         if i != ahead_from:
             self._ahead = (path, i, lookahead, k)
-        return d, hit, on_line
+        return d, hit
 
     def subgoal(self, position: np.ndarray, lookahead: float) -> np.ndarray | None:
         """The farthest point of the current path within ``lookahead`` ahead of its point nearest to
@@ -344,7 +337,6 @@ class EscapeMode:
         self.plans = 0  # MapGuidance.plan calls this episode
         self.closed = False  # the last plan found the target enclosed
         self._along = (np.inf, 0)  # (least length left along the path (m), steps since)
-        self._followed = None  # (position, version, step, distance to the path, blocked, replan due) of _follow
         self.guidance.closed_cells.clear()
 
     def margin(self, margin: float) -> float:
@@ -357,8 +349,7 @@ class EscapeMode:
         return margin
 
     def update(self, distance: float, target_shift: float, position: np.ndarray | None = None,
-               target: np.ndarray | None = None, line_blocked=None, *, line: tuple | None = None,
-               upcoming: tuple | None = None) -> None:
+               target: np.ndarray | None = None, line_blocked=None) -> None:
         """Feed the progress monitor; enter or leave escape.
 
         ``line_blocked(radius)``: whether the remembered map has a point within ``radius`` of the
@@ -367,9 +358,6 @@ class EscapeMode:
         ``leave``: ``never`` (follow the map path to the target: leaving in front of the next thicket
         only traps the robot again), ``sight`` (the Bug-style gain and the target in straight sight
         on the map with the plan's clearance) or ``gain`` (the Bug-style gain alone).
-        ``line`` (line_blocked's memory arguments, kernel ``line_blocked``'s first nine) and ``upcoming`` (this step's
-        ``version``, ``step`` and ``seen`` for goal): the leave test of an escape entered on a blocked line is then
-        asked in goal's compiled call (MapGuidance.follow), one crossing fewer, the same answers.
         """
         g = self.guidance
         stalled = self.monitor.update(distance, target_shift)
@@ -377,10 +365,6 @@ class EscapeMode:
             if stalled:  # the stall's escape from here on (leave as ``leave`` says)
                 self.cause, self.entered_at = "stall", min(self.monitor.best, distance)
                 self.escapes += 1
-            elif line is not None and upcoming is not None and self._follows():
-                tx, ty = float(target[0]), float(target[1])
-                if not self._follow(position, *upcoming, line=(*line, tx, ty, float(g.radius + g.margin))):
-                    self.active, self.cause = False, ""
             elif not line_blocked(g.radius + g.margin):
                 self.active, self.cause = False, ""
             return
@@ -417,14 +401,12 @@ class EscapeMode:
         g = self.guidance
         if g.path is None and self.planned_version >= 0 and step - self.planned_step < self.replan_every:
             return target  # found closed: aim at the target until the retry
-        need = not self._follows()
+        need = g.path is None or self.planned_version < 0 or not len(g.path)
         if not need:  # the tests below, and what _stuck and subgoal read, in one compiled call (MapGuidance.follow)
-            f = self._followed
-            if f is None or f[0] is not position or f[1] != version or f[2] != step:
-                self._follow(position, version, step, seen)
-            away, hit, due = self._followed[3:]
+            changed = version != self.planned_version
+            due = changed and step - self.planned_step >= self.replan_every
+            away, hit = g.follow(position, seen, changed and not due, 8.0, self.lookahead)
             need = away > 2 * self.lookahead or due or hit
-        self._followed = None
         if need:
             # the previous path's direction only when the commitment rule reads it (commit > 1; 1 = off)
             before = commit.direction(g, position) if self.planned_version >= 0 and self.commit > 1.0 else None
@@ -448,19 +430,6 @@ class EscapeMode:
             self.planned_version, self.planned_step = version, step
         sub = g.subgoal(position, self.lookahead)
         return target if sub is None else sub
-
-    def _follows(self) -> bool:
-        """Whether goal() starts from the current path (MapGuidance.follow) rather than a replan."""
-        g = self.guidance
-        return g.path is not None and self.planned_version >= 0 and len(g.path) > 0
-
-    def _follow(self, position: np.ndarray, version: int, step: int, seen: np.ndarray, line: tuple | None = None):
-        """goal()'s questions to the current path (kept for goal in ``_followed``), and line_blocked given ``line``."""
-        changed = version != self.planned_version
-        due = changed and step - self.planned_step >= self.replan_every
-        away, hit, on_line = self.guidance.follow(position, seen, changed and not due, 8.0, self.lookahead, line)
-        self._followed = (position, version, step, away, hit, due)
-        return on_line
 
     def _replanned(self, position: np.ndarray) -> None:
         """A new path longer than the least length left so far is new knowledge, not a lack of
@@ -529,17 +498,6 @@ def follow_path(px, py, seg, path, x, y, points, ahead_points, tol_sq, left_from
         if sight:
             k = farthest_in_sight(field, need, x0, y0, cell, x, y, path, i, k)
     return i, d, hit, left, k
-
-
-@numba.njit(cache=True, nogil=True)
-def follow_path_and_line(count, last, sum_x, sum_y, oldest, mx0, my0, mcell, ny, tx, ty, radius, px, py, seg, path,
-                         x, y, points, ahead_points, tol_sq, left_from, ahead_from, lookahead, sight, field, need, x0,
-                         y0, cell):
-    """follow_path's answers and line_blocked(..., x, y, tx, ty, radius) on the memory's arrays, in one call."""
-    i, d, hit, left, k = follow_path(px, py, seg, path, x, y, points, ahead_points, tol_sq, left_from, ahead_from,
-                                     lookahead, sight, field, need, x0, y0, cell)
-    on_line = line_blocked(count, last, sum_x, sum_y, oldest, mx0, my0, mcell, ny, x, y, tx, ty, radius)
-    return i, d, hit, left, k, on_line
 
 
 ANY_WITHIN_RUN = 8  # path points per bounding box in any_within

@@ -197,13 +197,9 @@ class MetaheuristicPlanner(Planner):
             dynamic = self._moving_step != NEVER and obs.step - self._moving_step <= self.dynamic_steps
             # with movers about the map holds their trails: only a stall enters the escape then
             # the distance on Python floats: the same subtractions as on numpy scalars, without their objects
-            m = self.memory  # line_blocked's memory arguments: the escape asks it with its path's tests (escape.py)
-            line = None if dynamic else (m.grid.count, m.grid.last, m.grid.sum_x, m.grid.sum_y, NEVER, m.x0, m.y0,
-                                         m.cell, m.ny)
             self.escape.update(math.hypot(tx - float(p[0]), ty - float(p[1])), shift, p, target,
                                (lambda radius: False) if dynamic else
-                               (lambda radius: self._line_blocked(p, target, radius, NEVER)),
-                               line=line, upcoming=(m.version, obs.step, self._seen))
+                               (lambda radius: self._line_blocked(p, target, radius, NEVER)))
             if self.escape.active:
                 sub = self.escape.goal(lambda: self._map(obs.step, dynamic), self.memory.version,
                                        obs.step, p, target, self._seen, dynamic=dynamic)
