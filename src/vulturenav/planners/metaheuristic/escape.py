@@ -215,7 +215,7 @@ class MapGuidance:
         left_from = lc[1] if lc is not None and lc[0] is path else -1
         ahead_from = ac[1] if ac is not None and ac[0] is path and ac[2] == lookahead else -1
         points = np.ascontiguousarray(seen, dtype=float) if test_blocked and len(seen) else _NO_POINTS
-        tol = max((self.inflation_used or 0.0) - 1.5 * self.cell, 0.25 * self.radius)
+        tol = self._blocked_tol()
         field, need = self._clearance if self._clearance is not None else (_NO_FIELD, 0.0)
         i, d, hit, left, k = follow_path(px, py, seg, path, x, y, points, int(ahead / self.cell) + 2, tol * tol,
                                          left_from, ahead_from, lookahead, self._clearance is not None, field,
@@ -275,8 +275,12 @@ class MapGuidance:
         i, _ = self._nearest(position)
         px, py, _ = self._path_geometry()
         stop = i + int(ahead / self.cell) + 2
-        tol = max((self.inflation_used or 0.0) - 1.5 * self.cell, 0.25 * self.radius)  # beyond rounding
+        tol = self._blocked_tol()
         return any_within(px[i:stop], py[i:stop], np.ascontiguousarray(points, dtype=float), tol * tol)
+
+    def _blocked_tol(self) -> float:
+        """How close to the path a point blocks it (blocked, follow): its inflation less the rounding to cells."""
+        return max((self.inflation_used or 0.0) - 1.5 * self.cell, 0.25 * self.radius)
 
     def close_ahead(self, position: np.ndarray) -> None:
         """Close the passage just ahead on the path (one radius along it) for later plans: the robot could not enter it.
@@ -467,7 +471,8 @@ def numpy_sum(a, lo, n):
             res += a[q]
         return res
     if n <= 128:
-        r0, r1, r2, r3, r4, r5, r6, r7 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3], a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+        r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+        r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
         q = lo + 8
         while q < lo + n - n % 8:
             r0, r1, r2, r3 = r0 + a[q], r1 + a[q + 1], r2 + a[q + 2], r3 + a[q + 3]
