@@ -31,13 +31,14 @@ from datetime import datetime, timezone
 
 import numpy as np
 from families import ArgumentError, check_planners, check_range, one_line_errors, run_cells, table
+from shapely.geometry import Point
 
 from vulturenav.bench.suite import MAX_EPISODES, MAX_SEEDS
 from vulturenav.cli._common import check_output
 from vulturenav.generate import MAX_SCENES, generate, reference
 from vulturenav.generate.base import box, circle, pt, wall
 from vulturenav.outputs import write_text
-from vulturenav.reference import reference_path
+from vulturenav.reference import free_space, reference_path
 from vulturenav.scenario import load_scenario
 
 HELD_OUT = (7, 11, 13)
@@ -186,15 +187,21 @@ def crowd_corridor(g, name):
 
 
 def _chase_on(family: str, params: dict, speed: float):
-    """A target walking the second part of a family scene's reference path (from 45 % of its length) at ``speed`` x the robot's."""
+    """A target walking the second part of a family scene's reference path (from 45 % of its length, or the first point
+    0.05 m on after it whose rounded coordinates leave the robot's disc clear of the walls) at ``speed`` x the robot's."""
     def build(g, name, seed, index):
         data = copy.deepcopy(generate(family, index + 1, seed, params)[index])
-        path = reference_path(load_scenario(data), quad_segs=3).points
+        scen = load_scenario(data)
+        path = reference_path(scen, quad_segs=3).points
         seg = np.diff(path, axis=0)
         ends = np.concatenate([[0.0], np.cumsum(np.hypot(*seg.T))])
-        k = min(int(np.searchsorted(ends, 0.45 * ends[-1], side="right")) - 1, len(seg) - 1)
-        first = path[k] + seg[k] * (0.45 * ends[-1] - ends[k]) / max(ends[k + 1] - ends[k], 1e-9)
-        data["target"] = {"position": pt(*first), "tolerance": 0.25,
+        clear = free_space(scen, quad_segs=3).buffer(-1e-3)  # the robot's disc clear of the walls by 1 mm
+        for along in np.arange(0.45 * ends[-1], ends[-1], 0.05):  # the path touches r + 1e-6: its rounded point may not
+            k = min(int(np.searchsorted(ends, along, side="right")) - 1, len(seg) - 1)
+            first = pt(*(path[k] + seg[k] * (along - ends[k]) / max(ends[k + 1] - ends[k], 1e-9)))
+            if clear.contains(Point(first)):
+                break
+        data["target"] = {"position": first, "tolerance": 0.25,
                           "motion": {"type": "waypoints", "points": [pt(*q) for q in path[k + 1:]],
                                      "speed": round(speed * data["robot"]["speed"], 4), "loop": False}}
         data["world"]["max_steps"] *= 2

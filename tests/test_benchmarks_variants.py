@@ -160,3 +160,11 @@ def test_every_stress_shape_loads_and_a_static_one_has_a_way_longer_than_the_str
         if o["type"] == "polygon":
             assert Polygon(o["points"]).is_valid and Polygon(o["points"]).convex_hull.equals(Polygon(o["points"]))
             assert max(Point(c["center"]).distance(Point(q)) for q in o["points"]) <= 0.2 + 1e-4
+
+
+def test_a_chase_shape_starts_its_target_clear_of_the_walls_where_the_rounded_path_point_is_not():
+    """Generation seed 999's first chase-maze scene: the reference path passes r + 1e-6 from a wall and the point at
+    45 % of it, rounded to 0.1 mm, lies 0.2 m from it (the scenario was refused); the target starts a little on."""
+    data = stress.shape_scene("chase-maze", 999, 0)  # loads (load_scenario refuses a target whose disc meets a wall)
+    assert data["target"]["motion"]["points"]
+    assert stress.shape_scene("chase-maze", 200, 0) == stress.shape_scene("chase-maze", 200, 0)
