@@ -235,7 +235,7 @@ def test_a_lane_beside_a_faster_disc_wide_enough_for_the_robot_but_not_its_margi
     """A corridor whose only lane beside two head-on discs (0.62 m/s, faster than the robot) is 0.425 m: wide enough
     for the 0.4 m robot, not with its 0.04 m margin from the wall. Fleeing cannot outrun the disc (an at-fault
     collision before the squeeze); the fallback keeps a quarter of the margin and passes, clear of the walls."""
-    from shapely.geometry import Point
+    from shapely.geometry import LineString
     from shapely.ops import unary_union
 
     from oracles import static_shapes
@@ -257,5 +257,6 @@ def test_a_lane_beside_a_faster_disc_wide_enough_for_the_robot_but_not_its_margi
         ep = simulate(scen, make_planner("avoa"), seed)
         assert ep.outcome == "reached", (seed, ep.outcome, ep.collisions)
         assert any(i and i["mode"].endswith("+squeeze") for i in ep.infos)
-        clearance = min(walls.distance(Point(p)) for p in ep.trajectory[:, :2])
-        assert clearance >= 0.2 + feas.SQUEEZE_SHARE * margin - 0.01  # a quarter of the margin kept (a step's rounding)
+        path = ep.trajectory[:, :2]
+        clearance = min(walls.distance(LineString(path[k:k + 2])) for k in range(len(path) - 1))  # whole steps
+        assert clearance >= 0.2 + feas.SQUEEZE_SHARE * margin - 1e-6  # a quarter of the margin kept along every step

@@ -267,8 +267,8 @@ def near_bounds(position: np.ndarray, bounds, step: float, r_eff: float) -> bool
 
 def fallback(fun, origin: float, turn_limit: float | None, mode: str, shorter=None, nominal_speed: float = 0.0,
              tighter=None):
-    """No feasible heading among the optimizer's candidates: a dense fan, else the latest contact, else the fan
-    at shorter steps, else turn in place, else stop.
+    """No feasible heading among the optimizer's candidates: a dense fan, else the squeeze or the latest contact,
+    else the fan at shorter steps, else turn in place, else stop.
 
     When every heading of the fan is infeasible and moving points are near, the fan's statically
     feasible headings and stopping are ranked by how long the robot stays clear of every moving point

@@ -299,11 +299,15 @@ class MetaheuristicPlanner(Planner):
                              iterations=self.iterations, seed=self.rng, **self.optimizer_options)
         heading, best, speed = float(res.x[0]) + origin, float(res.fun), None
         if best >= PENALTY:  # only the feasibility layer adds the penalty
-            shorter = (lambda k: self.cost_function(obs, goal, percept, near_bounds, mode == "escape", k)) \
+            escaping = mode == "escape"
+            shorter = (lambda k: self.cost_function(obs, goal, percept, near_bounds, escaping, k)) \
                 if self.options.short_steps else None
             kept = self.step_margin
-            tighter = lambda: self.cost_function(obs, goal, percept, near_bounds, mode == "escape",  # noqa: E731
-                                                 margin_share=feas.SQUEEZE_SHARE)
+
+            def tighter() -> PopulationCost:
+                """This step's cost keeping SQUEEZE_SHARE of the margin (the fallback's squeeze past a mover)."""
+                return self.cost_function(obs, goal, percept, near_bounds, escaping, margin_share=feas.SQUEEZE_SHARE)
+
             heading, best, speed, mode = feas.fallback(fun, origin, self.turn_limit, mode, shorter, self.task.speed,
                                                        tighter)
             if "+squeeze" not in mode:
