@@ -10,6 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 Positive = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
+Fraction = Annotated[float, Field(ge=0, le=1)]  # a share, from 0 to 1
 DECIMALS = 4  # coordinates are written to 0.1 mm, so a file is exactly what was validated
 MAX_SCENES = 1000  # scenes of one generate call
 # Bounds that keep one scene's generation time and size proportionate (docs/generate.md, "Limits"):

@@ -17,9 +17,7 @@ from typing import Annotated
 import numpy as np
 from pydantic import Field, model_validator
 
-from vulturenav.generate.base import NonNegative, Params, Positive, circle, sections
-
-Fraction = Annotated[float, Field(ge=0, le=1)]
+from vulturenav.generate.base import Fraction, NonNegative, Params, Positive, circle, sections
 
 
 MAX_AREA = 150.0  # m²: about 6 s and 300 MB to validate one scene (its reference path)

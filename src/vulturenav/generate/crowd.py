@@ -19,7 +19,7 @@ from typing import Annotated
 import numpy as np
 from pydantic import Field, field_validator
 
-from vulturenav.generate.base import NonNegative, Params, Positive, Range, Rejected, check_range, circle, pt, rnd, sections, uniform_int
+from vulturenav.generate.base import Fraction, NonNegative, Params, Positive, Range, Rejected, check_range, circle, pt, rnd, sections, uniform_int
 
 
 class CrowdParams(Params):
@@ -30,7 +30,7 @@ class CrowdParams(Params):
     count_range: tuple[Annotated[int, Field(ge=0)], Annotated[int, Field(ge=0)]] = (5, 8)
     radius_range: Range = (0.2, 0.4)
     speed_range: Range = (0.3, 1.5)  # in robot speeds
-    shuttle_share: Annotated[float, Field(ge=0, le=1)] = 0.3
+    shuttle_share: Fraction = 0.3
     jitter: NonNegative = 2.0  # s
     start_clear: Positive = 1.5  # m, surface to surface at t = 0
 

@@ -19,9 +19,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from vulturenav.generate.base import Params, Positive, sections, wall
-
-Fraction = Annotated[float, Field(ge=0, le=1)]
+from vulturenav.generate.base import Fraction, Params, Positive, sections, wall
 
 
 class MazeParams(Params):
