@@ -30,7 +30,7 @@ import sys
 from datetime import datetime, timezone
 
 import numpy as np
-from families import ArgumentError, check_planners, check_range, one_line_errors, run_cells, table
+from families import MAX_WORKERS, ArgumentError, check_planners, check_range, one_line_errors, run_cells, table
 from shapely.geometry import Point
 
 from vulturenav.bench.suite import MAX_EPISODES, MAX_SEEDS
@@ -244,7 +244,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", help="write every episode's row to this file")
     args = ap.parse_args(argv)
     with one_line_errors():
-        names = list(SHAPES) if args.shapes == "all" else [s for s in args.shapes.split(",") if s]
+        names = list(SHAPES) if args.shapes == "all" else list(dict.fromkeys(s for s in args.shapes.split(",") if s))
         unknown = [n for n in names if n not in SHAPES]
         if unknown or not names:
             raise ArgumentError(f"--shapes: no shape {(unknown or [''])[0]!r} (known: {', '.join(SHAPES)})")
@@ -254,7 +254,7 @@ def main(argv=None) -> int:
         check_planners(planners)
         check_range("--scenes", args.scenes, MAX_SCENES)
         check_range("--seeds", args.seeds, MAX_SEEDS)
-        check_range("--workers", args.workers, 256)
+        check_range("--workers", args.workers, MAX_WORKERS)
         if len(names) * args.scenes * len(planners) * args.seeds > MAX_EPISODES:
             raise ArgumentError(f"--scenes x --seeds: more than {MAX_EPISODES:,} episodes")
         check_output(args.json, "--json")

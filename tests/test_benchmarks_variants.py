@@ -168,3 +168,12 @@ def test_a_chase_shape_starts_its_target_clear_of_the_walls_where_the_rounded_pa
     data = stress.shape_scene("chase-maze", 999, 0)  # loads (load_scenario refuses a target whose disc meets a wall)
     assert data["target"]["motion"]["points"]
     assert stress.shape_scene("chase-maze", 200, 0) == stress.shape_scene("chase-maze", 200, 0)
+
+
+def test_stress_runs_a_shape_named_twice_once(monkeypatch, capsys):
+    ran = []
+    monkeypatch.setattr(stress, "run_cells", lambda cells, workers: ran.extend(cells) or [])
+    monkeypatch.setattr(stress, "table", lambda rows, names, *a, **k: [" ".join(names)])
+    assert stress.main(["--shapes", "crowd-all,crowd-all", "--scenes", "1"]) == 0
+    assert len(ran) == 1 and capsys.readouterr().out.strip().endswith("crowd-all")
+    refused(capsys, "--workers", stress.main, ["--workers", str(families.MAX_WORKERS + 1)])
