@@ -12,7 +12,9 @@ With the layer ``feasibility`` on, whatever the other options:
   the sensed points only).
 
 "margin" is the margin the step kept (``planner.step_margin``): the option's, or a quarter of it on an
-escape path through a passage narrower than 2 (r + margin) (escape.EscapeMode.margin).
+escape path through a passage narrower than 2 (r + margin) (escape.EscapeMode.margin), or in the fallback's
+squeeze past a mover (feasibility.SQUEEZE_SHARE; here only where noise makes static hits look moving: the scenes
+have no movers, tests/test_planner_crowd.py checks the squeeze beside a mover).
 
 The true-obstacle part needs a margin > 0: with ``safety_margin=0`` the robot keeps r from every hit
 point but may touch the surface between two beams' hits (hypothesis found that case), so margins of
