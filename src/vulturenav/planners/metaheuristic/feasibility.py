@@ -8,7 +8,7 @@ headings get ``PENALTY`` added to their Eq. 5 cost; when the optimizer found non
 :func:`fallback` searches a dense fan; if moving points make every heading of the fan meet one
 within the horizon (the planner's default: 1 s), it takes the statically feasible heading, or the
 stop, whose predicted contact comes latest (:func:`escape_order`), or, when even that one meets a mover,
-a heading feasible with a quarter of the static margin (the squeeze); else (option ``short_steps``) it tries
+a heading feasible with a quarter of the margin (the squeeze); else (option ``short_steps``) it tries
 the fan at half and a quarter of the step, at that speed; else it turns in place or stops.
 
 Beyond the horizon, the look-ahead (:func:`step_cost`, option ``contact_lookahead``) adds to a
@@ -27,7 +27,7 @@ import numpy as np
 
 PENALTY = 1.0e6  # added to the cost of an infeasible heading (Eq. 5 + constraint)
 FAN = 144  # headings of the fallback fan
-SQUEEZE_SHARE = 0.25  # share of the static margin a squeeze past a mover keeps (as on a narrow escape path)
+SQUEEZE_SHARE = 0.25  # share of the margin (from static and moving points) a squeeze past a mover keeps
 SHORT = (0.5, 0.25)  # fractions of the step at which the fallback tries the fan again (option short_steps)
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
@@ -275,7 +275,7 @@ def fallback(fun, origin: float, turn_limit: float | None, mode: str, shorter=No
     predicted at its velocity: first of contact (its radius), then of its margin, both capped at the
     horizon, then by Eq. 5; the robot takes the latest contact (mode ``…+evade``, speed 0 if stopping is best).
     If even that one meets a moving point (within its radius) inside the horizon and ``tighter()`` is given (this
-    step's cost keeping ``SQUEEZE_SHARE`` of the static margin), a heading feasible with that smaller margin is
+    step's cost keeping ``SQUEEZE_SHARE`` of the margin, from static and moving points alike), a heading feasible with that smaller margin is
     taken instead (mode ``…+squeeze``): a lane beside a disc coming head-on that is wide enough for the robot
     but not for its margin (docs/planner.md, "Scenes beyond the families").
     ``shorter(k)``, if given, is this step's cost at ``k`` times the step (Eq. 5 and the feasibility test
