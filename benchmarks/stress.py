@@ -31,15 +31,14 @@ from datetime import datetime, timezone
 
 import numpy as np
 from families import MAX_WORKERS, ArgumentError, check_planners, check_range, one_line_errors, run_cells, table
-from shapely.geometry import Point
 
 from vulturenav.bench.suite import MAX_EPISODES, MAX_SEEDS
 from vulturenav.cli._common import check_output
-from vulturenav.generate import MAX_SCENES, generate, reference
+from vulturenav.generate import MAX_SCENES, family_params, reference, scene
 from vulturenav.generate.base import box, circle, pt, wall
 from vulturenav.outputs import write_text
-from vulturenav.reference import free_space, reference_path
-from vulturenav.scenario import load_scenario
+from vulturenav.reference import reference_path
+from vulturenav.scenario import ScenarioError, load_scenario
 
 HELD_OUT = (7, 11, 13)
 
@@ -125,7 +124,7 @@ def spiral(g, name):
 def _from_family(family: str, params: dict, edit):
     """A shape made from scene ``index`` of a family: ``edit(scene, rng)`` changes it in place."""
     def build(g, name, seed, index):
-        data = copy.deepcopy(generate(family, index + 1, seed, params)[index])
+        data = copy.deepcopy(scene(family, seed, index, family_params(family, params)))  # generate()[index]
         edit(data, g)
         data["name"] = name
         return data
@@ -187,23 +186,25 @@ def crowd_corridor(g, name):
 
 
 def _chase_on(family: str, params: dict, speed: float):
-    """A target walking the second part of a family scene's reference path (from 45 % of its length, or the first point
-    0.05 m on after it whose rounded coordinates leave the robot's disc clear of the walls) at ``speed`` x the robot's."""
+    """A target walking the second part of a family scene's reference path at ``speed`` x the robot's, from 45 % of
+    its length (or, where that rounded point leaves the target's disc touching a wall, the first point 5 cm on that
+    does not: the path runs r + 1e-6 from the walls)."""
     def build(g, name, seed, index):
-        data = copy.deepcopy(generate(family, index + 1, seed, params)[index])
-        scen = load_scenario(data)
-        path = reference_path(scen, quad_segs=3).points
+        data = copy.deepcopy(scene(family, seed, index, family_params(family, params)))  # generate()[index]
+        path = reference_path(load_scenario(data), quad_segs=3).points
         seg = np.diff(path, axis=0)
         ends = np.concatenate([[0.0], np.cumsum(np.hypot(*seg.T))])
-        clear = free_space(scen, quad_segs=3).buffer(-1e-3)  # the robot's disc clear of the walls by 1 mm
-        for along in np.arange(0.45 * ends[-1], ends[-1], 0.05):  # the path touches r + 1e-6: its rounded point may not
+        for along in np.arange(0.45 * ends[-1], ends[-1], 0.05):
             k = min(int(np.searchsorted(ends, along, side="right")) - 1, len(seg) - 1)
-            first = pt(*(path[k] + seg[k] * (along - ends[k]) / max(ends[k + 1] - ends[k], 1e-9)))
-            if clear.contains(Point(first)):
+            first = path[k] + seg[k] * (along - ends[k]) / max(ends[k + 1] - ends[k], 1e-9)
+            data["target"] = {"position": pt(*first), "tolerance": 0.25,
+                              "motion": {"type": "waypoints", "points": [pt(*q) for q in path[k + 1:]],
+                                         "speed": round(speed * data["robot"]["speed"], 4), "loop": False}}
+            try:
+                load_scenario(data)
                 break
-        data["target"] = {"position": first, "tolerance": 0.25,
-                          "motion": {"type": "waypoints", "points": [pt(*q) for q in path[k + 1:]],
-                                     "speed": round(speed * data["robot"]["speed"], 4), "loop": False}}
+            except ScenarioError:  # the target's disc meets a wall at its start
+                continue
         data["world"]["max_steps"] *= 2
         data["name"] = name
         return data

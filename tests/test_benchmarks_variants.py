@@ -177,3 +177,17 @@ def test_stress_runs_a_shape_named_twice_once(monkeypatch, capsys):
     assert stress.main(["--shapes", "crowd-all,crowd-all", "--scenes", "1"]) == 0
     assert len(ran) == 1 and capsys.readouterr().out.strip().endswith("crowd-all")
     refused(capsys, "--workers", stress.main, ["--workers", str(families.MAX_WORKERS + 1)])
+
+
+def test_a_stress_shape_from_a_family_builds_only_its_own_scene(monkeypatch):
+    """Scene 2 of a shape made from a family scene draws that one scene (not scenes 0..2: --scenes N drew N²/2)."""
+    import vulturenav.generate as gen
+
+    wanted = gen.generate("maze", 3, 200)[2]
+    built, inner = [], gen.scene
+    counting = lambda family, seed, index, p: built.append(index) or inner(family, seed, index, p)  # noqa: E731
+    monkeypatch.setattr(gen, "scene", counting)
+    monkeypatch.setattr(stress, "scene", counting, raising=False)
+    data = stress.shape_scene("chase-maze", 200, 2)
+    assert built == [2]
+    assert data["obstacles"] == wanted["obstacles"] and data["robot"] == wanted["robot"]
