@@ -365,11 +365,10 @@ class PopulationCost:
         draws (records of vulturenav.optim.avoa_kernels)."""
         if self._filled:
             bad, pops, logs = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
-                                              tuple(self._context), tuple(self._feasibility))
+                                          tuple(self._context), tuple(self._feasibility))
         else:  # the columns computed in the same compiled call
-            bad, pops, logs = avoa_on_step(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history,
-                                               unit, tuple(self.inputs), tuple(self._context),
-                                               tuple(self._feasibility))
+            bad, pops, logs = avoa_on_step(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
+                                           tuple(self.inputs), tuple(self._context), tuple(self._feasibility))
         if self.log is not None:
             self.log.append((logs[0].ravel(), logs[1].ravel()))
         return bad, pops, logs[1]
