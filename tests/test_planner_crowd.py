@@ -235,10 +235,12 @@ def test_a_lane_beside_a_faster_disc_wide_enough_for_the_robot_but_not_its_margi
     """A corridor whose only lane beside two head-on discs (0.62 m/s, faster than the robot) is 0.425 m: wide enough
     for the 0.4 m robot, not with its 0.04 m margin from the wall. Fleeing cannot outrun the disc (an at-fault
     collision before the squeeze); the fallback keeps a quarter of the margin and passes, clear of the walls."""
+    import shapely
     from shapely.geometry import LineString
     from shapely.ops import unary_union
 
     from oracles import static_shapes
+    from test_planner_safety import MarginRecorder
 
     scen = load_scenario({
         "name": "squeeze", "world": {"bounds": [-2, -1.5, 12, 1.5], "dt": 0.1, "max_steps": 600},
@@ -254,9 +256,19 @@ def test_a_lane_beside_a_faster_disc_wide_enough_for_the_robot_but_not_its_margi
     walls = unary_union(static_shapes(scen))
     margin = 0.2 * 0.2  # the default safety margin for r = 0.2 m
     for seed in range(2):
-        ep = simulate(scen, make_planner("avoa"), seed)
+        rec = MarginRecorder(make_planner("avoa"))
+        ep = simulate(scen, rec, seed)
         assert ep.outcome == "reached", (seed, ep.outcome, ep.collisions)
-        assert any(i and i["mode"].endswith("+squeeze") for i in ep.infos)
+        squeezed = [k for k, i in enumerate(ep.infos) if i and i["mode"].endswith("+squeeze")]
+        assert squeezed and all(rec.margins[k] == feas.SQUEEZE_SHARE * margin for k in squeezed)
         path = ep.trajectory[:, :2]
         clearance = min(walls.distance(LineString(path[k:k + 2])) for k in range(len(path) - 1))  # whole steps
         assert clearance >= 0.2 + feas.SQUEEZE_SHARE * margin - 1e-6  # a quarter of the margin kept along every step
+        checked = 0
+        for k in squeezed:  # the static guarantee against the sensed wall points, at the margin the step kept
+            hits = np.asarray(rec.scans[k]).reshape(-1, 2)
+            hits = hits[shapely.distance(walls, shapely.points(hits)) < 1e-6]
+            need = np.minimum(0.2 + rec.margins[k], np.hypot(*(hits - path[k]).T))
+            assert np.all(shapely.distance(LineString(path[k:k + 2]), shapely.points(hits)) >= need - 1e-9), k
+            checked += len(hits)
+        assert checked
