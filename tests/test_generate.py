@@ -273,3 +273,16 @@ def test_the_lidar_field_of_view_is_a_parameter_of_every_family():
     assert load_scenario(generate("maze", 1, 3, SMALL["maze"])[0]).sensor.fov_deg == 360.0
     with pytest.raises(GenerateError, match="fov_deg"):
         generate("maze", 1, 3, {"fov_deg": 400.0})
+
+
+@pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
+def test_every_number_parameter_refuses_infinity_and_nan_naming_the_field(value):
+    """crowd's ``jitter: .inf`` was accepted and drawing failed with a traceback (numpy's uniform on an infinite
+    range); every float parameter of every family is refused as not finite, in one line naming it."""
+    from vulturenav.generate import family_params
+
+    for fam, spec in FAMILIES.items():
+        for name, field in spec.params.model_fields.items():
+            if field.annotation is float:
+                with pytest.raises(GenerateError, match=rf"^{fam}: {name}: must be a finite number"):
+                    family_params(fam, {name: value})

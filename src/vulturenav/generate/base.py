@@ -30,7 +30,7 @@ LIMITS = {
 class Params(BaseModel):
     """Robot, sensor and step budget of every family (the set-up of issue 12)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)  # inf or NaN: a draw fails or hangs
 
     robot_radius: Positive = 0.2
     speed: Positive = 0.5
