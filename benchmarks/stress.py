@@ -30,15 +30,15 @@ import sys
 from datetime import datetime, timezone
 
 import numpy as np
-from families import ArgumentError, check_planners, check_range, one_line_errors, run_cells, table
+from families import MAX_WORKERS, ArgumentError, check_planners, check_range, one_line_errors, run_cells, table
 
 from vulturenav.bench.suite import MAX_EPISODES, MAX_SEEDS
 from vulturenav.cli._common import check_output
-from vulturenav.generate import MAX_SCENES, generate, reference
+from vulturenav.generate import MAX_SCENES, family_params, reference, scene
 from vulturenav.generate.base import box, circle, pt, wall
 from vulturenav.outputs import write_text
 from vulturenav.reference import reference_path
-from vulturenav.scenario import load_scenario
+from vulturenav.scenario import ScenarioError, load_scenario
 
 HELD_OUT = (7, 11, 13)
 
@@ -124,7 +124,7 @@ def spiral(g, name):
 def _from_family(family: str, params: dict, edit):
     """A shape made from scene ``index`` of a family: ``edit(scene, rng)`` changes it in place."""
     def build(g, name, seed, index):
-        data = copy.deepcopy(generate(family, index + 1, seed, params)[index])
+        data = copy.deepcopy(scene(family, seed, index, family_params(family, params)))  # generate()[index]
         edit(data, g)
         data["name"] = name
         return data
@@ -186,17 +186,25 @@ def crowd_corridor(g, name):
 
 
 def _chase_on(family: str, params: dict, speed: float):
-    """A target walking the second part of a family scene's reference path (from 45 % of its length) at ``speed`` x the robot's."""
+    """A target walking the second part of a family scene's reference path at ``speed`` x the robot's, from 45 % of
+    its length (or, where that rounded point leaves the target's disc touching a wall, the first point 5 cm on that
+    does not: the path runs r + 1e-6 from the walls)."""
     def build(g, name, seed, index):
-        data = copy.deepcopy(generate(family, index + 1, seed, params)[index])
+        data = copy.deepcopy(scene(family, seed, index, family_params(family, params)))  # generate()[index]
         path = reference_path(load_scenario(data), quad_segs=3).points
         seg = np.diff(path, axis=0)
         ends = np.concatenate([[0.0], np.cumsum(np.hypot(*seg.T))])
-        k = min(int(np.searchsorted(ends, 0.45 * ends[-1], side="right")) - 1, len(seg) - 1)
-        first = path[k] + seg[k] * (0.45 * ends[-1] - ends[k]) / max(ends[k + 1] - ends[k], 1e-9)
-        data["target"] = {"position": pt(*first), "tolerance": 0.25,
-                          "motion": {"type": "waypoints", "points": [pt(*q) for q in path[k + 1:]],
-                                     "speed": round(speed * data["robot"]["speed"], 4), "loop": False}}
+        for along in np.arange(0.45 * ends[-1], ends[-1], 0.05):
+            k = min(int(np.searchsorted(ends, along, side="right")) - 1, len(seg) - 1)
+            first = path[k] + seg[k] * (along - ends[k]) / max(ends[k + 1] - ends[k], 1e-9)
+            data["target"] = {"position": pt(*first), "tolerance": 0.25,
+                              "motion": {"type": "waypoints", "points": [pt(*q) for q in path[k + 1:]],
+                                         "speed": round(speed * data["robot"]["speed"], 4), "loop": False}}
+            try:
+                load_scenario(data)
+                break
+            except ScenarioError:  # the target's disc meets a wall at its start
+                continue
         data["world"]["max_steps"] *= 2
         data["name"] = name
         return data
@@ -237,7 +245,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", help="write every episode's row to this file")
     args = ap.parse_args(argv)
     with one_line_errors():
-        names = list(SHAPES) if args.shapes == "all" else [s for s in args.shapes.split(",") if s]
+        names = list(SHAPES) if args.shapes == "all" else list(dict.fromkeys(s for s in args.shapes.split(",") if s))
         unknown = [n for n in names if n not in SHAPES]
         if unknown or not names:
             raise ArgumentError(f"--shapes: no shape {(unknown or [''])[0]!r} (known: {', '.join(SHAPES)})")
@@ -247,7 +255,7 @@ def main(argv=None) -> int:
         check_planners(planners)
         check_range("--scenes", args.scenes, MAX_SCENES)
         check_range("--seeds", args.seeds, MAX_SEEDS)
-        check_range("--workers", args.workers, 256)
+        check_range("--workers", args.workers, MAX_WORKERS)
         if len(names) * args.scenes * len(planners) * args.seeds > MAX_EPISODES:
             raise ArgumentError(f"--scenes x --seeds: more than {MAX_EPISODES:,} episodes")
         check_output(args.json, "--json")

@@ -160,3 +160,34 @@ def test_every_stress_shape_loads_and_a_static_one_has_a_way_longer_than_the_str
         if o["type"] == "polygon":
             assert Polygon(o["points"]).is_valid and Polygon(o["points"]).convex_hull.equals(Polygon(o["points"]))
             assert max(Point(c["center"]).distance(Point(q)) for q in o["points"]) <= 0.2 + 1e-4
+
+
+def test_a_chase_shape_starts_its_target_clear_of_the_walls_where_the_rounded_path_point_is_not():
+    """Generation seed 999's first chase-maze scene: the reference path passes r + 1e-6 from a wall and the point at
+    45 % of it, rounded to 0.1 mm, lies 0.2 m from it (the scenario was refused); the target starts a little on."""
+    data = stress.shape_scene("chase-maze", 999, 0)  # loads (load_scenario refuses a target whose disc meets a wall)
+    assert data["target"]["motion"]["points"]
+    assert stress.shape_scene("chase-maze", 200, 0) == stress.shape_scene("chase-maze", 200, 0)
+
+
+def test_stress_runs_a_shape_named_twice_once(monkeypatch, capsys):
+    ran = []
+    monkeypatch.setattr(stress, "run_cells", lambda cells, workers: ran.extend(cells) or [])
+    monkeypatch.setattr(stress, "table", lambda rows, names, *a, **k: [" ".join(names)])
+    assert stress.main(["--shapes", "crowd-all,crowd-all", "--scenes", "1"]) == 0
+    assert len(ran) == 1 and capsys.readouterr().out.strip().endswith("crowd-all")
+    refused(capsys, "--workers", stress.main, ["--workers", str(families.MAX_WORKERS + 1)])
+
+
+def test_a_stress_shape_from_a_family_builds_only_its_own_scene(monkeypatch):
+    """Scene 2 of a shape made from a family scene draws that one scene (not scenes 0..2: --scenes N drew N²/2)."""
+    import vulturenav.generate as gen
+
+    wanted = gen.generate("maze", 3, 200)[2]
+    built, inner = [], gen.scene
+    counting = lambda family, seed, index, p: built.append(index) or inner(family, seed, index, p)  # noqa: E731
+    monkeypatch.setattr(gen, "scene", counting)
+    monkeypatch.setattr(stress, "scene", counting, raising=False)
+    data = stress.shape_scene("chase-maze", 200, 2)
+    assert built == [2]
+    assert data["obstacles"] == wanted["obstacles"] and data["robot"] == wanted["robot"]

@@ -284,3 +284,16 @@ def test_extreme_family_parameters_are_one_line_not_a_traceback(family, key, val
 
     with pytest.raises(GenerateError, match=f"{key}: must be"):
         generate(family, 1, 0, {key: value})
+
+
+@pytest.mark.parametrize("value", [math.inf, -math.inf, math.nan])
+def test_every_number_parameter_refuses_infinity_and_nan_naming_the_field(value):
+    """crowd's ``jitter: .inf`` was accepted and drawing failed with a traceback (numpy's uniform on an infinite
+    range); every float parameter of every family is refused as not finite, in one line naming it."""
+    from vulturenav.generate import family_params
+
+    for fam, spec in FAMILIES.items():
+        for name, field in spec.params.model_fields.items():
+            if field.annotation is float:
+                with pytest.raises(GenerateError, match=rf"^{fam}: {name}: must be a finite number"):
+                    family_params(fam, {name: value})

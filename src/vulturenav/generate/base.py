@@ -10,6 +10,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 Positive = Annotated[float, Field(gt=0)]
 NonNegative = Annotated[float, Field(ge=0)]
+Fraction = Annotated[float, Field(ge=0, le=1)]  # a share, from 0 to 1
 DECIMALS = 4  # coordinates are written to 0.1 mm, so a file is exactly what was validated
 MAX_SCENES = 1000  # scenes of one generate call
 # Bounds that keep one scene's generation time and size proportionate (docs/generate.md, "Limits"):
@@ -31,7 +32,7 @@ LIMITS = {
 class Params(BaseModel):
     """Robot, sensor and step budget of every family (the set-up of issue 12)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)  # inf or NaN: a draw fails or hangs
 
     robot_radius: Positive = 0.2
     speed: Positive = 0.5
