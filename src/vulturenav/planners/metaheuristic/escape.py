@@ -87,10 +87,9 @@ class MapGuidance:
     """Shortest paths on the remembered map under the free-space assumption."""
 
     def __init__(self, bounds, memory_cell: float, origin: tuple[float, float], cell: float, radius: float,
-                 margin: float = 0.0, noise: float = 0.0):
+                 margin: float = 0.0):
         self.factor = max(1, round(cell / memory_cell))
         self.margin = float(margin)
-        self.noise = float(noise)  # m: the sensor's range noise (its spec); 0 = no noise tier
         self.closed_cells: set[tuple[int, int]] = set()  # memory cells of passages the robot failed to pass
         self.memory_cell = float(memory_cell)
         self.cell = self.factor * memory_cell
@@ -162,11 +161,7 @@ class MapGuidance:
         A plan cell is blocked when a memory cell in it lies closer than the inflation to a remembered
         cell (centre to centre, Euclidean distance), or to a passage the robot failed to pass
         (``closed_cells``), or outside the bounds shrunk by the inflation; inflations r + margin (what
-        the local feasibility test keeps), r, r/2. The first inflation with a path is kept. Under sensor
-        noise (σ = ``noise`` > 0) a first inflation r + margin + NOISE_TIER·σ comes before them: the local
-        test keeps r + margin from every raw hit, which lies up to ~2σ inside a gap, so a gap with less
-        slack is closed for it while a plan at r + margin still leads through it (docs/planner.md,
-        "Static or moving under range noise"). Noise-free the inflations are the three above, unchanged.
+        the local feasibility test keeps), r, r/2. The first inflation with a path is kept.
         """
         occ_m = occupied
         if self.closed_cells:
@@ -174,8 +169,6 @@ class MapGuidance:
             for i, j in self.closed_cells:
                 occ_m[min(i, occ_m.shape[0] - 1), min(j, occ_m.shape[1] - 1)] = True
         inflations = (self.radius + self.margin, self.radius, 0.5 * self.radius)
-        if self.noise > 0.0 and NOISE_TIER > 0.0:
-            inflations = (self.radius + self.margin + NOISE_TIER * self.noise,) + inflations
         if self._field.reach != max(inflations) or self._field.cell != self.memory_cell:
             self._field = ClearanceField(self.memory_cell, max(inflations))
         field = self._field
@@ -307,30 +300,6 @@ class MapGuidance:
                 if (di * c) ** 2 + (dj * c) ** 2 <= h * h:
                     self.closed_cells.add((max(ci + di, 0), max(cj + dj, 0)))
 
-    def cells_near(self, occupied: np.ndarray, position: np.ndarray, reach: float) -> np.ndarray:
-        """The centres (k, 2) of the ``occupied`` memory cells within ``reach`` (+ the path's inflation) of ``position``, per axis."""
-        c, m = self.memory_cell, reach + (self.inflation_used or 0.0)
-        i0, j0 = max(int((position[0] - m - self.x0) / c), 0), max(int((position[1] - m - self.y0) / c), 0)
-        i1, j1 = int((position[0] + m - self.x0) / c) + 1, int((position[1] + m - self.y0) / c) + 1
-        ii, jj = np.nonzero(occupied[i0:i1, j0:j1])
-        return np.column_stack((self.x0 + (ii + i0 + 0.5) * c, self.y0 + (jj + j0 + 0.5) * c))
-
-    def close_blocking(self, position: np.ndarray, points: np.ndarray, reach: float) -> None:
-        """Close for later plans the memory cells of the ``points`` that lie on the next ``reach`` metres of the
-        path (closer than its inflation, as :meth:`blocked`): under sensor noise a hit inside a gap closes it for the
-        local test from close by, while carving from afar would reopen it on the map (docs/planner.md)."""
-        if self.path is None or not len(points):
-            return
-        i, _ = self._nearest(position)
-        px, py, _ = self._path_geometry()
-        stop = i + int(reach / self.cell) + 2
-        tol = self.inflation_used or 0.0  # what the plan keeps from a cell: the path is blocked on its own grid
-        c = self.memory_cell
-        for x, y in np.asarray(points, dtype=float):
-            d2 = (px[i:stop] - x) ** 2 + (py[i:stop] - y) ** 2
-            if len(d2) and d2.min() < tol * tol:
-                self.closed_cells.add((max(int((x - self.x0) / c), 0), max(int((y - self.y0) / c), 0)))
-
     def distance_to_path(self, position: np.ndarray) -> float:
         """Distance from ``position`` to the current path (inf without a path)."""
         if self.path is None or not len(self.path):
@@ -338,8 +307,6 @@ class MapGuidance:
         return self._nearest(position)[1]
 
 
-NOISE_TIER = 2.0  # under sensor noise: the plan's first inflation is r + margin + NOISE_TIER·σ (MapGuidance.plan)
-NOISE_CLOSE = True  # under sensor noise: a path blocked by points seen close by closes them (EscapeMode.goal)
 NARROW_SHARE = 0.25  # share of the safety margin kept on an escape path through a narrow passage (docs/planner.md)
 
 
@@ -445,12 +412,9 @@ class EscapeMode:
             away, hit = g.follow(position, seen, changed and not due, 8.0, self.lookahead)
             need = away > 2 * self.lookahead or due or hit
         if need:
-            occupied = occupied_fn()
-            if g.noise > 0.0 and NOISE_CLOSE and g.path is not None and len(g.path):
-                g.close_blocking(position, g.cells_near(occupied, position, self.lookahead), self.lookahead)
             # the previous path's direction only when the commitment rule reads it (commit > 1; 1 = off)
             before = commit.direction(g, position) if self.planned_version >= 0 and self.commit > 1.0 else None
-            ok = commit.committed_plan(g, occupied, position, target, before, self.commit)
+            ok = commit.committed_plan(g, occupied_fn(), position, target, before, self.commit)
             self.plans += 1
             self.planned_version, self.planned_step = version, step
             if ok:

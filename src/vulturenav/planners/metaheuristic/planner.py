@@ -165,7 +165,7 @@ class MetaheuristicPlanner(Planner):
         self.escape = None
         if o.escape == "map":
             guidance = MapGuidance(task.bounds, self.memory.cell, (self.memory.x0, self.memory.y0),
-                                   self.plan_cell, task.robot_radius, self.margin, task.sensor.noise_std)
+                                   self.plan_cell, task.robot_radius, self.margin)
             monitor = ProgressMonitor(self.stall_window, o.stall_gain)
             self.escape = EscapeMode(guidance, monitor, o.leave_gain, o.lookahead, replan_every=o.replan_every,
                                      leave=o.leave, enter=o.enter, commit=o.commit,
