@@ -21,8 +21,8 @@ R = 0.1  # the cylinders' radius
 
 
 def _row(y0: float, y1: float, pitch: float = 0.35) -> list[dict]:
-    """Cylinders at x = 3 from y0 to y1 (both ends), at most ``pitch`` apart (no gap the robot fits through)."""
-    n = max(1, int(round(abs(y1 - y0) / pitch)))
+    """Cylinders at x = 3 from y0 to y1 (both ends), about ``pitch`` apart (no gap the robot fits through)."""
+    n = max(1, round(abs(y1 - y0) / pitch))
     return [{"type": "circle", "center": [3.0, float(y)], "radius": R} for y in np.linspace(y0, y1, n + 1)]
 
 
@@ -45,6 +45,6 @@ def test_noisy_narrow_gap_is_left_for_the_wide_one(seed):
     ep = simulate(sc, make_planner("avoa"), seed, record_infos=False)
     assert ep.outcome == "reached", ep.events[-1:]
     traj = np.asarray(ep.trajectory)
-    assert path_length(ep.trajectory) < 9.0  # 7.8 m through the wide gap; 13-15 m before
+    assert path_length(ep.trajectory) < 9.0  # 7.8 m through the wide gap; 13-15 m now
     k = int(np.argmax(traj[:, 0] >= 3.0))  # where the robot crossed the wall
-    assert traj[k, 1] > 1.1, traj[k]  # through the wide gap (seed 0 went through the narrow one before)
+    assert traj[k, 1] > 1.1, traj[k]  # through the wide gap (seed 0 goes through the narrow one now)
