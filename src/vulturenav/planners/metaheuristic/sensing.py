@@ -44,7 +44,6 @@ MAX_CELLS = 4_000_000
 COAST_STEPS = 8  # steps a moving point that left a limited view is carried forward
 TRACK_SMOOTHING = 0.8  # weight of a new velocity measurement (a noise-free fit is exact; lag costs more)
 TRACK_COAST_S = 1.0  # s: a track that no cluster takes (an occluded body) is carried forward this long
-COAST_RESERVE = 20  # the tracker's state buffer is first sized for tracks coasted this many scans at most
 LINK_BEAMS = 5.0  # with tracking, consecutive hits farther apart than this many beam spacings (at their range) split
 
 _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
@@ -1168,9 +1167,8 @@ class Sensing:
                                coast_steps=math.ceil(TRACK_COAST_S / task.dt - 1e-9), noise=noise,
                                smoothing=TRACK_SMOOTHING)
         # a state's points are this scan's and those of tracks missed fewer than coast_steps times (each a
-        # part of one earlier scan): at most beams (coast_steps + 1), so the buffer is not grown unless coast_steps
-        # exceeds COAST_RESERVE (a tiny dt); sense grows it then
-        self.tracker.reserve(task.sensor.beams * (min(self.tracker.coast_steps, COAST_RESERVE) + 1))
+        # part of one earlier scan): at most beams (coast_steps + 1), so the buffer is never grown
+        self.tracker.reserve(task.sensor.beams * (self.tracker.coast_steps + 1))
         self.carve_margin = 0.2 + 3.0 * noise
         self.full_circle = task.sensor.fov_deg >= 360.0
         fov = math.radians(min(task.sensor.fov_deg, 360.0))
