@@ -17,8 +17,7 @@ from oracles import MemoryOracle, MotionTrackerOracle, TrackerOracle, carve_orac
 from vulturenav.optim import minimize
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import PENALTY, MetaheuristicPlanner
-from vulturenav.planners.metaheuristic.sensing import (Percept, Sensing, StaticMemory, Tracker, carve, hit_points,
-                                                       state_buffer)
+from vulturenav.planners.metaheuristic.sensing import Percept, Sensing, StaticMemory, Tracker, carve, hit_points
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 from vulturenav.world import World
@@ -404,31 +403,3 @@ def test_without_the_memory_the_static_points_are_this_scans_hits_within_reach(t
         assert len(percept.static) or not (tracking and beams == 180 and step < 3)  # not vacuous: walls in reach
         bumped = sensing.memory.version > version
         assert bumped == bool(len(seen)) if step == 0 else not (step == 2 and tracking and bumped)  # step 2 = step 0
-
-
-def test_the_tracker_state_buffer_grown_step_by_step_senses_as_one_sized_for_the_episode():
-    """sense_tracked keeps the TrackState in the tracker's buffer: one started at a single point, grown by
-    Tracker.reserve whenever a scan might not fit, gives the same percepts and states as the buffer sized once."""
-    world = World(load_scenario("paper-dynamic-obstacles"), seed=0)
-    planner = make_planner("avoa")
-    planner.reset(world.task(), rng=world.planner_rng)
-    ours = planner.sensing
-    small = Sensing(world.task(), planner.memory_cell, memory=ours.use_memory, tracking=True,
-                    keep_memory=ours.keep_memory, reach=ours.reach, horizon=ours.horizon, contact=ours.contact,
-                    contact_horizon=ours.contact_horizon)
-    small.tracker.buffer = state_buffer(1)
-    percepts, sense, grown = [], ours.sense, 0
-    ours.sense = lambda obs: percepts.append(sense(obs)) or percepts[-1]
-    for _ in range(60):
-        obs = world.observe(world.shapes())
-        capacity = small.tracker.capacity
-        mine = small.sense(obs)
-        grown += small.tracker.capacity > capacity
-        cmd = planner.plan(obs)  # the planner's own Sensing, its buffer sized for the episode
-        for a, b in zip(mine, percepts[-1]):
-            np.testing.assert_array_equal(a, b)
-        for a, b in zip(small.tracker.state, ours.tracker.state):
-            np.testing.assert_array_equal(a, b)
-        if world.advance(cmd) is not None:
-            break
-    assert grown >= 2 and small.tracker.capacity < ours.tracker.capacity and len(ours.tracker.state.centroids)

@@ -178,8 +178,7 @@ class HitGrid(NamedTuple):
 
 
 class TrackState(NamedTuple):
-    """The previous scan's clusters, as the kernel reads them (layer ``tracking``; between steps in
-    :attr:`Tracker.buffer`, where :func:`sense_tracked` writes it: Python only hands it back)."""
+    """The previous scan's clusters, as the kernel reads them (layer ``tracking``)."""
 
     points: np.ndarray  # (n, 2) its hit points grouped by cluster, each cluster's in beam order
     start: np.ndarray  # (k + 1,) cluster c's points are points[start[c]:start[c + 1]]
