@@ -195,38 +195,6 @@ def empty_track_state() -> TrackState:
                       np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
 
 
-def state_buffer(capacity: int) -> tuple:
-    """An empty TrackState buffer for up to ``capacity`` points and tracks: the seven arrays at that size and
-    their sizes (points, tracks), as the kernels take it (:func:`_state_views`, :func:`_store_state`)."""
-    c = max(int(capacity), 1)
-    return (np.zeros((c, 2)), np.zeros(c + 1, dtype=np.intp), np.zeros((c, 2)), np.zeros((c, 2)),
-            np.zeros(c, dtype=np.intp), np.zeros(c, dtype=np.intp), np.zeros(c, dtype=np.intp),
-            np.zeros(2, dtype=np.intp))
-
-
-@_jit
-def _state_views(buf):
-    """The TrackState held in a state buffer (:func:`state_buffer`): views of its arrays, as a plain tuple."""
-    P, S, C, V, A, M, K, size = buf
-    n, k = size[0], size[1]
-    return P[:n], S[:k + 1], C[:k], V[:k], A[:k], M[:k], K[:k]
-
-
-@_jit
-def _store_state(buf, P, S, C, V, A, M, K):
-    """Write a TrackState's seven arrays into the state buffer ``buf`` (large enough: :meth:`Tracker.reserve`)."""
-    bP, bS, bC, bV, bA, bM, bK, size = buf
-    n, k = P.shape[0], C.shape[0]
-    bP[:n] = P
-    bS[:k + 1] = S
-    bC[:k] = C
-    bV[:k] = V
-    bA[:k] = A
-    bM[:k] = M
-    bK[:k] = K
-    size[0], size[1] = n, k
-
-
 ALL_SEEN, NO_CANDIDATE, TRACKED = 0, 1, 2  # track()'s outcomes
 FIT_POINTS = 24  # at most this many points of a cluster enter its shift fit (evenly spread)
 FIT_ITERATIONS = 4  # Gauss-Newton steps at most
@@ -689,35 +657,8 @@ class Tracker:
         self._params = tuple(self.params)  # as track_and_coast takes it
         self.associate = bool(associate)
         self.grid = None if associate else _hit_grid(bounds, history_cell, pad)  # the paper's test only
-        self.buffer = state_buffer(64)  # the TrackState, held where sense_tracked reads and writes it
+        self.state = empty_track_state()
         self.coast_steps = int(coast_steps)  # a track not seen is carried at its velocity this many scans
-
-    @property
-    def capacity(self) -> int:
-        """How many points (and tracks) the state buffer holds."""
-        return len(self.buffer[0])
-
-    @property
-    def size(self) -> np.ndarray:
-        """The state's (points, tracks), as the kernels write them."""
-        return self.buffer[7]
-
-    def reserve(self, capacity: int) -> None:
-        """Grow the state buffer to hold at least ``capacity`` points and tracks, keeping the state."""
-        if capacity > self.capacity:
-            state = self.state
-            self.buffer = state_buffer(max(capacity, 2 * self.capacity))
-            self.state = state
-
-    @property
-    def state(self) -> TrackState:
-        """The previous scan's clusters (a copy of the buffer's)."""
-        return TrackState(*(a.copy() for a in _state_views(self.buffer)))
-
-    @state.setter
-    def state(self, state: TrackState) -> None:
-        self.reserve(max(len(state.points), len(state.centroids)))
-        _store_state(self.buffer, *state)
 
     @property
     def prev_c(self) -> np.ndarray:
@@ -1094,13 +1035,12 @@ class SenseConstants(NamedTuple):
 
 
 @_jit
-def sense_tracked(hit, angles, ranges, px, py, heading, step, state, const):
+def sense_tracked(hit, angles, ranges, px, py, heading, step, prev, const):
     """:meth:`Sensing.sense`'s compiled part with the layer ``tracking``, in one call: the hit points and their
-    link distances (:func:`linked_hit_points`), the tracker (:func:`track_and_coast`; ``state``: the tracker's
-    state buffer, :func:`state_buffer`, read and then overwritten with the next TrackState), then
-    :func:`static_within_reach` of the static hits; ``const``: a SenseConstants as a plain tuple.
+    link distances (:func:`linked_hit_points`), the tracker (:func:`track_and_coast`; ``prev``: the TrackState as
+    a plain tuple), then :func:`static_within_reach` of the static hits; ``const``: a SenseConstants as a plain tuple.
     Returns (the hit points, the static points within reach, their offsets, squared distances, this scan's static
-    points, its moving points, their velocities, the memory's version bump)."""
+    points, its moving points, their velocities, the memory's version bump, the next TrackState's seven arrays)."""
     (rel, cos_rel, sin_rel, link_scale, link_floor, full_circle, par, coast_steps, g, reach, recent, max_range, margin,
      use_memory, keep_memory) = const
     beams, pts, link = linked_hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale,
@@ -1111,9 +1051,8 @@ def sense_tracked(hit, angles, ranges, px, py, heading, step, state, const):
         P, S, C, V = np.zeros((0, 2)), np.zeros(1, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2))
         A, M, K = np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
     else:
-        labels, _, vel, _, point_moving, P, S, C, V, A, M, K = track_and_coast(
-            pts, beams, angles.shape[0], full_circle, link, par, _state_views(state), coast_steps)
-    _store_state(state, P, S, C, V, A, M, K)  # the next TrackState stays here: Python only hands it back
+        labels, _, vel, _, point_moving, P, S, C, V, A, M, K = track_and_coast(pts, beams, angles.shape[0],
+                                                                              full_circle, link, par, prev, coast_steps)
     k = 0
     for i in range(n):
         k += point_moving[i]
@@ -1131,7 +1070,7 @@ def sense_tracked(hit, angles, ranges, px, py, heading, step, state, const):
             b += 1
     bump, static, offsets, rho2 = static_within_reach(g, seen, step, px, py, reach, recent, angles[0], angles[-1],
                                                       ranges, max_range, margin, full_circle, use_memory, keep_memory)
-    return pts, static, offsets, rho2, seen, mpts, mvel, bump
+    return pts, static, offsets, rho2, seen, mpts, mvel, bump, P, S, C, V, A, M, K
 
 
 # ----------------------------------------------------------------------------- one step's percept
@@ -1165,9 +1104,6 @@ class Sensing:
                                associate=tracking, fit_tolerance=max(0.05, 3.0 * noise),
                                coast_steps=math.ceil(TRACK_COAST_S / task.dt - 1e-9), noise=noise,
                                smoothing=TRACK_SMOOTHING)
-        # a state's points are this scan's and those of tracks missed fewer than coast_steps times (each a
-        # part of one earlier scan): at most beams (coast_steps + 1), so the buffer is never grown
-        self.tracker.reserve(task.sensor.beams * (self.tracker.coast_steps + 1))
         self.carve_margin = 0.2 + 3.0 * noise
         self.full_circle = task.sensor.fov_deg >= 360.0
         fov = math.radians(min(task.sensor.fov_deg, 360.0))
@@ -1186,10 +1122,9 @@ class Sensing:
         p, m = obs.position, self.memory
         if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
             tr = self.tracker
-            if tr.capacity < tr.size[0] + len(obs.hit):  # the next state's points: this scan's, and those coasted
-                tr.reserve(tr.size[0] + len(obs.hit))
-            pts, static, rel, rho2, seen, mpts, mvel, bump = sense_tracked(
-                obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, obs.step, tr.buffer, self._constants)
+            pts, static, rel, rho2, seen, mpts, mvel, bump, *state = sense_tracked(
+                obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, obs.step, tuple(tr.state), self._constants)
+            tr.state = TrackState(*state)
             if not self.full_circle:
                 mpts, mvel = self._coast(obs, mpts, mvel)
         else:  # the paper's static/moving test (Tracker.update)
