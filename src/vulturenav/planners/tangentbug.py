@@ -210,8 +210,10 @@ class TangentBugPlanner(Planner):
             return self._leave(obs, pts)
         if len(pts) == 0:
             return self._go(obs, pts, math.atan2(*(obs.target - here)[::-1]), "follow")
-        i = int(np.argmin(dist))
+        i = self.followed_point(obs, pts, dist)
         normal = math.atan2(*(here - pts[i])[::-1])  # from the boundary to the robot
+        slack = max(self.half_width(obs, pts, dist[i], normal) - self.r_eff, 0.0)  # ours: narrow passages
+        d_wall = min(d_wall, self.r_eff + 0.5 * slack)
         tangent = normal + self.side * np.pi / 2
         correction = float(np.clip(o.follow_gain * (dist[i] - d_wall), -np.pi / 3, np.pi / 3))
         desired = tangent + self.side * correction
@@ -221,6 +223,19 @@ class TangentBugPlanner(Planner):
             speed=None if found else 0.0,
             info={"mode": "follow", "d_followed": self.d_followed, "d_reach": d_reach},
         )
+
+    def followed_point(self, obs: Observation, pts: np.ndarray, dist: np.ndarray) -> int:
+        """Index of the nearest point on the followed side (ahead or abeam), else of the nearest point (ours)."""
+        rel = wrap(np.arctan2(pts[:, 1] - obs.position[1], pts[:, 0] - obs.position[0]) - obs.heading)
+        on_side = self.side * rel > -np.pi / 6
+        if not on_side.any():
+            return int(np.argmin(dist))
+        return int(np.argmin(np.where(on_side, dist, np.inf)))
+
+    def half_width(self, obs: Observation, pts: np.ndarray, d_near: float, normal: float) -> float:
+        """Half the sensed free width across the followed wall: from it to the facing obstacle along the normal."""
+        travel = free_travel(pts, obs.position, np.array([normal]), self.r_eff, self.task.sensor.range)[0]
+        return 0.5 * (d_near + travel + self.r_eff)
 
     def loop_closed(self, obs: Observation) -> bool:
         """True when the robot is back on its own boundary-following path, going the same way."""
