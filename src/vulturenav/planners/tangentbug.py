@@ -210,10 +210,15 @@ class TangentBugPlanner(Planner):
             return self._leave(obs, pts)
         if len(pts) == 0:
             return self._go(obs, pts, math.atan2(*(obs.target - here)[::-1]), "follow")
-        i = self.followed_point(obs, pts, dist)
+        i = int(np.argmin(dist))
         normal = math.atan2(*(here - pts[i])[::-1])  # from the boundary to the robot
-        slack = max(self.half_width(obs, pts, dist[i], normal) - self.r_eff, 0.0)  # ours: narrow passages
-        d_wall = min(d_wall, self.r_eff + 0.5 * slack)
+        half = self.half_width(obs, pts, dist[i], normal)
+        if half < d_wall:  # ours: a passage narrower than twice the following distance
+            j = self.followed_point(obs, pts, dist)
+            if j != i:
+                i, normal = j, math.atan2(*(here - pts[j])[::-1])
+                half = self.half_width(obs, pts, dist[i], normal)
+            d_wall = min(d_wall, self.r_eff + 0.5 * max(half - self.r_eff, 0.0))
         tangent = normal + self.side * np.pi / 2
         correction = float(np.clip(o.follow_gain * (dist[i] - d_wall), -np.pi / 3, np.pi / 3))
         desired = tangent + self.side * correction
