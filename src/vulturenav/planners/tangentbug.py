@@ -20,6 +20,10 @@ Two behaviours, as in the paper:
 
 The world's bounds are treated as known walls (the lidar does not see them). The point robot of
 the paper is replaced by a disc: corridors and endpoints account for the robot's radius.
+Ours, for passages narrower than twice the following distance (docs/baselines.md): the distance
+kept is brought down to half-way between r + margin and the middle of the sensed free width, and
+the followed point is the nearest one on the followed side; "the same way" of the loop test is
+within 45 degrees.
 """
 
 from __future__ import annotations
@@ -40,6 +44,8 @@ from vulturenav.planners._scan import (
     wrap,
 )
 from vulturenav.planners.base import Planner, PlannerOptions, register, warm_up_once
+
+LOOP_SAME_WAY = np.pi / 4  # ours: 'going the same way' = headings within 45 deg (90 deg matched a pocket's U-turn)
 
 
 class TangentBugOptions(PlannerOptions):
@@ -251,7 +257,7 @@ class TangentBugPlanner(Planner):
             return False
         past = np.asarray(self.follow_path[:old])
         near = np.hypot(past[:, 0] - obs.position[0], past[:, 1] - obs.position[1]) < o.loop_radius
-        same_way = np.abs(wrap(past[:, 2] - obs.heading)) < np.pi / 2
+        same_way = np.abs(wrap(past[:, 2] - obs.heading)) < LOOP_SAME_WAY
         return bool(np.any(near & same_way))
 
     def followed_distance(self, obs: Observation) -> float:
