@@ -2,7 +2,10 @@
 
 tests/data/peer_episodes.json holds episodes (poses and commands) recorded with the planners as
 they were before the compiled kernels (commit f6bfb56); every episode must come out the same
-again, to 1e-9 (the kernels may sum in another order). Regenerate the file only on purpose:
+again, to 1e-9 (the kernels may sum in another order). One entry, clutter-0/tangentbug, was
+re-recorded on 2026-12-15 when TangentBug's narrow-passage rule and 45-degree loop test changed
+that episode's decisions (docs/baselines.md); every other episode is still the f6bfb56 one, and
+the new rule changes none of them. Regenerate the file only on purpose:
 ``PYTHONPATH=src:tests python tests/test_peers_equivalence.py --record``.
 """
 

@@ -1,0 +1,45 @@
+"""TangentBug in passages narrower than twice its following distance, and out of a comb's pockets.
+
+Before the narrow-passage rule (docs/baselines.md, `tangentbug`) it gave up in these scenes: in
+1 m maze cells it jittered between the two walls of its first corridor until its loop test closed,
+and in the comb its loop test matched the U-turn at a pocket's bottom on the way out.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from oracles import static_shapes, step_is_contact_free
+from vulturenav.generate import generate
+from vulturenav.planners import make_planner
+from vulturenav.scenario import load_scenario
+from vulturenav.sim import simulate
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+
+import stress  # noqa: E402
+
+
+def _contact_free(ep, scene) -> bool:
+    """Every step keeps the robot's disc clear of the static obstacles (shapely, tests/oracles.py)."""
+    shapes, t = static_shapes(scene), ep.trajectory
+    return all(step_is_contact_free(t[k], t[k + 1], scene.robot.radius, shapes) for k in range(len(t) - 1))
+
+
+@pytest.mark.parametrize("gen_seed", [305, 316])
+def test_reaches_through_corridors_of_one_metre_cells(gen_seed):
+    data = generate("maze", 1, gen_seed, {"cell_sizes": [1.0], "width": 5.0, "height": 4.0})[0]
+    scene = load_scenario(data)
+    ep = simulate(scene, make_planner("tangentbug"), seed=0, record_infos=False)
+    assert ep.outcome == "reached"  # gave up after 90 / 66 steps before
+    assert _contact_free(ep, scene)
+
+
+def test_does_not_give_up_on_the_way_out_of_a_comb_pocket():
+    scene = load_scenario(stress.shape_scene("trap-comb", 300, 1))
+    ep = simulate(scene, make_planner("tangentbug"), seed=0, record_infos=False)
+    assert ep.outcome == "reached"  # gave up at step 228 before
+    assert _contact_free(ep, scene)
