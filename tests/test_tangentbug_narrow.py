@@ -11,8 +11,8 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from oracles import static_shapes, step_is_contact_free
+
 from vulturenav.generate import generate
 from vulturenav.planners import make_planner
 from vulturenav.scenario import load_scenario
@@ -20,7 +20,7 @@ from vulturenav.sim import simulate
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
 
-import stress  # noqa: E402
+import stress
 
 
 def _contact_free(ep, scene) -> bool:
