@@ -20,6 +20,10 @@ Two behaviours, as in the paper:
 
 The world's bounds are treated as known walls (the lidar does not see them). The point robot of
 the paper is replaced by a disc: corridors and endpoints account for the robot's radius.
+Ours, for passages narrower than twice the following distance (docs/baselines.md): the distance
+kept is brought down to half-way between r + margin and the middle of the sensed free width, and
+the followed point is the nearest one on the followed side; "the same way" of the loop test is
+within 45 degrees.
 """
 
 from __future__ import annotations
@@ -40,6 +44,8 @@ from vulturenav.planners._scan import (
     wrap,
 )
 from vulturenav.planners.base import Planner, PlannerOptions, register, warm_up_once
+
+LOOP_SAME_WAY = np.pi / 4  # ours: 'going the same way' = headings within 45 deg (90 deg matched a pocket's U-turn)
 
 
 class TangentBugOptions(PlannerOptions):
@@ -212,6 +218,13 @@ class TangentBugPlanner(Planner):
             return self._go(obs, pts, math.atan2(*(obs.target - here)[::-1]), "follow")
         i = int(np.argmin(dist))
         normal = math.atan2(*(here - pts[i])[::-1])  # from the boundary to the robot
+        half = self.half_width(obs, pts, dist[i], normal)
+        if half < d_wall:  # ours: a passage narrower than twice the following distance
+            j = self.followed_point(obs, pts, dist)
+            if j != i:
+                i, normal = j, math.atan2(*(here - pts[j])[::-1])
+                half = self.half_width(obs, pts, dist[i], normal)
+            d_wall = min(d_wall, self.r_eff + 0.5 * max(half - self.r_eff, 0.0))
         tangent = normal + self.side * np.pi / 2
         correction = float(np.clip(o.follow_gain * (dist[i] - d_wall), -np.pi / 3, np.pi / 3))
         desired = tangent + self.side * correction
@@ -222,6 +235,19 @@ class TangentBugPlanner(Planner):
             info={"mode": "follow", "d_followed": self.d_followed, "d_reach": d_reach},
         )
 
+    def followed_point(self, obs: Observation, pts: np.ndarray, dist: np.ndarray) -> int:
+        """Index of the nearest point on the followed side (ahead or abeam), else of the nearest point (ours)."""
+        rel = wrap(np.arctan2(pts[:, 1] - obs.position[1], pts[:, 0] - obs.position[0]) - obs.heading)
+        on_side = self.side * rel > -np.pi / 6
+        if not on_side.any():
+            return int(np.argmin(dist))
+        return int(np.argmin(np.where(on_side, dist, np.inf)))
+
+    def half_width(self, obs: Observation, pts: np.ndarray, d_near: float, normal: float) -> float:
+        """Half the sensed free width across the followed wall: from it to the facing obstacle along the normal."""
+        travel = free_travel(pts, obs.position, np.array([normal]), self.r_eff, self.task.sensor.range)[0]
+        return 0.5 * (d_near + travel + self.r_eff)
+
     def loop_closed(self, obs: Observation) -> bool:
         """True when the robot is back on its own boundary-following path, going the same way."""
         o = self.options
@@ -231,7 +257,7 @@ class TangentBugPlanner(Planner):
             return False
         past = np.asarray(self.follow_path[:old])
         near = np.hypot(past[:, 0] - obs.position[0], past[:, 1] - obs.position[1]) < o.loop_radius
-        same_way = np.abs(wrap(past[:, 2] - obs.heading)) < np.pi / 2
+        same_way = np.abs(wrap(past[:, 2] - obs.heading)) < LOOP_SAME_WAY
         return bool(np.any(near & same_way))
 
     def followed_distance(self, obs: Observation) -> float:
