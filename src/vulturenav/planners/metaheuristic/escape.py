@@ -37,6 +37,7 @@ import numba
 import numpy as np
 
 from vulturenav.planners.metaheuristic import commit, gridsearch
+from vulturenav.planners.metaheuristic.feasibility import SQUEEZE_SHARE
 from vulturenav.planners.metaheuristic.gridsearch import ClearanceField, grid_path, work_buffers
 
 
@@ -307,7 +308,9 @@ class MapGuidance:
         return self._nearest(position)[1]
 
 
-NARROW_SHARE = 0.25  # share of the safety margin kept on an escape path through a narrow passage (docs/planner.md)
+# share of the safety margin kept on an escape path through a narrow passage (docs/planner.md): the squeeze's
+# share, so one least margin bounds the static guarantee's noise
+NARROW_SHARE = SQUEEZE_SHARE
 
 
 class EscapeMode:
