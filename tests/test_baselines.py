@@ -232,6 +232,24 @@ def test_dwa_rolls_out_in_bounded_steps_at_a_tiny_dt(scenarios):
     assert len(ep.trajectory) == 6 and ep.outcome == "timeout"
 
 
+@pytest.mark.parametrize("dt, horizon", [(1e-4, 60.0), (1.0, 2.0)])
+def test_dwa_rollout_does_not_step_over_a_thin_wall(dt, horizon):
+    """At 4 m/s, steps of horizon / 200 = 0.3 s (or dt = 1 s) put the half-step samples 0.6 m (2 m) apart: a wall of
+    points 3.3 m ahead (shapely: the straight path crosses it) slipped between them and the arc was admissible."""
+    from shapely.geometry import LineString, MultiPoint
+
+    r, margin, v = 0.1, 0.0, 4.0
+    wall = np.column_stack([np.full(41, 3.3), np.linspace(-1.0, 1.0, 41)])
+    k, step = dwa.rollout_steps(horizon, dt, v, r + margin)
+    assert v * step <= 2 * (r + margin) and k <= dwa.MAX_FINE_STEPS
+    ends, _, admissible, _ = _scan.kernels().dwa_arcs(
+        wall[:, 0].copy(), wall[:, 1].copy(), 0.0, 0.0, 0.0, np.array([v]), np.array([0.0]), step, k, r, margin,
+        r + margin + 0.1, margin, dwa.ARC_STEP, 15, 3.0)
+    assert LineString([(0.0, 0.0), tuple(ends[0])]).distance(MultiPoint(wall)) < r  # the oracle: it crosses
+    assert not admissible[0]
+    assert dwa.rollout_steps(2.0, 0.5, 1.0, 0.6) == (4, 0.5)  # the built-ins (0.5 m per step): unchanged
+
+
 def test_fuzzy_wdo_ships_tuned_parameters():
     data = json.loads(fuzzy_wdo.default_params_path().read_text())
     assert set(fuzzy_wdo.PARAM_NAMES) <= set(data["params"])

@@ -32,6 +32,7 @@ from vulturenav.planners.base import Planner, PlannerOptions, register, warm_up_
 
 ARC_STEP = 0.2  # m between the samples of an arc in dist(v, w)
 MAX_ROLLOUT_STEPS = 200  # an arc is forward-simulated in at most this many steps (a tiny dt: steps of horizon / 200)
+MAX_FINE_STEPS = 2000  # ... unless a step would skip a thin wall: then at most this many (a shorter horizon beyond)
 
 
 class DwaOptions(PlannerOptions):
@@ -55,11 +56,17 @@ class DwaOptions(PlannerOptions):
     memory: bool = Field(True, description="remember seen obstacle points out of the current view")
 
 
-def rollout_steps(horizon: float, dt: float) -> tuple[int, float]:
-    """The forward simulation's (steps, step length in s): the simulator's dt, or horizon / MAX_ROLLOUT_STEPS when
-    dt is so small that more steps would be needed (a dt of 1e-9 s asked for 2e9 steps an arc)."""
+def rollout_steps(horizon: float, dt: float, speed: float = 0.0, clearance: float = math.inf) -> tuple[int, float]:
+    """The forward simulation's (steps, step length in s): the simulator's dt, horizon / MAX_ROLLOUT_STEPS when dt is
+    tinier, and finer when a step at ``speed`` would move more than 2 * ``clearance`` (ours, see docs/baselines.md)."""
     k = max(1, round(horizon / dt))
-    return (k, dt) if k <= MAX_ROLLOUT_STEPS else (MAX_ROLLOUT_STEPS, horizon / MAX_ROLLOUT_STEPS)
+    step = dt if k <= MAX_ROLLOUT_STEPS else horizon / MAX_ROLLOUT_STEPS
+    k = min(k, MAX_ROLLOUT_STEPS)
+    if speed * step > 2.0 * clearance:  # the half-step samples more than the clearance apart: thin walls slip between
+        k = math.ceil(speed * horizon / (2.0 * clearance))
+        step = horizon / k if k <= MAX_FINE_STEPS else 2.0 * clearance / speed  # beyond: a shorter look-ahead
+        k = min(k, MAX_FINE_STEPS)
+    return k, step
 
 
 @register("dwa")
@@ -122,7 +129,7 @@ class DwaPlanner(Planner):
         here = self.nearest(obs.position, pts, bound) - task.robot_radius
         # forward simulation, admissibility and Fox's dist(v, w), compiled (_scan_kernels.dwa_arcs): an
         # arc must keep the margin; if the robot is already inside it, it must not get closer
-        k, step = rollout_steps(o.horizon, task.dt)
+        k, step = rollout_steps(o.horizon, task.dt, self.v_max, task.robot_radius + o.margin)
         ends, theta_end, admissible, dist = kernels().dwa_arcs(
             pts[:, 0].copy(), pts[:, 1].copy(), float(obs.position[0]), float(obs.position[1]), float(obs.heading),
             V, W, step, k, task.robot_radius, o.margin, bound, min(o.margin, here - 0.02),
