@@ -43,3 +43,23 @@ def test_does_not_give_up_on_the_way_out_of_a_comb_pocket():
     ep = simulate(scene, make_planner("tangentbug"), seed=0, record_infos=False)
     assert ep.outcome == "reached"  # gave up at step 228 before
     assert _contact_free(ep, scene)
+
+
+def test_tangentbug_gives_up_in_a_ring_corridor_round_an_enclosed_target():
+    """A 0.9 m ring corridor round a walled-in target, 180-deg lidar: motion to goal went round and round (the
+    heuristic stays within its tolerance, each follow left at once) until the timeout; now it sees that it came
+    round, follows without leaving for no gain, and gives up (review12)."""
+    def box(x0, y0, x1, y1):
+        c = [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+        return [{"type": "wall", "from": list(c[k]), "to": list(c[(k + 1) % 4])} for k in range(4)]
+
+    scene = load_scenario({
+        "name": "ring-corridor", "world": {"bounds": [0, 0, 30, 30], "dt": 0.5, "max_steps": 300},
+        "robot": {"start": [17.45, 15], "radius": 0.2}, "target": {"position": [20, 15]},
+        "sensor": {"fov_deg": 180, "beams": 90},
+        "obstacles": box(18, 13, 22, 17) + box(16.9, 11.9, 23.1, 18.1),
+    })
+    ep = simulate(scene, make_planner("tangentbug"), seed=0)
+    assert ep.outcome == "gave_up"
+    assert any(i and i.get("reason") == "motion to goal came round" for i in ep.infos)
+    assert _contact_free(ep, scene)

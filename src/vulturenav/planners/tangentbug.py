@@ -78,6 +78,8 @@ class TangentBugPlanner(Planner):
         self.h_best = math.inf
         self.side = 1  # +1: boundary kept on the left, -1: on the right
         self.follow_path: list[tuple[float, float, float]] = []
+        self.goal_path: list[tuple[float, float, float]] = []  # (x, y, heading) of the motion-to-goal steps (ours)
+        self.goal_path_target = np.full(2, np.nan)  # the target's position when goal_path began
         self.follow_steps = 0
         self.d_followed = math.inf
         self.leave_point = np.zeros(2)
@@ -156,6 +158,9 @@ class TangentBugPlanner(Planner):
         node_dir = math.atan2(*(node - obs.position)[::-1])
         if h_min > self.h_best + self.options.increase_tol and self._may_switch():
             return self._start_follow(obs, pts, node_dir, "heuristic distance increased")
+        if self.came_round_to_goal(obs) and self._may_switch():  # ours: h within the tolerance all round
+            best = float(np.min(np.hypot(*(np.asarray(self.goal_path)[:, :2] - obs.target).T)))
+            return self._start_follow(obs, pts, node_dir, "motion to goal came round", d_followed=best)
         self.h_best = min(self.h_best, h_min)
         return self._go(obs, pts, node_dir, "motion_to_goal", target=node.tolist(), h=h_min)
 
@@ -186,7 +191,9 @@ class TangentBugPlanner(Planner):
         return nodes[keep]
 
     # ------------------------------------------------------------------ boundary following
-    def _start_follow(self, obs: Observation, pts: np.ndarray, toward: float, reason: str) -> Command:
+    def _start_follow(
+        self, obs: Observation, pts: np.ndarray, toward: float, reason: str, d_followed: float = math.inf
+    ) -> Command:
         """Enter boundary following, on the side that ``toward`` passes the blocking obstacle."""
         goal_dir = math.atan2(*(obs.target - obs.position)[::-1])
         turn = float(wrap(toward - goal_dir))
@@ -194,7 +201,7 @@ class TangentBugPlanner(Planner):
         self.mode = "follow"
         self.follow_path = []
         self.follow_steps = 0
-        self.d_followed = float(np.hypot(*(obs.target - obs.position)))
+        self.d_followed = min(float(np.hypot(*(obs.target - obs.position))), d_followed)
         cmd = self._follow(obs, pts)
         return Command(heading=cmd.heading, speed=cmd.speed, give_up=cmd.give_up, info={**(cmd.info or {}), "reason": reason})
 
@@ -250,12 +257,22 @@ class TangentBugPlanner(Planner):
 
     def loop_closed(self, obs: Observation) -> bool:
         """True when the robot is back on its own boundary-following path, going the same way."""
+        return self.came_round(self.follow_path, obs)
+
+    def came_round_to_goal(self, obs: Observation) -> bool:
+        """True when motion to goal is back on its own path, going the same way, the target not having moved (ours)."""
+        if not np.hypot(*(obs.target - self.goal_path_target)) < self.options.loop_radius:  # also NaN: a new path
+            self.goal_path, self.goal_path_target = [], np.array(obs.target, dtype=float)
+        return self.came_round(self.goal_path, obs)
+
+    def came_round(self, path: list, obs: Observation) -> bool:
+        """Append the robot's pose to ``path``; True when it is back on an older part of it, going the same way."""
         o = self.options
-        self.follow_path.append((obs.position[0], obs.position[1], obs.heading))
-        old = len(self.follow_path) - max(10, int(4 * o.loop_radius / self.step_len))
+        path.append((obs.position[0], obs.position[1], obs.heading))
+        old = len(path) - max(10, int(4 * o.loop_radius / self.step_len))
         if old <= 0:
             return False
-        past = np.asarray(self.follow_path[:old])
+        past = np.asarray(path[:old])
         near = np.hypot(past[:, 0] - obs.position[0], past[:, 1] - obs.position[1]) < o.loop_radius
         same_way = np.abs(wrap(past[:, 2] - obs.heading)) < LOOP_SAME_WAY
         return bool(np.any(near & same_way))
