@@ -23,7 +23,8 @@ the paper is replaced by a disc: corridors and endpoints account for the robot's
 Ours, for passages narrower than twice the following distance (docs/baselines.md): the distance
 kept is brought down to half-way between r + margin and the middle of the sensed free width, and
 the followed point is the nearest one on the followed side; "the same way" of the loop test is
-within 45 degrees.
+within 45 degrees; motion to goal that comes back on its own path going the same way starts boundary
+following that leaves only for a point nearer than the best of that path.
 """
 
 from __future__ import annotations
