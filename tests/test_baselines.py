@@ -248,6 +248,8 @@ def test_dwa_rollout_does_not_step_over_a_thin_wall(dt, horizon):
     assert LineString([(0.0, 0.0), tuple(ends[0])]).distance(MultiPoint(wall)) < r  # the oracle: it crosses
     assert not admissible[0]
     assert dwa.rollout_steps(2.0, 0.5, 1.0, 0.6) == (4, 0.5)  # the built-ins (0.5 m per step): unchanged
+    assert dwa.rollout_steps(60.0, 1e-308) == (dwa.MAX_ROLLOUT_STEPS, 0.3)  # horizon / dt = inf: no OverflowError
+    assert dwa.rollout_steps(60.0, 1e-9, 1e308, 1e-300)[1] > 0  # a speed of 1e308: a positive step, at most 2000
 
 
 def test_fuzzy_wdo_ships_tuned_parameters():

@@ -59,13 +59,18 @@ class DwaOptions(PlannerOptions):
 def rollout_steps(horizon: float, dt: float, speed: float = 0.0, clearance: float = math.inf) -> tuple[int, float]:
     """The forward simulation's (steps, step length in s): the simulator's dt, horizon / MAX_ROLLOUT_STEPS when dt is
     tinier, and finer when a step at ``speed`` would move more than 2 * ``clearance`` (ours, see docs/baselines.md)."""
-    k = max(1, round(horizon / dt))
-    step = dt if k <= MAX_ROLLOUT_STEPS else horizon / MAX_ROLLOUT_STEPS
-    k = min(k, MAX_ROLLOUT_STEPS)
+    ratio = horizon / dt  # inf at a dt of 1e-308: compared before it is rounded
+    if ratio <= MAX_ROLLOUT_STEPS:
+        k, step = max(1, round(ratio)), dt
+    else:
+        k, step = MAX_ROLLOUT_STEPS, horizon / MAX_ROLLOUT_STEPS
     if speed * step > 2.0 * clearance:  # the half-step samples more than the clearance apart: thin walls slip between
-        k = math.ceil(speed * horizon / (2.0 * clearance))
-        step = horizon / k if k <= MAX_FINE_STEPS else 2.0 * clearance / speed  # beyond: a shorter look-ahead
-        k = min(k, MAX_FINE_STEPS)
+        need = speed * horizon / (2.0 * clearance)  # may be inf (a speed of 1e308)
+        if need <= MAX_FINE_STEPS:
+            k = math.ceil(need)
+            step = horizon / k
+        else:  # a shorter look-ahead: MAX_FINE_STEPS steps that each move 2 * clearance
+            k, step = MAX_FINE_STEPS, max(2.0 * clearance / speed, horizon / MAX_FINE_STEPS * 1e-12)  # not 0
     return k, step
 
 
