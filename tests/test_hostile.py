@@ -961,3 +961,22 @@ def test_bar_charts_show_a_bounded_number_of_scenarios(tmp_path, monkeypatch):
     report.write_report(db, tmp_path / "rep")
     assert ticks and all(t == ["map1", "map2"] for t in ticks)
     assert "bar charts show the first 2" in (tmp_path / "rep" / "summary.md").read_text()
+
+
+def test_ctrl_c_is_one_line_and_exit_130_keeping_the_old_output(tmp_path, monkeypatch):
+    """Ctrl-C ended a command with exit 130 and nothing on stderr (probe9): one line now, and an output the
+    command had not finished keeps its old contents."""
+    import vulturenav.sim
+
+    out = tmp_path / "ep.json"
+    out.write_text("old")
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(vulturenav.sim, "simulate", interrupted)
+    result = runner.invoke(app, ["run", "paper-map1", "--json", str(out)])
+    assert result.exit_code == 130
+    assert result.stderr.strip().splitlines() == [
+        "interrupted (Ctrl-C): stopped before finishing; finished outputs and stored episodes are kept"]
+    assert out.read_text() == "old"

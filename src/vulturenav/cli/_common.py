@@ -88,9 +88,15 @@ class OneLineUsageErrors(TyperGroup):
             return super().make_context(info_name, args, parent=parent, **extra)
 
     def invoke(self, ctx):
-        """Resolve and run the subcommand, reporting its usage errors in one line."""
-        with _one_line_usage():
-            return super().invoke(ctx)
+        """Resolve and run the subcommand, reporting its usage errors in one line (and Ctrl-C in one line, exit 130)."""
+        try:
+            with _one_line_usage():
+                return super().invoke(ctx)
+        except KeyboardInterrupt:
+            # every output is written whole or not at all (vulturenav.outputs), so nothing half-written is left
+            err_console.print("interrupted (Ctrl-C): stopped before finishing; finished outputs and stored episodes are kept",
+                              highlight=False, soft_wrap=True)
+            raise typer.Exit(130) from None
 
 
 # typer raises click's UsageError, from click itself or from the copy of click it carries (typer >= 0.29)
