@@ -546,7 +546,8 @@ def track(points, beams, seam_close, link, par, prev):
     contradict), or by CONFIRM consecutive measurements faster than the threshold (a track measured slower
     before that reads fast once is an outlying fit among the scan's many, not a mover); once confirmed it
     holds while the track stays faster, and its shifts are kept even when insignificant (its hypothesis
-    is motion: a zeroed shift would stop it); a slower measurement ends an unconfirmed streak. A cluster or previous surface of fewer than MIN_FIT_POINTS points, or a fit whose mean cost exceeds
+    is motion: a zeroed shift would stop it); a slower measurement ends an unconfirmed streak. A cluster or
+    previous surface of fewer than MIN_FIT_POINTS points, or a fit whose mean cost exceeds
     tol² (the surfaces do not agree: a partial view, a merge), gives no measurement: the track keeps its
     velocity.
     """
