@@ -17,7 +17,7 @@ Two measures, both divided by the scene's reference length (the shortest path in
   that then knew the whole map, does no better: a lower bound for free-space navigation on a U
   whose arms are parallel to the line (the generator's U-traps).
 
-Nothing is asserted; the numbers go in docs/planner.md.
+Nothing is asserted; the numbers go in docs/results/utraps.md.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Planners on hand-built scene shapes the generator's families do not draw (the stress test of docs/planner.md).
+"""Planners on hand-built scene shapes the generator's families do not draw (docs/results/stress.md).
 
     python benchmarks/stress.py [--shapes all|NAME,...] [--scenes 3] [--gen-seed 200] [--seeds 1]
                                 [--planners avoa] [--workers 2] [--json rows.json]

@@ -87,12 +87,12 @@ VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator paramete
     "utrap-r0.5": ("utrap", {"robot_radius": 0.5, "speed": 1.0, "width_range": [1.5, 3.0]}),
     "utrap-deep": ("utrap", {"depth_range": [3.0, 4.0], "sensor_range": 3.0}),
     "chase-faster": ("chase", {"speed_range": [1.0, 1.5], "count_range": [10, 16]}),
-    # U-traps where tangentbug beats avoa (docs/planner.md, "Where tangentbug beats avoa in U-traps")
+    # U-traps where tangentbug beats avoa (docs/results/utraps.md, "Where tangentbug beats avoa in U-traps")
     "utrap-wide-lidar2": ("utrap", {"sensor_range": 2.0, "beams": 360, "width_range": [4.0, 8.0]}),
     "utrap-wide-lidar2-far": ("utrap", {"sensor_range": 2.0, "beams": 360, "width_range": [4.0, 8.0],
                                         "approach_range": [6.0, 10.0], "beyond_range": [6.0, 10.0]}),
     "utrap-start-off": ("utrap", {"start_offset_range": [1.5, 2.5]}),
-    # the stress test (docs/planner.md, "Scenes beyond the families"): generation seeds 200 and up; avoa on
+    # the stress test (docs/results/stress.md): generation seeds 200 and up; avoa on
     # --scenes 4 --gen-seeds 200,203: reached, path ratio (static) or collisions at fault
     "clutter-noise0.05": ("clutter", {"noise_std": 0.05, "density": 1.0}),  # avoa 6/8, 3.18 (seeds 200, 203)
     "clutter-noise0.03": ("clutter", {"noise_std": 0.03, "density": 1.0}),  # 7/8, 1.63

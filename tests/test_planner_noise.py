@@ -1,5 +1,5 @@
-"""Range noise and the tracker's static/moving test (issue 12, docs/planner.md "Static or moving under range
-noise"): a field of small static cylinders seen through a noisy lidar is sensed static (before the fix, 70-97 %
+"""Range noise and the tracker's static/moving test (issue 12, docs/results/noise.md, "Static or moving
+under range noise"): a field of small static cylinders seen through a noisy lidar is sensed static (before the fix, 70-97 %
 of the steps at σ = 0.02-0.05 m held a moving point), and a disc crossing the robot's way is still sensed moving
 within a step of being seen. The world's truth (the movers' positions) is the oracle.
 """

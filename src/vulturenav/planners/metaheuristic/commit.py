@@ -4,7 +4,7 @@ be clearly shorter than going on.
 Under the free-space assumption the side the robot explores looks longer with every wall it sees there,
 while the side it has not seen keeps its optimistic, straight-line estimate. In a U wider than the lidar
 sees across, the escape's plan therefore swings from one side to the other and back (measured in
-docs/planner.md, "U-traps wider than the sensor sees"), paying the way back each time. TangentBug does not
+docs/results/utraps.md, "Where tangentbug beats avoa in U-traps"), paying the way back each time. TangentBug does not
 swing: it follows the boundary in the direction it chose until a leave condition. This rule gives the map
 planner the same commitment without giving up its map:
 

@@ -277,7 +277,7 @@ def fallback(fun, origin: float, turn_limit: float | None, mode: str, shorter=No
     If even that one meets a moving point (within its radius) inside the horizon and ``tighter()`` is given (this
     step's cost keeping ``SQUEEZE_SHARE`` of the margin, from static and moving points alike), a heading feasible
     with that smaller margin is taken instead (mode ``…+squeeze``): a lane beside a disc coming head-on that is wide enough for the robot
-    but not for its margin (docs/planner.md, "Scenes beyond the families").
+    but not for its margin (docs/results/stress.md, "What failed, and why", item 4).
     ``shorter(k)``, if given, is this step's cost at ``k`` times the step (Eq. 5 and the feasibility test
     evaluated at k·V·dt): the fan is tried at each k of ``SHORT`` in turn and the best feasible heading taken
     at speed ``k·nominal_speed`` (mode ``…+short``), before turning in place or stopping (issue 12).

@@ -281,7 +281,7 @@ class MetaheuristicPlanner(Planner):
         margin *= margin_share
         self.step_margin = margin
         # the columns (and the swept test's near points) are left to PopulationCost: with the default AVOA they are
-        # computed inside its one compiled call, saving a crossing (docs/planner.md, "Eighth pass")
+        # computed inside its one compiled call, saving a crossing (docs/results/performance.md, "Eighth pass")
         inputs, ctx = eq5_setup(o, percept, p, g, obs.heading, origin, s, self.task.dt, self.r, escaping,
                                 margin=margin, alpha3=self.alpha3, escape_alpha2=escape_alpha2)
         f = feas.feasibility(o.feasibility, ctx.columns, percept.static_offsets, percept.static_dist_sq,

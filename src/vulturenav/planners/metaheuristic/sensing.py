@@ -406,7 +406,7 @@ def normal_shift(tx, ty, h00, h01, h11, sse, n_in, is_line, lx, ly, noise=0.0, k
     variance is taken at least 2·noise² (``noise``: the sensor's range noise, its spec): each residual is the
     difference of two scans' noisy ranges, and the fit's own residuals understate it (each point is matched
     to the nearest of a zigzag through the previous scan's noisy points, and the shift is fitted to make
-    them small; docs/planner.md, "Static or moving under range noise"). Under noise
+    them small; docs/results/noise.md). Under noise
     the normals of a straight surface scatter and Σ n nᵀ no longer shows it straight, so ``is_line`` (the
     points' own spread, :func:`line_direction`) drops the component along (lx, ly) as well. With ``keep`` (a
     track confirmed moving: its hypothesis is motion, not rest) an insignificant shift is kept, not zeroed.
