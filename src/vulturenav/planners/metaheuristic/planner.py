@@ -32,6 +32,7 @@ from vulturenav.angles import wrap_angle
 from vulturenav.core import Command, Observation, Task
 from vulturenav.planners.base import WARM_UP_SCENARIO, Planner, PlannerOptionError, PlannerOptions
 from vulturenav.planners.metaheuristic import feasibility as feas
+from vulturenav.planners.metaheuristic import sequence as seq
 from vulturenav.planners.metaheuristic.cost import PopulationCost, eq5_setup
 from vulturenav.planners.metaheuristic.escape import EscapeMode, MapGuidance, ProgressMonitor, line_blocked
 from vulturenav.planners.metaheuristic.feasibility import PENALTY
@@ -72,6 +73,7 @@ class MetaheuristicOptions(PlannerOptions):
     horizon: int | None = Field(None, ge=1, description="steps over which moving obstacles are checked for contact (None = 1 s: ceil(1 s / dt))")
     contact_lookahead: float = Field(LOOKAHEAD_S, ge=0, le=60, description="with feasibility: feasible headings whose predicted contact with a moving obstacle comes within this many seconds cost more (0 = off)")
     contact_weight: float = Field(4.0, ge=0, le=1000, description="the look-ahead's cost of an immediate contact, in units of α1·V·dt (the goal term's change over one step)")
+    sequence: bool = Field(False, description="with feasibility and contact_lookahead: when the one-step choice leaves no plan (it held 0.5 s, then a second move) clear of moving obstacles over the look-ahead, take the first move of the plan whose predicted contact comes latest (sequence.py; no turn-rate limit)")
     memory: bool = Field(True, description="layer: remember static points (grid with carving); off = the current scan's points only")
     feasibility: bool = Field(True, description="layer: swept-step, bounds and moving-contact filter with the fallback fan and stop/turn")
     short_steps: bool = Field(True, description="with feasibility: when no heading is feasible at full speed, the fallback tries the fan at half and a quarter of the speed before turning in place or stopping")
@@ -142,6 +144,8 @@ class MetaheuristicPlanner(Planner):
         self.dynamic_steps = steps_for(DYNAMIC_S, task.dt, 1)
         self.lookahead = math.ceil(o.contact_lookahead / task.dt - 1e-9) if o.feasibility else 0  # steps, 0 = off
         self.lookahead_weight = o.contact_weight * o.alpha1 * self.step_len
+        self.plan_horizon = math.ceil(seq.HORIZON_SHARE * self.lookahead)  # the sequence look-ahead's, in steps
+        self.plan_durations = seq.durations(task.dt)  # its first moves and its commitment, in steps
         self.sensing = Sensing(task, self.memory_cell, memory=o.memory, tracking=o.tracking,
                                keep_memory=o.memory or o.escape == "map", reach=self.reach,
                                horizon=max(self.horizon, self.lookahead),
@@ -312,6 +316,14 @@ class MetaheuristicPlanner(Planner):
                                                        tighter)
             if "+squeeze" not in mode:
                 self.step_margin = kept  # the squeeze's cost was asked for and not taken
+        f = fun.feasibility
+        if self.options.sequence and self.lookahead and self.turn_limit is None and f.enabled and len(f.moving_x):
+            V = self.task.speed
+            plans = seq.look_ahead(f, percept.static_offsets, percept.static_dist_sq, goal - obs.position, heading,
+                                   1.0 if speed is None else speed / V, self.r + self.step_margin, self.task.bounds,
+                                   self.plan_horizon, *self.plan_durations)
+            if plans.switched:
+                heading, speed, mode = plans.heading, None if plans.fraction == 1.0 else plans.fraction * V, mode + "+seq"
         heading = wrap_angle(heading)
         info = None
         if fun.log is not None:  # candidates as world headings (not wrapped), their costs, the choice
@@ -336,11 +348,11 @@ def warm_up() -> None:
     if _WARM:
         return
     _WARM = True
-    from vulturenav.planners.metaheuristic import cost, escape, feasibility, sensing
+    from vulturenav.planners.metaheuristic import cost, escape, feasibility, sensing, sequence
     from vulturenav.optim import avoa_kernels
 
     kernels = (sensing.sense_tracked, sensing.track_and_coast, sensing.static_within_reach, cost.avoa_on_step,
-               feasibility.near_points, avoa_kernels.step, escape.farthest_in_sight, escape.line_blocked)
+               feasibility.near_points, avoa_kernels.step, escape.farthest_in_sight, escape.line_blocked, sequence.search)
     if not all(_has_numba_cache(k) for k in kernels):
         print("vulturenav: compiling the planner's numba kernels (once; cached for later runs) ...",
               file=sys.stderr, flush=True)
@@ -358,6 +370,7 @@ def warm_up() -> None:
     escape.farthest_in_sight(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, np.zeros((3, 2)), 0, 2)
     escape.segment_clear(field, 0.5, 0.0, 0.0, 1.0, 0.5, 0.5, 1.5, 1.5)
     feasibility.warm_up()  # the fallback's ranking against moving points, rarely reached in the episode above
+    sequence.warm_up()  # the sequence look-ahead (option sequence), not reached in the episode above
     count, last, sums = np.zeros(4, np.int32), np.zeros(4, np.int32), np.zeros(4)  # the memory's dtypes
     escape.line_blocked(count, last, sums, sums, 0, 0.0, 0.0, 1.0, 2, 0.5, 0.5, 1.5, 1.5, 0.5)
 

@@ -1,0 +1,267 @@
+"""Option ``sequence`` (part of the layer ``feasibility``; ours, not the seed paper's): a look-ahead over short
+command sequences among moving obstacles.
+
+The one-step ranking (Eq. 5 with the feasibility test and its contact look-ahead) scores each heading as if
+the robot drove on along it; some crowds need a *sequence* of moves — step aside to the wall, then wait for
+the disc to pass — that no single held heading shows (docs/planner.md, "Scenes beyond the families"). Each
+optimising step with a moving point in view, the one-step choice is tested as the first move of a *plan*:
+
+    plan = (first move for T1 steps, then a second move held to the horizon H)
+
+first moves: the one-step choice, stopping, and ``HEADINGS`` headings at full and half speed; T1: 0.5, 1
+and 2 s, and "until just before the first static contact along the first move" (step aside up to the wall);
+second moves: stopping, ``HEADINGS_2`` headings and the goal bearing at full speed, or the first move held.
+Every moving point is extrapolated at its tracked velocity, static points (the remembered ones within reach)
+stand still, both with the feasibility test's contact distance (r + margin, less for a point already closer);
+the world's bounds shrunk by r + margin count as static. A plan's value is its first predicted contact
+(capped at H). If some plan starting with the one-step choice held for at least ``T1`` = 0.5 s stays clear
+over H, the one-step choice stands. Otherwise every first move is tried and the first move of the plan with
+the latest contact (ties: the plan ending nearest the goal) is taken when its contact comes later than the
+best plan of the one-step choice (mode ``…+seq``).
+
+Static safety: a first move at full or half speed is only tried along a heading whose *full* step the
+one-step swept test (:func:`feasibility.static_infeasible`) finds feasible, and stopping moves into nothing,
+so no move infeasible against a static point is taken where the one-step choice was feasible.
+Work is bounded: at most ``BUDGET`` plan-point evaluations a step (plans tried in order of their end's
+distance to the goal, a plan dropped as soon as one point meets it no later than the best so far), over
+moving points thinned to one every ``THIN`` m.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+from vulturenav.planners.metaheuristic.feasibility import Feasibility, contact_time, static_infeasible
+
+HORIZON_SHARE = 1.5  # the plans' horizon, in units of the contact look-ahead (contact_lookahead: 4 s -> 6 s)
+HEADINGS = 16  # headings of the first moves (each at full and half speed)
+HEADINGS_2 = 8  # headings of the second moves (at full speed), besides the goal bearing
+FIRST_S = (0.5, 1.0, 2.0)  # s: fixed durations of a first move (besides "up to the first static contact")
+COMMIT_S = 0.5  # s: the one-step choice stands when it can be held this long and still leave a clear plan
+THIN = 0.05  # m: moving points closer than this to the previous one kept (in scan order) are dropped
+BUDGET = 60_000  # plan-point contact evaluations per step, at most
+_ACTIONS_1 = 2 + 2 * HEADINGS  # the one-step choice, stopping, the fan at full and half speed
+
+_jit = numba.njit(cache=True, error_model="numpy", nogil=True)
+
+
+class Plans(NamedTuple):
+    """The look-ahead's outcome for one step: what the planner does with it (:func:`revise`)."""
+
+    heading: float  # the first move's heading (world frame)
+    fraction: float  # its speed as a fraction of V (0 = stop)
+    contact: float  # steps to its plan's first predicted contact (capped at the horizon)
+    kept_contact: float  # the same for the one-step choice's best plan
+    switched: bool  # the first move differs from the one-step choice
+
+
+@_jit
+def _thin(x, y, dx, dy, c2, spacing):
+    """Indices of the moving points kept: each at least ``spacing`` from the previously kept one."""
+    n = x.shape[0]
+    keep = np.empty(n, np.int64)
+    m = 0
+    sp2 = spacing * spacing
+    for i in range(n):
+        if m == 0:
+            keep[m] = i
+            m += 1
+            continue
+        j = keep[m - 1]
+        ex, ey = x[i] - x[j], y[i] - y[j]
+        if ex * ex + ey * ey >= sp2 or abs(dx[i] - dx[j]) + abs(dy[i] - dy[j]) > 1e-9 or c2[i] != c2[j]:
+            keep[m] = i
+            m += 1
+    return keep[:m]
+
+
+@_jit
+def _bounds_time(px, py, wx, wy, x_lo, y_lo, x_hi, y_hi):
+    """Steps until a point at (px, py) moving by (wx, wy) per step leaves the box (0 if outside, inf if never)."""
+    if px < x_lo or px > x_hi or py < y_lo or py > y_hi:
+        return 0.0
+    t = np.inf
+    if wx > 1e-15:
+        t = min(t, (x_hi - px) / wx)
+    elif wx < -1e-15:
+        t = min(t, (x_lo - px) / wx)
+    if wy > 1e-15:
+        t = min(t, (y_hi - py) / wy)
+    elif wy < -1e-15:
+        t = min(t, (y_lo - py) / wy)
+    return t
+
+
+@_jit
+def _first_contact(ox, oy, wx, wy, mx, my, mdx, mdy, mc2, sx, sy, sc2, box, check_box, t0, best):
+    """The first contact (steps from now) of the robot starting at offset (ox, oy) at time ``t0`` and moving by
+    (wx, wy) per step, against the moving points (at their positions of time 0, moving on) and the static ones;
+    returns early with a value <= ``best`` once one is found (the caller cannot use it)."""
+    first = np.inf
+    if check_box:
+        first = t0 + _bounds_time(ox, oy, wx, wy, box[0], box[1], box[2], box[3])
+        if first <= best:
+            return first
+    for k in range(mx.shape[0]):
+        t = t0 + contact_time(mx[k] + mdx[k] * t0 - ox, my[k] + mdy[k] * t0 - oy, wx - mdx[k], wy - mdy[k], mc2[k])
+        if t < first:
+            first = t
+            if first <= best:
+                return first
+    for k in range(sx.shape[0]):
+        t = t0 + contact_time(sx[k] - ox, sy[k] - oy, wx, wy, sc2[k])
+        if t < first:
+            first = t
+            if first <= best:
+                return first
+    return first
+
+
+@_jit
+def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, commit, budget):
+    """The look-ahead of the module docstring over Feasibility ``f`` (its moving points, step and near static
+    points), static offsets (sx, sy) with squared contact distances sc2, the bounds shrunk by r + margin as offsets
+    ``box`` (x_lo, y_lo, x_hi, y_hi), the goal's offset (gx, gy), ``horizon`` steps, fixed first-move durations
+    ``firsts`` (steps), ``commit`` steps and the one-step choice (heading0, fraction0): (first move's heading,
+    fraction, its plan's contact, the one-step choice's best contact, whether it switched)."""
+    keep = _thin(f.moving_x, f.moving_y, f.moving_dx, f.moving_dy, f.moving_contact_sq, THIN)
+    mx, my = f.moving_x[keep], f.moving_y[keep]
+    mdx, mdy, mc2 = f.moving_dx[keep], f.moving_dy[keep], f.moving_contact_sq[keep]
+    s, H = f.step, horizon
+    check_box = True  # a plan travels farther than a step: the bounds are always tested
+    # first moves: 0 = the one-step choice, 1 = stop, then the fan at full speed, then at half speed
+    n1 = _ACTIONS_1
+    h1 = np.empty(n1)
+    f1 = np.empty(n1)
+    ok1 = np.ones(n1, np.bool_)
+    h1[0], f1[0] = heading0, fraction0
+    h1[1], f1[1] = heading0, 0.0
+    for i in range(HEADINGS):
+        a = heading0 + 2.0 * math.pi * (i + 1) / (HEADINGS + 1)  # never the one-step choice's own heading
+        for j in range(2):
+            k = 2 + i + j * HEADINGS
+            h1[k], f1[k] = a, 1.0 if j == 0 else 0.5
+            ok1[k] = not static_infeasible(math.cos(a), math.sin(a), f)
+    # second moves: stop, the fan, the goal bearing (full speed)
+    n2 = 2 + HEADINGS_2
+    w2x = np.zeros(n2)
+    w2y = np.zeros(n2)
+    gb = math.atan2(gy, gx)
+    for i in range(HEADINGS_2):
+        a = gb + 2.0 * math.pi * (i + 1) / (HEADINGS_2 + 1)
+        w2x[1 + i], w2y[1 + i] = s * math.cos(a), s * math.sin(a)
+    w2x[n2 - 1], w2y[n2 - 1] = s * math.cos(gb), s * math.sin(gb)
+    # each first move held to the horizon; its first static contact (for "up to the wall")
+    w1x, w1y = np.empty(n1), np.empty(n1)
+    held = np.full(n1, -np.inf)
+    wall = np.full(n1, np.inf)
+    used = 0
+    for i in range(n1):
+        w1x[i], w1y[i] = s * f1[i] * math.cos(h1[i]), s * f1[i] * math.sin(h1[i])
+        if not ok1[i]:
+            continue
+        held[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, check_box, 0.0,
+                                 -1.0)
+        wall[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx[:0], my[:0], mdx[:0], mdy[:0], mc2[:0], sx, sy, sc2,
+                                 box, check_box, 0.0, -1.0)
+        used += mx.shape[0] + sx.shape[0]
+    # the plans: (first move, its duration T1, second move); second move index n2 = the first move held
+    nt = firsts.shape[0] + 1
+    n_plans = n1 * nt * n2
+    T = np.empty(n1 * nt)
+    for i in range(n1):
+        for t in range(nt):
+            T[i * nt + t] = firsts[t] if t < nt - 1 else math.floor(wall[i]) - 1.0
+    # the one-step choice: kept if a plan holding it >= commit steps stays clear
+    kept = min(held[0], H)
+    if kept < H:
+        for t in range(nt):
+            T1 = T[t]
+            if not (commit <= T1 < min(held[0], H)):
+                continue
+            ox, oy = w1x[0] * T1, w1y[0] * T1
+            for j in range(n2):
+                c = _first_contact(ox, oy, w2x[j], w2y[j], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, check_box, T1,
+                                   kept)
+                used += mx.shape[0] + sx.shape[0]
+                if c > kept:
+                    kept = min(c, H)
+                if kept >= H:
+                    break
+            if kept >= H:
+                break
+    if kept >= H:
+        return heading0, fraction0, kept, kept, False
+    # every plan, in order of its end's distance to the goal; the best contact wins, the nearest end on ties
+    end = np.empty(n_plans + n1)
+    for i in range(n1):
+        for t in range(nt):
+            T1 = T[i * nt + t]
+            for j in range(n2):
+                q = (i * nt + t) * n2 + j
+                if not ok1[i] or not (0.0 < T1 < min(held[i], H)):
+                    end[q] = np.inf
+                    continue
+                ex = w1x[i] * T1 + w2x[j] * (H - T1) - gx
+                ey = w1y[i] * T1 + w2y[j] * (H - T1) - gy
+                end[q] = ex * ex + ey * ey
+        ex, ey = w1x[i] * H - gx, w1y[i] * H - gy
+        end[n_plans + i] = ex * ex + ey * ey if ok1[i] else np.inf
+    order = np.argsort(end)
+    best, best_i = kept, 0
+    for q in order:
+        if end[q] == np.inf or used > budget:
+            break
+        if q >= n_plans:  # a first move held
+            i = q - n_plans
+            c = min(held[i], H)
+        else:
+            i = q // (nt * n2)
+            T1 = T[q // n2]
+            j = q % n2
+            c = _first_contact(w1x[i] * T1, w1y[i] * T1, w2x[j], w2y[j], mx, my, mdx, mdy, mc2, sx, sy, sc2, box,
+                               check_box, T1, best)
+            used += mx.shape[0] + sx.shape[0]
+            c = min(c, H)
+        if c > best:
+            best, best_i = c, i
+            if best >= H:
+                break
+    if best < H:  # no clear plan: the one-step ranking (and its fallback) decides
+        best_i = 0
+    return h1[best_i], f1[best_i], best, kept, best_i != 0
+
+
+def look_ahead(f: Feasibility, static_offsets: np.ndarray, static_dist_sq: np.ndarray, goal_offset: np.ndarray,
+               heading: float, fraction: float, r_eff: float, bounds, horizon: int, firsts: np.ndarray,
+               commit: int) -> Plans:
+    """The look-ahead of the module docstring for one step: ``f`` the step's Feasibility (with its moving points),
+    the static points within reach as offsets from the robot with their squared distances, the goal's offset, the
+    one-step choice (``heading``, speed ``fraction`` of V), r + margin, the world's bounds, ``horizon``,
+    ``firsts`` and ``commit`` in steps."""
+    x, y = f.x, f.y
+    box = np.array((bounds[0] + r_eff - x, bounds[1] + r_eff - y, bounds[2] - r_eff - x, bounds[3] - r_eff - y))
+    sc2 = np.minimum(r_eff * r_eff, static_dist_sq * (1.0 - 1e-9))
+    sx, sy = np.ascontiguousarray(static_offsets[:, 0]), np.ascontiguousarray(static_offsets[:, 1])
+    h, k, contact, kept, switched = search(f, float(heading), float(fraction), sx, sy, sc2, box,
+                                           float(goal_offset[0]), float(goal_offset[1]), float(horizon), firsts,
+                                           float(commit), BUDGET)
+    return Plans(float(h), float(k), float(contact), float(kept), bool(switched))
+
+
+def durations(dt: float) -> tuple[np.ndarray, int]:
+    """``FIRST_S`` and ``COMMIT_S`` in steps of ``dt`` (at least one step each)."""
+    firsts = np.unique([max(1, math.ceil(t / dt - 1e-9)) for t in FIRST_S]).astype(float)
+    return firsts, max(1, math.ceil(COMMIT_S / dt - 1e-9))
+
+
+def warm_up() -> None:
+    """Compile (or load) :func:`search` with the argument types :func:`look_ahead` passes."""
+    one = np.ones(1)
+    f = Feasibility(True, np.zeros((2, 1)), one, one, one * 0.0, one * 0.0, one * 0.0, one * 0.25, 10.0, 0.05, 0.0,
+                    0.0, True, -5.0, -5.0, 5.0, 5.0)
+    look_ahead(f, np.ones((1, 2)), one * 2.0, np.ones(2), 0.0, 1.0, 0.24, (-5.0, -5.0, 5.0, 5.0), 40, *durations(0.1))
