@@ -1,0 +1,135 @@
+"""The sequence look-ahead (option ``sequence``, planners/metaheuristic/sequence.py; issue 12, crowd part): a corridor
+whose two head-on discs leave one lane is crossed by stepping into that lane before they arrive, where the one-step
+ranking flees and is caught (at fault); the plan search agrees with a sampled oracle; no moving point, no change.
+The world's truth (its collision verdict) and shapely (tests/oracles.py) are the oracles.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from shapely.geometry import LineString
+from shapely.ops import unary_union
+
+from oracles import static_shapes
+from test_planner_safety import MarginRecorder
+from vulturenav.planners import make_planner
+from vulturenav.planners.metaheuristic import feasibility as feas
+from vulturenav.planners.metaheuristic import sequence as seq
+from vulturenav.scenario import load_scenario
+from vulturenav.sim import simulate
+
+
+def disc(x: float, y: float, r: float, vx: float) -> dict:
+    """A disc driving along the corridor at ``vx``."""
+    return {"type": "circle", "center": [x, y], "radius": r,
+            "motion": {"type": "linear", "velocity": [vx, 0.0], "bounce": False}}
+
+
+def abreast():
+    """A 2.4 m corridor (walls' surfaces at ±1.15 m); two discs abreast come head-on, faster than the robot
+    (0.57 and 0.68 m/s against 0.5): between them 0.31 m, above the upper one 0.39 m (the robot is 0.4 m wide), below
+    the lower one 0.56 m: the only lane, which the robot must reach before they do and stay in while they pass."""
+    return load_scenario({
+        "name": "corridor-abreast", "world": {"bounds": [-2, -1.5, 12, 1.5], "dt": 0.1, "max_steps": 400},
+        "robot": {"start": [0, 0], "radius": 0.2, "speed": 0.5},
+        "sensor": {"range": 5.0, "fov_deg": 360, "beams": 720},
+        "target": {"position": [9, 0], "tolerance": 0.25},
+        "obstacles": [{"type": "wall", "from": [-2, 1.2], "to": [12, 1.2], "thickness": 0.1},
+                      {"type": "wall", "from": [-2, -1.2], "to": [12, -1.2], "thickness": 0.1},
+                      disc(4.75, -0.37, 0.22, -0.57), disc(5.47, 0.46, 0.30, -0.68)]})
+
+
+@pytest.mark.parametrize("seed", [2, 3])
+def test_two_discs_abreast_in_a_corridor_are_let_pass_from_the_one_free_lane(seed):
+    scen = abreast()
+    before = simulate(scen, make_planner("avoa", {"sequence": False}), seed)
+    assert before.outcome == "collision" and before.collisions[-1].avoidable  # the one-step ranking: at fault
+    rec = MarginRecorder(make_planner("avoa", {"sequence": True}))
+    ep = simulate(scen, rec, seed)
+    assert ep.outcome == "reached", (ep.outcome, ep.collisions)
+    switched = [k for k, i in enumerate(ep.infos) if "+seq" in i["mode"]]
+    assert switched
+    path = ep.trajectory[:, :2]
+    passing = int(np.argmin(np.abs(ep.obstacles[:, 0, 0] - path[:, 0])))  # the lower disc beside the robot
+    assert path[passing, 1] < -0.37 - 0.22 - 0.2  # in the lane below it
+    walls = unary_union(static_shapes(scen))
+    for k in switched:  # the static guarantee: no switched step comes nearer a sensed wall point than r + margin
+        hits = np.asarray(rec.scans[k]).reshape(-1, 2)
+        hits = hits[shapely.distance(walls, shapely.points(hits)) < 1e-6]
+        need = np.minimum(0.2 + rec.margins[k], np.hypot(*(hits - path[k]).T))
+        assert np.all(shapely.distance(LineString(path[k:k + 2]), shapely.points(hits)) >= need - 1e-9), k
+
+
+def test_without_moving_points_the_sequence_option_changes_no_decision():
+    scen = load_scenario("paper-map3")
+    a = simulate(scen, make_planner("avoa", {"sequence": False}), 0, max_steps=150, record_infos=False)
+    b = simulate(scen, make_planner("avoa", {"sequence": True}), 0, max_steps=150, record_infos=False)
+    np.testing.assert_array_equal(a.commands, b.commands)
+    np.testing.assert_array_equal(a.poses, b.poses)
+
+
+def _sampled_first_contact(points, velocities, contact_sq, statics, static_sq, box, moves, horizon):
+    """The first sampled time (steps, 1/50 of a step apart; ``horizon`` if none) at which the robot following
+    ``moves`` ((velocity per step, duration) pieces, the last held) comes within contact of a point or leaves
+    ``box`` (x_lo, y_lo, x_hi, y_hi, offsets)."""
+    t = np.arange(0.0, horizon, 0.02)
+    pos = np.zeros((len(t), 2))
+    start, at = 0.0, np.zeros(2)
+    for (w, dur) in moves:
+        inside = t >= start
+        pos[inside] = at + np.outer(t[inside] - start, w)
+        at, start = at + np.asarray(w) * dur, start + dur
+    out = (pos[:, 0] < box[0]) | (pos[:, 0] > box[2]) | (pos[:, 1] < box[1]) | (pos[:, 1] > box[3])
+    for q, v, c in zip(points, velocities, contact_sq):
+        d = q + np.outer(t, v) - pos
+        out |= (d * d).sum(axis=1) < c
+    for q, c in zip(statics, static_sq):
+        d = q - pos
+        out |= (d * d).sum(axis=1) < c
+    return float(t[np.argmax(out)]) if out.any() else horizon
+
+
+@pytest.mark.parametrize("case", range(6))
+def test_a_switched_first_move_has_a_plan_the_sampled_oracle_finds_clear_and_the_kept_choice_has_none(case):
+    """Discs coming head-on (cases 0-3) or driving away faster than the robot (4, 5: the goal heading held is clear,
+    and kept)."""
+    g = np.random.default_rng(case)
+    sign = -1.0 if case < 4 else 1.0
+    s, r_eff, H = 0.05, 0.24, 60
+    # a corridor's walls as static points 0.1 m apart, discs' fronts as moving points coming head-on
+    xs = np.arange(-1.5, 1.55, 0.1)
+    statics = np.concatenate([np.c_[xs, np.full_like(xs, 1.15)], np.c_[xs, np.full_like(xs, -1.15)]])
+    pts, vel = [], []
+    for _ in range(2):
+        cx, cy, rad, v = g.uniform(1.5, 2.5), g.uniform(-0.6, 0.6), g.uniform(0.2, 0.3), sign * g.uniform(0.055, 0.075)
+        for a in np.linspace(math.pi - 1.2, math.pi + 1.2, 9):
+            pts.append((cx + rad * math.cos(a), cy + rad * math.sin(a)))
+            vel.append((v, 0.0))
+    pts, vel = np.array(pts), np.array(vel)
+    contact = np.minimum(r_eff ** 2, (pts ** 2).sum(axis=1) * (1 - 1e-9))
+    f = feas.feasibility(True, np.zeros((2, 1)), np.zeros((0, 2)), np.zeros(0), pts, vel / 0.1, np.zeros(2), 0.1, s,
+                         r_eff, 10, None, statics)  # every wall point also as a hit: the swept step's test
+    bounds = (-2.0, -1.5, 12.0, 1.5)
+    box = (bounds[0] + r_eff, bounds[1] + r_eff, bounds[2] - r_eff, bounds[3] - r_eff)
+    static_sq = np.minimum(r_eff ** 2, (statics ** 2).sum(axis=1) * (1 - 1e-9))
+    firsts, commit = seq.durations(0.1)
+    plans = seq.look_ahead(f, statics, (statics ** 2).sum(axis=1), np.array([9.0, 0.0]), 0.0, 1.0, r_eff, bounds, H,
+                           firsts, commit)
+
+    held = _sampled_first_contact(pts, vel, contact, statics, static_sq, box, [(s * np.array([1.0, 0.0]), H)], H)
+    assert plans.kept_contact >= min(held, H) - 0.05  # the one-step choice held is one of its plans
+    if plans.switched:
+        assert plans.contact >= H and plans.kept_contact < H
+        assert not feas.static_infeasible(math.cos(plans.heading), math.sin(plans.heading), f) or plans.fraction == 0
+        seconds = [np.zeros(2)] + [s * np.array([math.cos(a), math.sin(a)]) for a in np.linspace(0, 2 * math.pi, 25)]
+        w = s * plans.fraction * np.array([math.cos(plans.heading), math.sin(plans.heading)])
+        best = max(_sampled_first_contact(pts, vel, contact, statics, static_sq, box, [(w, T1), (b, H)], H)
+                   for T1 in sorted(set(firsts) | set(range(1, H, 3))) for b in seconds)
+        assert best >= H - 0.05  # a plan of the chosen first move the oracle finds clear
+    else:
+        assert plans.heading == 0.0 and plans.fraction == 1.0 and plans.kept_contact >= H
+    assert plans.switched == (case < 4)
