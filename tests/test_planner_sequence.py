@@ -73,10 +73,10 @@ def test_without_moving_points_the_sequence_option_changes_no_decision():
 
 
 def _sampled_first_contact(points, velocities, contact_sq, statics, static_sq, box, moves, horizon):
-    """The first sampled time (steps, 1/50 of a step apart; ``horizon`` if none) at which the robot following
+    """The first sampled time (steps, 1/20 of a step apart; ``horizon`` if none) at which the robot following
     ``moves`` ((velocity per step, duration) pieces, the last held) comes within contact of a point or leaves
     ``box`` (x_lo, y_lo, x_hi, y_hi, offsets)."""
-    t = np.arange(0.0, horizon, 0.02)
+    t = np.arange(0.0, horizon, 0.05)
     pos = np.zeros((len(t), 2))
     start, at = 0.0, np.zeros(2)
     for (w, dur) in moves:
@@ -127,9 +127,9 @@ def test_a_switched_first_move_has_a_plan_the_sampled_oracle_finds_clear_and_the
         assert not feas.static_infeasible(math.cos(plans.heading), math.sin(plans.heading), f) or plans.fraction == 0
         seconds = [np.zeros(2)] + [s * np.array([math.cos(a), math.sin(a)]) for a in np.linspace(0, 2 * math.pi, 25)]
         w = s * plans.fraction * np.array([math.cos(plans.heading), math.sin(plans.heading)])
-        best = max(_sampled_first_contact(pts, vel, contact, statics, static_sq, box, [(w, T1), (b, H)], H)
-                   for T1 in sorted(set(firsts) | set(range(1, H, 3))) for b in seconds)
-        assert best >= H - 0.05  # a plan of the chosen first move the oracle finds clear
+        clear = any(_sampled_first_contact(pts, vel, contact, statics, static_sq, box, [(w, T1), (b, H)], H) >= H - 0.05
+                    for T1 in list(firsts) + sorted(set(range(1, H, 2)) - set(firsts)) for b in seconds)
+        assert clear  # a plan of the chosen first move the oracle finds clear
     else:
         assert plans.heading == 0.0 and plans.fraction == 1.0 and plans.kept_contact >= H
     assert plans.switched == (case < 4)

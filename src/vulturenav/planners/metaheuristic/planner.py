@@ -73,7 +73,7 @@ class MetaheuristicOptions(PlannerOptions):
     horizon: int | None = Field(None, ge=1, description="steps over which moving obstacles are checked for contact (None = 1 s: ceil(1 s / dt))")
     contact_lookahead: float = Field(LOOKAHEAD_S, ge=0, le=60, description="with feasibility: feasible headings whose predicted contact with a moving obstacle comes within this many seconds cost more (0 = off)")
     contact_weight: float = Field(4.0, ge=0, le=1000, description="the look-ahead's cost of an immediate contact, in units of α1·V·dt (the goal term's change over one step)")
-    sequence: bool = Field(False, description="with feasibility and contact_lookahead: when the one-step choice leaves no plan (it held 0.5 s, then a second move) clear of moving obstacles over the look-ahead, take the first move of the plan whose predicted contact comes latest (sequence.py; no turn-rate limit)")
+    sequence: bool = Field(True, description="with feasibility and contact_lookahead: when the one-step choice, held 0.5 s and then followed by a second move, meets a moving obstacle within 1.5 x the look-ahead whatever that move, take the first move of a plan that stays clear, the one ending nearest the goal (sequence.py; not under a turn-rate limit)")
     memory: bool = Field(True, description="layer: remember static points (grid with carving); off = the current scan's points only")
     feasibility: bool = Field(True, description="layer: swept-step, bounds and moving-contact filter with the fallback fan and stop/turn")
     short_steps: bool = Field(True, description="with feasibility: when no heading is feasible at full speed, the fallback tries the fan at half and a quarter of the speed before turning in place or stopping")

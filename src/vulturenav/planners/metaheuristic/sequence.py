@@ -13,18 +13,18 @@ and 2 s, and "until just before the first static contact along the first move" (
 second moves: stopping, ``HEADINGS_2`` headings and the goal bearing at full speed, or the first move held.
 Every moving point is extrapolated at its tracked velocity, static points (the remembered ones within reach)
 stand still, both with the feasibility test's contact distance (r + margin, less for a point already closer);
-the world's bounds shrunk by r + margin count as static. A plan's value is its first predicted contact
-(capped at H). If some plan starting with the one-step choice held for at least ``T1`` = 0.5 s stays clear
-over H, the one-step choice stands. Otherwise every first move is tried and the first move of the plan with
-the latest contact (ties: the plan ending nearest the goal) is taken when its contact comes later than the
-best plan of the one-step choice (mode ``…+seq``).
+the world's bounds shrunk by r + margin count as static. A plan is *clear* when it meets none of them within
+H = ``HORIZON_SHARE`` x ``contact_lookahead`` (6 s at the defaults: a robot fleeing a faster disc is caught within
+that, one waiting beside it is not). If some plan holding the one-step choice for at least ``COMMIT_S`` (0.5 s)
+is clear, the one-step choice stands. Otherwise the plans are tried in order of their end's distance to the
+goal and the first move of the first clear one is taken (mode ``…+seq``; the one-step choice itself when that
+plan is one of its own); with no clear plan the one-step ranking and its fallback decide, as without the option.
 
 Static safety: a first move at full or half speed is only tried along a heading whose *full* step the
 one-step swept test (:func:`feasibility.static_infeasible`) finds feasible, and stopping moves into nothing,
 so no move infeasible against a static point is taken where the one-step choice was feasible.
-Work is bounded: at most ``BUDGET`` plan-point evaluations a step (plans tried in order of their end's
-distance to the goal, a plan dropped as soon as one point meets it no later than the best so far), over
-moving points thinned to one every ``THIN`` m.
+Work is bounded: at most ``BUDGET`` plan-point evaluations a step (a plan is dropped at the first point it meets
+within H), over moving points thinned to one every ``THIN`` m.
 """
 
 from __future__ import annotations
@@ -97,15 +97,13 @@ def _bounds_time(px, py, wx, wy, x_lo, y_lo, x_hi, y_hi):
 
 
 @_jit
-def _first_contact(ox, oy, wx, wy, mx, my, mdx, mdy, mc2, sx, sy, sc2, box, check_box, t0, best):
+def _first_contact(ox, oy, wx, wy, mx, my, mdx, mdy, mc2, sx, sy, sc2, box, t0, best):
     """The first contact (steps from now) of the robot starting at offset (ox, oy) at time ``t0`` and moving by
-    (wx, wy) per step, against the moving points (at their positions of time 0, moving on) and the static ones;
-    returns early with a value <= ``best`` once one is found (the caller cannot use it)."""
-    first = np.inf
-    if check_box:
-        first = t0 + _bounds_time(ox, oy, wx, wy, box[0], box[1], box[2], box[3])
-        if first <= best:
-            return first
+    (wx, wy) per step, against the shrunk bounds ``box``, the moving points (at their positions of time 0, moving on)
+    and the static ones; returns early with a value <= ``best`` once one is found (the caller cannot use it)."""
+    first = t0 + _bounds_time(ox, oy, wx, wy, box[0], box[1], box[2], box[3])
+    if first <= best:
+        return first
     for k in range(mx.shape[0]):
         t = t0 + contact_time(mx[k] + mdx[k] * t0 - ox, my[k] + mdy[k] * t0 - oy, wx - mdx[k], wy - mdy[k], mc2[k])
         if t < first:
@@ -132,7 +130,6 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
     mx, my = f.moving_x[keep], f.moving_y[keep]
     mdx, mdy, mc2 = f.moving_dx[keep], f.moving_dy[keep], f.moving_contact_sq[keep]
     s, H = f.step, horizon
-    check_box = True  # a plan travels farther than a step: the bounds are always tested
     # first moves: 0 = the one-step choice, 1 = stop, then the fan at full speed, then at half speed
     n1 = _ACTIONS_1
     h1 = np.empty(n1)
@@ -164,10 +161,9 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
         w1x[i], w1y[i] = s * f1[i] * math.cos(h1[i]), s * f1[i] * math.sin(h1[i])
         if not ok1[i]:
             continue
-        held[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, check_box, 0.0,
-                                 -1.0)
+        held[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, 0.0, -1.0)
         wall[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx[:0], my[:0], mdx[:0], mdy[:0], mc2[:0], sx, sy, sc2,
-                                 box, check_box, 0.0, -1.0)
+                                 box, 0.0, -1.0)
         used += mx.shape[0] + sx.shape[0]
     # the plans: (first move, its duration T1, second move); second move index n2 = the first move held
     nt = firsts.shape[0] + 1
@@ -176,27 +172,22 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
     for i in range(n1):
         for t in range(nt):
             T[i * nt + t] = firsts[t] if t < nt - 1 else math.floor(wall[i]) - 1.0
-    # the one-step choice: kept if a plan holding it >= commit steps stays clear
+    # the one-step choice stands if a plan holding it >= commit steps stays clear (contact beyond H)
     kept = min(held[0], H)
-    if kept < H:
-        for t in range(nt):
-            T1 = T[t]
-            if not (commit <= T1 < min(held[0], H)):
-                continue
-            ox, oy = w1x[0] * T1, w1y[0] * T1
-            for j in range(n2):
-                c = _first_contact(ox, oy, w2x[j], w2y[j], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, check_box, T1,
-                                   kept)
-                used += mx.shape[0] + sx.shape[0]
-                if c > kept:
-                    kept = min(c, H)
-                if kept >= H:
-                    break
-            if kept >= H:
+    for t in range(nt):
+        T1 = T[t]
+        if kept >= H or not (commit <= T1 < min(held[0], H)):
+            continue
+        for j in range(n2):
+            c = _first_contact(w1x[0] * T1, w1y[0] * T1, w2x[j], w2y[j], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, T1, H)
+            used += mx.shape[0] + sx.shape[0]
+            if c > H:
+                kept = H
                 break
     if kept >= H:
         return heading0, fraction0, kept, kept, False
-    # every plan, in order of its end's distance to the goal; the best contact wins, the nearest end on ties
+    # else the first move of the first clear plan in order of its end's distance to the goal (the one-step
+    # choice's own plans included: then it stands); a plan is dropped at its first contact within H
     end = np.empty(n_plans + n1)
     for i in range(n1):
         for t in range(nt):
@@ -210,30 +201,22 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
                 ey = w1y[i] * T1 + w2y[j] * (H - T1) - gy
                 end[q] = ex * ex + ey * ey
         ex, ey = w1x[i] * H - gx, w1y[i] * H - gy
-        end[n_plans + i] = ex * ex + ey * ey if ok1[i] else np.inf
-    order = np.argsort(end)
-    best, best_i = kept, 0
-    for q in order:
+        end[n_plans + i] = ex * ex + ey * ey if ok1[i] and held[i] > H else np.inf  # a first move held: clear?
+    for q in np.argsort(end):
         if end[q] == np.inf or used > budget:
             break
-        if q >= n_plans:  # a first move held
+        if q >= n_plans:  # a first move held, clear
             i = q - n_plans
-            c = min(held[i], H)
         else:
             i = q // (nt * n2)
             T1 = T[q // n2]
             j = q % n2
-            c = _first_contact(w1x[i] * T1, w1y[i] * T1, w2x[j], w2y[j], mx, my, mdx, mdy, mc2, sx, sy, sc2, box,
-                               check_box, T1, best)
+            c = _first_contact(w1x[i] * T1, w1y[i] * T1, w2x[j], w2y[j], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, T1, H)
             used += mx.shape[0] + sx.shape[0]
-            c = min(c, H)
-        if c > best:
-            best, best_i = c, i
-            if best >= H:
-                break
-    if best < H:  # no clear plan: the one-step ranking (and its fallback) decides
-        best_i = 0
-    return h1[best_i], f1[best_i], best, kept, best_i != 0
+            if c <= H:
+                continue
+        return h1[i], f1[i], H, kept, i != 0
+    return heading0, fraction0, kept, kept, False  # no clear plan: the one-step ranking (and its fallback) decides
 
 
 def look_ahead(f: Feasibility, static_offsets: np.ndarray, static_dist_sq: np.ndarray, goal_offset: np.ndarray,
