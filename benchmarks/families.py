@@ -94,13 +94,15 @@ def check_families(names, option: str = "--families") -> None:
 
 
 def run_episode(cell: dict) -> dict:
-    """One episode of a cell: outcome, what was hit, path length, median planning time."""
+    """One episode of a cell (its planner with the cell's ``options``, if any): outcome, what was hit, path length,
+    median planning time."""
     from vulturenav.metrics import path_length
     from vulturenav.planners import make_planner
     from vulturenav.scenario import load_scenario
     from vulturenav.sim import simulate
 
-    ep = simulate(load_scenario(cell["scene"]), make_planner(cell["planner"]), cell["seed"], record_infos=False)
+    ep = simulate(load_scenario(cell["scene"]), make_planner(cell["planner"], cell.get("options")), cell["seed"],
+                  record_infos=False)
     hit, at_fault = "", False
     if ep.outcome == "collision":
         hit = "static" if "static obstacle" in ep.events[-1] else "other"

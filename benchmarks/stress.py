@@ -1,7 +1,7 @@
 """Planners on hand-built scene shapes the generator's families do not draw (the stress test of docs/planner.md).
 
     python benchmarks/stress.py [--shapes all|NAME,...] [--scenes 3] [--gen-seed 200] [--seeds 1]
-                                [--planners avoa] [--workers 2] [--json rows.json]
+                                [--planners avoa] [--set KEY=VALUE ...] [--workers 2] [--json rows.json]
 
 Shapes (each scene drawn from ``numpy.random.default_rng([gen_seed, index, k])``, k the shape's number, and
 checked on load; a static one also has a reference path): traps of other shapes than the ``utrap`` family's
@@ -15,9 +15,10 @@ polygons of 3-6 corners; gaps only grow), crowds the ``crowd`` family does not d
 6-9 discs, most coming head-on at up to 1.5 robot speeds) and targets that walk the reference path of a
 ``clutter`` or a ``maze`` scene from 45 % of its length to its end at 0.7 or 0.9 robot speeds
 (``chase-clutter``, ``chase-maze``). The robot is the families' (r 0.2 m, 0.5 m/s, dt 0.1 s, 5 m lidar of
-720 beams). Each runs through ``families.py``'s episode and table. Nothing is asserted. Every value is checked
-before anything runs (``families.py``'s checks; ``--json``'s folder): a refused one is one line ``error: ...``
-and exit status 2.
+720 beams). Each runs through ``families.py``'s episode and table, every planner with the options of ``--set``
+(read as the CLI reads them: ``--set sequence=false`` is avoa without its sequence look-ahead). Nothing is
+asserted. Every value is checked before anything runs (``families.py``'s checks, the options against every
+planner; ``--json``'s folder): a refused one is one line ``error: ...`` and exit status 2.
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from vulturenav.bench.suite import MAX_EPISODES, MAX_SEEDS
 from vulturenav.cli._common import check_output
 from vulturenav.generate import MAX_SCENES, family_params, reference, scene
 from vulturenav.generate.base import box, circle, pt, wall
+from vulturenav.options import OptionsError, parse_set_items
 from vulturenav.outputs import write_text
 from vulturenav.reference import reference_path
 from vulturenav.scenario import ScenarioError, load_scenario
@@ -241,6 +243,7 @@ def main(argv=None) -> int:
     ap.add_argument("--gen-seed", type=int, default=200, help="generation seed (not 7, 11, 13)")
     ap.add_argument("--seeds", type=int, default=1, help="episode seeds per scene and planner")
     ap.add_argument("--planners", default="avoa")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="a planner option (every planner)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--json", help="write every episode's row to this file")
     args = ap.parse_args(argv)
@@ -252,7 +255,12 @@ def main(argv=None) -> int:
         if args.gen_seed < 0 or args.gen_seed in HELD_OUT:
             raise ArgumentError(f"--gen-seed: an integer >= 0, not 7, 11 or 13 (held out) (got {args.gen_seed})")
         planners = args.planners.split(",")
+        try:  # as the CLI reads --set: an alias bomb is refused, not expanded
+            options = parse_set_items(args.set)
+        except OptionsError as exc:
+            raise ArgumentError(str(exc)) from None
         check_planners(planners)
+        check_planners(planners, options, "--set")
         check_range("--scenes", args.scenes, MAX_SCENES)
         check_range("--seeds", args.seeds, MAX_SEEDS)
         check_range("--workers", args.workers, MAX_WORKERS)
@@ -267,11 +275,11 @@ def main(argv=None) -> int:
             ref = reference(data) if SHAPES[name][2] else math.nan
             if SHAPES[name][2]:  # the families' budget: 8 x the reference route's duration
                 data["world"]["max_steps"] = max(data["world"]["max_steps"], math.ceil(8 * ref / (0.5 * 0.1)))
-            cells += [{"family": name, "scene": data, "planner": p, "seed": s, "reference": ref}
+            cells += [{"family": name, "scene": data, "planner": p, "seed": s, "reference": ref, "options": options}
                       for p in planners for s in range(args.seeds)]
     rows = run_cells(cells, args.workers)
     print(f"stress shapes, {started:%Y-%m-%d %H:%M} UTC: {args.scenes} scenes x generation seed {args.gen_seed} x "
-          f"episode seeds 0..{args.seeds - 1}, {args.workers} workers\n")
+          f"episode seeds 0..{args.seeds - 1}, {args.workers} workers" + (f", options {options}" if options else "") + "\n")
     print("\n".join(table(rows, names, planners, static={n for n in names if SHAPES[n][2]}, targets={})))
     failed = sorted(f"{r['planner']} {r['scene']} (seed {r['seed']}): {r['outcome']}{' at fault' if r['at_fault'] else ''}"
                     for r in rows if r["outcome"] != "reached")

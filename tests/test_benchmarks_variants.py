@@ -129,7 +129,8 @@ def test_every_listed_variant_is_a_valid_family_request():
 @pytest.mark.parametrize(("argv", "field"), [
     (["--shapes", "nosuch"], "--shapes"), (["--shapes", ","], "--shapes"), (["--gen-seed", "7"], "--gen-seed"),
     (["--gen-seed", "-1"], "--gen-seed"), (["--scenes", "0"], "--scenes"), (["--planners", "nosuch"], "--planners"),
-    (["--json", "/nonexistent-folder/x.json"], "--json"),
+    (["--json", "/nonexistent-folder/x.json"], "--json"), (["--set", "nosuch=1"], "--set"),
+    (["--set", "sequence=maybe"], "--set"), (["--planners", "avoa,dwa", "--set", "sequence=false"], "--set"),
 ])
 def test_stress_refuses_bad_values_in_one_line_before_anything_runs(monkeypatch, capsys, argv, field):
     nothing_runs(monkeypatch, stress)
@@ -176,6 +177,9 @@ def test_stress_runs_a_shape_named_twice_once(monkeypatch, capsys):
     monkeypatch.setattr(stress, "table", lambda rows, names, *a, **k: [" ".join(names)])
     assert stress.main(["--shapes", "crowd-all,crowd-all", "--scenes", "1"]) == 0
     assert len(ran) == 1 and capsys.readouterr().out.strip().endswith("crowd-all")
+    ran.clear()
+    assert stress.main(["--shapes", "crowd-corridor", "--scenes", "1", "--set", "sequence=false"]) == 0
+    assert [c["options"] for c in ran] == [{"sequence": False}]  # every episode's planner gets the options
     refused(capsys, "--workers", stress.main, ["--workers", str(families.MAX_WORKERS + 1)])
 
 
