@@ -120,6 +120,23 @@ def _first_contact(ox, oy, wx, wy, mx, my, mdx, mdy, mc2, sx, sy, sc2, box, t0, 
 
 
 @_jit
+def _held(lo, hi, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box):
+    """For first moves lo..hi-1: the first contact held (``held``), the first static one (``wall``) and the durations
+    ``T`` (``firsts``, then one step before that static contact), in place; returns the contact evaluations made."""
+    nt = firsts.shape[0] + 1
+    used = 0
+    for i in range(lo, hi):
+        if ok1[i]:
+            held[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, 0.0, -1.0)
+            wall[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx[:0], my[:0], mdx[:0], mdy[:0], mc2[:0], sx, sy, sc2,
+                                     box, 0.0, -1.0)
+            used += mx.shape[0] + sx.shape[0]
+        for t in range(nt):
+            T[i * nt + t] = firsts[t] if t < nt - 1 else math.floor(wall[i]) - 1.0
+    return used
+
+
+@_jit
 def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, commit, budget):
     """The look-ahead of the module docstring over Feasibility ``f`` (its moving points, step and near static
     points), static offsets (sx, sy) with squared contact distances sc2, the bounds shrunk by r + margin as offsets
@@ -142,7 +159,6 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
         for j in range(2):
             k = 2 + i + j * HEADINGS
             h1[k], f1[k] = a, 1.0 if j == 0 else 0.5
-            ok1[k] = not static_infeasible(math.cos(a), math.sin(a), f)
     # second moves: stop, the fan, the goal bearing (full speed)
     n2 = 2 + HEADINGS_2
     w2x = np.zeros(n2)
@@ -152,26 +168,17 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
         a = gb + 2.0 * math.pi * (i + 1) / (HEADINGS_2 + 1)
         w2x[1 + i], w2y[1 + i] = s * math.cos(a), s * math.sin(a)
     w2x[n2 - 1], w2y[n2 - 1] = s * math.cos(gb), s * math.sin(gb)
-    # each first move held to the horizon; its first static contact (for "up to the wall")
+    # each first move held to the horizon, and its first static contact (for "up to the wall"): the one-step
+    # choice's first, the others only if it has no clear plan
     w1x, w1y = np.empty(n1), np.empty(n1)
-    held = np.full(n1, -np.inf)
-    wall = np.full(n1, np.inf)
-    used = 0
     for i in range(n1):
         w1x[i], w1y[i] = s * f1[i] * math.cos(h1[i]), s * f1[i] * math.sin(h1[i])
-        if not ok1[i]:
-            continue
-        held[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, 0.0, -1.0)
-        wall[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx[:0], my[:0], mdx[:0], mdy[:0], mc2[:0], sx, sy, sc2,
-                                 box, 0.0, -1.0)
-        used += mx.shape[0] + sx.shape[0]
-    # the plans: (first move, its duration T1, second move); second move index n2 = the first move held
+    held = np.full(n1, -np.inf)
+    wall = np.full(n1, np.inf)
     nt = firsts.shape[0] + 1
     n_plans = n1 * nt * n2
     T = np.empty(n1 * nt)
-    for i in range(n1):
-        for t in range(nt):
-            T[i * nt + t] = firsts[t] if t < nt - 1 else math.floor(wall[i]) - 1.0
+    used = _held(0, 1, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box)
     # the one-step choice stands if a plan holding it >= commit steps stays clear (contact beyond H)
     kept = min(held[0], H)
     for t in range(nt):
@@ -186,6 +193,9 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
                 break
     if kept >= H:
         return heading0, fraction0, kept, kept, False
+    for k in range(2, n1):  # the fan: along headings whose full step the one-step swept test allows
+        ok1[k] = not static_infeasible(math.cos(h1[k]), math.sin(h1[k]), f)
+    used += _held(1, n1, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box)
     # else the first move of the first clear plan in order of its end's distance to the goal (the one-step
     # choice's own plans included: then it stands); a plan is dropped at its first contact within H
     end = np.empty(n_plans + n1)
