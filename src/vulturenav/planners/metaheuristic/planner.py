@@ -11,7 +11,8 @@ One step, forward through the package (paper Sec. 4, Fig. 5):
    the goal by a sub-goal or give up; layer ``intercept`` aims at a moving target's interception point;
 3. optimise: Eq. 5 (cost.py) over the heading with the configured optimizer (AVOA by default),
    infeasible headings penalised by the layer ``feasibility`` (feasibility.py), which also falls back
-   to a dense fan, shorter steps, a turn in place or a stop;
+   to a dense fan, shorter steps, a turn in place or a stop; with moving points in view, its option
+   ``sequence`` (sequence.py) may replace the command by the first move of a plan that stays clear;
 4. command: the heading (and speed) with what was evaluated in ``Command.info``.
 
 ``avoa-paper`` (variants.py) is this planner with every layer off and Table 1's preset.
