@@ -50,12 +50,12 @@ _jit = numba.njit(cache=True, error_model="numpy", nogil=True)
 
 
 class Plans(NamedTuple):
-    """The look-ahead's outcome for one step: what the planner does with it (:func:`revise`)."""
+    """The look-ahead's outcome for one step (the planner takes ``heading`` and ``fraction`` when ``switched``)."""
 
     heading: float  # the first move's heading (world frame)
     fraction: float  # its speed as a fraction of V (0 = stop)
-    contact: float  # steps to its plan's first predicted contact (capped at the horizon)
-    kept_contact: float  # the same for the one-step choice's best plan
+    contact: float  # steps to its plan's first predicted contact (the horizon: clear)
+    kept_contact: float  # the one-step choice's: held, or the horizon if one of its plans is clear
     switched: bool  # the first move differs from the one-step choice
 
 
