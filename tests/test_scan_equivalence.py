@@ -33,6 +33,13 @@ class RefMemory:
             keys = keys[np.argsort(d, kind="stable")[: self.max_points]]
         self.keys = keys
 
+    def near(self, position, radius):
+        pts = self.points()
+        return pts[np.hypot(*(pts - position).T) < radius]
+
+    def __len__(self):
+        return len(self.keys)
+
     def points(self):
         ix = (self.keys >> 32) - (1 << 30)
         iy = (self.keys & 0xFFFFFFFF) - (1 << 30)

@@ -7,6 +7,7 @@ they are turned into virtual wall points here and treated as known walls.
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -130,56 +131,178 @@ def free_heading(
 
 
 class PointMemory:
-    """Obstacle points seen before, on a grid; points the current scan sees through are forgotten."""
+    """Obstacle points seen before, on a grid; points the current scan sees through are forgotten.
+
+    The cells are kept in square buckets of ``bucket`` x ``bucket`` cells (a dict from a bucket's key to
+    the sorted keys of its cells), so that a step touches only the buckets near the robot: ``update``
+    those within the sensor's range (no farther point can be seen through), ``near`` those a planner
+    asks for. The decisions are those of the flat sorted array it replaced (tests/test_scan_equivalence.py):
+    ``near`` returns the points in the order ``points()`` has them, and the cap keeps, as before, the
+    ``max_points`` nearest to the robot, found without measuring the distance to every point.
+    """
 
     # decoding a key: column 0 is the high half (an arithmetic shift, all bits kept), column 1 the low 32 bits
     _SHIFT = np.array([32, 0], dtype=np.int64)
     _MASK = np.array([-1, 0xFFFFFFFF], dtype=np.int64)
+    _OFFSET = 1 << 30  # added to a cell's (i, j) so that both halves of a key are >= 0
+    #: slack (m) on a bucket's distance bounds: covers the rounding of np.hypot on a cell centre's offset
+    _BOUND_SLACK = 1e-6
 
-    def __init__(self, cell: float = 0.1, max_points: int = 20000) -> None:
+    def __init__(self, cell: float = 0.1, max_points: int = 20000, bucket: int = 32) -> None:
+        if bucket < 1 or bucket & (bucket - 1):
+            raise ValueError(f"bucket: {bucket} is not a power of 2")
         self.cell = cell
         self.max_points = max_points
-        self.keys = np.empty(0, dtype=np.int64)
-        self._decoded = (None, None)  # (keys array, its points): update and the planner both ask for them
+        self.bucket = bucket
+        self._bucket_shift = bucket.bit_length() - 1
+        self._buckets: dict[int, np.ndarray] = {}  # bucket key -> sorted cell keys, never empty
+        self._count = 0
+        # where the last update cut the memory down to max_points from: points() and near() are then in order of
+        # distance from there (ties: by key), as the flat array had them until the next update
+        self._trimmed_at: np.ndarray | None = None
         self._beams = (None, None, 0.0)  # (sensor, its relative beam angles, the beam step)
 
+    def __len__(self) -> int:
+        """How many points are remembered."""
+        return self._count
+
+    @property
+    def keys(self) -> np.ndarray:
+        """The cell keys of every remembered point, in the order of ``points()`` (O(points); for tests)."""
+        keys = np.sort(np.concatenate(list(self._buckets.values()))) if self._buckets else np.empty(0, np.int64)
+        return self._in_memory_order(keys, self._decode(keys))[0]
+
+    def points(self) -> np.ndarray:
+        """Every remembered point (cell centres), shape (n, 2), sorted by key (see ``near``); O(points)."""
+        keys = self.keys
+        return self._decode(keys)
+
+    def near(self, position: np.ndarray, radius: float) -> np.ndarray:
+        """The remembered points with np.hypot(*(p - position)) < radius, shape (n, 2), in the order of ``points()``."""
+        keys = self._gather(position, radius)
+        if len(keys) == 0:
+            return np.empty((0, 2))
+        keys.sort()
+        pts = self._decode(keys)
+        inside = np.hypot(*(pts - position).T) < radius
+        return self._in_memory_order(keys[inside], pts[inside])[1]
+
     def update(self, obs: Observation, task: Task) -> None:
-        """Forget points the beams passed through, then add the current hit points."""
-        kept = self.keys
-        if len(kept):
-            # the keys of the remembered points are the stored keys themselves (decoding and re-encoding a key
-            # gives it back), so only the seen-through ones are dropped; sort + dedupe is what np.unique does
-            kept = kept[~self._seen_through(self._points(), obs, task)]
-        keys = np.concatenate((kept, self._key(obs.points)))
+        """Forget points the beams passed through, then add the current hit points; keep at most max_points."""
+        new = self._key(obs.points)
+        # only points nearer than the sensor's range can be seen through (_seen_through's limit); the new hits
+        # normally lie in those buckets too, any that do not are merged into theirs
+        touched = set(self._bucket_keys(obs.position, task.sensor.range)) | set(self._bucket_of(new).tolist())
+        parts = [self._buckets.pop(b) for b in touched if b in self._buckets]
+        old = np.concatenate(parts) if parts else np.empty(0, np.int64)
+        removed = len(old)
+        if len(old):
+            old = old[~self._seen_through(self._decode(old), obs, task)]
+        keys = np.concatenate((old, new))
         keys.sort()
         if len(keys) > 1:
             first = np.empty(len(keys), dtype=bool)
             first[0] = True
             np.not_equal(keys[1:], keys[:-1], out=first[1:])
             keys = keys[first]
-        if len(keys) > self.max_points:  # keep the points nearest to the robot
-            self.keys = keys
-            d = np.hypot(*(self.points() - obs.position).T)
-            keys = keys[np.argsort(d, kind="stable")[: self.max_points]]
-        self.keys = keys
+        self._store(keys)
+        self._count += len(keys) - removed
+        self._trimmed_at = None
+        if self._count > self.max_points:
+            self._trim(np.array(obs.position, dtype=float))
 
-    def points(self) -> np.ndarray:
-        """The remembered points (cell centres), shape (n, 2)."""
-        return self._points().copy()
+    def _store(self, keys: np.ndarray) -> None:
+        """File sorted, distinct cell keys (of buckets not in the dict) into their buckets."""
+        if len(keys) == 0:
+            return
+        b = self._bucket_of(keys)
+        order = np.argsort(b, kind="stable")  # within a bucket the keys stay sorted
+        b, keys = b[order], keys[order]
+        cuts = np.flatnonzero(b[1:] != b[:-1]) + 1
+        for bk, part in zip(b[np.concatenate(([0], cuts))].tolist(), np.split(keys, cuts)):
+            self._buckets[bk] = part
 
-    def _points(self) -> np.ndarray:
-        """The remembered points, decoded once per ``keys`` array (replaced by update, never edited); read-only."""
-        keys, pts = self._decoded
-        if keys is not self.keys:
-            keys = self.keys
-            # int64 * float converts exactly as .astype(float) does
-            pts = (((keys[:, None] >> self._SHIFT) & self._MASK) - (1 << 30)) * float(self.cell)
-            self._decoded = (keys, pts)
-        return pts
+    def _trim(self, position: np.ndarray) -> None:
+        """Keep the max_points points nearest to ``position`` (ties: the lower keys), as a stable argsort would.
+
+        Each bucket's cells lie within [lo, hi] of ``position``: buckets are taken farthest lo first until they hold
+        as many points as must go, the least lo among them is T, and every point farther than T is in a bucket whose
+        hi >= T: only those buckets' points are measured and ranked.
+        """
+        excess = self._count - self.max_points
+        bkeys = np.fromiter(self._buckets.keys(), dtype=np.int64, count=len(self._buckets))
+        counts = np.fromiter(map(len, self._buckets.values()), dtype=np.int64, count=len(self._buckets))
+        lo, hi = self._bucket_bounds(bkeys, position)
+        order = np.argsort(-lo, kind="stable")
+        enough = int(np.searchsorted(np.cumsum(counts[order]), excess))  # the first prefix holding excess points
+        threshold = lo[order[enough]]
+        candidates = bkeys[hi >= threshold]
+        keys = np.concatenate([self._buckets[b] for b in candidates.tolist()])
+        d = np.hypot(*(self._decode(keys) - position).T)
+        drop = keys[np.lexsort((keys, d))[len(keys) - excess:]]
+        drop.sort()
+        for b in candidates.tolist():
+            part = self._buckets[b]
+            part = part[~np.isin(part, drop, assume_unique=True)]
+            if len(part):
+                self._buckets[b] = part
+            else:
+                del self._buckets[b]
+        self._count -= excess
+        self._trimmed_at = position
+
+    def _in_memory_order(self, keys: np.ndarray, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Sorted ``keys`` and their points, reordered by distance from where the last update trimmed, if it did."""
+        if self._trimmed_at is None or len(keys) < 2:
+            return keys, pts
+        order = np.lexsort((keys, np.hypot(*(pts - self._trimmed_at).T)))
+        return keys[order], pts[order]
+
+    def _bucket_of(self, keys: np.ndarray) -> np.ndarray:
+        """The bucket keys of cell keys: (i >> shift) << 32 | (j >> shift)."""
+        s = self._bucket_shift
+        return ((keys >> (32 + s)) << 32) | ((keys & 0xFFFFFFFF) >> s)
+
+    def _bucket_bounds(self, bkeys: np.ndarray, position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Least and greatest distance from ``position`` to the cell centres of each bucket, widened by the slack."""
+        size, cell = self.bucket, float(self.cell)
+        corner = np.column_stack((bkeys >> 32, bkeys & 0xFFFFFFFF)) * size - self._OFFSET  # the first cell's (i, j)
+        near_side = corner * cell - position  # offsets of the bucket's first and last cell centres
+        far_side = (corner + (size - 1)) * cell - position
+        gap = np.maximum(np.maximum(near_side, -far_side), 0.0)
+        span = np.maximum(np.abs(near_side), np.abs(far_side))
+        return np.hypot(*gap.T) - self._BOUND_SLACK, np.hypot(*span.T) + self._BOUND_SLACK
+
+    def _bucket_keys(self, position: np.ndarray, radius: float) -> list[int]:
+        """Keys of the stored buckets that may hold a cell centre within ``radius`` of ``position``."""
+        if not self._buckets:
+            return []
+        x, y = float(position[0]), float(position[1])
+        lo_i, hi_i = (x - radius) / self.cell, (x + radius) / self.cell
+        lo_j, hi_j = (y - radius) / self.cell, (y + radius) / self.cell
+        box = (lo_i, hi_i, lo_j, hi_j)
+        s, off = self._bucket_shift, self._OFFSET
+        if all(math.isfinite(v) and abs(v) < off for v in box):
+            bi0, bi1 = (math.floor(lo_i) - 1 + off) >> s, (math.ceil(hi_i) + 1 + off) >> s
+            bj0, bj1 = (math.floor(lo_j) - 1 + off) >> s, (math.ceil(hi_j) + 1 + off) >> s
+            if (bi1 - bi0 + 1) * (bj1 - bj0 + 1) <= len(self._buckets):
+                return [b for bi in range(bi0, bi1 + 1) for bj in range(bj0, bj1 + 1)
+                        if (b := (bi << 32) | bj) in self._buckets]
+        return list(self._buckets)  # the box covers more buckets than there are: look at each (near filters)
+
+    def _gather(self, position: np.ndarray, radius: float) -> np.ndarray:
+        """The cell keys of the buckets near ``position`` (a superset of those within ``radius``), unsorted."""
+        parts = [self._buckets[b] for b in self._bucket_keys(position, radius)]
+        return np.concatenate(parts) if parts else np.empty(0, np.int64)
+
+    def _decode(self, keys: np.ndarray) -> np.ndarray:
+        """The cell centres of ``keys``, shape (n, 2)."""
+        # int64 * float converts exactly as .astype(float) does
+        return (((keys[:, None] >> self._SHIFT) & self._MASK) - self._OFFSET) * float(self.cell)
 
     def _key(self, pts: np.ndarray) -> np.ndarray:
         """Integer keys of the grid cells containing ``pts``."""
-        ij = np.round(pts / self.cell).astype(np.int64) + (1 << 30)
+        ij = np.round(pts / self.cell).astype(np.int64) + self._OFFSET
         return (ij[:, 0] << 32) | ij[:, 1]
 
     def _seen_through(self, pts: np.ndarray, obs: Observation, task: Task) -> np.ndarray:

@@ -121,9 +121,9 @@ class DwaPlanner(Planner):
         obs, o, task = observation, self.options, self.task
         if self.memory is not None:
             self.memory.update(obs, task)
-        pts = obstacle_points(obs, task, self.memory.points() if self.memory is not None else None)
         reach = max(self.v_max * o.horizon, o.distance_cap) + task.robot_radius + o.margin + 0.2
-        if len(pts):
+        pts = obstacle_points(obs, task, self.memory.near(obs.position, reach) if self.memory is not None else None)
+        if len(pts):  # the remembered points are already within reach, the scan's and the bounds' may not be
             pts = pts[np.hypot(*(pts - obs.position).T) < reach]
         if self.recovering:
             return self._recover(obs, pts)

@@ -94,7 +94,8 @@ class TangentBugPlanner(Planner):
         obs, task = observation, self.task
         if self.memory is not None:
             self.memory.update(obs, task)
-        pts = obstacle_points(obs, task, self.memory.points() if self.memory is not None else None)
+        near = self.memory.near(obs.position, self.point_reach) if self.memory is not None else None
+        pts = obstacle_points(obs, task, near)  # remembered points beyond point_reach cannot change free travel
         self._switches = 0  # behaviour changes within this step (bounded, so one step never loops)
         if self.mode == "leave":
             cmd = self._leave(obs, pts)
@@ -127,6 +128,15 @@ class TangentBugPlanner(Planner):
     def step_len(self) -> float:
         """How far the robot moves in one step at nominal speed."""
         return self.task.speed * self.task.dt
+
+    @property
+    def point_reach(self) -> float:
+        """Points farther than this from the robot cannot stop a free_travel here (its caps: the range, one step)."""
+        return max(self.task.sensor.range, self.step_len + 0.05) + self.r_eff + 0.1  # 0.1: rounding slack
+
+    def every_point(self, obs: Observation) -> np.ndarray:
+        """The scan's, the bounds' and every remembered point: for the two rules that may look beyond point_reach."""
+        return obstacle_points(obs, self.task, self.memory.points() if self.memory is not None else None)
 
     def _go(self, obs, pts, heading: float, mode: str, **info) -> Command:
         """Head as near to ``heading`` as is free for one step (symmetric search), or turn in place."""
@@ -213,6 +223,8 @@ class TangentBugPlanner(Planner):
         here = obs.position
         if self.loop_closed(obs) or self.follow_steps > o.max_follow_steps:
             return Command(heading=obs.heading, speed=0.0, give_up=True, info={"mode": "follow", "reason": "loop closed"})
+        if len(pts) == 0 and self.memory is not None and len(self.memory):
+            pts = self.every_point(obs)  # the point followed is the nearest, which may be a remembered one beyond reach
         dist = np.hypot(*(pts - here).T) if len(pts) else np.empty(0)
         d_wall = self.r_eff + o.follow_gap
         self.d_followed = min(self.d_followed, self.followed_distance(obs))
@@ -229,7 +241,12 @@ class TangentBugPlanner(Planner):
         half = self.half_width(obs, pts, dist[i], normal)
         if half < d_wall:  # ours: a passage narrower than twice the following distance
             j = self.followed_point(obs, pts, dist)
-            if j != i:
+            if j is None and self.memory is not None and len(self.memory):  # it may lie beyond reach
+                pts = self.every_point(obs)
+                dist = np.hypot(*(pts - here).T)
+                i = int(np.argmin(dist))  # the same point as before, at its index in the longer list
+                j = self.followed_point(obs, pts, dist)
+            if j is not None and j != i:
                 i, normal = j, math.atan2(*(here - pts[j])[::-1])
                 half = self.half_width(obs, pts, dist[i], normal)
             d_wall = min(d_wall, self.r_eff + 0.5 * max(half - self.r_eff, 0.0))
@@ -243,12 +260,12 @@ class TangentBugPlanner(Planner):
             info={"mode": "follow", "d_followed": self.d_followed, "d_reach": d_reach},
         )
 
-    def followed_point(self, obs: Observation, pts: np.ndarray, dist: np.ndarray) -> int:
-        """Index of the nearest point on the followed side (ahead or abeam), else of the nearest point (ours)."""
+    def followed_point(self, obs: Observation, pts: np.ndarray, dist: np.ndarray) -> int | None:
+        """Index of the nearest point on the followed side (ahead or abeam), None if there is none (ours)."""
         rel = wrap(np.arctan2(pts[:, 1] - obs.position[1], pts[:, 0] - obs.position[0]) - obs.heading)
         on_side = self.side * rel > -np.pi / 6
         if not on_side.any():
-            return int(np.argmin(dist))
+            return None
         return int(np.argmin(np.where(on_side, dist, np.inf)))
 
     def half_width(self, obs: Observation, pts: np.ndarray, d_near: float, normal: float) -> float:
