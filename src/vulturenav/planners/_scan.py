@@ -156,6 +156,10 @@ class PointMemory:
         self.bucket = bucket
         self._bucket_shift = bucket.bit_length() - 1
         self._buckets: dict[int, np.ndarray] = {}  # bucket key -> sorted cell keys, never empty
+        # every bucket ever filled has a slot: its key and its number of points (0 once emptied), for the cap
+        self._slot: dict[int, int] = {}
+        self._slot_keys = np.zeros(64, dtype=np.int64)
+        self._slot_counts = np.zeros(64, dtype=np.int64)
         self._count = 0
         # where the last update cut the memory down to max_points from: points() and near() are then in order of
         # distance from there (ties: by key), as the flat array had them until the next update
@@ -193,7 +197,7 @@ class PointMemory:
         # only points nearer than the sensor's range can be seen through (_seen_through's limit); the new hits
         # normally lie in those buckets too, any that do not are merged into theirs
         touched = set(self._bucket_keys(obs.position, task.sensor.range)) | set(self._bucket_of(new).tolist())
-        parts = [self._buckets.pop(b) for b in touched if b in self._buckets]
+        parts = [self._take(b) for b in touched if b in self._buckets]
         old = np.concatenate(parts) if parts else np.empty(0, np.int64)
         removed = len(old)
         if len(old):
@@ -220,7 +224,24 @@ class PointMemory:
         b, keys = b[order], keys[order]
         cuts = np.flatnonzero(b[1:] != b[:-1]) + 1
         for bk, part in zip(b[np.concatenate(([0], cuts))].tolist(), np.split(keys, cuts)):
-            self._buckets[bk] = part
+            self._put(bk, part)
+
+    def _take(self, bk: int) -> np.ndarray:
+        """Remove bucket ``bk`` and return its keys."""
+        self._slot_counts[self._slot[bk]] = 0
+        return self._buckets.pop(bk)
+
+    def _put(self, bk: int, part: np.ndarray) -> None:
+        """Store the sorted keys ``part`` (not empty) as bucket ``bk``."""
+        slot = self._slot.get(bk)
+        if slot is None:
+            slot = self._slot[bk] = len(self._slot)
+            if slot == len(self._slot_keys):
+                self._slot_keys = np.concatenate((self._slot_keys, np.zeros_like(self._slot_keys)))
+                self._slot_counts = np.concatenate((self._slot_counts, np.zeros_like(self._slot_counts)))
+            self._slot_keys[slot] = bk
+        self._slot_counts[slot] = len(part)
+        self._buckets[bk] = part
 
     def _trim(self, position: np.ndarray) -> None:
         """Keep the max_points points nearest to ``position`` (ties: the lower keys), as a stable argsort would.
@@ -230,8 +251,8 @@ class PointMemory:
         hi >= T: only those buckets' points are measured and ranked.
         """
         excess = self._count - self.max_points
-        bkeys = np.fromiter(self._buckets.keys(), dtype=np.int64, count=len(self._buckets))
-        counts = np.fromiter(map(len, self._buckets.values()), dtype=np.int64, count=len(self._buckets))
+        filled = np.flatnonzero(self._slot_counts[:len(self._slot)])
+        bkeys, counts = self._slot_keys[filled], self._slot_counts[filled]
         lo, hi = self._bucket_bounds(bkeys, position)
         order = np.argsort(-lo, kind="stable")
         enough = int(np.searchsorted(np.cumsum(counts[order]), excess))  # the first prefix holding excess points
@@ -242,12 +263,10 @@ class PointMemory:
         drop = keys[np.lexsort((keys, d))[len(keys) - excess:]]
         drop.sort()
         for b in candidates.tolist():
-            part = self._buckets[b]
+            part = self._take(b)
             part = part[~np.isin(part, drop, assume_unique=True)]
             if len(part):
-                self._buckets[b] = part
-            else:
-                del self._buckets[b]
+                self._put(b, part)
         self._count -= excess
         self._trimmed_at = position
 
