@@ -1,6 +1,7 @@
 """planners/_scan.py's faster PointMemory and free_travel against the straightforward
 versions they replaced: the same bits on random scans (full circle and partial field of view, noise,
-memory overflow) and on whole episodes. The compiled free_travel computes a point's "along" as
+memory overflow), the points near the robot as the whole memory has them, and whole episodes (the
+planners handed every remembered point, as before PointMemory.near). The compiled free_travel computes a point's "along" as
 c*x + s*y where the reference's BLAS product may use a fused multiply-add: it agrees within 1e-12."""
 
 from __future__ import annotations
@@ -34,8 +35,8 @@ class RefMemory:
         self.keys = keys
 
     def near(self, position, radius):
-        pts = self.points()
-        return pts[np.hypot(*(pts - position).T) < radius]
+        """Every point, as the planners were handed them before near() (they ignored the far ones themselves)."""
+        return self.points()
 
     def __len__(self):
         return len(self.keys)
@@ -144,6 +145,46 @@ def test_point_memory_matches_the_reference(seed, fov, beams, max_points):
         assert_same(mem.points(), ref.points())
 
 
+@pytest.mark.parametrize("bucket", [1, 4, 32])
+@pytest.mark.parametrize("seed", range(3))
+def test_points_near_are_those_of_the_whole_memory_in_its_order(seed, bucket):
+    sensor = SensorSpec(range=6.0, fov_deg=360.0, beams=90)
+    task = task_with(sensor)
+    rng = np.random.default_rng(seed)
+    mem, ref = _scan.PointMemory(max_points=60, bucket=bucket), RefMemory(max_points=60)  # the cap cuts most steps
+    for obs in random_observations(seed, sensor, 40, 0.05):
+        mem.update(obs, task)
+        ref.update(obs, task)
+        assert len(mem) == len(ref.keys)
+        everything = ref.points()
+        for radius in (*rng.uniform(0.2, 12.0, 3), 1e9):  # 1e9: more buckets in the box than stored
+            at = obs.position + rng.normal(0.0, 2.0, 2)
+            assert_same(mem.near(at, radius), everything[np.hypot(*(everything - at).T) < radius])
+
+
+def test_the_cap_keeps_the_nearest_points_along_a_long_walk():
+    """A walk of 60 m leaves a trail of points across many buckets; the far end of it is cut, as the reference cuts."""
+    sensor = SensorSpec(range=3.0, fov_deg=360.0, beams=120)
+    task = task_with(sensor)
+    mem, ref = _scan.PointMemory(max_points=300, bucket=8), RefMemory(max_points=300)
+    angles = sensor.relative_angles
+    for t in range(120):
+        x = 0.5 * t
+        ranges = np.where(np.sin(angles) > 0.4, 1.2 / np.maximum(np.sin(angles), 1e-9), sensor.range)  # a wall y = 1.2
+        ranges = np.minimum(ranges, sensor.range)
+        obs = Observation(step=t, t=0.5 * t, position=np.array([x, 0.0]), heading=0.0, angles=angles, ranges=ranges,
+                          hit=ranges < sensor.range, target=np.array([99.0, 0.0]))
+        mem.update(obs, task)
+        ref.update(obs, task)
+        assert_same(mem.keys, ref.keys)
+    assert len(mem) == 300 and mem.points()[:, 0].min() > 20.0  # the start of the trail is forgotten
+
+
+def test_a_bucket_size_must_be_a_power_of_two():
+    with pytest.raises(ValueError, match="bucket"):
+        _scan.PointMemory(bucket=24)
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_free_travel_matches_the_reference(seed):
     rng = np.random.default_rng(seed)
@@ -162,18 +203,62 @@ def test_free_travel_matches_the_reference(seed):
         assert_close(_scan.free_travel(pts, pos, wide, radius, cap), ref_free_travel(pts, pos, wide, radius, cap))
 
 
+def narrow_view(name: str, fov: float) -> object:
+    """A built-in scenario with its lidar's field of view narrowed to ``fov`` degrees (more is remembered than seen)."""
+    data = load_scenario(name).model_dump(mode="json")
+    data["sensor"]["fov_deg"] = fov
+    return load_scenario(data)
+
+
 @pytest.mark.parametrize("planner", ["dwa", "tangentbug"])
-def test_episodes_match_the_reference(planner, monkeypatch):
+@pytest.mark.parametrize("scene, steps", [("paper-map3", 150), ("narrow-map3", 250)])
+def test_episodes_match_the_reference(planner, scene, steps, monkeypatch):
     import vulturenav.planners.dwa as dwa_mod
     import vulturenav.planners.tangentbug as tb_mod
 
-    scenario = load_scenario("paper-map3")
-    fast = simulate(scenario, make_planner(planner, {}), seed=1, max_steps=150)
+    scenario = narrow_view("paper-map3", 120.0) if scene == "narrow-map3" else load_scenario(scene)
+    fast = simulate(scenario, make_planner(planner, {}), seed=1, max_steps=steps)
     for mod in (dwa_mod, tb_mod):
         monkeypatch.setattr(mod, "PointMemory", RefMemory)
         monkeypatch.setattr(mod, "free_travel", ref_free_travel)
     monkeypatch.setattr(_scan, "free_travel", ref_free_travel)  # free_heading's
-    slow = simulate(scenario, make_planner(planner, {}), seed=1, max_steps=150)
+    slow = simulate(scenario, make_planner(planner, {}), seed=1, max_steps=steps)
     assert_close(fast.poses, slow.poses, atol=1e-9)
     assert_same(fast.commands, slow.commands)
     assert fast.outcome == slow.outcome
+
+
+def test_tangentbug_follows_a_remembered_point_beyond_its_reach_as_before(monkeypatch):
+    """Boundary following with nothing within reach steers by the nearest remembered point, however far (as before)."""
+    import vulturenav.planners.tangentbug as tb_mod
+
+    sensor = SensorSpec(range=5.0, fov_deg=360.0, beams=72)
+    task = Task(start=np.zeros(2), heading=0.0, target=np.array([0.0, 30.0]), target_tolerance=0.5, robot_radius=0.3,
+                speed=1.0, dt=0.5, max_turn_rate=None, bounds=(-50.0, -50.0, 50.0, 50.0), sensor=sensor, max_steps=10)
+    angles = sensor.relative_angles
+    seen = np.where(np.abs(angles) < 0.3, 4.5, sensor.range)  # a wall piece 4.5 m east of the start
+    views = [(np.zeros(2), seen)] + [(np.array([-8.0 - 0.5 * k, 0.0]), np.full(72, sensor.range)) for k in range(3)]
+
+    def commands():
+        planner = make_planner("tangentbug", {})
+        planner.reset(task)
+        out = []
+        for t, (p, ranges) in enumerate(views):
+            obs = Observation(step=t, t=0.5 * t, position=p, heading=0.0, angles=angles, ranges=ranges,
+                              hit=ranges < sensor.range, target=task.target)
+            if t == 1:
+                planner.mode, planner.side = "follow", 1  # following, out of sight of everything it remembers
+                planner.d_followed = -np.inf  # and never leaving
+            out.append(planner.plan(obs))
+        far = np.hypot(*(planner.memory.points() - views[1][0]).T)
+        assert len(far) and far.min() > planner.point_reach  # out of reach from the first following step on
+        return [(c.heading, c.speed, c.info["mode"]) for c in out]
+
+    looked = []
+    every_point = tb_mod.TangentBugPlanner.every_point
+    monkeypatch.setattr(tb_mod.TangentBugPlanner, "every_point", lambda self, obs: looked.append(1) or every_point(self, obs))
+    now = commands()
+    assert looked  # the rule that looks beyond reach was taken
+    monkeypatch.setattr(tb_mod, "PointMemory", RefMemory)  # every point handed on, as before near()
+    assert now == commands()
+    assert [mode for _, _, mode in now[1:]] == ["follow"] * 3
