@@ -156,8 +156,9 @@ class PointMemory:
         self.bucket = bucket
         self._bucket_shift = bucket.bit_length() - 1
         self._buckets: dict[int, np.ndarray] = {}  # bucket key -> sorted cell keys, never empty
-        # every bucket ever filled has a slot: its key and its number of points (0 once emptied), for the cap
+        # every stored bucket has a slot: its key and its number of points, read by the cap; emptied slots are reused
         self._slot: dict[int, int] = {}
+        self._free_slots: list[int] = []
         self._slot_keys = np.zeros(64, dtype=np.int64)
         self._slot_counts = np.zeros(64, dtype=np.int64)
         self._count = 0
@@ -177,7 +178,7 @@ class PointMemory:
         return self._in_memory_order(keys, self._decode(keys))[0]
 
     def points(self) -> np.ndarray:
-        """Every remembered point (cell centres), shape (n, 2), sorted by key (see ``near``); O(points)."""
+        """Every remembered point (cell centres), shape (n, 2), by key (after a cut to max_points: see ``keys``); O(n)."""
         keys = self.keys
         return self._decode(keys)
 
@@ -210,6 +211,9 @@ class PointMemory:
             np.not_equal(keys[1:], keys[:-1], out=first[1:])
             keys = keys[first]
         self._store(keys)
+        for b in touched:
+            if b not in self._buckets and b in self._slot:  # emptied
+                self._free_slots.append(self._slot.pop(b))
         self._count += len(keys) - removed
         self._trimmed_at = None
         if self._count > self.max_points:
@@ -234,7 +238,10 @@ class PointMemory:
     def _put(self, bk: int, part: np.ndarray) -> None:
         """Store the sorted keys ``part`` (not empty) as bucket ``bk``."""
         slot = self._slot.get(bk)
-        if slot is None:
+        if slot is None and self._free_slots:
+            slot = self._slot[bk] = self._free_slots.pop()
+            self._slot_keys[slot] = bk
+        elif slot is None:
             slot = self._slot[bk] = len(self._slot)
             if slot == len(self._slot_keys):
                 self._slot_keys = np.concatenate((self._slot_keys, np.zeros_like(self._slot_keys)))
@@ -251,7 +258,7 @@ class PointMemory:
         hi >= T: only those buckets' points are measured and ranked.
         """
         excess = self._count - self.max_points
-        filled = np.flatnonzero(self._slot_counts[:len(self._slot)])
+        filled = np.flatnonzero(self._slot_counts[:len(self._slot) + len(self._free_slots)])
         bkeys, counts = self._slot_keys[filled], self._slot_counts[filled]
         lo, hi = self._bucket_bounds(bkeys, position)
         order = np.argsort(-lo, kind="stable")
@@ -267,6 +274,8 @@ class PointMemory:
             part = part[~np.isin(part, drop, assume_unique=True)]
             if len(part):
                 self._put(b, part)
+            else:
+                self._free_slots.append(self._slot.pop(b))
         self._count -= excess
         self._trimmed_at = position
 
