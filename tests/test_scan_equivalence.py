@@ -125,13 +125,14 @@ def random_observations(seed: int, sensor: SensorSpec, steps: int, noise: float)
         heading = float(_scan.wrap(heading + rng.uniform(-0.5, 0.5)))
 
 
+@pytest.mark.parametrize("flat_up_to", [0, 40, 4096])  # bucketed, both in turn, flat
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("fov, beams, max_points", [(360.0, 180, 20000), (360.0, 90, 40), (180.0, 61, 20000),
                                                      (120.0, 2, 30), (360.0, 1, 20000)])
-def test_point_memory_matches_the_reference(seed, fov, beams, max_points):
+def test_point_memory_matches_the_reference(seed, fov, beams, max_points, flat_up_to):
     sensor = SensorSpec(range=6.0, fov_deg=fov, beams=beams)
     task = task_with(sensor)
-    mem, ref = _scan.PointMemory(max_points=max_points), RefMemory(max_points=max_points)
+    mem, ref = _scan.PointMemory(max_points=max_points, flat_up_to=flat_up_to), RefMemory(max_points=max_points)
     for obs in random_observations(seed, sensor, 40, 0.05 if seed % 2 else 0.0):
         if len(ref.keys):
             pts = ref.points()
@@ -139,19 +140,21 @@ def test_point_memory_matches_the_reference(seed, fov, beams, max_points):
         mem.update(obs, task)
         ref.update(obs, task)
         assert_same(mem.keys, ref.keys)
+        assert len(mem) == len(ref.keys)
         assert_same(mem.points(), ref.points())
         assert_same(mem.points(), ref.points())  # the decoded points are reused, not shared
+        assert_same(mem.near(obs.position, 3.0), ref.points()[np.hypot(*(ref.points() - obs.position).T) < 3.0])
         mem.points()[:] = np.nan
         assert_same(mem.points(), ref.points())
 
 
 @pytest.mark.parametrize("bucket", [1, 4, 32])
 @pytest.mark.parametrize("seed", range(3))
-def test_points_near_are_those_of_the_whole_memory_in_its_order(seed, bucket):
+def test_points_near_are_those_of_the_whole_memory_in_its_order(seed, bucket):  # bucketed from the first point
     sensor = SensorSpec(range=6.0, fov_deg=360.0, beams=90)
     task = task_with(sensor)
     rng = np.random.default_rng(seed)
-    mem, ref = _scan.PointMemory(max_points=60, bucket=bucket), RefMemory(max_points=60)  # the cap cuts most steps
+    mem, ref = _scan.PointMemory(max_points=60, bucket=bucket, flat_up_to=0), RefMemory(max_points=60)  # the cap cuts most steps
     for obs in random_observations(seed, sensor, 40, 0.05):
         mem.update(obs, task)
         ref.update(obs, task)
@@ -166,7 +169,7 @@ def test_the_cap_keeps_the_nearest_points_along_a_long_walk():
     """A walk of 60 m leaves a trail of points across many buckets; the far end of it is cut, as the reference cuts."""
     sensor = SensorSpec(range=3.0, fov_deg=360.0, beams=120)
     task = task_with(sensor)
-    mem, ref = _scan.PointMemory(max_points=300, bucket=8), RefMemory(max_points=300)
+    mem, ref = _scan.PointMemory(max_points=300, bucket=8, flat_up_to=0), RefMemory(max_points=300)
     angles = sensor.relative_angles
     for t in range(120):
         x = 0.5 * t

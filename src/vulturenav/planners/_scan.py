@@ -133,12 +133,14 @@ def free_heading(
 class PointMemory:
     """Obstacle points seen before, on a grid; points the current scan sees through are forgotten.
 
-    The cells are kept in square buckets of ``bucket`` x ``bucket`` cells (a dict from a bucket's key to
-    the sorted keys of its cells), so that a step touches only the buckets near the robot: ``update``
-    those within the sensor's range (no farther point can be seen through), ``near`` those a planner
-    asks for. The decisions are those of the flat sorted array it replaced (tests/test_scan_equivalence.py):
-    ``near`` returns the points in the order ``points()`` has them, and the cap keeps, as before, the
-    ``max_points`` nearest to the robot, found without measuring the distance to every point.
+    A small memory (at most ``flat_up_to`` points) is one array of cell keys, every step looks at all of it.
+    A larger one is kept in square buckets of ``bucket`` x ``bucket`` cells (a dict from a bucket's key to the
+    sorted keys of its cells), so that a step touches only the buckets near the robot: ``update`` those within
+    the sensor's range (no farther point can be seen through), ``near`` those a planner asks for; it is flat
+    again below half of ``flat_up_to``. Either way the decisions are those of the flat array
+    (tests/test_scan_equivalence.py): ``near`` returns the points in the order ``points()`` has them, and the
+    cap keeps the ``max_points`` nearest to the robot, in buckets found without measuring the distance to
+    every point.
     """
 
     # decoding a key: column 0 is the high half (an arithmetic shift, all bits kept), column 1 the low 32 bits
@@ -148,13 +150,17 @@ class PointMemory:
     #: slack (m) on a bucket's distance bounds: covers the rounding of np.hypot on a cell centre's offset
     _BOUND_SLACK = 1e-6
 
-    def __init__(self, cell: float = 0.1, max_points: int = 20000, bucket: int = 32) -> None:
+    def __init__(self, cell: float = 0.1, max_points: int = 20000, bucket: int = 32, flat_up_to: int = 4096) -> None:
         if bucket < 1 or bucket & (bucket - 1):
             raise ValueError(f"bucket: {bucket} is not a power of 2")
         self.cell = cell
         self.max_points = max_points
         self.bucket = bucket
+        self.flat_up_to = flat_up_to  # measured: a step over 4096 points flat costs about what the buckets cost
         self._bucket_shift = bucket.bit_length() - 1
+        # flat: every key, sorted (after a cut to max_points: by distance from there, ties by key); None = bucketed
+        self._flat: np.ndarray | None = np.empty(0, dtype=np.int64)
+        self._decoded = (None, None)  # (the flat keys array, its points): update and the planner both ask for them
         self._buckets: dict[int, np.ndarray] = {}  # bucket key -> sorted cell keys, never empty
         # every stored bucket has a slot: its key and its number of points, read by the cap; emptied slots are reused
         self._slot: dict[int, int] = {}
@@ -162,28 +168,34 @@ class PointMemory:
         self._slot_keys = np.zeros(64, dtype=np.int64)
         self._slot_counts = np.zeros(64, dtype=np.int64)
         self._count = 0
-        # where the last update cut the memory down to max_points from: points() and near() are then in order of
-        # distance from there (ties: by key), as the flat array had them until the next update
+        # bucketed: where the last update cut the memory down to max_points from: points() and near() are then in
+        # order of distance from there (ties: by key), as the flat array has them until the next update
         self._trimmed_at: np.ndarray | None = None
         self._beams = (None, None, 0.0)  # (sensor, its relative beam angles, the beam step)
 
     def __len__(self) -> int:
         """How many points are remembered."""
-        return self._count
+        return len(self._flat) if self._flat is not None else self._count
 
     @property
     def keys(self) -> np.ndarray:
-        """The cell keys of every remembered point, in the order of ``points()`` (O(points); for tests)."""
+        """The cell keys of every remembered point, in the order of ``points()`` (O(points))."""
+        if self._flat is not None:
+            return self._flat.copy()
         keys = np.sort(np.concatenate(list(self._buckets.values()))) if self._buckets else np.empty(0, np.int64)
         return self._in_memory_order(keys, self._decode(keys))[0]
 
     def points(self) -> np.ndarray:
         """Every remembered point (cell centres), shape (n, 2), by key (after a cut to max_points: see ``keys``); O(n)."""
-        keys = self.keys
-        return self._decode(keys)
+        if self._flat is not None:
+            return self._flat_points().copy()
+        return self._decode(self.keys)
 
     def near(self, position: np.ndarray, radius: float) -> np.ndarray:
         """The remembered points with np.hypot(*(p - position)) < radius, shape (n, 2), in the order of ``points()``."""
+        if self._flat is not None:
+            pts = self._flat_points()
+            return pts[np.hypot(*(pts - position).T) < radius] if len(pts) else np.empty((0, 2))
         keys = self._gather(position, radius)
         if len(keys) == 0:
             return np.empty((0, 2))
@@ -194,27 +206,76 @@ class PointMemory:
 
     def update(self, obs: Observation, task: Task) -> None:
         """Forget points the beams passed through, then add the current hit points; keep at most max_points."""
-        new = self._key(obs.points)
-        # only points nearer than the sensor's range can be seen through (_seen_through's limit); the new hits
-        # normally lie in those buckets too, any that do not are merged into theirs
-        touched = set(self._bucket_keys(obs.position, task.sensor.range)) | set(self._bucket_of(new).tolist())
-        parts = [self._take(b) for b in touched if b in self._buckets]
-        old = np.concatenate(parts) if parts else np.empty(0, np.int64)
-        removed = len(old)
-        if len(old):
-            old = old[~self._seen_through(self._decode(old), obs, task)]
-        keys = np.concatenate((old, new))
+        if self._flat is not None:
+            self._update_flat(obs, task)
+            if len(self._flat) > self.flat_up_to:  # to buckets
+                flat, self._flat, self._decoded = self._flat, None, (None, None)
+                self._store(np.sort(flat))
+                self._count = len(flat)
+        else:
+            self._update_buckets(obs, task)
+            if self._count < self.flat_up_to // 2:  # flat again
+                self._flat, self._buckets, self._slot, self._free_slots = self.keys, {}, {}, []
+                self._slot_counts[:] = 0
+                self._trimmed_at = None
+
+    def _update_flat(self, obs: Observation, task: Task) -> None:
+        """update() of a flat memory: every point looked at."""
+        kept = self._flat
+        if len(kept):
+            # the keys of the remembered points are the stored keys themselves (decoding and re-encoding a key
+            # gives it back), so only the seen-through ones are dropped; sort + dedupe is what np.unique does
+            kept = kept[~self._seen_through(self._flat_points(), obs, task)]
+        keys = np.concatenate((kept, self._key(obs.points)))
         keys.sort()
         if len(keys) > 1:
             first = np.empty(len(keys), dtype=bool)
             first[0] = True
             np.not_equal(keys[1:], keys[:-1], out=first[1:])
             keys = keys[first]
-        self._store(keys)
-        for b in touched:
-            if b not in self._buckets and b in self._slot:  # emptied
-                self._free_slots.append(self._slot.pop(b))
-        self._count += len(keys) - removed
+        self._trimmed_at = None
+        if len(keys) > self.max_points:  # keep the points nearest to the robot
+            d = np.hypot(*(self._decode(keys) - obs.position).T)
+            keys = keys[np.argsort(d, kind="stable")[: self.max_points]]
+            self._trimmed_at = np.array(obs.position, dtype=float)  # the order kept if the memory is bucketed now
+        self._flat = keys
+
+    def _flat_points(self) -> np.ndarray:
+        """The flat memory's points, decoded once per keys array (replaced by update, never edited); read-only."""
+        keys, pts = self._decoded
+        if keys is not self._flat:
+            keys = self._flat
+            pts = self._decode(keys)
+            self._decoded = (keys, pts)
+        return pts
+
+    def _update_buckets(self, obs: Observation, task: Task) -> None:
+        """update() of a bucketed memory: only the buckets within the sensor's range (and of the new hits) looked at."""
+        new = self._key(obs.points)
+        # only points nearer than the sensor's range can be seen through (_seen_through's limit); the new hits
+        # normally lie in those buckets too, any that do not are looked at with them
+        touched = [b for b in set(self._bucket_keys(obs.position, task.sensor.range)) | set(self._bucket_of(new).tolist())
+                   if b in self._buckets]
+        old = np.concatenate([self._buckets[b] for b in touched]) if touched else np.empty(0, np.int64)
+        gone = self._seen_through(self._decode(old), obs, task) if len(old) else np.zeros(0, bool)
+        keys = np.concatenate((old[~gone], new))
+        n_kept = len(keys) - len(new)
+        order = np.argsort(keys, kind="stable")  # a remembered key before the same key seen again
+        keys = keys[order]
+        first = np.ones(len(keys), dtype=bool)
+        np.not_equal(keys[1:], keys[:-1], out=first[1:])
+        novel = keys[first & (order >= n_kept)]  # keys not remembered before (or forgotten just now and seen again)
+        keys = keys[first]
+        changed = np.unique(self._bucket_of(np.concatenate((old[gone], novel))))
+        if len(changed):  # refile the buckets that lost or gained a point; the others stay as they are
+            for b in changed.tolist():
+                if b in self._buckets:
+                    self._take(b)
+            self._store(keys[np.isin(self._bucket_of(keys), changed)])
+            for b in changed.tolist():
+                if b not in self._buckets and b in self._slot:  # emptied
+                    self._free_slots.append(self._slot.pop(b))
+        self._count += len(keys) - len(old)
         self._trimmed_at = None
         if self._count > self.max_points:
             self._trim(np.array(obs.position, dtype=float))
