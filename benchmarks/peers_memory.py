@@ -28,21 +28,28 @@ import hashlib
 import json
 import math
 import os
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from families import (  # benchmarks/, beside this file
+    ArgumentError,
+    check_range,
+    one_line_errors,
+)
+from peers import MAX_BEFORE_BYTES, CpuTimed
 
+from vulturenav import safe_yaml
+from vulturenav.cli._common import check_output
 from vulturenav.core import Observation, SensorSpec, Task
+from vulturenav.outputs import write_text
 from vulturenav.planners import _scan, make_planner
-from vulturenav.planners.base import Planner
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 
 SIZES = (1000, 10000, 20000)
 WALL_Y = 1.5  # the wall's distance from the robot's line (m)
-REACH = 5.85  # the radius tangentbug asks for on these scenes: range 5 + r 0.3 + margin 0.15 + 0.1 + 0.3 spare
+REACH = 5.85  # a little more than tangentbug's point_reach here (range 5 + r 0.3 + margin 0.15 + 0.1 = 5.55)
 
 
 def wall_observation(x: float, sensor: SensorSpec, step: int) -> Observation:
@@ -94,19 +101,15 @@ def long_wall(length: float) -> object:
     })
 
 
-class Timed(Planner):
-    """Wraps a planner: the CPU time (ms) of each plan() and the number of points remembered before it returned."""
+class Timed(CpuTimed):
+    """Wraps a planner: the CPU time (ms) of each plan() and the number of points remembered after it."""
 
     def __init__(self, inner):
-        self.inner, self.name, self.cpu_ms, self.remembered = inner, inner.name, [], []
-
-    def reset(self, task, rng=None):
-        self.inner.reset(task, rng)
+        super().__init__(inner)
+        self.remembered = []
 
     def plan(self, observation):
-        t0 = time.thread_time()
-        cmd = self.inner.plan(observation)
-        self.cpu_ms.append(1e3 * (time.thread_time() - t0))
+        cmd = super().plan(observation)
         mem = self.inner.memory
         self.remembered.append(len(mem) if hasattr(mem, "__len__") else len(mem.keys))
         return cmd
@@ -135,27 +138,32 @@ def load() -> str:
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--length", type=float, default=2000.0, help="the wall's length (m), 10 to 5000")
-    ap.add_argument("--repeat", type=int, default=200, help="memory steps timed per size, 10 to 10000")
+    ap.add_argument("--repeat", type=int, default=200, help="memory steps timed per size, 1 to 10000")
     ap.add_argument("--planners", nargs="+", default=["tangentbug", "dwa"], choices=["tangentbug", "dwa"])
     ap.add_argument("--save", type=Path, help="write the figures to this JSON file")
     ap.add_argument("--before", type=Path, help="a JSON file written by --save, printed beside this run")
     args = ap.parse_args(argv)
-    if not 10 <= args.length <= 5000 or not 10 <= args.repeat <= 10000:
-        print("error: --length must be 10 to 5000 and --repeat 10 to 10000", file=sys.stderr)
-        raise SystemExit(2)
-    before = {}
-    if args.before is not None:
-        try:
-            before = json.loads(args.before.read_text())
-        except (OSError, ValueError) as exc:
-            print(f"error: --before {args.before}: {exc}", file=sys.stderr)
-            raise SystemExit(2) from None
+    with one_line_errors():  # every value checked before anything runs (peers.py's checks)
+        if not (10 <= args.length <= 5000):  # also NaN
+            raise ArgumentError(f"--length: must be from 10 to 5000 m (got {args.length})")
+        check_range("--repeat", args.repeat, 10000)
+        check_output(args.save, "--save")
+        before = {}
+        if args.before is not None:
+            try:
+                before = json.loads(safe_yaml.read_text(args.before, MAX_BEFORE_BYTES))
+            except safe_yaml.UnreadableFile as exc:
+                raise ArgumentError(f"--before {args.before}: {exc.problem}") from None
+            except (ValueError, RecursionError):
+                raise ArgumentError(f"--before {args.before}: not JSON") from None
+            if not isinstance(before, dict):
+                raise ArgumentError(f"--before {args.before}: expected the JSON object that --save writes")
     start_load = load()
     now = {"memory_us": {str(n): memory_step_us(n, args.repeat) for n in SIZES}}
     now.update({f"wall/{p}": wall_episode(p, args.length) for p in args.planners})
     now["load"] = f"{start_load} at the start, {load()} at the end"
     if args.save is not None:
-        args.save.write_text(json.dumps(now, indent=1) + "\n")
+        write_text(args.save, json.dumps(now, indent=1) + "\n")
 
     def cell(run: dict, *path) -> str:
         for key in path:
