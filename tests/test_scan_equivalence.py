@@ -6,6 +6,8 @@ c*x + s*y where the reference's BLAS product may use a fused multiply-add: it ag
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -92,6 +94,15 @@ def assert_same(a, b):
     np.testing.assert_array_equal(a, b)
 
 
+def assert_near(got, everything, at, radius):
+    """``got`` (PointMemory.near) is every point within ``radius`` of ``at`` in the memory's order: exactly those, or
+    (a flat memory) all of them."""
+    want = everything[np.hypot(*(everything - at).T) < radius]
+    assert_same(got[np.hypot(*(got - at).T) < radius], want)
+    if len(got) != len(want):
+        assert_same(got, everything)
+
+
 def assert_close(a, b, atol=1e-12):
     """Arrays of the same dtype and shape, equal within ``atol``."""
     a, b = np.asarray(a), np.asarray(b)
@@ -143,7 +154,7 @@ def test_point_memory_matches_the_reference(seed, fov, beams, max_points, flat_u
         assert len(mem) == len(ref.keys)
         assert_same(mem.points(), ref.points())
         assert_same(mem.points(), ref.points())  # the decoded points are reused, not shared
-        assert_same(mem.near(obs.position, 3.0), ref.points()[np.hypot(*(ref.points() - obs.position).T) < 3.0])
+        assert_near(mem.near(obs.position, 3.0), ref.points(), obs.position, 3.0)
         mem.points()[:] = np.nan
         assert_same(mem.points(), ref.points())
 
@@ -162,7 +173,8 @@ def test_points_near_are_those_of_the_whole_memory_in_its_order(seed, bucket):  
         everything = ref.points()
         for radius in (*rng.uniform(0.2, 12.0, 3), 1e9):  # 1e9: more buckets in the box than stored
             at = obs.position + rng.normal(0.0, 2.0, 2)
-            assert_same(mem.near(at, radius), everything[np.hypot(*(everything - at).T) < radius])
+            assert_near(mem.near(at, radius), everything, at, radius)
+            assert len(mem.near(at, radius)) == np.count_nonzero(np.hypot(*(everything - at).T) < radius)  # bucketed
 
 
 def test_the_cap_keeps_the_nearest_points_along_a_long_walk():
@@ -220,6 +232,8 @@ def test_episodes_match_the_reference(planner, scene, steps, monkeypatch):
     import vulturenav.planners.tangentbug as tb_mod
 
     scenario = narrow_view("paper-map3", 120.0) if scene == "narrow-map3" else load_scenario(scene)
+    for mod in (dwa_mod, tb_mod):  # bucketed from the first point (a memory this small is otherwise flat)
+        monkeypatch.setattr(mod, "PointMemory", functools.partial(_scan.PointMemory, flat_up_to=0, bucket=8))
     fast = simulate(scenario, make_planner(planner, {}), seed=1, max_steps=steps)
     for mod in (dwa_mod, tb_mod):
         monkeypatch.setattr(mod, "PointMemory", RefMemory)
@@ -242,9 +256,11 @@ def test_tangentbug_follows_a_remembered_point_beyond_its_reach_as_before(monkey
     seen = np.where(np.abs(angles) < 0.3, 4.5, sensor.range)  # a wall piece 4.5 m east of the start
     views = [(np.zeros(2), seen)] + [(np.array([-8.0 - 0.5 * k, 0.0]), np.full(72, sensor.range)) for k in range(3)]
 
-    def commands():
+    def commands(bucketed=False):
         planner = make_planner("tangentbug", {})
         planner.reset(task)
+        if bucketed:  # a flat memory hands on every point: only a bucketed one leaves the far point out
+            planner.memory = _scan.PointMemory(flat_up_to=0)
         out = []
         for t, (p, ranges) in enumerate(views):
             obs = Observation(step=t, t=0.5 * t, position=p, heading=0.0, angles=angles, ranges=ranges,
@@ -260,7 +276,7 @@ def test_tangentbug_follows_a_remembered_point_beyond_its_reach_as_before(monkey
     looked = []
     every_point = tb_mod.TangentBugPlanner.every_point
     monkeypatch.setattr(tb_mod.TangentBugPlanner, "every_point", lambda self, obs: looked.append(1) or every_point(self, obs))
-    now = commands()
+    now = commands(bucketed=True)
     assert looked  # the rule that looks beyond reach was taken
     monkeypatch.setattr(tb_mod, "PointMemory", RefMemory)  # every point handed on, as before near()
     assert now == commands()

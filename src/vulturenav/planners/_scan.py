@@ -136,8 +136,8 @@ class PointMemory:
     A small memory (at most ``flat_up_to`` points) is one array of cell keys, every step looks at all of it.
     A larger one is kept in square buckets of ``bucket`` x ``bucket`` cells (a dict from a bucket's key to the
     sorted keys of its cells), so that a step touches only the buckets near the robot: ``update`` those within
-    the sensor's range (no farther point can be seen through), ``near`` those a planner asks for; it is flat
-    again below half of ``flat_up_to``. Either way the decisions are those of the flat array
+    the sensor's range (no farther point can be seen through), ``near`` those a planner asks for (a flat
+    memory hands on every point); it is flat again below half of ``flat_up_to``. Either way the decisions are those of the flat array
     (tests/test_scan_equivalence.py): ``near`` returns the points in the order ``points()`` has them, and the
     cap keeps the ``max_points`` nearest to the robot, in buckets found without measuring the distance to
     every point.
@@ -192,10 +192,13 @@ class PointMemory:
         return self._decode(self.keys)
 
     def near(self, position: np.ndarray, radius: float) -> np.ndarray:
-        """The remembered points with np.hypot(*(p - position)) < radius, shape (n, 2), in the order of ``points()``."""
+        """The remembered points with np.hypot(*(p - position)) < radius, shape (n, 2), in the order of ``points()``.
+
+        A flat (small) memory hands on all its points instead: as cheap as filtering them, and a caller that must
+        not see the farther ones filters them itself, as dwa does.
+        """
         if self._flat is not None:
-            pts = self._flat_points()
-            return pts[np.hypot(*(pts - position).T) < radius] if len(pts) else np.empty((0, 2))
+            return self.points()
         keys = self._gather(position, radius)
         if len(keys) == 0:
             return np.empty((0, 2))

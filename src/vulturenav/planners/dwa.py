@@ -122,11 +122,9 @@ class DwaPlanner(Planner):
         if self.memory is not None:
             self.memory.update(obs, task)
         reach = max(self.v_max * o.horizon, o.distance_cap) + task.robot_radius + o.margin + 0.2
-        pts = obstacle_points(obs, task)
-        if len(pts):
+        pts = obstacle_points(obs, task, self.memory.near(obs.position, reach) if self.memory is not None else None)
+        if len(pts):  # near() may hand on farther points too (a small memory: all of them)
             pts = pts[np.hypot(*(pts - obs.position).T) < reach]
-        if self.memory is not None:  # the remembered points within reach, after the scan's and the bounds' as before
-            pts = np.concatenate((pts, self.memory.near(obs.position, reach)))
         if self.recovering:
             return self._recover(obs, pts)
         vs, ws = self.window()

@@ -96,6 +96,7 @@ class TangentBugPlanner(Planner):
             self.memory.update(obs, task)
         near = self.memory.near(obs.position, self.point_reach) if self.memory is not None else None
         pts = obstacle_points(obs, task, near)  # remembered points beyond point_reach cannot change free travel
+        # (near() hands on all or exactly those within point_reach: the two rules below that may look farther do)
         self._switches = 0  # behaviour changes within this step (bounded, so one step never loops)
         if self.mode == "leave":
             cmd = self._leave(obs, pts)
