@@ -12,8 +12,9 @@ Two parts, both run on whatever `vulturenav` is importable, so that one run on t
   then receives (``near(position, 5.85)`` where PointMemory has it; before it, ``points()``: every one).
   At 20k the cap (``max_points`` = 20,000) trims a point or two every step.
 * ``wall``: `dwa` and `tangentbug` driving the length of a wall (``--length`` m, default 2 km: 20,000 steps
-  at 1 m/s and dt 0.1 s): the median CPU time (ms) of ``plan()`` over the steps with about 1k, 10k and 20k
-  points remembered (within 5 %; the last bin: 19k or more), and the CPU time (s) of ``plan()`` over the
+  at 1 m/s and dt 0.1 s): the median CPU time (ms) of ``plan()`` over the steps with about 1k and 10k
+  points remembered (0.8x to 1.25x: some 450 and 4500 steps) and 20k (19k or more, the cap cutting: the
+  last ~1000 steps), and the CPU time (s) of ``plan()`` over the
   whole episode. The episode's outcome, steps and a SHA-256 of its poses and commands are printed: the
   same digest in both runs means the same decisions, bit for bit.
 
@@ -124,7 +125,7 @@ def wall_episode(planner: str, length: float) -> dict:
     out = {"outcome": ep.outcome, "steps": int(ep.steps), "total_s": float(ms.sum() / 1e3), "max_points": int(n.max()),
            "sha256": digest.hexdigest()[:16]}
     for size in SIZES:
-        sel = (n >= 0.95 * size) & (n <= 1.05 * size) if size != SIZES[-1] else n >= 0.95 * size
+        sel = (n >= 0.8 * size) & (n <= 1.25 * size) if size != SIZES[-1] else n >= 0.95 * size
         if sel.any():
             out[f"median_ms@{size}"] = float(np.median(ms[sel]))
     return out
