@@ -99,7 +99,7 @@ VARIANTS: dict[str, tuple[str, dict]] = {  # name -> (family, generator paramete
     "clutter-full-big": ("clutter", {"width": 14.0, "height": 10.0, "density": 1.0, "open_density": 1.0}),  # 8/8, 1.48
     "clutter-fov180-lidar2": ("clutter", {"fov_deg": 180.0, "sensor_range": 2.0, "beams": 360, "density": 1.0}),  # 8/8, 1.35
     "maze-braid": ("maze", {"braid": 0.5}),  # 8/8, 1.15
-    "maze-braid-0.7": ("maze", {"braid": 1.0, "cell_sizes": [0.7], "width": 12.0, "height": 9.0}),  # 8/8, 1.78
+    "maze-braided-cells0.7": ("maze", {"braid": 1.0, "cell_sizes": [0.7], "width": 12.0, "height": 9.0}),  # 8/8, 1.78
     "maze-fov180": ("maze", {"fov_deg": 180.0}),  # 8/8, 1.32
     "maze-lidar2": ("maze", {"sensor_range": 2.0, "beams": 360, "cell_sizes": [0.7, 1.0]}),  # 8/8, 2.02
     "utrap-goal-off-cyl": ("utrap", {"goal_offset_range": [2.0, 4.0], "cylinders_range": [10, 20]}),  # 8/8, 1.64
