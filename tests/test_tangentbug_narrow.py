@@ -63,3 +63,16 @@ def test_tangentbug_gives_up_in_a_ring_corridor_round_an_enclosed_target():
     assert ep.outcome == "gave_up"
     assert any(i and i.get("reason") == "motion to goal came round" for i in ep.infos)
     assert _contact_free(ep, scene)
+
+
+def test_the_reason_for_giving_up_while_following_names_its_cause():
+    """A robot that never left the spot, the step limit and a closed loop each give up with their own reason (the
+    first was labelled "loop closed" too)."""
+    planner = make_planner("tangentbug", {"max_follow_steps": 50})
+    planner.follow_steps = 20
+    planner.follow_path = [(3.0, 1.0, 0.5)] * 12
+    assert planner.why_stop() == "no way to move"
+    planner.follow_path = [(3.0 + 0.1 * k, 1.0, 0.0) for k in range(30)] + [(3.0, 1.0, 0.0)]
+    assert planner.why_stop() == "loop closed"
+    planner.follow_steps = 51
+    assert planner.why_stop() == "follow step limit"

@@ -223,7 +223,7 @@ class TangentBugPlanner(Planner):
         self.follow_steps += 1
         here = obs.position
         if self.loop_closed(obs) or self.follow_steps > o.max_follow_steps:
-            return Command(heading=obs.heading, speed=0.0, give_up=True, info={"mode": "follow", "reason": "loop closed"})
+            return Command(heading=obs.heading, speed=0.0, give_up=True, info={"mode": "follow", "reason": self.why_stop()})
         if len(pts) == 0 and self.memory is not None and len(self.memory):
             pts = self.every_point(obs)  # the point followed is the nearest, which may be a remembered one beyond reach
         dist = np.hypot(*(pts - here).T) if len(pts) else np.empty(0)
@@ -273,6 +273,16 @@ class TangentBugPlanner(Planner):
         """Half the sensed free width across the followed wall: from it to the facing obstacle along the normal."""
         travel = free_travel(pts, obs.position, np.array([normal]), self.r_eff, self.task.sensor.range)[0]
         return 0.5 * (d_near + travel + self.r_eff)
+
+    def why_stop(self) -> str:
+        """Why boundary following ends: the robot never left the spot, the step limit, or the loop closed."""
+        if self.follow_steps > self.options.max_follow_steps:
+            return "follow step limit"
+        path = np.asarray(self.follow_path)
+        here = path[-1, :2]
+        if np.all(np.hypot(path[:, 0] - here[0], path[:, 1] - here[1]) < self.options.loop_radius):
+            return "no way to move"  # e.g. a corridor no wider than 2(r + margin): the loop test met the same spot
+        return "loop closed"
 
     def loop_closed(self, obs: Observation) -> bool:
         """True when the robot is back on its own boundary-following path, going the same way."""
