@@ -980,3 +980,23 @@ def test_ctrl_c_is_one_line_and_exit_130_keeping_the_old_output(tmp_path, monkey
     assert result.stderr.strip().splitlines() == [
         "interrupted (Ctrl-C): stopped before finishing; finished outputs and stored episodes are kept"]
     assert out.read_text() == "old"
+
+
+# ---------------------------------------------------------------------------------------- probe10
+def _small_scene(**world):
+    """A 20 m square with one disc; ``world`` overrides the world section."""
+    return {"name": "small", "world": {"bounds": [0, 0, 20, 20], "dt": 0.5, "max_steps": 5, **world},
+            "robot": {"start": [1, 1]}, "target": {"position": [18, 18]},
+            "obstacles": [{"type": "circle", "center": [10, 10], "radius": 1}]}
+
+
+@pytest.mark.parametrize("dt", [5e-324, 1e-300, 1e-10])
+@pytest.mark.parametrize("planner", ["avoa", "fuzzy-wdo"])
+def test_a_time_step_below_a_nanosecond_is_refused_in_one_line(tmp_path, dt, planner):
+    """dt = 5e-324 s (or 1e-300) reached the planners, whose windows in steps overflowed: OverflowError traceback
+    from avoa's and fuzzy-wdo's reset() (probe10). dt >= 1e-9 s keeps every time span of <= 1e9 s an int64 of steps."""
+    path = tmp_path / "tiny.json"
+    path.write_text(json.dumps(_small_scene(dt=dt)))
+    result = run("run", path, "--planner", planner)
+    assert result.exit_code == 2, result.output
+    one_line_error(result, "world.dt: must be >= 1e-09")

@@ -76,7 +76,11 @@ MAX_POLYGON_POINTS = 10_000  # vertices of one polygon
 MAX_EDGES = 100_000  # polygon edges (4 per wall) of the whole scenario
 MAX_WAYPOINTS = 10_000  # points of one waypoints motion
 MAX_RANDOM_CIRCLES = 10_000  # discs of all random_circles entries together
+# the shortest control period (s): a time span of up to MAX_MAGNITUDE s is then at most 1e18 steps, an int64
+# (planners count their windows in steps; a dt of 1e-300 s made those counts overflow: OverflowError)
+MIN_DT = 1e-9
 _VALUE_LIMITS = {MAX_STEPS, MAX_BEAMS, MAX_RANDOM_CIRCLES, MAX_MAGNITUDE}
+_LOWER_LIMITS = {MIN_DT}
 _LENGTH_LIMITS = {MAX_NAME_CHARS, MAX_DESCRIPTION_CHARS, MAX_OBSTACLES, MAX_POLYGON_POINTS, MAX_WAYPOINTS}
 RANDOM_CIRCLE_GAP = 1.0  # m: a random disc keeps this much more than the robot's radius + tolerance from start and target
 
@@ -324,7 +328,7 @@ class WorldSpec(_Model):
     """The world's extent, time step and step budget."""
 
     bounds: Box
-    dt: PositiveFloat = 1.0
+    dt: Annotated[float, NotBool, Field(ge=MIN_DT, le=MAX_MAGNITUDE)] = 1.0
     max_steps: Annotated[int, NotBool, Field(ge=1, le=MAX_STEPS)] = 2000
 
     @field_validator("bounds")
@@ -689,7 +693,8 @@ def _problem(err: dict) -> tuple[tuple, str]:
     for key, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
         if key in ctx and kind.startswith(("greater", "less")):
             bound = ctx[key]
-            limit = "; see Limits in docs/scenarios.md" if key == "le" and bound in _VALUE_LIMITS else ""
+            limit = "; see Limits in docs/scenarios.md" if (key == "le" and bound in _VALUE_LIMITS) or (
+                key == "ge" and bound in _LOWER_LIMITS) else ""
             return (), f"must be {op} {bound if isinstance(bound, int) else format(bound, 'g')} (got {short_repr(got)}){limit}"
     if kind == "value_error":
         exc = ctx.get("error")
