@@ -98,3 +98,34 @@ def test_the_tangent_graph_keeps_the_shortest_path_of_the_full_visibility_graph(
         want = full_visibility_length(home, scen.robot.start, scen.target.position)
         got = reference_path(scen, seed, quad_segs=2).length
         assert math.isfinite(got) and got == pytest.approx(want, rel=1e-9)
+
+
+def test_the_pairs_are_tested_in_bounded_blocks_with_the_same_result(monkeypatch):
+    """All pairs of corners at once took 4 GB for 1,000 discs and more than 8 GB for 200 (probe10): blockwise now,
+    and a block of 64 pairs gives the path of one block."""
+    from vulturenav import reference as ref
+
+    scen = load_scenario("paper-map4")
+    whole = ref._compute(scen, 0, ref.QUAD_SEGS)
+    monkeypatch.setattr(ref, "PAIR_BLOCK", 64)
+    blocks = ref._compute(scen, 0, ref.QUAD_SEGS)
+    assert math.isfinite(whole.length) and blocks.length == whole.length
+    np.testing.assert_array_equal(blocks.points, whole.points)
+
+
+@pytest.mark.parametrize("limit", ["MAX_CORNERS", "MAX_TANGENT_PAIRS"])
+def test_a_map_too_large_for_the_graph_has_no_reference_instead_of_minutes(monkeypatch, limit):
+    """Beyond the corner or pair bound the reference is not computed (NaN): the bench records no path ratio,
+    the report draws no shortest path, and neither runs for minutes or exhausts memory."""
+    from vulturenav import reference as ref
+    from vulturenav.bench.executors import reference_task
+
+    from vulturenav.scenario import scenario_to_dict
+
+    monkeypatch.setattr(ref, limit, 10)
+    monkeypatch.setattr(ref, "_CACHE", {})
+    scen = load_scenario("paper-map4")
+    got = ref._compute(scen, 0, ref.QUAD_SEGS)
+    assert math.isnan(got.length) and not got.reachable and len(got.points) == 0
+    task = {"map_key": "k", "scenario_spec": scenario_to_dict(scen), "seed": 0}
+    assert reference_task(task) == {"map_key": "k", "length": None, "error": None}

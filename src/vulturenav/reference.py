@@ -27,18 +27,26 @@ from vulturenav import scenario as sc
 QUAD_SEGS = 16  # polygon segments per quarter circle for the grown corners and circles
 _MARGIN = 1e-6  # grow a little more than the circumscribed radius, so rounding never cuts a corner
 _TOL = 1e-7  # how far a visibility edge may touch the free space's boundary
+# Bounds on the visibility graph (the reference is a metric, not worth minutes or gigabytes): beyond either,
+# no reference is computed (length NaN: path ratio and score n/a). A disc is 4 * QUAD_SEGS corners, so
+# MAX_CORNERS is about 150 static discs, far more than any built-in map (281 corners at most) or the families
+# suite (3,328); 300 discs (19,200 corners) took 2 min at load 2, 100 discs 16 s.
+MAX_CORNERS = 10_000  # reflex corners of the free space: 5e7 pairs tested for tangency, blockwise
+MAX_TANGENT_PAIRS = 2_000_000  # tangent segments whose freedom shapely checks
+PAIR_BLOCK = 1 << 20  # pairs tested at once: about 100 MB of temporaries
 
 
 @dataclass(frozen=True)
 class ReferencePath:
     """The shortest collision-free path of the robot's centre: its length and its corners."""
 
-    length: float  # math.inf when the target cannot be reached in the static map
+    length: float  # math.inf when the target cannot be reached in the static map; NaN when the map is too large
+    # for the graph (MAX_CORNERS, MAX_TANGENT_PAIRS): not computed
     points: np.ndarray  # (m, 2) from the start to the target; empty when unreachable
 
     @property
     def reachable(self) -> bool:
-        """True when a collision-free path exists."""
+        """True when a collision-free path was found (False when there is none, or the map was too large to search)."""
         return math.isfinite(self.length)
 
 
@@ -126,6 +134,29 @@ def _tangent(p: np.ndarray, q: np.ndarray, before: np.ndarray, after: np.ndarray
     return c1 * c2 >= -1e-9 * scale
 
 
+def _tangent_pairs(xy: np.ndarray, before: np.ndarray, after: np.ndarray):
+    """The pairs (i < j) of nodes whose segment is tangent at both ends, as two index arrays; None beyond
+    MAX_TANGENT_PAIRS.
+
+    Taken PAIR_BLOCK pairs at a time, so memory stays bounded however many corners there are (all pairs at
+    once took 4 GB for 1,000 discs, more than 8 GB for 200 at 64 corners each: probe10)."""
+    n = len(xy)
+    rows = max(1, PAIR_BLOCK // max(n, 1))
+    found_i, found_j, total = [], [], 0
+    for a in range(0, n - 1, rows):
+        b = min(n - 1, a + rows)
+        i, j = np.nonzero(np.arange(a, b)[:, None] < np.arange(a + 1, n)[None, :])
+        i, j = i + a, j + a + 1
+        keep = _tangent(xy[i], xy[j], before[i], after[i]) & _tangent(xy[j], xy[i], before[j], after[j])
+        total += int(keep.sum())
+        if total > MAX_TANGENT_PAIRS:
+            return None
+        found_i.append(i[keep])
+        found_j.append(j[keep])
+    empty = np.zeros(0, dtype=np.intp)
+    return (np.concatenate(found_i) if found_i else empty), (np.concatenate(found_j) if found_j else empty)
+
+
 def _compute(scenario: sc.Scenario, seed: int, quad_segs: int) -> ReferencePath:
     """Build the visibility graph of the free space and search it."""
     import networkx as nx
@@ -149,12 +180,15 @@ def _compute(scenario: sc.Scenario, seed: int, quad_segs: int) -> ReferencePath:
     if checker.covers(LineString([start, goal])):
         return ReferencePath(math.dist(start, goal), np.array([start, goal]))
     corners, before, after = _reflex_corners(home)
+    if len(corners) > MAX_CORNERS:  # the graph's pairs grow with the square of the corners: not computed
+        return ReferencePath(math.nan, np.zeros((0, 2)))
     xy = np.concatenate([np.array([start, goal]), corners])
     ends = np.array([start, goal])  # the start and the target bend nowhere: their neighbours are themselves
     before, after = np.concatenate([ends, before]), np.concatenate([ends, after])
-    i, j = np.triu_indices(len(xy), k=1)
-    useful = _tangent(xy[i], xy[j], before[i], after[i]) & _tangent(xy[j], xy[i], before[j], after[j])
-    i, j = i[useful], j[useful]
+    pairs = _tangent_pairs(xy, before, after)
+    if pairs is None:
+        return ReferencePath(math.nan, np.zeros((0, 2)))
+    i, j = pairs
     lines = shapely.linestrings(np.stack([xy[i], xy[j]], axis=1))
     ok = shapely.covers(checker, lines)
     graph = nx.Graph()
