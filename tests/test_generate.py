@@ -297,3 +297,14 @@ def test_every_number_parameter_refuses_infinity_and_nan_naming_the_field(value)
             if field.annotation is float:
                 with pytest.raises(GenerateError, match=rf"^{fam}: {name}: must be a finite number"):
                     family_params(fam, {name: value})
+
+
+def test_a_scene_too_large_for_its_reference_path_is_one_line_not_gigabytes(monkeypatch):
+    """Cylinders of 1 cm for a robot of 2 cm: the reference's graph asked for 24 GB and the process was killed
+    (probe10); beyond reference.MAX_CORNERS the generator says so instead of calling the scene unreachable."""
+    from vulturenav import reference
+
+    monkeypatch.setattr(reference, "MAX_CORNERS", 10)
+    monkeypatch.setattr(reference, "_CACHE", {})
+    with pytest.raises(GenerateError, match="too large for its reference path .more than 10 corners"):
+        generate("clutter", n=1, seed=0)

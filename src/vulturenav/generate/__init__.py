@@ -130,6 +130,11 @@ def scene(family: str, seed: int, index: int, p: Params) -> dict:
             last = exc.path + ": " + exc.problem
             continue
         length = reference(scen)
+        if np.isnan(length):  # more corners than the reference's graph takes
+            from vulturenav.reference import MAX_CORNERS
+
+            raise GenerateError(f"{family}: the scene is too large for its reference path (more than "
+                                f"{MAX_CORNERS:,} corners of obstacles); use fewer or larger obstacles")
         if not np.isfinite(length):
             last = "no collision-free path from the start to the goal"
             continue
