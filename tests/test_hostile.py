@@ -1000,3 +1000,61 @@ def test_a_time_step_below_a_nanosecond_is_refused_in_one_line(tmp_path, dt, pla
     result = run("run", path, "--planner", planner)
     assert result.exit_code == 2, result.output
     one_line_error(result, "world.dt: must be >= 1e-09")
+
+
+def _crowd(count: int, max_steps: int) -> dict:
+    """Random discs that move (``count`` of them) in a 1 km square, ``max_steps`` steps."""
+    return {"name": "crowd", "world": {"bounds": [0, 0, 1000, 1000], "dt": 0.5, "max_steps": max_steps},
+            "robot": {"start": [1, 1]}, "target": {"position": [999, 999]},
+            "obstacles": [{"type": "random_circles", "count": count, "radius": [0.01, 0.01],
+                           "region": [100, 100, 900, 900], "speed": [1, 1]}]}
+
+
+def test_moving_obstacles_times_steps_are_bounded_in_a_file_a_run_and_a_suite(tmp_path):
+    """10,000 moving discs (the limit) for 1,000,000 steps (the limit) asked an episode to record 160 GB of
+    positions (probe10): the product is at most MAX_MOVER_STEPS, in the file and with --max-steps."""
+    from vulturenav import scenario as sc
+    from vulturenav.bench.suite import SuiteError, make_suite
+    from vulturenav.planners import make_planner
+    from vulturenav.sim import simulate
+
+    path = tmp_path / "crowd.json"
+    path.write_text(json.dumps(_crowd(10_000, 1_000_000)))
+    one_line_error(run("run", path, "--planner", "straight"),
+                   "world.max_steps: 1,000,000 steps x 10,000 moving obstacles is 10,000,000,000 recorded positions")
+    path.write_text(json.dumps(_crowd(10_000, 2)))
+    one_line_error(run("run", path, "--planner", "straight", "--max-steps", "1000000"),
+                   "max_steps: 1,000,000 steps x 10,000 moving obstacles")
+    scen = sc.load_scenario(str(path))
+    assert sc.moving_count(scen) == 10_000
+    with pytest.raises(sc.ScenarioError, match="recorded positions; at most 20,000,000"):
+        simulate(scen, make_planner("straight"), max_steps=sc.MAX_MOVER_STEPS // 10_000 + 1)
+    with pytest.raises(SuiteError, match="max_steps: scenario 'crowd': 1,000,000 steps"):
+        make_suite("s", [str(path)], ["straight"], 1, max_steps=1_000_000)
+    ep = simulate(scen, make_planner("straight"))  # at its own two steps: fine
+    assert ep.obstacles.shape == (3, 10_000, 2)
+
+
+def test_the_gym_environment_keeps_the_step_limits_of_scenario_files():
+    """max_steps=10**12 was accepted, and each step keeps the obstacles' positions for render (probe10)."""
+    pytest.importorskip("gymnasium")
+    from vulturenav.gym import UnknownNavEnv
+    from vulturenav.scenario import load_scenario
+
+    with pytest.raises(ValueError, match="max_steps must be at most 1,000,000"):
+        UnknownNavEnv("paper-map3", max_steps=10**12)
+    with pytest.raises(ValueError, match="max_steps: 1,000,000 steps x 10,000 moving obstacles"):
+        UnknownNavEnv(load_scenario(_crowd(10_000, 2)), max_steps=1_000_000)
+
+
+def test_an_html_replay_counts_the_moving_obstacles_positions_in_its_bound(tmp_path):
+    """2,000 steps of 10,000 moving discs put 4e7 numbers into one page, uncounted (probe10): refused in one line."""
+    path = tmp_path / "crowd.json"
+    path.write_text(json.dumps(_crowd(10_000, 300)))
+    out = tmp_path / "replay.html"
+    result = run("run", path, "--planner", "straight", "--html", out)
+    assert result.exit_code == 2 and result.exception is None or isinstance(result.exception, SystemExit)
+    last = result.output.strip().splitlines()[-1]  # after the run's summary, as a replay too long is
+    assert re.fullmatch(r"error: the episode's moving obstacles have [\d,]+ coordinates over its steps; an HTML "
+                        r"replay holds at most 5,000,000 values \(use --max-steps, or --animate\)", last), last
+    assert not out.exists()

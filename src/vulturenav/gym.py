@@ -61,6 +61,11 @@ class UnknownNavEnv(gymnasium.Env):
         self.render_width = render_width
         probe = World(self.scenario, 0)
         self.max_steps = probe.max_steps if max_steps is None else max_steps
+        if self.max_steps > sc.MAX_STEPS:  # an episode keeps its path and the obstacles' (for render): bounded
+            raise ValueError(f"max_steps must be at most {sc.MAX_STEPS:,}, as in scenario files (got {max_steps!r})")
+        too_many = sc.mover_steps_problem(self.scenario, self.max_steps)
+        if too_many:
+            raise ValueError(f"max_steps: {too_many}")
         self.metadata = {**self.metadata, "render_fps": max(1, round(1.0 / probe.dt))}
         self.max_delta = math.pi if probe.max_turn_rate is None else min(math.pi, probe.max_turn_rate * probe.dt)
         x0, y0, x1, y1 = probe.bounds

@@ -76,6 +76,9 @@ MAX_POLYGON_POINTS = 10_000  # vertices of one polygon
 MAX_EDGES = 100_000  # polygon edges (4 per wall) of the whole scenario
 MAX_WAYPOINTS = 10_000  # points of one waypoints motion
 MAX_RANDOM_CIRCLES = 10_000  # discs of all random_circles entries together
+# an episode records every moving obstacle's position every step (16 bytes each, twice while it is assembled):
+# 10,000 moving discs for 1,000,000 steps asked for 160 GB; at the limit the record is 320 MB
+MAX_MOVER_STEPS = 20_000_000
 # the shortest control period (s): a time span of up to MAX_MAGNITUDE s is then at most 1e18 steps, an int64
 # (planners count their windows in steps; a dt of 1e-300 s made those counts overflow: OverflowError)
 MIN_DT = 1e-9
@@ -585,7 +588,25 @@ def _size_issues(scenario: Scenario) -> list[tuple[tuple, str]]:
         out.append((("obstacles",), f"the random_circles entries ask for {discs:,} discs in all; the limit is {MAX_RANDOM_CIRCLES:,}"))
     if edges > MAX_EDGES:
         out.append((("obstacles",), f"the polygons and walls have {edges:,} edges in all; the limit is {MAX_EDGES:,}"))
+    problem = mover_steps_problem(scenario, scenario.world.max_steps)
+    if problem:
+        out.append((("world", "max_steps"), problem))
     return out
+
+
+def moving_count(scenario: Scenario) -> int:
+    """How many moving obstacles an episode of ``scenario`` may record: moving circles, and the discs of every
+    random_circles entry whose speeds are not all 0."""
+    return len(scenario.moving_obstacles) + sum(ob.count for ob in scenario.random_obstacles if ob.speed[1] > 0)
+
+
+def mover_steps_problem(scenario: Scenario, steps: int) -> str | None:
+    """Why ``steps`` steps of ``scenario`` would record too many obstacle positions (None when they would not)."""
+    movers = moving_count(scenario)
+    if movers * steps <= MAX_MOVER_STEPS:
+        return None
+    return (f"{steps:,} steps x {movers:,} moving obstacles is {movers * steps:,} recorded positions; at most "
+            f"{MAX_MOVER_STEPS:,} (an episode records each one every step); see Limits in docs/scenarios.md")
 
 
 def random_circles_keep_out(scenario: Scenario) -> float:

@@ -35,6 +35,9 @@ def simulate(
         scenario = sc.load_scenario(scenario)
     world = world if world is not None else World(scenario, seed)
     limit = world.max_steps if max_steps is None else int(max_steps)
+    too_many = sc.mover_steps_problem(scenario, limit)  # a file is checked at its own max_steps on load
+    if too_many:
+        raise sc.ScenarioError(scenario.name, "max_steps", too_many)
     planner.reset(world.task(), rng=world.planner_rng)
 
     times = [world.t]

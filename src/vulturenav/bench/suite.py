@@ -39,7 +39,7 @@ import yaml
 
 from vulturenav import safe_yaml
 from vulturenav.safe_yaml import short_repr
-from vulturenav.scenario import MAX_STEPS, Scenario, load_scenario, scenario_to_dict
+from vulturenav.scenario import MAX_STEPS, Scenario, load_scenario, mover_steps_problem, scenario_to_dict
 
 MAX_SUITE_BYTES = 1_000_000  # a suite file lists scenarios and planners: a few kB
 
@@ -202,6 +202,10 @@ def make_suite(name: str, scenarios, planners, seeds, max_steps: int | None = No
         raise SuiteError(f"{len(expanded):,} scenarios x {len(planners):,} planners x {len(seeds):,} seeds is more "
                          f"than {MAX_EPISODES:,} episodes: split the suite")
     scens = tuple(_load_scenario(ref, base) for ref, _ in expanded)
+    for scen in scens if max_steps is not None else ():  # each file was checked at its own max_steps on load
+        problem = mover_steps_problem(scen, int(max_steps))
+        if problem:
+            raise SuiteError(f"max_steps: scenario '{scen.name}': {problem}")
     folders = tuple(folder for _, folder in expanded)
     specs = tuple(_planner_spec(p, i) for i, p in enumerate(planners))
     dup = _first_repeated(p.label or p.name for p in specs)  # linear: a suite may list 10^5 planners

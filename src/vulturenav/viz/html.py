@@ -22,7 +22,8 @@ from vulturenav.world import World
 
 # One page holds at most this much (a browser parses it whole): ~20 bytes of JSON a value, so ~100 MB.
 MAX_REPLAY_STEPS = 20_000
-MAX_REPLAY_VALUES = 5_000_000  # lidar hit coordinates, candidate headings and their costs, over all steps
+MAX_REPLAY_VALUES = 5_000_000  # moving obstacles' coordinates, lidar hit coordinates, candidate headings and their
+# costs, over all steps
 
 
 class ReplayError(ValueError):
@@ -44,7 +45,10 @@ def replay_data(episode: Episode, scenario) -> dict[str, Any]:
     scen = load(scenario)
     world = World(scen, episode.seed)
     hits, cands, costs, chosen, modes = [], [], [], [], []
-    values = 0
+    values = episode.obstacles.size  # the moving obstacles' positions, every step (10,000 discs: 20,000 a step)
+    if values > MAX_REPLAY_VALUES:
+        raise ReplayError(f"the episode's moving obstacles have {values:,} coordinates over its steps; an HTML "
+                          f"replay holds at most {MAX_REPLAY_VALUES:,} values (use --max-steps, or --animate)")
     for i, obs in enumerate(replay_observations(episode, scen)):
         hits.append(np.round(obs.points, 2).ravel().tolist())  # flat x0, y0, x1, y1, ...
         values += len(hits[-1])
