@@ -1058,3 +1058,30 @@ def test_an_html_replay_counts_the_moving_obstacles_positions_in_its_bound(tmp_p
     assert re.fullmatch(r"error: the episode's moving obstacles have [\d,]+ coordinates over its steps; an HTML "
                         r"replay holds at most 5,000,000 values \(use --max-steps, or --animate\)", last), last
     assert not out.exists()
+
+
+@pytest.mark.parametrize("where, text", [
+    ("scenario", "name: s\nworld: {bounds: [0, 0, 20, 20]}\nrobot: {start: [1, 1]}\ntarget: {position: !!set {18, 17}}\n"),
+    ("set", "search_bounds=!!set {-1, 1}"),
+    ("suite", "scenarios: !!set {paper-map1}\nplanners: [straight]\n"),
+])
+def test_a_yaml_set_is_refused_where_its_order_would_be_lost(tmp_path, where, text):
+    """``position: !!set {18, 17}`` ran with the target at (17, 18), ``--set 'search_bounds=!!set {1, 2}'`` was
+    taken in hash order (probe10): a set is refused with its line; no field of ours is a set."""
+    if where == "set":
+        result = run("run", "paper-map3", "--set", text, "--max-steps", "1")
+    else:
+        path = tmp_path / f"{where}.yaml"
+        path.write_text(text)
+        result = run("bench", "--suite", path, "--db", tmp_path / "r.sqlite") if where == "suite" else run("run", path)
+    one_line_error(result, "a set (!!set) is not accepted here: its order is not kept; write a list")
+
+
+@pytest.mark.parametrize("field, value", [("start", {9.0, 2.0}), ("start", frozenset({2.0, 9.0}))])
+def test_a_python_set_is_refused_where_a_scenario_wants_a_point(field, value):
+    from vulturenav.scenario import ScenarioError, load_scenario
+
+    data = _small_scene()
+    data["robot"] = {field: value}
+    with pytest.raises(ScenarioError, match=r"robot.start: must be a list, not a set"):
+        load_scenario(data)

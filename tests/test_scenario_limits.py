@@ -78,8 +78,9 @@ def test_error_path_of_a_huge_value_is_short_and_cheap():
 @pytest.mark.parametrize("key", ["[a, b]", "{a: 1}", "!!set {a, b}"])
 def test_unhashable_keys_are_one_line(tmp_path, key):
     message = one_line_error(tmp_path, f"name: bad\n? {key}\n: c\n" + HEAD)
-    assert message.endswith("line 2, column 3: not valid YAML: a key must be a plain value, not a " +
-                            {"[": "list", "{": "dict", "!": "set"}[key[0]])
+    problem = {"[": "a key must be a plain value, not a list", "{": "a key must be a plain value, not a dict",
+               "!": "a set (!!set) is not accepted here: its order is not kept; write a list [a, b]"}[key[0]]
+    assert message.endswith("line 2, column 3: not valid YAML: " + problem)
 
 
 @pytest.mark.parametrize("suffix", [".yaml", ".json"])

@@ -9,7 +9,9 @@
   node it names (so a "billion laughs" file of 500 bytes is refused at once: expanded sizes are
   counted, never expanded); an alias inside the node it names (a recursive structure) is refused;
 - a value that the constructor cannot build (an integer of more than 4300 digits, a date such as
-  ``2021-13-45``, bad base64) is refused with its line.
+  ``2021-13-45``, bad base64) is refused with its line;
+- a set (``!!set {a, b}``) is refused with its line: no field is a set, and one given where a list belongs
+  would lose its order.
 
 ``read_text(path, max_bytes)`` reads such a file: a regular file only (a FIFO, a device or a socket
 is refused before anything is read from it, so a named pipe without a writer cannot block the
@@ -232,7 +234,15 @@ def _construct_mapping(constructor: _LimitedConstructor, node) -> Any:
     data.update(constructor.construct_unique_mapping(node))
 
 
+def _refuse_set(constructor: _LimitedConstructor, node) -> Any:
+    """A ``!!set`` is refused: no field of ours is a set, and one read where a list belongs (a point, bounds,
+    search_bounds) came out in hash order (``start: !!set {18, 17}`` was (17, 18))."""
+    raise LimitError("a set (!!set) is not accepted here: its order is not kept; write a list [a, b]",
+                     node.start_mark)
+
+
 _LimitedConstructor.add_constructor("tag:yaml.org,2002:int", _LimitedConstructor.construct_yaml_int)
+_LimitedConstructor.add_constructor("tag:yaml.org,2002:set", _refuse_set)
 _LimitedConstructor.add_constructor("tag:yaml.org,2002:map", _construct_mapping)
 
 

@@ -51,12 +51,23 @@ def _not_a_boolean(value: Any) -> Any:
 
 
 NotBool = BeforeValidator(_not_a_boolean)
+
+
+def _not_a_set(value: Any) -> Any:
+    """Refuse a set where a sequence belongs (pydantic would take it in hash order: {18, 17} became (17, 18))."""
+    if isinstance(value, (set, frozenset)):
+        raise ValueError("must be a list, not a set (a set does not keep its order)")
+    return value
+
+
+Ordered = BeforeValidator(_not_a_set)
 MAX_MAGNITUDE = 1e9  # every number of a scenario: |x| <= 1e9 (docs/scenarios.md, "Limits")
 Number = Annotated[float, NotBool, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
-Point = tuple[Number, Number]
+Point = Annotated[tuple[Number, Number], Ordered]
 PositiveFloat = Annotated[float, NotBool, Field(gt=0, le=MAX_MAGNITUDE)]
 NonNegativeFloat = Annotated[float, NotBool, Field(ge=0, le=MAX_MAGNITUDE)]
-Box = tuple[Number, Number, Number, Number]
+Box = Annotated[tuple[Number, Number, Number, Number], Ordered]
+Pair = Annotated[tuple[Number, Number], Ordered]  # a (lo, hi) range
 #: A scenario tag (a family, a folder): letters, digits, '_', '.', '-', at most 40 characters; at most 16 tags.
 Tag = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$")]
 
@@ -149,7 +160,7 @@ class WaypointsMotion(_Model):
     """Moves along ``points`` at ``speed``; back to the first point when ``loop``, else stops at the last."""
 
     type: Literal["waypoints"]
-    points: Annotated[list[Point], Field(min_length=1, max_length=MAX_WAYPOINTS)]
+    points: Annotated[list[Point], Field(min_length=1, max_length=MAX_WAYPOINTS), Ordered]
     speed: PositiveFloat
     loop: bool = True
 
@@ -218,7 +229,7 @@ class PolygonObstacle(_Model):
     """A static simple polygon (convex or not), vertices in order."""
 
     type: Literal["polygon"]
-    points: Annotated[list[Point], Field(min_length=3, max_length=MAX_POLYGON_POINTS)]
+    points: Annotated[list[Point], Field(min_length=3, max_length=MAX_POLYGON_POINTS), Ordered]
 
     @field_validator("points")
     @classmethod
@@ -249,9 +260,9 @@ class RandomCircles(_Model):
 
     type: Literal["random_circles"]
     count: Annotated[int, NotBool, Field(ge=0, le=MAX_RANDOM_CIRCLES)]
-    radius: tuple[Number, Number]
+    radius: Pair
     region: Box
-    speed: tuple[Number, Number] = (0.0, 0.0)
+    speed: Pair = (0.0, 0.0)
 
     @field_validator("radius")
     @classmethod
@@ -714,8 +725,8 @@ def _problem(err: dict) -> tuple[tuple, str]:
     for key, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
         if key in ctx and kind.startswith(("greater", "less")):
             bound = ctx[key]
-            limit = "; see Limits in docs/scenarios.md" if (key == "le" and bound in _VALUE_LIMITS) or (
-                key == "ge" and bound in _LOWER_LIMITS) else ""
+            tiny = key == "ge" and bound in _LOWER_LIMITS and isinstance(got, (int, float)) and got > 0
+            limit = "; see Limits in docs/scenarios.md" if (key == "le" and bound in _VALUE_LIMITS) or tiny else ""
             return (), f"must be {op} {bound if isinstance(bound, int) else format(bound, 'g')} (got {short_repr(got)}){limit}"
     if kind == "value_error":
         exc = ctx.get("error")

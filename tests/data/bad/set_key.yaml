@@ -1,4 +1,4 @@
-# expect: line 3, column 3: not valid YAML: a key must be a plain value, not a set
+# expect: line 3, column 3: not valid YAML: a set (!!set) is not accepted here: its order is not kept; write a list [a, b]
 name: bad
 ? !!set {a, b}
 : c
