@@ -303,8 +303,8 @@ def test_an_html_replay_too_long_for_one_page_is_one_line(dyn, tmp_path, monkeyp
     with pytest.raises(html_mod.ReplayError, match=f"the episode has {ep.steps} steps; an HTML replay holds at most"):
         replay_data(ep, scen)
     monkeypatch.setattr(html_mod, "MAX_REPLAY_STEPS", 10 ** 6)
-    monkeypatch.setattr(html_mod, "MAX_REPLAY_VALUES", 100)
-    with pytest.raises(html_mod.ReplayError, match="exceed 100 values by step"):
+    monkeypatch.setattr(html_mod, "MAX_REPLAY_VALUES", ep.obstacles.size + 100)  # the obstacles fit, the scans not
+    with pytest.raises(html_mod.ReplayError, match=f"exceed {ep.obstacles.size + 100:,} values by step"):
         write_html_replay(ep, scen, tmp_path / "r.html")
     assert not (tmp_path / "r.html").exists()
 
@@ -331,3 +331,30 @@ def test_an_episode_is_not_replayed_in_another_scenario(dyn, tmp_path):
     with pytest.raises(ValueError, match=r"^the episode was run with world.dt 0.5 s; scenario .* has 0.25 s$"):
         write_html_replay(ep, slower, tmp_path / "r.html")
     assert not list(tmp_path.iterdir())
+
+
+def test_moving_discs_are_one_collection_drawn_where_the_episode_puts_them():
+    """An artist per moving disc (a patch and a trail line each) took over a second a frame for 10,000 discs, so a
+    600-frame GIF ran for more than 10 minutes (probe10): one collection of discs and one of trails, whatever
+    their number, each at the episode's positions in data units."""
+    from vulturenav.viz.animate import SceneRenderer
+
+    spec = {"name": "crowd", "world": {"bounds": [0, 0, 100, 100], "dt": 0.5, "max_steps": 3},
+            "robot": {"start": [1, 1]}, "target": {"position": [99, 99]},
+            "obstacles": [{"type": "random_circles", "count": 500, "radius": [0.2, 0.6],
+                           "region": [20, 20, 80, 80], "speed": [1, 1]}]}
+    scen = load_scenario(spec)
+    ep = simulate(scen, make_planner("straight"), seed=0)
+    renderer = SceneRenderer(World(scen, 0))
+    try:
+        lines, patches, collections = len(renderer.ax.lines), len(renderer.ax.patches), len(renderer.ax.collections)
+        assert lines < 10 and patches < 5 and collections < 10  # not one per disc
+        last = list(frames(ep, scen))[-1]
+        renderer.draw(last)
+        np.testing.assert_array_equal(renderer.movers.get_offsets(), ep.obstacles[-1])
+        np.testing.assert_allclose(renderer.movers._widths, ep.obstacle_radii)  # half-widths, in metres
+        assert len(renderer.trails.get_segments()) == 500
+        assert (len(renderer.ax.lines), len(renderer.ax.patches), len(renderer.ax.collections)) == (
+            lines, patches, collections)
+    finally:
+        renderer.close()

@@ -19,7 +19,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import LineCollection  # noqa: E402
+from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
 from matplotlib.patches import Circle, Wedge  # noqa: E402
 
 from vulturenav.core import Episode  # noqa: E402
@@ -78,11 +78,15 @@ class SceneRenderer:
         self.robot = Circle((0, 0), self.radius, fc="tab:blue", ec="k", lw=0.6, zorder=8)
         ax.add_patch(self.robot)
         self.nose, = ax.plot([], [], "-", color="w", lw=1.2, zorder=9)
+        # the moving discs and their trails as one collection each: an artist per disc took over a second a frame
+        # for 10,000 discs (a 600-frame GIF ran for more than 10 minutes; probe10)
         radii = np.asarray(world.movers.radius, dtype=float)
-        self.movers = [Circle((0, 0), r, fc="tab:orange", ec="k", lw=0.5, alpha=0.9, zorder=6) for r in radii]
-        for c in self.movers:
-            ax.add_patch(c)
-        self.trails = [ax.plot([], [], "-", color="tab:orange", lw=1.0, alpha=0.6, zorder=5)[0] for _ in radii]
+        self.movers = EllipseCollection(2 * radii, 2 * radii, np.zeros_like(radii), units="xy",
+                                        offsets=np.zeros((len(radii), 2)), offset_transform=ax.transData,
+                                        facecolors="tab:orange", edgecolors="k", linewidths=0.5, alpha=0.9, zorder=6)
+        ax.add_collection(self.movers)
+        self.trails = LineCollection([], colors="tab:orange", lw=1.0, alpha=0.6, zorder=5)
+        ax.add_collection(self.trails)
         if legend:
             ax.set_xlabel("candidate headings: dark = low cost, grey = infeasible; red arrow = chosen",
                           fontsize=7, color="0.3")
@@ -111,9 +115,9 @@ class SceneRenderer:
         else:
             self.rays.set_segments([])
             self.hits.set_data([], [])
-        for circle, trail, c, tr in zip(self.movers, self.trails, f.obstacles, f.obstacle_trails):
-            circle.center = tuple(c)
-            trail.set_data(tr[:, 0], tr[:, 1])
+        if len(f.obstacles):
+            self.movers.set_offsets(f.obstacles)
+            self.trails.set_segments(f.obstacle_trails)
         self._draw_candidates(f, x, y)
         label = f"{self.title}  " if self.title else ""
         mode = f" · {f.mode}" if f.mode else ""
