@@ -358,3 +358,25 @@ def test_moving_discs_are_one_collection_drawn_where_the_episode_puts_them():
             lines, patches, collections)
     finally:
         renderer.close()
+
+
+def test_the_static_map_is_a_few_collections_whatever_its_number_of_obstacles():
+    """An animation draws the map again every frame: 10,000 static discs or walls as one patch each made every
+    frame slow (probe10). Discs and polygons are one collection each, in data units."""
+    import matplotlib.pyplot as plt
+
+    from vulturenav.viz.plot import draw_static_map
+
+    obstacles = [{"type": "circle", "center": [2 + i % 30, 2 + i // 30], "radius": 0.2} for i in range(300)]
+    obstacles += [{"type": "wall", "from": [40, 2 + i], "to": [45, 2 + i], "thickness": 0.1} for i in range(30)]
+    scen = load_scenario({"name": "many", "world": {"bounds": [0, 0, 50, 50]}, "robot": {"start": [48, 48]},
+                          "target": {"position": [48, 1]}, "obstacles": obstacles})
+    fig, ax = plt.subplots()
+    try:
+        draw_static_map(ax, World(scen, 0))
+        assert len(ax.patches) == 1 and len(ax.collections) == 2  # the bounds, the walls, the discs
+        walls, discs = ax.collections
+        assert len(walls.get_paths()) == 30
+        np.testing.assert_array_equal(discs.get_offsets(), [o["center"] for o in obstacles[:300]])
+    finally:
+        plt.close(fig)

@@ -10,7 +10,8 @@ matplotlib.use("Agg")  # figures are written to files; no screen needed
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
-from matplotlib.patches import Circle, Polygon  # noqa: E402
+from matplotlib.collections import EllipseCollection, LineCollection, PolyCollection  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
 
 from vulturenav.core import Episode  # noqa: E402
 from vulturenav.outputs import replacing  # noqa: E402
@@ -29,10 +30,22 @@ def draw_static_map(ax, world: World) -> None:
         gx0, gy0, gx1, gy1 = grid.extent
         ax.imshow(grid.occupied, origin="lower", extent=(gx0, gx1, gy0, gy1), cmap=_GRID_CMAP, vmin=0, vmax=1,
                   interpolation="nearest", zorder=1)
-    for poly in world.polygons:
-        ax.add_patch(Polygon(poly, closed=True, fc="0.55", ec="0.2", lw=0.8))
-    for cx, cy, r in world.static.circles:
-        ax.add_patch(Circle((cx, cy), r, fc="0.55", ec="0.2", lw=0.8))
+    # one collection each, not an artist per obstacle: an animation draws the map again every frame, and
+    # 10,000 static discs or walls as patches made every frame slow (probe10)
+    if len(world.polygons):
+        ax.add_collection(PolyCollection(world.polygons, closed=True, facecolors="0.55", edgecolors="0.2",
+                                         linewidths=0.8, zorder=1))
+    circles = np.asarray(world.static.circles, dtype=float).reshape(-1, 3)
+    if len(circles):
+        ax.add_collection(discs(ax, circles[:, :2], circles[:, 2], facecolors="0.55", edgecolors="0.2",
+                                linewidths=0.8, zorder=1))
+
+
+def discs(ax, centres, radii, **style) -> EllipseCollection:
+    """Discs of ``radii`` (metres) at ``centres`` as one collection in ``ax``'s data units (not yet added)."""
+    d = 2 * np.asarray(radii, dtype=float)
+    return EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=np.asarray(centres, dtype=float).reshape(-1, 2),
+                             offset_transform=ax.transData, **style)
 
 
 def draw_episode(ax, ep: Episode, colour: str = "tab:blue", label: str | None = None,
@@ -45,11 +58,13 @@ def draw_episode(ax, ep: Episode, colour: str = "tab:blue", label: str | None = 
             ax.add_patch(Circle(traj[i], sensor_range, fill=False, ls=":", ec=colour, lw=0.7, alpha=0.6))
     if radius:
         ax.add_patch(Circle(traj[-1], radius, fc=colour, ec="k", lw=0.5, alpha=0.8))
-    for k in range(ep.obstacles.shape[1]):
-        trail = ep.obstacles[:, k, :]
-        ax.plot(trail[:, 0], trail[:, 1], "--", color="tab:orange", lw=0.8, alpha=0.7)
-        ax.add_patch(Circle(trail[-1], ep.obstacle_radii[k], fc="tab:orange", ec="k", lw=0.5, alpha=0.8))
-        ax.add_patch(Circle(trail[0], ep.obstacle_radii[k], fill=False, ec="tab:orange", lw=0.5, ls="--"))
+    if ep.obstacles.shape[1]:  # the moving discs: their trails, where they ended (filled) and began (dashed)
+        ax.add_collection(LineCollection(ep.obstacles.transpose(1, 0, 2), colors="tab:orange", linestyles="--",
+                                         linewidths=0.8, alpha=0.7))
+        ax.add_collection(discs(ax, ep.obstacles[-1], ep.obstacle_radii, facecolors="tab:orange", edgecolors="k",
+                                linewidths=0.5, alpha=0.8))
+        ax.add_collection(discs(ax, ep.obstacles[0], ep.obstacle_radii, facecolors="none", edgecolors="tab:orange",
+                                linewidths=0.5, linestyles="--"))
     if not np.allclose(ep.targets, ep.targets[0]):
         ax.plot(ep.targets[:, 0], ep.targets[:, 1], ":", color="tab:green", lw=1.0, label="target path")
 
