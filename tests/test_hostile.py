@@ -1085,3 +1085,21 @@ def test_a_python_set_is_refused_where_a_scenario_wants_a_point(field, value):
     data["robot"] = {field: value}
     with pytest.raises(ScenarioError, match=r"robot.start: must be a list, not a set"):
         load_scenario(data)
+
+
+def test_a_folder_group_named_with_control_characters_reaches_reports_escaped(tmp_path):
+    """group_by: folder takes a group's name from the file system, unchecked: an ESC and a newline in a folder's
+    name went into groups.csv as they were (probe10). The group is the name's printable form."""
+    import csv
+
+    folder = tmp_path / "ev\x1bil\nx\u202e"
+    folder.mkdir()
+    (folder / "a.json").write_text(json.dumps(_small_scene()))
+    suite = tmp_path / "s.yaml"
+    suite.write_text(json.dumps({"scenarios": [folder.name], "planners": ["straight"], "seeds": 1,
+                                 "group_by": "folder"}))
+    assert run("bench", "--suite", suite, "--db", tmp_path / "r.sqlite").exit_code == 0
+    assert run("report", tmp_path / "r.sqlite", "--out", tmp_path / "rep", "--no-figures").exit_code == 0
+    with open(tmp_path / "rep" / "groups.csv", newline="") as f:
+        groups = {row["group"] for row in csv.DictReader(f)}
+    assert groups == {"all", "ev\\x1bil x\\u202e"}

@@ -104,7 +104,9 @@ class Suite:
             spec = scenario_to_dict(scen)
             scen_hash = digest({k: v for k, v in spec.items() if k != "tags"})  # tags do not change an episode
             folder = self.folders[i] if i < len(self.folders) else ""
-            groups = list(scen.tags) if self.group_by == "tag" else [folder] if folder else []
+            # a folder's name comes from the file system, unchecked: its control characters (an ESC, a newline)
+            # reached the report's CSV files as they were (probe10), so the group is its printable form
+            groups = list(scen.tags) if self.group_by == "tag" else [safe_yaml.printable(folder)] if folder else []
             for p in self.planners:
                 config = configs[p.label or p.name]
                 config_hash = digest(config)
