@@ -8,6 +8,8 @@ import json
 import os
 import re
 
+import numpy as np
+
 import pytest
 from test_cli import assert_one_line_error as one_line_error
 from typer.testing import CliRunner
@@ -1103,3 +1105,26 @@ def test_a_folder_group_named_with_control_characters_reaches_reports_escaped(tm
     with open(tmp_path / "rep" / "groups.csv", newline="") as f:
         groups = {row["group"] for row in csv.DictReader(f)}
     assert groups == {"all", "ev\\x1bil x\\u202e"}
+
+
+def test_python_api_refuses_a_world_of_another_map_numpy_booleans_and_bad_world_arguments():
+    """simulate(map3, planner, world=World(map1)) ran map 1 and labelled the episode map 3; World('paper-map3') and
+    world='x' were AttributeErrors; World(s, 1.7) ran seed 1; np.bool_(True) was read as max_steps 1 (probe10)."""
+    from vulturenav.planners import make_planner
+    from vulturenav.scenario import ScenarioError, load_scenario
+    from vulturenav.sim import simulate
+    from vulturenav.world import World
+
+    map1, map3 = load_scenario("paper-map1"), load_scenario("paper-map3")
+    for world in (World(map1, 0), World(map3, 1), "x"):
+        with pytest.raises(ValueError, match="world: must be a fresh World.scenario, seed. of this scenario"):
+            simulate(map3, make_planner("straight"), seed=0, world=world, max_steps=2)
+    assert simulate(map3, make_planner("straight"), seed=0, world=World(map3, 0), max_steps=2).steps == 2
+    with pytest.raises(TypeError, match="scenario: expected a Scenario"):
+        World("paper-map3", 0)
+    for seed in (1.7, True, -1, "3"):
+        with pytest.raises(ValueError, match="seed: must be an integer >= 0"):
+            World(map3, seed)
+    data = _small_scene(max_steps=np.bool_(True))
+    with pytest.raises(ScenarioError, match="world.max_steps: must be a number, not the boolean true"):
+        load_scenario(data)

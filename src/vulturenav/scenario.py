@@ -45,7 +45,8 @@ from vulturenav.safe_yaml import short_repr
 
 def _not_a_boolean(value: Any) -> Any:
     """Refuse a boolean where a number belongs (pydantic would read true as 1, and YAML reads yes/on as true)."""
-    if isinstance(value, bool):
+    numpy_bool = type(value).__module__ == "numpy" and type(value).__name__ in ("bool", "bool_")  # np.bool_(True) was 1
+    if isinstance(value, bool) or numpy_bool:
         raise ValueError(f"must be a number, not the boolean {str(value).lower()} (YAML reads yes, no, on, off as booleans)")
     return value
 

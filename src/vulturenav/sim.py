@@ -33,6 +33,9 @@ def simulate(
         raise ValueError(f"max_steps: must be at most {sc.MAX_STEPS:,} (got {max_steps!r})")
     if not isinstance(scenario, sc.Scenario):  # a name, a path or a dict (a dict was an AttributeError)
         scenario = sc.load_scenario(scenario)
+    if world is not None and not (isinstance(world, World) and world.scenario == scenario and world.seed == seed
+                                  and world.step_count == 0):  # an episode of another map was labelled this one
+        raise ValueError("world: must be a fresh World(scenario, seed) of this scenario and seed, or None")
     world = world if world is not None else World(scenario, seed)
     limit = world.max_steps if max_steps is None else int(max_steps)
     too_many = sc.mover_steps_problem(scenario, limit)  # a file is checked at its own max_steps on load

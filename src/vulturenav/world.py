@@ -69,6 +69,11 @@ class World:
     """Obstacles, target and robot of one episode, with their own random generators."""
 
     def __init__(self, scenario: sc.Scenario, seed: int = 0):
+        if not isinstance(scenario, sc.Scenario):  # a name or a dict was an AttributeError deep inside
+            raise TypeError(f"scenario: expected a Scenario (e.g. load_scenario('paper-map3')), got "
+                            f"{type(scenario).__name__}")
+        if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
+            raise ValueError(f"seed: must be an integer >= 0 (got {sc.short_repr(seed)})")  # int(1.7) was 1
         self.scenario = scenario
         self.seed = int(seed)
         world_ss, sensor_ss, planner_ss = np.random.SeedSequence(self.seed).spawn(3)
