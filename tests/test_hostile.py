@@ -1128,3 +1128,18 @@ def test_python_api_refuses_a_world_of_another_map_numpy_booleans_and_bad_world_
     data = _small_scene(max_steps=np.bool_(True))
     with pytest.raises(ScenarioError, match="world.max_steps: must be a number, not the boolean true"):
         load_scenario(data)
+
+
+def test_a_report_replays_no_more_steps_than_the_store_says_an_episode_ran():
+    """The path overlays re-run episodes from the store's rows, up to each row's max_steps: a store of 100 scenes at
+    1,000,000 steps kept a report busy for days (probe10). A replay stops at the row's own step count."""
+    from vulturenav.bench.figures import replay
+    from vulturenav.scenario import load_scenario, scenario_to_dict
+
+    spec = scenario_to_dict(load_scenario("paper-map3"))
+    row = {"config": {"planner": "straight"}, "planner_name": "straight", "seed": 0, "max_steps": None}
+    _, whole = replay({**row, "steps": None}, spec)
+    assert whole.steps > 3
+    _, ep = replay({**row, "steps": 3}, spec)
+    assert ep.steps == 3
+    np.testing.assert_array_equal(ep.trajectory, whole.trajectory[:4])
