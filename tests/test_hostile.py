@@ -1132,7 +1132,7 @@ def test_python_api_refuses_a_world_of_another_map_numpy_booleans_and_bad_world_
 
 def test_a_report_replays_no_more_steps_than_the_store_says_an_episode_ran():
     """The path overlays re-run episodes from the store's rows, up to each row's max_steps: a store of 100 scenes at
-    1,000,000 steps kept a report busy for days (probe10). A replay stops at the row's own step count."""
+    1,000,000 steps could keep a report busy for days (probe10). A replay stops at the row's own step count."""
     from vulturenav.bench.figures import replay
     from vulturenav.scenario import load_scenario, scenario_to_dict
 

@@ -97,7 +97,7 @@ def replay(row: dict, spec: dict):
     options = {k: v for k, v in (row["config"] or {}).items() if k != "planner"}
     scenario = load_scenario(spec)
     # never more steps than the row says the episode ran (the same episode, as episodes are deterministic): a
-    # store is a file someone gave us, and one of 100 scenes at 1,000,000 steps each kept a report busy for days
+    # store is a file someone gave us, and 100 scenes at 1,000,000 steps each could keep a report busy for days
     steps = row.get("steps")
     budget = max(1, steps) if isinstance(steps, int) and not isinstance(steps, bool) else row["max_steps"]
     if row["max_steps"] is not None:
