@@ -1143,3 +1143,11 @@ def test_a_report_replays_no_more_steps_than_the_store_says_an_episode_ran():
     _, ep = replay({**row, "steps": 3}, spec)
     assert ep.steps == 3
     np.testing.assert_array_equal(ep.trajectory, whole.trajectory[:4])
+
+
+def test_a_map_image_that_is_a_device_is_named_as_one_not_as_missing(tmp_path):
+    """``image: /dev/zero`` in a map_server YAML said 'image file not found' (probe10)."""
+    (tmp_path / "m.yaml").write_text("image: /dev/zero\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    one_line_error(run("run", tmp_path / "m.yaml", "--start", "1,1", "--goal", "2,2"),
+                   "image: image file is not a regular file (a device, a pipe or a folder): refused unread: /dev/zero")

@@ -446,8 +446,9 @@ def _read_image(path: Path, yaml_file) -> np.ndarray:
     """An image's pixels as decoded by Pillow, (rows, cols) or (rows, cols, channels), top row first."""
     from PIL import Image, UnidentifiedImageError
 
-    if not path.is_file():
-        raise GridFileError(yaml_file, "image", f"image file not found: {path}")
+    if not path.is_file():  # a device or a pipe was "not found" too (probe10)
+        what = "is not a regular file (a device, a pipe or a folder): refused unread" if path.exists() else "not found"
+        raise GridFileError(yaml_file, "image", f"image file {what}: {path}")
     try:
         with warnings.catch_warnings():  # Pillow's decompression-bomb warning: MAX_CELLS below is the limit
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
