@@ -1151,3 +1151,14 @@ def test_a_map_image_that_is_a_device_is_named_as_one_not_as_missing(tmp_path):
                                      "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
     one_line_error(run("run", tmp_path / "m.yaml", "--start", "1,1", "--goal", "2,2"),
                    "image: image file is not a regular file (a device, a pipe or a folder): refused unread: /dev/zero")
+
+
+def test_scenario_helpers_refuse_other_types_in_one_line():
+    """dump_scenario('paper-map3') was an AttributeError, scenario_from_map(5, ...) a TypeError from pathlib (probe10)."""
+    from vulturenav.scenario import ScenarioError, dump_scenario, scenario_from_map, scenario_to_dict
+
+    for call in (dump_scenario, scenario_to_dict):
+        with pytest.raises(TypeError, match="scenario: expected a Scenario .e.g. load_scenario"):
+            call("paper-map3")
+    with pytest.raises(ScenarioError, match="map: expected the path of a map_server YAML or a MovingAI .map .got int"):
+        scenario_from_map(5, (1, 1), (2, 2))

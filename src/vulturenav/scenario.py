@@ -896,6 +896,9 @@ def scenario_from_map(path: str | os.PathLike, start: Point, goal: Point, **fiel
     """A Scenario on a map_server YAML or MovingAI .map: bounds = the grid, scenario defaults, ``fields`` merged in."""
     from vulturenav.gridmap import GridFileError, scenario_dict_from_map
 
+    if not isinstance(path, (str, os.PathLike)):  # 5 was a TypeError from pathlib
+        raise ScenarioError("map", "", f"expected the path of a map_server YAML or a MovingAI .map (got "
+                            f"{type(path).__name__})")
     try:
         data = scenario_dict_from_map(path, start, goal, **fields)
     except GridFileError as e:
@@ -938,6 +941,8 @@ _FlowDumper.add_representer(list, _represent_list)
 
 def scenario_to_dict(scenario: Scenario) -> dict:
     """Plain data of a Scenario, with the file's key names (``from``/``to`` for walls)."""
+    if not isinstance(scenario, Scenario):  # a name was an AttributeError
+        raise TypeError(f"scenario: expected a Scenario (e.g. load_scenario('paper-map3')), got {type(scenario).__name__}")
     return scenario.model_dump(mode="json", by_alias=True)
 
 
