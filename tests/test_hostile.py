@@ -8,6 +8,8 @@ import json
 import os
 import re
 
+import numpy as np
+
 import pytest
 from test_cli import assert_one_line_error as one_line_error
 from typer.testing import CliRunner
@@ -980,3 +982,183 @@ def test_ctrl_c_is_one_line_and_exit_130_keeping_the_old_output(tmp_path, monkey
     assert result.stderr.strip().splitlines() == [
         "interrupted (Ctrl-C): stopped before finishing; finished outputs and stored episodes are kept"]
     assert out.read_text() == "old"
+
+
+# ---------------------------------------------------------------------------------------- probe10
+def _small_scene(**world):
+    """A 20 m square with one disc; ``world`` overrides the world section."""
+    return {"name": "small", "world": {"bounds": [0, 0, 20, 20], "dt": 0.5, "max_steps": 5, **world},
+            "robot": {"start": [1, 1]}, "target": {"position": [18, 18]},
+            "obstacles": [{"type": "circle", "center": [10, 10], "radius": 1}]}
+
+
+@pytest.mark.parametrize("dt", [5e-324, 1e-300, 1e-10])
+@pytest.mark.parametrize("planner", ["avoa", "fuzzy-wdo"])
+def test_a_time_step_below_a_nanosecond_is_refused_in_one_line(tmp_path, dt, planner):
+    """dt = 5e-324 s (or 1e-300) reached the planners, whose windows in steps overflowed: OverflowError traceback
+    from avoa's and fuzzy-wdo's reset() (probe10). dt >= 1e-9 s keeps every time span of <= 1e9 s an int64 of steps."""
+    path = tmp_path / "tiny.json"
+    path.write_text(json.dumps(_small_scene(dt=dt)))
+    result = run("run", path, "--planner", planner)
+    assert result.exit_code == 2, result.output
+    one_line_error(result, "world.dt: must be >= 1e-09")
+
+
+def _crowd(count: int, max_steps: int) -> dict:
+    """Random discs that move (``count`` of them) in a 1 km square, ``max_steps`` steps."""
+    return {"name": "crowd", "world": {"bounds": [0, 0, 1000, 1000], "dt": 0.5, "max_steps": max_steps},
+            "robot": {"start": [1, 1]}, "target": {"position": [999, 999]},
+            "obstacles": [{"type": "random_circles", "count": count, "radius": [0.01, 0.01],
+                           "region": [100, 100, 900, 900], "speed": [1, 1]}]}
+
+
+def test_moving_obstacles_times_steps_are_bounded_in_a_file_a_run_and_a_suite(tmp_path):
+    """10,000 moving discs (the limit) for 1,000,000 steps (the limit) asked an episode to record 160 GB of
+    positions (probe10): the product is at most MAX_MOVER_STEPS, in the file and with --max-steps."""
+    from vulturenav import scenario as sc
+    from vulturenav.bench.suite import SuiteError, make_suite
+    from vulturenav.planners import make_planner
+    from vulturenav.sim import simulate
+
+    path = tmp_path / "crowd.json"
+    path.write_text(json.dumps(_crowd(10_000, 1_000_000)))
+    one_line_error(run("run", path, "--planner", "straight"),
+                   "world.max_steps: 1,000,000 steps x 10,000 moving obstacles is 10,000,000,000 recorded positions")
+    path.write_text(json.dumps(_crowd(10_000, 2)))
+    one_line_error(run("run", path, "--planner", "straight", "--max-steps", "1000000"),
+                   "max_steps: 1,000,000 steps x 10,000 moving obstacles")
+    scen = sc.load_scenario(str(path))
+    assert sc.moving_count(scen) == 10_000
+    with pytest.raises(sc.ScenarioError, match="recorded positions; at most 20,000,000"):
+        simulate(scen, make_planner("straight"), max_steps=sc.MAX_MOVER_STEPS // 10_000 + 1)
+    with pytest.raises(SuiteError, match="max_steps: scenario 'crowd': 1,000,000 steps"):
+        make_suite("s", [str(path)], ["straight"], 1, max_steps=1_000_000)
+    ep = simulate(scen, make_planner("straight"))  # at its own two steps: fine
+    assert ep.obstacles.shape == (3, 10_000, 2)
+
+
+def test_the_gym_environment_keeps_the_step_limits_of_scenario_files():
+    """max_steps=10**12 was accepted, and each step keeps the obstacles' positions for render (probe10)."""
+    pytest.importorskip("gymnasium")
+    from vulturenav.gym import UnknownNavEnv
+    from vulturenav.scenario import load_scenario
+
+    with pytest.raises(ValueError, match="max_steps must be at most 1,000,000"):
+        UnknownNavEnv("paper-map3", max_steps=10**12)
+    with pytest.raises(ValueError, match="max_steps: 1,000,000 steps x 10,000 moving obstacles"):
+        UnknownNavEnv(load_scenario(_crowd(10_000, 2)), max_steps=1_000_000)
+
+
+def test_an_html_replay_counts_the_moving_obstacles_positions_in_its_bound(tmp_path):
+    """2,000 steps of 10,000 moving discs put 4e7 numbers into one page, uncounted (probe10): refused in one line."""
+    path = tmp_path / "crowd.json"
+    path.write_text(json.dumps(_crowd(10_000, 300)))
+    out = tmp_path / "replay.html"
+    result = run("run", path, "--planner", "straight", "--html", out)
+    assert result.exit_code == 2 and result.exception is None or isinstance(result.exception, SystemExit)
+    last = result.output.strip().splitlines()[-1]  # after the run's summary, as a replay too long is
+    assert re.fullmatch(r"error: the episode's moving obstacles have [\d,]+ coordinates over its steps; an HTML "
+                        r"replay holds at most 5,000,000 values \(use --max-steps, or --animate\)", last), last
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("where, text", [
+    ("scenario", "name: s\nworld: {bounds: [0, 0, 20, 20]}\nrobot: {start: [1, 1]}\ntarget: {position: !!set {18, 17}}\n"),
+    ("set", "search_bounds=!!set {-1, 1}"),
+    ("suite", "scenarios: !!set {paper-map1}\nplanners: [straight]\n"),
+])
+def test_a_yaml_set_is_refused_where_its_order_would_be_lost(tmp_path, where, text):
+    """``position: !!set {18, 17}`` ran with the target at (17, 18), ``--set 'search_bounds=!!set {1, 2}'`` was
+    taken in hash order (probe10): a set is refused with its line; no field of ours is a set."""
+    if where == "set":
+        result = run("run", "paper-map3", "--set", text, "--max-steps", "1")
+    else:
+        path = tmp_path / f"{where}.yaml"
+        path.write_text(text)
+        result = run("bench", "--suite", path, "--db", tmp_path / "r.sqlite") if where == "suite" else run("run", path)
+    one_line_error(result, "a set (!!set) is not accepted here: its order is not kept; write a list")
+
+
+@pytest.mark.parametrize("field, value", [("start", {9.0, 2.0}), ("start", frozenset({2.0, 9.0}))])
+def test_a_python_set_is_refused_where_a_scenario_wants_a_point(field, value):
+    from vulturenav.scenario import ScenarioError, load_scenario
+
+    data = _small_scene()
+    data["robot"] = {field: value}
+    with pytest.raises(ScenarioError, match=r"robot.start: must be a list, not a set"):
+        load_scenario(data)
+
+
+def test_a_folder_group_named_with_control_characters_reaches_reports_escaped(tmp_path):
+    """group_by: folder takes a group's name from the file system, unchecked: an ESC and a newline in a folder's
+    name went into groups.csv as they were (probe10). The group is the name's printable form."""
+    import csv
+
+    folder = tmp_path / "ev\x1bil\nx\u202e"
+    folder.mkdir()
+    (folder / "a.json").write_text(json.dumps(_small_scene()))
+    suite = tmp_path / "s.yaml"
+    suite.write_text(json.dumps({"scenarios": [folder.name], "planners": ["straight"], "seeds": 1,
+                                 "group_by": "folder"}))
+    assert run("bench", "--suite", suite, "--db", tmp_path / "r.sqlite").exit_code == 0
+    assert run("report", tmp_path / "r.sqlite", "--out", tmp_path / "rep", "--no-figures").exit_code == 0
+    with open(tmp_path / "rep" / "groups.csv", newline="") as f:
+        groups = {row["group"] for row in csv.DictReader(f)}
+    assert groups == {"all", "ev\\x1bil x\\u202e"}
+
+
+def test_python_api_refuses_a_world_of_another_map_numpy_booleans_and_bad_world_arguments():
+    """simulate(map3, planner, world=World(map1)) ran map 1 and labelled the episode map 3; World('paper-map3') and
+    world='x' were AttributeErrors; World(s, 1.7) ran seed 1; np.bool_(True) was read as max_steps 1 (probe10)."""
+    from vulturenav.planners import make_planner
+    from vulturenav.scenario import ScenarioError, load_scenario
+    from vulturenav.sim import simulate
+    from vulturenav.world import World
+
+    map1, map3 = load_scenario("paper-map1"), load_scenario("paper-map3")
+    for world in (World(map1, 0), World(map3, 1), "x"):
+        with pytest.raises(ValueError, match="world: must be a fresh World.scenario, seed. of this scenario"):
+            simulate(map3, make_planner("straight"), seed=0, world=world, max_steps=2)
+    assert simulate(map3, make_planner("straight"), seed=0, world=World(map3, 0), max_steps=2).steps == 2
+    with pytest.raises(TypeError, match="scenario: expected a Scenario"):
+        World("paper-map3", 0)
+    for seed in (1.7, True, -1, "3"):
+        with pytest.raises(ValueError, match="seed: must be an integer >= 0"):
+            World(map3, seed)
+    data = _small_scene(max_steps=np.bool_(True))
+    with pytest.raises(ScenarioError, match="world.max_steps: must be a number, not the boolean true"):
+        load_scenario(data)
+
+
+def test_a_report_replays_no_more_steps_than_the_store_says_an_episode_ran():
+    """The path overlays re-run episodes from the store's rows, up to each row's max_steps: a store of 100 scenes at
+    1,000,000 steps could keep a report busy for days (probe10). A replay stops at the row's own step count."""
+    from vulturenav.bench.figures import replay
+    from vulturenav.scenario import load_scenario, scenario_to_dict
+
+    spec = scenario_to_dict(load_scenario("paper-map3"))
+    row = {"config": {"planner": "straight"}, "planner_name": "straight", "seed": 0, "max_steps": None}
+    _, whole = replay({**row, "steps": None}, spec)
+    assert whole.steps > 3
+    _, ep = replay({**row, "steps": 3}, spec)
+    assert ep.steps == 3
+    np.testing.assert_array_equal(ep.trajectory, whole.trajectory[:4])
+
+
+def test_a_map_image_that_is_a_device_is_named_as_one_not_as_missing(tmp_path):
+    """``image: /dev/zero`` in a map_server YAML said 'image file not found' (probe10)."""
+    (tmp_path / "m.yaml").write_text("image: /dev/zero\nresolution: 0.05\norigin: [0, 0, 0]\nnegate: 0\n"
+                                     "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    one_line_error(run("run", tmp_path / "m.yaml", "--start", "1,1", "--goal", "2,2"),
+                   "image: image file is not a regular file (a device, a pipe or a folder): refused unread: /dev/zero")
+
+
+def test_scenario_helpers_refuse_other_types_in_one_line():
+    """dump_scenario('paper-map3') was an AttributeError, scenario_from_map(5, ...) a TypeError from pathlib (probe10)."""
+    from vulturenav.scenario import ScenarioError, dump_scenario, scenario_from_map, scenario_to_dict
+
+    for call in (dump_scenario, scenario_to_dict):
+        with pytest.raises(TypeError, match="scenario: expected a Scenario .e.g. load_scenario"):
+            call("paper-map3")
+    with pytest.raises(ScenarioError, match="map: expected the path of a map_server YAML or a MovingAI .map .got int"):
+        scenario_from_map(5, (1, 1), (2, 2))

@@ -45,18 +45,30 @@ from vulturenav.safe_yaml import short_repr
 
 def _not_a_boolean(value: Any) -> Any:
     """Refuse a boolean where a number belongs (pydantic would read true as 1, and YAML reads yes/on as true)."""
-    if isinstance(value, bool):
+    numpy_bool = type(value).__module__ == "numpy" and type(value).__name__ in ("bool", "bool_")  # np.bool_(True) was 1
+    if isinstance(value, bool) or numpy_bool:
         raise ValueError(f"must be a number, not the boolean {str(value).lower()} (YAML reads yes, no, on, off as booleans)")
     return value
 
 
 NotBool = BeforeValidator(_not_a_boolean)
+
+
+def _not_a_set(value: Any) -> Any:
+    """Refuse a set where a sequence belongs (pydantic would take it in hash order: {18, 17} became (17, 18))."""
+    if isinstance(value, (set, frozenset)):
+        raise ValueError("must be a list, not a set (a set does not keep its order)")
+    return value
+
+
+Ordered = BeforeValidator(_not_a_set)
 MAX_MAGNITUDE = 1e9  # every number of a scenario: |x| <= 1e9 (docs/scenarios.md, "Limits")
 Number = Annotated[float, NotBool, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE)]
-Point = tuple[Number, Number]
+Point = Annotated[tuple[Number, Number], Ordered]
 PositiveFloat = Annotated[float, NotBool, Field(gt=0, le=MAX_MAGNITUDE)]
 NonNegativeFloat = Annotated[float, NotBool, Field(ge=0, le=MAX_MAGNITUDE)]
-Box = tuple[Number, Number, Number, Number]
+Box = Annotated[tuple[Number, Number, Number, Number], Ordered]
+Pair = Annotated[tuple[Number, Number], Ordered]  # a (lo, hi) range
 #: A scenario tag (a family, a folder): letters, digits, '_', '.', '-', at most 40 characters; at most 16 tags.
 Tag = Annotated[str, Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,39}$")]
 
@@ -76,7 +88,14 @@ MAX_POLYGON_POINTS = 10_000  # vertices of one polygon
 MAX_EDGES = 100_000  # polygon edges (4 per wall) of the whole scenario
 MAX_WAYPOINTS = 10_000  # points of one waypoints motion
 MAX_RANDOM_CIRCLES = 10_000  # discs of all random_circles entries together
+# an episode records every moving obstacle's position every step (16 bytes each, twice while it is assembled):
+# 10,000 moving discs for 1,000,000 steps asked for 160 GB; at the limit the record is 320 MB
+MAX_MOVER_STEPS = 20_000_000
+# the shortest control period (s): a time span of up to MAX_MAGNITUDE s is then at most 1e18 steps, an int64
+# (planners count their windows in steps; a dt of 1e-300 s made those counts overflow: OverflowError)
+MIN_DT = 1e-9
 _VALUE_LIMITS = {MAX_STEPS, MAX_BEAMS, MAX_RANDOM_CIRCLES, MAX_MAGNITUDE}
+_LOWER_LIMITS = {MIN_DT}
 _LENGTH_LIMITS = {MAX_NAME_CHARS, MAX_DESCRIPTION_CHARS, MAX_OBSTACLES, MAX_POLYGON_POINTS, MAX_WAYPOINTS}
 RANDOM_CIRCLE_GAP = 1.0  # m: a random disc keeps this much more than the robot's radius + tolerance from start and target
 
@@ -142,7 +161,7 @@ class WaypointsMotion(_Model):
     """Moves along ``points`` at ``speed``; back to the first point when ``loop``, else stops at the last."""
 
     type: Literal["waypoints"]
-    points: Annotated[list[Point], Field(min_length=1, max_length=MAX_WAYPOINTS)]
+    points: Annotated[list[Point], Field(min_length=1, max_length=MAX_WAYPOINTS), Ordered]
     speed: PositiveFloat
     loop: bool = True
 
@@ -211,7 +230,7 @@ class PolygonObstacle(_Model):
     """A static simple polygon (convex or not), vertices in order."""
 
     type: Literal["polygon"]
-    points: Annotated[list[Point], Field(min_length=3, max_length=MAX_POLYGON_POINTS)]
+    points: Annotated[list[Point], Field(min_length=3, max_length=MAX_POLYGON_POINTS), Ordered]
 
     @field_validator("points")
     @classmethod
@@ -242,9 +261,9 @@ class RandomCircles(_Model):
 
     type: Literal["random_circles"]
     count: Annotated[int, NotBool, Field(ge=0, le=MAX_RANDOM_CIRCLES)]
-    radius: tuple[Number, Number]
+    radius: Pair
     region: Box
-    speed: tuple[Number, Number] = (0.0, 0.0)
+    speed: Pair = (0.0, 0.0)
 
     @field_validator("radius")
     @classmethod
@@ -324,7 +343,7 @@ class WorldSpec(_Model):
     """The world's extent, time step and step budget."""
 
     bounds: Box
-    dt: PositiveFloat = 1.0
+    dt: Annotated[float, NotBool, Field(ge=MIN_DT, le=MAX_MAGNITUDE)] = 1.0
     max_steps: Annotated[int, NotBool, Field(ge=1, le=MAX_STEPS)] = 2000
 
     @field_validator("bounds")
@@ -581,7 +600,25 @@ def _size_issues(scenario: Scenario) -> list[tuple[tuple, str]]:
         out.append((("obstacles",), f"the random_circles entries ask for {discs:,} discs in all; the limit is {MAX_RANDOM_CIRCLES:,}"))
     if edges > MAX_EDGES:
         out.append((("obstacles",), f"the polygons and walls have {edges:,} edges in all; the limit is {MAX_EDGES:,}"))
+    problem = mover_steps_problem(scenario, scenario.world.max_steps)
+    if problem:
+        out.append((("world", "max_steps"), problem))
     return out
+
+
+def moving_count(scenario: Scenario) -> int:
+    """How many moving obstacles an episode of ``scenario`` may record: moving circles, and the discs of every
+    random_circles entry whose speeds are not all 0."""
+    return len(scenario.moving_obstacles) + sum(ob.count for ob in scenario.random_obstacles if ob.speed[1] > 0)
+
+
+def mover_steps_problem(scenario: Scenario, steps: int) -> str | None:
+    """Why ``steps`` steps of ``scenario`` would record too many obstacle positions (None when they would not)."""
+    movers = moving_count(scenario)
+    if movers * steps <= MAX_MOVER_STEPS:
+        return None
+    return (f"{steps:,} steps x {movers:,} moving obstacles is {movers * steps:,} recorded positions; at most "
+            f"{MAX_MOVER_STEPS:,} (an episode records each one every step); see Limits in docs/scenarios.md")
 
 
 def random_circles_keep_out(scenario: Scenario) -> float:
@@ -689,7 +726,8 @@ def _problem(err: dict) -> tuple[tuple, str]:
     for key, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
         if key in ctx and kind.startswith(("greater", "less")):
             bound = ctx[key]
-            limit = "; see Limits in docs/scenarios.md" if key == "le" and bound in _VALUE_LIMITS else ""
+            tiny = key == "ge" and bound in _LOWER_LIMITS and isinstance(got, (int, float)) and got > 0
+            limit = "; see Limits in docs/scenarios.md" if (key == "le" and bound in _VALUE_LIMITS) or tiny else ""
             return (), f"must be {op} {bound if isinstance(bound, int) else format(bound, 'g')} (got {short_repr(got)}){limit}"
     if kind == "value_error":
         exc = ctx.get("error")
@@ -858,6 +896,9 @@ def scenario_from_map(path: str | os.PathLike, start: Point, goal: Point, **fiel
     """A Scenario on a map_server YAML or MovingAI .map: bounds = the grid, scenario defaults, ``fields`` merged in."""
     from vulturenav.gridmap import GridFileError, scenario_dict_from_map
 
+    if not isinstance(path, (str, os.PathLike)):  # 5 was a TypeError from pathlib
+        raise ScenarioError("map", "", f"expected the path of a map_server YAML or a MovingAI .map (got "
+                            f"{type(path).__name__})")
     try:
         data = scenario_dict_from_map(path, start, goal, **fields)
     except GridFileError as e:
@@ -900,6 +941,8 @@ _FlowDumper.add_representer(list, _represent_list)
 
 def scenario_to_dict(scenario: Scenario) -> dict:
     """Plain data of a Scenario, with the file's key names (``from``/``to`` for walls)."""
+    if not isinstance(scenario, Scenario):  # a name was an AttributeError
+        raise TypeError(f"scenario: expected a Scenario (e.g. load_scenario('paper-map3')), got {type(scenario).__name__}")
     return scenario.model_dump(mode="json", by_alias=True)
 
 

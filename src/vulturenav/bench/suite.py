@@ -39,7 +39,7 @@ import yaml
 
 from vulturenav import safe_yaml
 from vulturenav.safe_yaml import short_repr
-from vulturenav.scenario import MAX_STEPS, Scenario, load_scenario, scenario_to_dict
+from vulturenav.scenario import MAX_STEPS, Scenario, load_scenario, mover_steps_problem, scenario_to_dict
 
 MAX_SUITE_BYTES = 1_000_000  # a suite file lists scenarios and planners: a few kB
 
@@ -104,7 +104,9 @@ class Suite:
             spec = scenario_to_dict(scen)
             scen_hash = digest({k: v for k, v in spec.items() if k != "tags"})  # tags do not change an episode
             folder = self.folders[i] if i < len(self.folders) else ""
-            groups = list(scen.tags) if self.group_by == "tag" else [folder] if folder else []
+            # a folder's name comes from the file system, unchecked: its control characters (an ESC, a newline)
+            # reached the report's CSV files as they were (probe10), so the group is its printable form
+            groups = list(scen.tags) if self.group_by == "tag" else [safe_yaml.printable(folder)] if folder else []
             for p in self.planners:
                 config = configs[p.label or p.name]
                 config_hash = digest(config)
@@ -202,6 +204,10 @@ def make_suite(name: str, scenarios, planners, seeds, max_steps: int | None = No
         raise SuiteError(f"{len(expanded):,} scenarios x {len(planners):,} planners x {len(seeds):,} seeds is more "
                          f"than {MAX_EPISODES:,} episodes: split the suite")
     scens = tuple(_load_scenario(ref, base) for ref, _ in expanded)
+    for scen in scens if max_steps is not None else ():  # each file was checked at its own max_steps on load
+        problem = mover_steps_problem(scen, int(max_steps))
+        if problem:
+            raise SuiteError(f"max_steps: scenario '{scen.name}': {problem}")
     folders = tuple(folder for _, folder in expanded)
     specs = tuple(_planner_spec(p, i) for i, p in enumerate(planners))
     dup = _first_repeated(p.label or p.name for p in specs)  # linear: a suite may list 10^5 planners
