@@ -370,3 +370,17 @@ def test_tune_is_reproducible_and_writes_a_loadable_file(tmp_path):
     assert a["objective"] <= a["default_objective"] + 1e-9  # the hand-set point is in the initial population
     planner = make_planner("fuzzy-wdo", {"params_file": str(out)})
     assert planner.params == a["params"]
+
+
+def test_wall_points_stay_bounded_for_a_huge_reach():
+    """A lidar range of 1e9 m asked for 8e9 points a side (82 GB a step, probe10); beyond MAX_WALL_POINTS a side
+    the spacing grows, and the points still lie on the bounds within reach."""
+    bounds = (-1e6, -1e6, 1e6, 1e6)
+    pts = _scan.wall_points(bounds, np.array([0.0, 0.0]), 1e9)
+    assert len(pts) <= 4 * (_scan.MAX_WALL_POINTS + 2)
+    on_x = np.isin(pts[:, 0], [-1e6, 1e6])
+    on_y = np.isin(pts[:, 1], [-1e6, 1e6])
+    assert np.all(on_x | on_y)
+    assert np.all((np.abs(pts) <= 1e6).all(axis=1))
+    small = _scan.wall_points((0.0, 0.0, 20.0, 10.0), np.array([8.0, 1.0]), 5.0)
+    assert np.allclose(np.diff(np.sort(small[small[:, 1] == 0.0, 0])), 0.1)  # the usual spacing where it fits

@@ -32,8 +32,11 @@ def unit(angle) -> np.ndarray:
     return np.stack((np.cos(angle), np.sin(angle)), axis=-1)
 
 
+MAX_WALL_POINTS = 20_000  # per side: beyond 2 km of bound within reach the spacing grows (a 1e9 m lidar asked for 82 GB)
+
+
 def wall_points(bounds, position: np.ndarray, reach: float, spacing: float = 0.1) -> np.ndarray:
-    """Points every ``spacing`` on the world's bounds within ``reach`` of ``position``, shape (n, 2)."""
+    """Points every ``spacing`` (coarser beyond ``MAX_WALL_POINTS`` a side) on the bounds within ``reach``, (n, 2)."""
     xmin, ymin, xmax, ymax = bounds
     x, y = float(position[0]), float(position[1])
     parts = []
@@ -50,7 +53,8 @@ def wall_points(bounds, position: np.ndarray, reach: float, spacing: float = 0.1
         a, b = max(lo, centre - half), min(hi, centre + half)
         if b < a:
             continue
-        s = np.arange(np.floor(a / spacing), np.ceil(b / spacing) + 1) * spacing
+        step = max(spacing, (b - a) / MAX_WALL_POINTS)
+        s = np.arange(np.floor(a / step), np.ceil(b / step) + 1) * step
         s = s[(s >= lo) & (s <= hi)]
         f = np.full_like(s, fixed)
         parts.append(np.column_stack((f, s)) if is_x else np.column_stack((s, f)))
