@@ -1162,3 +1162,12 @@ def test_scenario_helpers_refuse_other_types_in_one_line():
             call("paper-map3")
     with pytest.raises(ScenarioError, match="map: expected the path of a map_server YAML or a MovingAI .map .got int"):
         scenario_from_map(5, (1, 1), (2, 2))
+
+
+@pytest.mark.parametrize("planner, key", [("avoa", "search_bounds"), ("dwa", "v_samples")])
+def test_a_python_set_is_not_taken_as_a_planners_option_list(planner, key):
+    """make_planner("avoa", {"search_bounds": {1, 2}}) took the set in hash order ({2, 1} ran as (1, 2); probe10)."""
+    from vulturenav.planners import PlannerOptionError, make_planner
+
+    with pytest.raises(PlannerOptionError, match=f"option '{key}': expected a list, got a set"):
+        make_planner(planner, {key: {2.0, 1.0}})

@@ -68,6 +68,8 @@ def parse_options(planner: str, model: type[PlannerOptions], options: Mapping[st
         if isinstance(value, bool) and not _admits_bool(model.model_fields[key].annotation):
             raise PlannerOptionError(f"planner '{planner}': option '{key}': expected a number or a name, got the "
                                      f"boolean {value!r}")  # pydantic would read true/yes as 1
+        if isinstance(value, (set, frozenset)):  # pydantic takes a set as a sequence, in hash order
+            raise PlannerOptionError(f"planner '{planner}': option '{key}': expected a list, got a set (unordered)")
     try:
         return model(**options)
     except ValidationError as exc:
