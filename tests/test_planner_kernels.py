@@ -17,7 +17,8 @@ from oracles import MemoryOracle, MotionTrackerOracle, TrackerOracle, carve_orac
 from vulturenav.optim import minimize
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import PENALTY, MetaheuristicPlanner
-from vulturenav.planners.metaheuristic.sensing import Percept, Sensing, StaticMemory, Tracker, carve, hit_points
+from vulturenav.planners.metaheuristic.sensing import (Percept, Sensing, StaticMemory, Tracker, TrackState, carve, hit_points,
+                                                       pack_state, unpack_state)
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 from vulturenav.world import World
@@ -144,6 +145,23 @@ def test_tracker_tells_moving_bodies_and_joins_a_cluster_across_the_seam():
         b = tracker.update(pts, beams, 180, full_circle=True)
     assert b.labels[0] == b.labels[-1] and b.point_moving[25:30].all() and b.point_moving[30:-1].all()
     assert b.velocity[b.labels[25], 1] == 0.0  # motion along a straight surface is not observed (aperture)
+
+
+@pytest.mark.parametrize(("n", "k"), [(0, 0), (1, 1), (7, 3), (40, 12)])
+def test_a_packed_track_state_unpacks_to_the_same_arrays_bit_for_bit(n, k):
+    """pack_state / unpack_state (the TrackState as sense_tracked passes it on): the same values and dtypes."""
+    rng = np.random.default_rng(n + k)
+    start = np.sort(rng.integers(0, n + 1, k + 1)).astype(np.intp)
+    state = TrackState(rng.normal(size=(n, 2)) * 1e3, start, rng.normal(size=(k, 2)), rng.normal(size=(k, 2)) / 3,
+                       rng.integers(0, 10**9, k).astype(np.intp), rng.integers(0, 20, k).astype(np.intp),
+                       rng.integers(0, 3, k).astype(np.intp))
+    back = TrackState(*unpack_state(pack_state(*state)))
+    for name, want, got in zip(TrackState._fields, state, back):
+        assert got.dtype == want.dtype and got.shape == want.shape, name
+        np.testing.assert_array_equal(got, want, err_msg=name)
+    tracker = Tracker((-5, -5, 5, 5), dt=0.1, gap=0.6, history_cell=0.15, gate=1.5, speed_threshold=0.25)
+    tracker.state = state  # Tracker.state reads and writes the packed array
+    assert all(np.array_equal(a, b) for a, b in zip(tracker.state, state))
 
 
 @settings(max_examples=40, deadline=None)

@@ -195,6 +195,58 @@ def empty_track_state() -> TrackState:
                       np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp))
 
 
+# A TrackState as one float64 array, as sense_tracked takes it and returns it: every array numba returns to Python
+# is boxed (and later freed) at ~0.7 us warm, every one it takes unboxed at ~0.15; the state only passes from one
+# step's call to the next (docs/planner.md, "Eleventh pass"). Layout: [n, k, points (2n), centroids (2k),
+# velocity (2k), start (k + 1), age (k), missed (k), streak (k)]; the integers are small counts and indices (each
+# below 2^53), so every value is exact.
+@_jit
+def pack_state(points, start, centroids, velocity, age, missed, streak):
+    """The seven arrays of a TrackState as one float64 array (:func:`unpack_state` reads it back)."""
+    n, k = points.shape[0], centroids.shape[0]
+    out = np.empty(2 + 2 * n + 4 * k + (k + 1) + 3 * k)
+    out[0], out[1] = n, k
+    o = 2
+    for i in range(n):
+        out[o + 2 * i], out[o + 2 * i + 1] = points[i, 0], points[i, 1]
+    o += 2 * n
+    for c in range(k):
+        out[o + 2 * c], out[o + 2 * c + 1] = centroids[c, 0], centroids[c, 1]
+        out[o + 2 * k + 2 * c], out[o + 2 * k + 2 * c + 1] = velocity[c, 0], velocity[c, 1]
+    o += 4 * k
+    for c in range(k + 1):
+        out[o + c] = start[c]
+    o += k + 1
+    for c in range(k):
+        out[o + c], out[o + k + c], out[o + 2 * k + c] = age[c], missed[c], streak[c]
+    return out
+
+
+@_jit_inline
+def _counts(packed, o, m):
+    """``m`` integers of a packed TrackState from offset ``o``."""
+    out = np.empty(m, dtype=np.intp)
+    for i in range(m):
+        out[i] = np.intp(packed[o + i])
+    return out
+
+
+@_jit_inline
+def unpack_state(packed):
+    """The TrackState of :func:`pack_state`'s array (its float arrays are views of it)."""
+    n, k = np.intp(packed[0]), np.intp(packed[1])
+    o = 2
+    points = packed[o:o + 2 * n].reshape((n, 2))
+    o += 2 * n
+    centroids = packed[o:o + 2 * k].reshape((k, 2))
+    velocity = packed[o + 2 * k:o + 4 * k].reshape((k, 2))
+    o += 4 * k
+    start = _counts(packed, o, k + 1)
+    o += k + 1
+    return TrackState(points, start, centroids, velocity, _counts(packed, o, k), _counts(packed, o + k, k),
+                      _counts(packed, o + 2 * k, k))
+
+
 ALL_SEEN, NO_CANDIDATE, TRACKED = 0, 1, 2  # track()'s outcomes
 FIT_POINTS = 24  # at most this many points of a cluster enter its shift fit (evenly spread)
 FIT_ITERATIONS = 4  # Gauss-Newton steps at most
@@ -658,8 +710,17 @@ class Tracker:
         self._params = tuple(self.params)  # as track_and_coast takes it
         self.associate = bool(associate)
         self.grid = None if associate else _hit_grid(bounds, history_cell, pad)  # the paper's test only
-        self.state = empty_track_state()
+        self.packed = pack_state(*empty_track_state())  # the state as sense_tracked takes it (pack_state)
         self.coast_steps = int(coast_steps)  # a track not seen is carried at its velocity this many scans
+
+    @property
+    def state(self) -> TrackState:
+        """The previous scan's clusters (a TrackState read from ``packed``)."""
+        return TrackState(*unpack_state(self.packed))
+
+    @state.setter
+    def state(self, state: TrackState) -> None:
+        self.packed = pack_state(*state)
 
     @property
     def prev_c(self) -> np.ndarray:
@@ -1041,7 +1102,8 @@ def sense_tracked(hit, angles, ranges, px, py, heading, step, prev, const):
     link distances (:func:`linked_hit_points`), the tracker (:func:`track_and_coast`; ``prev``: the TrackState as
     a plain tuple), then :func:`static_within_reach` of the static hits; ``const``: a SenseConstants as a plain tuple.
     Returns (the hit points, the static points within reach, their offsets, squared distances, this scan's static
-    points, its moving points, their velocities, the memory's version bump, the next TrackState's seven arrays)."""
+    points, its moving points, their velocities, the memory's version bump, the next TrackState); the TrackState
+    ``prev`` and the one returned are packed (:func:`pack_state`)."""
     (rel, cos_rel, sin_rel, link_scale, link_floor, full_circle, par, coast_steps, g, reach, recent, max_range, margin,
      use_memory, keep_memory) = const
     beams, pts, link = linked_hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale,
@@ -1052,8 +1114,8 @@ def sense_tracked(hit, angles, ranges, px, py, heading, step, prev, const):
         P, S, C, V = np.zeros((0, 2)), np.zeros(1, dtype=np.intp), np.zeros((0, 2)), np.zeros((0, 2))
         A, M, K = np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
     else:
-        labels, _, vel, _, point_moving, P, S, C, V, A, M, K = track_and_coast(pts, beams, angles.shape[0],
-                                                                              full_circle, link, par, prev, coast_steps)
+        labels, _, vel, _, point_moving, P, S, C, V, A, M, K = track_and_coast(
+            pts, beams, angles.shape[0], full_circle, link, par, unpack_state(prev), coast_steps)
     k = 0
     for i in range(n):
         k += point_moving[i]
@@ -1071,7 +1133,7 @@ def sense_tracked(hit, angles, ranges, px, py, heading, step, prev, const):
             b += 1
     bump, static, offsets, rho2 = static_within_reach(g, seen, step, px, py, reach, recent, angles[0], angles[-1],
                                                       ranges, max_range, margin, full_circle, use_memory, keep_memory)
-    return pts, static, offsets, rho2, seen, mpts, mvel, bump, P, S, C, V, A, M, K
+    return pts, static, offsets, rho2, seen, mpts, mvel, bump, pack_state(P, S, C, V, A, M, K)
 
 
 # ----------------------------------------------------------------------------- one step's percept
@@ -1123,9 +1185,8 @@ class Sensing:
         p, m = obs.position, self.memory
         if self.tracking:  # neighbours along the scan are one surface when closer than LINK_BEAMS beam spacings
             tr = self.tracker
-            pts, static, rel, rho2, seen, mpts, mvel, bump, *state = sense_tracked(
-                obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, obs.step, tuple(tr.state), self._constants)
-            tr.state = TrackState(*state)
+            pts, static, rel, rho2, seen, mpts, mvel, bump, tr.packed = sense_tracked(
+                obs.hit, obs.angles, obs.ranges, p[0], p[1], obs.heading, obs.step, tr.packed, self._constants)
             if not self.full_circle:
                 mpts, mvel = self._coast(obs, mpts, mvel)
         else:  # the paper's static/moving test (Tracker.update)
