@@ -227,10 +227,11 @@ def with_near(f, near, K):
 
 
 @_jit_inline
-def eq5(u0, u1, th, c):
-    """Eq. 5 of one heading th with unit vector (u0, u1)."""
-    m = c.n_contenders  # the columns that can be nearest: their min is the min over every column
-    B, R = c.contenders, c.contenders_sq
+def eq5(u0, u1, th, B, R, m, c):
+    """Eq. 5 of one heading th with unit vector (u0, u1); ``B``, ``R``, ``m``: the context ``c``'s contenders,
+    contenders_sq and n_contenders, read once by the caller for a whole population (an array read from a record
+    in the candidate's loop costs ~100-200 ns a candidate: its reference count; docs/planner.md, "Eleventh pass")."""
+    # the columns that can be nearest (m of them, the goal's last): their min is the min over every column
     e = R[m] - (u0 * B[0, m] + u1 * B[1, m])
     cost = c.alpha1 * math.sqrt(max(e, 0.0))  # α1·dRG (Eq. 3)
     if m > 0:
@@ -253,11 +254,12 @@ def population_cost(X, c, f, th_out, cost_out):
     # with no moving point, no near point and the bounds out of reach every heading is feasible: the test is
     # skipped (a call of it costs ~0.1 us, as much as Eq. 5)
     test = f.enabled and (f.moving_x.shape[0] > 0 or f.near_thresholds.shape[0] > 0 or f.check_bounds)
+    B, R, m = c.contenders, c.contenders_sq, c.n_contenders  # once, not per candidate (eq5)
     for i in range(X.shape[0]):
         th = X[i, 0] + c.search_origin
         u0 = math.cos(th)  # Eqs. 1-2: p' = p + V·dt·u
         u1 = math.sin(th)
-        cost = eq5(u0, u1, th, c)
+        cost = eq5(u0, u1, th, B, R, m, c)
         if test:
             cost += step_cost(u0, u1, f)  # PENALTY if infeasible, else the contact look-ahead
         th_out[i] = th
