@@ -193,8 +193,8 @@ def test_follow_path_answers_as_the_separate_kernels():
 
 
 def test_follow_gives_what_the_separate_questions_give():
-    """MapGuidance.follow then length_left and subgoal: what distance_to_path, blocked, length_left and subgoal
-    answer asked one by one (a twin guidance with the same plans), along a walk that keeps and changes the nearest
+    """MapGuidance.follow (and length_left and subgoal after it): what distance_to_path, blocked, length_left and
+    subgoal answer asked one by one (a twin guidance with the same plans), along a walk that keeps and changes the nearest
     point."""
     rng = np.random.default_rng(17)
     cell, n = 0.2, 60
@@ -210,10 +210,10 @@ def test_follow_gives_what_the_separate_questions_give():
             x = fused.path[min(s // 3, len(fused.path) - 1)] + rng.normal(0, 0.05, 2)
             seen = rng.uniform(0, n * cell, (int(rng.integers(0, 30)), 2))
             test_blocked = s % 4 != 0
-            got = fused.follow(x, seen, test_blocked, 8.0, 1.5)
-            want = (single.distance_to_path(x), test_blocked and single.blocked(seen, x, 8.0))
-            assert got == want
-            assert fused.length_left(x) == single.length_left(x)
+            distance, hit, left, sub = fused.follow(x, seen, test_blocked, 8.0, 1.5)
+            assert (distance, hit) == (single.distance_to_path(x), test_blocked and single.blocked(seen, x, 8.0))
+            assert left == fused.length_left(x) == single.length_left(x)
+            np.testing.assert_array_equal(fused.path[sub], single.subgoal(x, 1.5))
             np.testing.assert_array_equal(fused.subgoal(x, 1.5), single.subgoal(x, 1.5))
         walks += 1
     assert walks >= 3

@@ -367,6 +367,36 @@ def test_avoa_on_the_compiled_cost_equals_avoa_on_the_same_cost_as_a_python_call
     assert seen > 10
 
 
+def test_a_nan_cost_in_the_fused_run_names_the_point_the_iteration_loop_names():
+    """The fused run hands back the population of the iteration whose costs hold a NaN (in X0): the same error,
+    the same point, as the same cost called per iteration."""
+    from vulturenav.planners.metaheuristic.cost import PopulationCost
+
+    captured = []
+
+    class Probe(MetaheuristicPlanner):
+        name = "avoa-nan-probe"
+        method = "avoa"
+
+        def cost_function(self, *args, **kw):
+            captured.append(super().cost_function(*args, **kw))
+            return captured[-1]
+
+    from vulturenav.generate import generate
+
+    simulate(load_scenario(generate("clutter", 1, 0)[0]), Probe(), seed=0, max_steps=40)
+    fun = captured[-1]
+    messages = []
+    for fused in (True, False):
+        ctx = fun._context._replace(alpha3=math.nan)  # every heading's cost is NaN
+        bad = PopulationCost(fun.inputs, ctx, fun._feasibility, None)
+        with pytest.raises(ValueError, match=r"^fun returned NaN at point \[") as err:
+            minimize(bad if fused else (lambda X, bad=bad: bad(X)), [(-math.pi, math.pi)], "avoa", pop_size=10,
+                     iterations=10, seed=3)
+        messages.append(str(err.value))
+    assert messages[0] == messages[1]
+
+
 def planner_dispatchers() -> dict[str, int]:
     """Every numba dispatcher of the planner's and the optimizers' modules, with its number of compiled signatures."""
     import sys

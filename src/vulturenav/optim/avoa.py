@@ -65,7 +65,8 @@ def levy_steps(rng, m, d, levy_beta):
     (numerator, denominator): the step is numerator / denominator · sigma (avoa_kernels.fold divides)."""
     z = rng.standard_normal((2, m, d))
     if levy_beta == 1.5:
-        return z[0], np.cbrt(z[1] * z[1])  # numpy's cbrt: not the C library's to the last bit
+        w = z[1]
+        return z[0], np.cbrt(w * w)  # numpy's cbrt: not the C library's to the last bit
     return z[0], np.abs(z[1]) ** (1.0 / levy_beta)
 
 
@@ -157,11 +158,11 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
     best = 2 if variant == "mealpy" else 0
     if fused is not None and setup.block >= T:                         # the whole run in one compiled call
         # the records as plain tuples (the fused call takes them so); guides is this call's own: x is a view of it
-        bad, pops, costs = fused(X, (guides, values, variant == "mealpy"),
-                                 _draw_block(rng, 0, T, T, n, d, gamma, levy_beta, setup, U, True), box,
-                                 setup.p_best1, history, unit)
+        bad, X_bad, v_bad = fused(X, (guides, values, variant == "mealpy"),
+                                  _draw_block(rng, 0, T, T, n, d, gamma, levy_beta, setup, U, True), box,
+                                  setup.p_best1, history, unit)
         if bad >= 0:
-            raise nan_error(costs[bad], pops[bad])
+            raise nan_error(v_bad, X_bad)
         return OptimizeResult(guides[best], float(values[best]), n * T, T, history, "avoa")
     archive = kernels.Archive(guides, values, variant == "mealpy")
     pop_hist = [] if record else None
@@ -175,9 +176,9 @@ def avoa(fun, lb, ub, n, T, rng, x0, record, *, p1=0.6, p2=0.4, p3=0.6, alpha=0.
             t0, t1 = t, min(T, t + block)
             draws = _draw_block(rng, t0, t1, T, n, d, gamma, levy_beta, setup)
             if fused is not None and t1 == T:                          # the rest of the run in one compiled call
-                bad, pops, values = fused(X, archive, draws, box, setup.p_best1, history[t0:])
+                bad, X_bad, v_bad = fused(X, archive, draws, box, setup.p_best1, history[t0:])
                 if bad >= 0:
-                    raise nan_error(values[bad], pops[bad])
+                    raise nan_error(v_bad, X_bad)
                 break
             folded = kernels.folded(draws, box, setup.p_best1)
         v = fun(X)

@@ -274,8 +274,9 @@ def avoa_on_eq5(X0, archive, draws, box, p_best1, history, unit, c, f):
     (an avoa_kernels Archive, Draws and Box, the Eq5Context and the Feasibility) come as plain tuples (numba types
     a namedtuple argument in Python, ~0.3 us a field).
 
-    Returns (the first iteration whose costs hold a NaN, else -1; pops; logs: the headings logs[0], the costs
-    logs[1], each (T, n): one array returned the fewer, ~3 us cold).
+    Returns (the first iteration whose costs hold a NaN, else -1; logs: the headings logs[0], the costs logs[1],
+    each (T·n,), iteration t's at t·n:(t+1)·n). On a NaN, X0 is overwritten with the population of that
+    iteration (every array returned costs ~0.7 us warm: its box and its free; the population is read only then).
     """
     return _avoa_run(X0, Archive(*archive), Draws(*draws), Box(*box), p_best1, history, unit, Eq5Context(*c),
                      Feasibility(*f))
@@ -305,18 +306,20 @@ def _avoa_run(X0, archive, draws, box, p_best1, history, unit, c, f):
             for i in range(n):
                 x = pops[0, i, k] * span
                 pops[0, i, k] = x + box.lower[k]
-    logs = np.empty((2, T, n))
+    logs = np.empty((2, T * n))
     th_log, cost_log = logs[0], logs[1]
     bad = -1
     for t in range(T):
-        population_cost(pops[t], c, f, th_log[t], cost_log[t])
+        costs = cost_log[t * n:(t + 1) * n]
+        population_cost(pops[t], c, f, th_log[t * n:(t + 1) * n], costs)
         move = t != T - 1
         Y = pops[t + 1] if move else pops[t]
-        if not avoa_step(pops[t], cost_log[t], archive, block, t, box, move, Y):
+        if not avoa_step(pops[t], costs, archive, block, t, box, move, Y):
             bad = t
+            X0[:] = pops[t]
             break
         history[t] = archive.values[0]
-    return bad, pops, logs
+    return bad, logs
 
 
 class PopulationCost:
@@ -364,13 +367,15 @@ class PopulationCost:
 
     def avoa_fused(self, X0, archive, draws, box, p_best1, history, unit=False):
         """All of AVOA's iterations from population X0 (``unit``: uniforms to map into the box first) and their
-        draws (records of vulturenav.optim.avoa_kernels)."""
+        draws (records of vulturenav.optim.avoa_kernels): (the first iteration whose costs hold a NaN, else -1;
+        then that iteration's population (in X0) and costs)."""
         if self._filled:
-            bad, pops, logs = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
-                                          tuple(self._context), tuple(self._feasibility))
+            bad, logs = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
+                                    tuple(self._context), tuple(self._feasibility))
         else:  # the columns computed in the same compiled call
-            bad, pops, logs = avoa_on_step(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
-                                           tuple(self.inputs), tuple(self._context), tuple(self._feasibility))
+            bad, logs = avoa_on_step(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
+                                     tuple(self.inputs), tuple(self._context), tuple(self._feasibility))
         if self.log is not None:
-            self.log.append((logs[0].ravel(), logs[1].ravel()))
-        return bad, pops, logs[1]
+            self.log.append((logs[0], logs[1]))
+        n = X0.shape[0]
+        return bad, X0, (logs[1][bad * n:(bad + 1) * n] if bad >= 0 else None)

@@ -206,9 +206,10 @@ class MapGuidance:
         return c[2] + d
 
     def follow(self, position: np.ndarray, seen: np.ndarray, test_blocked: bool, ahead: float,
-               lookahead: float) -> tuple[float, bool]:
-        """distance_to_path and (when ``test_blocked``) blocked(seen, position, ahead) in one compiled call that
-        also fills what length_left and subgoal(position, lookahead) will read (a step that does not replan)."""
+               lookahead: float) -> tuple[float, bool, float, int]:
+        """distance_to_path, (when ``test_blocked``) blocked(seen, position, ahead), length_left and the index of
+        subgoal(position, lookahead) in the current path, in one compiled call that also fills what length_left and
+        subgoal read (a step that does not replan)."""
         x, y = float(position[0]), float(position[1])
         px, py, seg = self._path_geometry()
         path = self.path
@@ -226,7 +227,7 @@ class MapGuidance:
             self._left = (path, i, left)
         if i != ahead_from:
             self._ahead = (path, i, lookahead, k)
-        return d, hit
+        return d, hit, self._left[2] + d, self._ahead[3]  # as length_left and subgoal compute them
 
     def subgoal(self, position: np.ndarray, lookahead: float) -> np.ndarray | None:
         """The farthest point of the current path within ``lookahead`` ahead of its point nearest to
@@ -409,12 +410,14 @@ class EscapeMode:
         if g.path is None and self.planned_version >= 0 and step - self.planned_step < self.replan_every:
             return target  # found closed: aim at the target until the retry
         need = g.path is None or self.planned_version < 0 or not len(g.path)
+        left = sub = None  # the length left along the path and the sub-goal's index, while the path stays
         if not need:  # the tests below, and what _stuck and subgoal read, in one compiled call (MapGuidance.follow)
             changed = version != self.planned_version
             due = changed and step - self.planned_step >= self.replan_every
-            away, hit = g.follow(position, seen, changed and not due, 8.0, self.lookahead)
+            away, hit, left, sub = g.follow(position, seen, changed and not due, 8.0, self.lookahead)
             need = away > 2 * self.lookahead or due or hit
         if need:
+            left = sub = None
             # the previous path's direction only when the commitment rule reads it (commit > 1; 1 = off)
             before = commit.direction(g, position) if self.planned_version >= 0 and self.commit > 1.0 else None
             ok = commit.committed_plan(g, occupied_fn(), position, target, before, self.commit)
@@ -429,13 +432,14 @@ class EscapeMode:
                 closed_before, self.closed = self.closed, True
                 return None if closed_before and not dynamic else target
             self.closed = False
-        if g.path is not None and self._stuck(position):
+        if g.path is not None and self._stuck(position, left):
             g.close_ahead(position)  # the local test does not let the robot through here
             self.plans += 1
             if not g.plan(occupied_fn(), position, target):
                 return None if not dynamic else target
             self.planned_version, self.planned_step = version, step
-        sub = g.subgoal(position, self.lookahead)
+            sub = None
+        sub = g.subgoal(position, self.lookahead) if sub is None else g.path[sub]
         return target if sub is None else sub
 
     def _replanned(self, position: np.ndarray) -> None:
@@ -445,10 +449,12 @@ class EscapeMode:
         if left > self._along[0] + self.monitor.min_gain:
             self._along = (left, 0)
 
-    def _stuck(self, position: np.ndarray) -> bool:
-        """Whether the length left along the path did not shrink by ``min_gain`` for ``stuck_window`` steps
-        (the planner's option ``stuck_travel``; 2 x the monitor's window when not given)."""
-        left = self.guidance.length_left(position)
+    def _stuck(self, position: np.ndarray, left: float | None = None) -> bool:
+        """Whether the length left along the path (``left``, if MapGuidance.follow gave it) did not shrink by
+        ``min_gain`` for ``stuck_window`` steps (the planner's option ``stuck_travel``; 2 x the monitor's window
+        when not given)."""
+        if left is None:
+            left = self.guidance.length_left(position)
         best, since = self._along
         if left < best - self.monitor.min_gain:
             self._along = (left, 0)
