@@ -194,8 +194,8 @@ def test_follow_path_answers_as_the_separate_kernels():
 
 def test_follow_gives_what_the_separate_questions_give():
     """MapGuidance.follow (and length_left and subgoal after it): what distance_to_path, blocked, length_left and
-    subgoal answer asked one by one (a twin guidance with the same plans), along a walk that keeps and changes the nearest
-    point."""
+    subgoal answer asked one by one (a twin guidance with the same plans), along a walk that keeps and changes the
+    nearest point."""
     rng = np.random.default_rng(17)
     cell, n = 0.2, 60
     twins = [MapGuidance((0, 0, n * cell, n * cell), cell, (0.0, 0.0), 0.4, radius=0.5, margin=0.1) for _ in "ab"]

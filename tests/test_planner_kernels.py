@@ -17,8 +17,8 @@ from oracles import MemoryOracle, MotionTrackerOracle, TrackerOracle, carve_orac
 from vulturenav.optim import minimize
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import PENALTY, MetaheuristicPlanner
-from vulturenav.planners.metaheuristic.sensing import (Percept, Sensing, StaticMemory, Tracker, TrackState, carve, hit_points,
-                                                       pack_state, unpack_state)
+from vulturenav.planners.metaheuristic.sensing import (Percept, Sensing, StaticMemory, Tracker, TrackState, carve,
+                                                       hit_points, pack_state, unpack_state)
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 from vulturenav.world import World

@@ -230,7 +230,8 @@ def with_near(f, near, K):
 def eq5(u0, u1, th, B, R, m, c):
     """Eq. 5 of one heading th with unit vector (u0, u1); ``B``, ``R``, ``m``: the context ``c``'s contenders,
     contenders_sq and n_contenders, read once by the caller for a whole population (an array read from a record
-    in the candidate's loop costs ~100-200 ns a candidate: its reference count; docs/planner.md, "Eleventh pass")."""
+    in the candidate's loop costs ~100-200 ns a candidate, its reference count: docs/results/performance.md,
+    "Eleventh pass")."""
     # the columns that can be nearest (m of them, the goal's last): their min is the min over every column
     e = R[m] - (u0 * B[0, m] + u1 * B[1, m])
     cost = c.alpha1 * math.sqrt(max(e, 0.0))  # α1·dRG (Eq. 3)

@@ -197,9 +197,9 @@ def empty_track_state() -> TrackState:
 
 # A TrackState as one float64 array, as sense_tracked takes it and returns it: every array numba returns to Python
 # is boxed (and later freed) at ~0.7 us warm, every one it takes unboxed at ~0.15; the state only passes from one
-# step's call to the next (docs/planner.md, "Eleventh pass"). Layout: [n, k, points (2n), centroids (2k),
-# velocity (2k), start (k + 1), age (k), missed (k), streak (k)]; the integers are small counts and indices (each
-# below 2^53), so every value is exact.
+# step's call to the next (docs/results/performance.md, "Eleventh pass"). Layout: [n, k, points (2n),
+# centroids (2k), velocity (2k), start (k + 1), age (k), missed (k), streak (k)]; the integers are small counts
+# and indices (each below 2^53), so every value is exact.
 @_jit
 def pack_state(points, start, centroids, velocity, age, missed, streak):
     """The seven arrays of a TrackState as one float64 array (:func:`unpack_state` reads it back)."""
