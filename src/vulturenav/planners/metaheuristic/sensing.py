@@ -1099,11 +1099,11 @@ class SenseConstants(NamedTuple):
 @_jit
 def sense_tracked(hit, angles, ranges, px, py, heading, step, prev, const):
     """:meth:`Sensing.sense`'s compiled part with the layer ``tracking``, in one call: the hit points and their
-    link distances (:func:`linked_hit_points`), the tracker (:func:`track_and_coast`; ``prev``: the TrackState as
-    a plain tuple), then :func:`static_within_reach` of the static hits; ``const``: a SenseConstants as a plain tuple.
-    Returns (the hit points, the static points within reach, their offsets, squared distances, this scan's static
-    points, its moving points, their velocities, the memory's version bump, the next TrackState); the TrackState
-    ``prev`` and the one returned are packed (:func:`pack_state`)."""
+    link distances (:func:`linked_hit_points`), the tracker (:func:`track_and_coast`; ``prev``: the previous
+    TrackState, packed by :func:`pack_state`), then :func:`static_within_reach` of the static hits; ``const``: a
+    SenseConstants as a plain tuple. Returns (the hit points, the static points within reach, their offsets, squared
+    distances, this scan's static points, its moving points, their velocities, the memory's version bump, the next
+    TrackState, packed)."""
     (rel, cos_rel, sin_rel, link_scale, link_floor, full_circle, par, coast_steps, g, reach, recent, max_range, margin,
      use_memory, keep_memory) = const
     beams, pts, link = linked_hit_points(hit, angles, ranges, px, py, heading, rel, cos_rel, sin_rel, link_scale,
