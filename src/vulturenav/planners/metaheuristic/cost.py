@@ -227,10 +227,12 @@ def with_near(f, near, K):
 
 
 @_jit_inline
-def eq5(u0, u1, th, c):
-    """Eq. 5 of one heading th with unit vector (u0, u1)."""
-    m = c.n_contenders  # the columns that can be nearest: their min is the min over every column
-    B, R = c.contenders, c.contenders_sq
+def eq5(u0, u1, th, B, R, m, c):
+    """Eq. 5 of one heading th with unit vector (u0, u1); ``B``, ``R``, ``m``: the context ``c``'s contenders,
+    contenders_sq and n_contenders, read once by the caller for a whole population (an array read from a record
+    in the candidate's loop costs ~100-200 ns a candidate, its reference count: docs/results/performance.md,
+    "Eleventh pass")."""
+    # the columns that can be nearest (m of them, the goal's last): their min is the min over every column
     e = R[m] - (u0 * B[0, m] + u1 * B[1, m])
     cost = c.alpha1 * math.sqrt(max(e, 0.0))  # α1·dRG (Eq. 3)
     if m > 0:
@@ -253,11 +255,12 @@ def population_cost(X, c, f, th_out, cost_out):
     # with no moving point, no near point and the bounds out of reach every heading is feasible: the test is
     # skipped (a call of it costs ~0.1 us, as much as Eq. 5)
     test = f.enabled and (f.moving_x.shape[0] > 0 or f.near_thresholds.shape[0] > 0 or f.check_bounds)
+    B, R, m = c.contenders, c.contenders_sq, c.n_contenders  # once, not per candidate (eq5)
     for i in range(X.shape[0]):
         th = X[i, 0] + c.search_origin
         u0 = math.cos(th)  # Eqs. 1-2: p' = p + V·dt·u
         u1 = math.sin(th)
-        cost = eq5(u0, u1, th, c)
+        cost = eq5(u0, u1, th, B, R, m, c)
         if test:
             cost += step_cost(u0, u1, f)  # PENALTY if infeasible, else the contact look-ahead
         th_out[i] = th
@@ -272,8 +275,9 @@ def avoa_on_eq5(X0, archive, draws, box, p_best1, history, unit, c, f):
     (an avoa_kernels Archive, Draws and Box, the Eq5Context and the Feasibility) come as plain tuples (numba types
     a namedtuple argument in Python, ~0.3 us a field).
 
-    Returns (the first iteration whose costs hold a NaN, else -1; pops; logs: the headings logs[0], the costs
-    logs[1], each (T, n): one array returned the fewer, ~3 us cold).
+    Returns (the first iteration whose costs hold a NaN, else -1; logs: the headings logs[0], the costs logs[1],
+    each (T·n,), iteration t's at t·n:(t+1)·n). On a NaN, X0 is overwritten with the population of that
+    iteration (every array returned costs ~0.7 us warm: its box and its free; the population is read only then).
     """
     return _avoa_run(X0, Archive(*archive), Draws(*draws), Box(*box), p_best1, history, unit, Eq5Context(*c),
                      Feasibility(*f))
@@ -303,18 +307,20 @@ def _avoa_run(X0, archive, draws, box, p_best1, history, unit, c, f):
             for i in range(n):
                 x = pops[0, i, k] * span
                 pops[0, i, k] = x + box.lower[k]
-    logs = np.empty((2, T, n))
+    logs = np.empty((2, T * n))
     th_log, cost_log = logs[0], logs[1]
     bad = -1
     for t in range(T):
-        population_cost(pops[t], c, f, th_log[t], cost_log[t])
+        costs = cost_log[t * n:(t + 1) * n]
+        population_cost(pops[t], c, f, th_log[t * n:(t + 1) * n], costs)
         move = t != T - 1
         Y = pops[t + 1] if move else pops[t]
-        if not avoa_step(pops[t], cost_log[t], archive, block, t, box, move, Y):
+        if not avoa_step(pops[t], costs, archive, block, t, box, move, Y):
             bad = t
+            X0[:] = pops[t]
             break
         history[t] = archive.values[0]
-    return bad, pops, logs
+    return bad, logs
 
 
 class PopulationCost:
@@ -362,13 +368,15 @@ class PopulationCost:
 
     def avoa_fused(self, X0, archive, draws, box, p_best1, history, unit=False):
         """All of AVOA's iterations from population X0 (``unit``: uniforms to map into the box first) and their
-        draws (records of vulturenav.optim.avoa_kernels)."""
+        draws (records of vulturenav.optim.avoa_kernels): (the first iteration whose costs hold a NaN, else -1;
+        then that iteration's population (in X0) and costs)."""
         if self._filled:
-            bad, pops, logs = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
-                                          tuple(self._context), tuple(self._feasibility))
+            bad, logs = avoa_on_eq5(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
+                                    tuple(self._context), tuple(self._feasibility))
         else:  # the columns computed in the same compiled call
-            bad, pops, logs = avoa_on_step(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
-                                           tuple(self.inputs), tuple(self._context), tuple(self._feasibility))
+            bad, logs = avoa_on_step(X0, tuple(archive), tuple(draws), tuple(box), p_best1, history, unit,
+                                     tuple(self.inputs), tuple(self._context), tuple(self._feasibility))
         if self.log is not None:
-            self.log.append((logs[0].ravel(), logs[1].ravel()))
-        return bad, pops, logs[1]
+            self.log.append((logs[0], logs[1]))
+        n = X0.shape[0]
+        return bad, X0, (logs[1][bad * n:(bad + 1) * n] if bad >= 0 else None)
