@@ -317,8 +317,9 @@ class MetaheuristicPlanner(Planner):
                                                        tighter)
             if "+squeeze" not in mode:
                 self.step_margin = kept  # the squeeze's cost was asked for and not taken
-        f = fun.feasibility
-        if self.options.sequence and self.lookahead and self.turn_limit is None and f.enabled and len(f.moving_x):
+        # percept.moving first: reading fun.feasibility fills the step's columns (~57 us a maze decision; speed11)
+        if self.options.sequence and self.lookahead and self.turn_limit is None and len(percept.moving) \
+                and (f := fun.feasibility).enabled and len(f.moving_x):
             V = self.task.speed
             plans = seq.look_ahead(f, percept.static_offsets, percept.static_dist_sq, goal - obs.position, heading,
                                    1.0 if speed is None else speed / V, self.r + self.step_margin, self.task.bounds,
