@@ -11,6 +11,8 @@ import math
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from shapely.geometry import LineString
 from shapely.ops import unary_union
 
@@ -133,3 +135,105 @@ def test_a_switched_first_move_has_a_plan_the_sampled_oracle_finds_clear_and_the
     else:
         assert plans.heading == 0.0 and plans.fraction == 1.0 and plans.kept_contact >= H
     assert plans.switched == (case < 4)
+
+
+# ---------------------------------------------------------------- review13: properties of the search itself
+
+R_EFF = 0.24
+
+
+@st.composite
+def search_inputs(draw):
+    """A step's look-ahead inputs: the robot somewhere in a box, dense static points around it (some nearer than
+    r + margin), discs' fronts as moving points at random velocities, a one-step choice at any heading and speed
+    fraction, any dt."""
+    g = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    dt = draw(st.sampled_from([0.02, 0.1, 0.5]))
+    s = 0.5 * dt
+    p = g.uniform(-1.0, 1.0, 2)
+    bounds = (-1.6, -1.6, 1.6, 1.6)
+    n = draw(st.integers(0, 120))
+    ang, rad = g.uniform(0, 2 * math.pi, n), g.uniform(0.15, 1.2, n) ** 1.5  # denser near the robot
+    statics = p + np.c_[rad * np.cos(ang), rad * np.sin(ang)]
+    movers, vel = [], []
+    for _ in range(draw(st.integers(1, 4))):
+        c, v = p + g.uniform(-2.0, 2.0, 2), g.uniform(-1.0, 1.0, 2)
+        for a in np.linspace(0, 2 * math.pi, 12, endpoint=False):
+            movers.append(c + 0.25 * np.array([math.cos(a), math.sin(a)]))
+            vel.append(v)
+    heading = draw(st.floats(-math.pi, math.pi))
+    fraction = draw(st.sampled_from([1.0, 0.5, 0.25, 0.0]))
+    return dt, s, p, bounds, statics, np.array(movers), np.array(vel), heading, fraction
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(search_inputs())
+def test_a_switched_move_keeps_the_swept_step_test_against_every_static_point_and_the_bounds(inputs):
+    """Guarantee 1 through the look-ahead, for any one-step choice (shapely the oracle): a switched first move at
+    speed keeps min(r + margin, its distance) from every static point (remembered and sensed alike) and ends inside
+    the bounds shrunk by r + margin, whenever some heading could."""
+    dt, s, p, bounds, statics, movers, vel, heading, fraction = inputs
+    f = feas.feasibility(True, np.zeros((2, 0)), np.zeros((0, 2)), np.zeros(0), movers, vel, p, dt, s, R_EFF, 10,
+                         bounds if feas.near_bounds(p, bounds, s, R_EFF) else None, statics)
+    offsets = statics - p
+    firsts, commit = seq.durations(dt)
+    H = math.ceil(seq.HORIZON_SHARE * math.ceil(4.0 / dt - 1e-9))
+    plans = seq.look_ahead(f, offsets, (offsets ** 2).sum(axis=1), np.array([3.0, 0.0]) - p, heading, fraction, R_EFF,
+                           bounds, H, firsts, commit)
+    assert plans.evaluations <= seq.BUDGET + len(movers) + 2 * len(statics)
+    if not plans.switched or plans.fraction == 0.0:
+        return
+    end = p + s * plans.fraction * np.array([math.cos(plans.heading), math.sin(plans.heading)])
+    path = LineString([p, end])
+    need = np.minimum(R_EFF, np.hypot(*(statics - p).T))
+    assert np.all(shapely.distance(path, shapely.points(statics)) >= need - 1e-9)
+    lo, hi = np.array(bounds[:2]) + R_EFF, np.array(bounds[2:]) - R_EFF
+    assert not f.check_bounds or (np.all(end >= lo - 1e-12) and np.all(end <= hi + 1e-12))
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(cx=st.floats(-3, 3), cy=st.floats(0.5, 3), radius=st.floats(0.1, 0.5), beams=st.sampled_from([360, 720, 2000]),
+       zx=st.floats(-4, 4), zy=st.floats(-4, 4))
+def test_thinning_keeps_a_discs_outermost_points_so_a_path_clear_of_the_kept_ones_is_clear_of_all(cx, cy, radius, beams,
+                                                                                                 zx, zy):
+    """A disc's sensed front (the points a 360-degree lidar at the origin sees, in beam order), thinned: from any
+    robot position at least 0.2 m from every point, the nearest kept point is at most 1 cm farther than the nearest
+    point (it was up to THIN farther beside the disc, where its outermost points had been dropped)."""
+    a = np.linspace(-math.pi, math.pi, beams, endpoint=False)
+    disc_ = shapely.Point(cx, cy).buffer(radius, 256)
+    rays = [LineString([(0, 0), (10 * math.cos(t), 10 * math.sin(t))]).intersection(disc_) for t in a]
+    front = [min(r.coords, key=lambda q: q[0] ** 2 + q[1] ** 2) for r in rays if not r.is_empty]
+    pts = np.array(front)
+    if len(pts) < 2:
+        return
+    zero, c2 = np.zeros(len(pts)), np.full(len(pts), R_EFF ** 2)
+    keep = seq._thin(pts[:, 0], pts[:, 1], zero, zero, c2, seq.THIN)
+    z = np.array([zx, zy])
+    nearest = np.hypot(*(pts - z).T).min()
+    if nearest < 0.2:
+        return
+    assert np.hypot(*(pts[keep] - z).T).min() <= nearest + 0.01
+
+
+@pytest.mark.parametrize("case", ["10000 movers", "10000 movers and statics", "tiny dt", "huge dt", "60 s", "huge speeds"])
+def test_the_work_is_bounded_by_the_budget_whatever_the_input(case):
+    """Thousands of points (spread so that thinning keeps them), dt from 1 ms to 5 s, the look-ahead at its 60 s
+    bound, discs at 1e6 m/s: no evaluation begun past BUDGET, and a finite answer."""
+    g = np.random.default_rng(1)
+    nm, ns = (10_000, 0) if case == "10000 movers" else (10_000, 10_000) if case == "10000 movers and statics" else (500, 500)
+    dt = {"tiny dt": 0.001, "huge dt": 5.0}.get(case, 0.1)
+    speed = 1e6 if case == "huge speeds" else 1.0
+    s = 0.5 * dt
+    a, rr = g.uniform(0, 2 * math.pi, nm), g.uniform(1.0, 5.0, nm)
+    movers = np.c_[rr * np.cos(a), rr * np.sin(a)]
+    vel = -movers / rr[:, None] * speed
+    statics = g.uniform(-5, 5, (ns, 2))
+    statics = statics[np.hypot(*statics.T) > 0.5]
+    f = feas.feasibility(True, np.zeros((2, 0)), np.zeros((0, 2)), np.zeros(0), movers, vel, np.zeros(2), dt, s, R_EFF,
+                         10, None, statics)
+    lookahead = math.ceil((60.0 if case == "60 s" else 4.0) / dt - 1e-9)
+    H = math.ceil(seq.HORIZON_SHARE * lookahead)
+    plans = seq.look_ahead(f, statics, (statics ** 2).sum(axis=1), np.array([9.0, 0.0]), 0.0, 1.0, R_EFF,
+                           (-50, -50, 50, 50), H, *seq.durations(dt))
+    assert plans.evaluations <= seq.BUDGET + nm + 2 * len(statics)
+    assert math.isfinite(plans.heading) and 0.0 <= plans.fraction <= 1.0

@@ -23,8 +23,11 @@ plan is one of its own); with no clear plan the one-step ranking and its fallbac
 Static safety: a first move at full or half speed is only tried along a heading whose *full* step the
 one-step swept test (:func:`feasibility.static_infeasible`) finds feasible, and stopping moves into nothing,
 so no move infeasible against a static point is taken where the one-step choice was feasible.
-Work is bounded: at most ``BUDGET`` plan-point evaluations a step (a plan is dropped at the first point it meets
-within H), over moving points thinned to one every ``THIN`` m.
+Work is bounded whatever the input: no contact evaluation (a point against one piece of a plan, closed form) is
+begun once ``BUDGET`` are made in the step, so at most ``BUDGET`` + one plan's points; a plan is dropped at the
+first point it meets within H; when the one-step choice's own plans cannot all be tested within the budget it
+stands, and first moves not reached are not tried. Moving points are thinned to one every ``THIN`` m (each
+run's last point kept: :func:`_thin`).
 """
 
 from __future__ import annotations
@@ -57,23 +60,29 @@ class Plans(NamedTuple):
     contact: float  # steps to its plan's first predicted contact (the horizon: clear)
     kept_contact: float  # the one-step choice's: held, or the horizon if one of its plans is clear
     switched: bool  # the first move differs from the one-step choice
+    evaluations: int  # the contact evaluations made (a point against a piece of a plan; none begun past BUDGET)
+
+
+@_jit
+def _apart(x, y, dx, dy, c2, i, j, sp2):
+    """Whether moving point i cannot stand for j: at least sqrt(sp2) away, another velocity or contact distance."""
+    ex, ey = x[i] - x[j], y[i] - y[j]
+    return ex * ex + ey * ey >= sp2 or abs(dx[i] - dx[j]) + abs(dy[i] - dy[j]) > 1e-9 or c2[i] != c2[j]
 
 
 @_jit
 def _thin(x, y, dx, dy, c2, spacing):
-    """Indices of the moving points kept: each at least ``spacing`` from the previously kept one."""
+    """Indices of the moving points kept (in scan order): each at least ``spacing`` from the previously kept one,
+    and the last point of every run (the next one apart from it, or none), so that each dropped point lies between
+    two kept ones of its run: a disc's outermost sensed points, those a robot passing beside it comes nearest,
+    are kept, and a path clear of the kept points by c is clear of every point by c - spacing^2 / (8 c) or so."""
     n = x.shape[0]
     keep = np.empty(n, np.int64)
     m = 0
     sp2 = spacing * spacing
     for i in range(n):
-        if m == 0:
-            keep[m] = i
-            m += 1
-            continue
-        j = keep[m - 1]
-        ex, ey = x[i] - x[j], y[i] - y[j]
-        if ex * ex + ey * ey >= sp2 or abs(dx[i] - dx[j]) + abs(dy[i] - dy[j]) > 1e-9 or c2[i] != c2[j]:
+        last = i == n - 1 or _apart(x, y, dx, dy, c2, i + 1, i, sp2)
+        if m == 0 or last or _apart(x, y, dx, dy, c2, i, keep[m - 1], sp2):
             keep[m] = i
             m += 1
     return keep[:m]
@@ -120,17 +129,17 @@ def _first_contact(ox, oy, wx, wy, mx, my, mdx, mdy, mc2, sx, sy, sc2, box, t0, 
 
 
 @_jit
-def _held(lo, hi, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box):
+def _held(lo, hi, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box, used, budget):
     """For first moves lo..hi-1: the first contact held (``held``), the first static one (``wall``) and the durations
-    ``T`` (``firsts``, then one step before that static contact), in place; returns the contact evaluations made."""
+    ``T`` (``firsts``, then one step before that static contact), in place; none begun once ``used`` contact
+    evaluations reach ``budget`` (``held`` stays -inf: the move is not tried); returns the evaluations made in all."""
     nt = firsts.shape[0] + 1
-    used = 0
     for i in range(lo, hi):
-        if ok1[i]:
+        if ok1[i] and used <= budget:
             held[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, 0.0, -1.0)
             wall[i] = _first_contact(0.0, 0.0, w1x[i], w1y[i], mx[:0], my[:0], mdx[:0], mdy[:0], mc2[:0], sx, sy, sc2,
                                      box, 0.0, -1.0)
-            used += mx.shape[0] + sx.shape[0]
+            used += mx.shape[0] + 2 * sx.shape[0]
         for t in range(nt):
             T[i * nt + t] = firsts[t] if t < nt - 1 else math.floor(wall[i]) - 1.0
     return used
@@ -142,7 +151,9 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
     points), static offsets (sx, sy) with squared contact distances sc2, the bounds shrunk by r + margin as offsets
     ``box`` (x_lo, y_lo, x_hi, y_hi), the goal's offset (gx, gy), ``horizon`` steps, fixed first-move durations
     ``firsts`` (steps), ``commit`` steps and the one-step choice (heading0, fraction0): (first move's heading,
-    fraction, its plan's contact, the one-step choice's best contact, whether it switched)."""
+    fraction, its plan's contact, the one-step choice's best contact, whether it switched, the contact evaluations
+    made: none is begun once ``budget`` are made, and a step whose own command's plans could not all be tested
+    within it keeps its command)."""
     keep = _thin(f.moving_x, f.moving_y, f.moving_dx, f.moving_dy, f.moving_contact_sq, THIN)
     mx, my = f.moving_x[keep], f.moving_y[keep]
     mdx, mdy, mc2 = f.moving_dx[keep], f.moving_dy[keep], f.moving_contact_sq[keep]
@@ -178,7 +189,7 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
     nt = firsts.shape[0] + 1
     n_plans = n1 * nt * n2
     T = np.empty(n1 * nt)
-    used = _held(0, 1, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box)
+    used = _held(0, 1, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box, 0, budget)
     # the one-step choice stands if a plan holding it >= commit steps stays clear (contact beyond H)
     kept = min(held[0], H)
     for t in range(nt):
@@ -186,16 +197,18 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
         if kept >= H or not (commit <= T1 < min(held[0], H)):
             continue
         for j in range(n2):
+            if used > budget:
+                return heading0, fraction0, kept, kept, False, used  # the command's plans untested: it stands
             c = _first_contact(w1x[0] * T1, w1y[0] * T1, w2x[j], w2y[j], mx, my, mdx, mdy, mc2, sx, sy, sc2, box, T1, H)
             used += mx.shape[0] + sx.shape[0]
             if c > H:
                 kept = H
                 break
-    if kept >= H:
-        return heading0, fraction0, kept, kept, False
+    if kept >= H or used > budget:
+        return heading0, fraction0, kept, kept, False, used
     for k in range(2, n1):  # the fan: along headings whose full step the one-step swept test allows
         ok1[k] = not static_infeasible(math.cos(h1[k]), math.sin(h1[k]), f)
-    used += _held(1, n1, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box)
+    used = _held(1, n1, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box, used, budget)
     # else the first move of the first clear plan in order of its end's distance to the goal (the one-step
     # choice's own plans included: then it stands); a plan is dropped at its first contact within H
     end = np.empty(n_plans + n1)
@@ -225,8 +238,8 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
             used += mx.shape[0] + sx.shape[0]
             if c <= H:
                 continue
-        return h1[i], f1[i], H, kept, i != 0
-    return heading0, fraction0, kept, kept, False  # no clear plan: the one-step ranking (and its fallback) decides
+        return h1[i], f1[i], H, kept, i != 0, used
+    return heading0, fraction0, kept, kept, False, used  # no clear plan: the one-step ranking (and its fallback) decides
 
 
 def look_ahead(f: Feasibility, static_offsets: np.ndarray, static_dist_sq: np.ndarray, goal_offset: np.ndarray,
@@ -240,10 +253,10 @@ def look_ahead(f: Feasibility, static_offsets: np.ndarray, static_dist_sq: np.nd
     box = np.array((bounds[0] + r_eff - x, bounds[1] + r_eff - y, bounds[2] - r_eff - x, bounds[3] - r_eff - y))
     sc2 = np.minimum(r_eff * r_eff, static_dist_sq * (1.0 - 1e-9))
     sx, sy = np.ascontiguousarray(static_offsets[:, 0]), np.ascontiguousarray(static_offsets[:, 1])
-    h, k, contact, kept, switched = search(f, float(heading), float(fraction), sx, sy, sc2, box,
+    h, k, contact, kept, switched, used = search(f, float(heading), float(fraction), sx, sy, sc2, box,
                                            float(goal_offset[0]), float(goal_offset[1]), float(horizon), firsts,
                                            float(commit), BUDGET)
-    return Plans(float(h), float(k), float(contact), float(kept), bool(switched))
+    return Plans(float(h), float(k), float(contact), float(kept), bool(switched), int(used))
 
 
 def durations(dt: float) -> tuple[np.ndarray, int]:
