@@ -259,7 +259,7 @@ def test_a_lane_beside_a_faster_disc_wide_enough_for_the_robot_but_not_its_margi
         rec = MarginRecorder(make_planner("avoa"))
         ep = simulate(scen, rec, seed)
         assert ep.outcome == "reached", (seed, ep.outcome, ep.collisions)
-        squeezed = [k for k, i in enumerate(ep.infos) if i and i["mode"].endswith("+squeeze")]
+        squeezed = [k for k, i in enumerate(ep.infos) if i and "+squeeze" in i["mode"]]  # "+squeeze+seq" too
         assert squeezed and all(rec.margins[k] == feas.SQUEEZE_SHARE * margin for k in squeezed)
         path = ep.trajectory[:, :2]
         clearance = min(walls.distance(LineString(path[k:k + 2])) for k in range(len(path) - 1))  # whole steps

@@ -11,13 +11,13 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import given, settings
+from hypothesis import HealthCheck, Phase, event, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString
 from shapely.ops import unary_union
 
 from oracles import static_shapes
-from test_planner_safety import MarginRecorder
+from test_planner_safety import RADIUS, MarginRecorder, _scene, clutter
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import feasibility as feas
 from vulturenav.planners.metaheuristic import sequence as seq
@@ -152,12 +152,13 @@ def search_inputs(draw):
     s = 0.5 * dt
     p = g.uniform(-1.0, 1.0, 2)
     bounds = (-1.6, -1.6, 1.6, 1.6)
-    n = draw(st.integers(0, 120))
-    ang, rad = g.uniform(0, 2 * math.pi, n), g.uniform(0.15, 1.2, n) ** 1.5  # denser near the robot
+    n = draw(st.integers(0, 40))  # points of a short wall or a post, some nearer than r + margin
+    ang, rad = g.uniform(0, 2 * math.pi, n), g.uniform(0.1, 0.6, n)
     statics = p + np.c_[rad * np.cos(ang), rad * np.sin(ang)]
     movers, vel = [], []
-    for _ in range(draw(st.integers(1, 4))):
-        c, v = p + g.uniform(-2.0, 2.0, 2), g.uniform(-1.0, 1.0, 2)
+    for _ in range(draw(st.integers(1, 4))):  # discs coming at the robot from 1-2.5 m, 0.3-1 m/s, or anyhow
+        c = p + g.uniform(1.0, 2.5) * np.array([math.cos(a := g.uniform(0, 2 * math.pi)), math.sin(a)])
+        v = (p - c) / np.hypot(*(p - c)) * g.uniform(0.3, 1.0) if g.random() < 0.7 else g.uniform(-1.0, 1.0, 2)
         for a in np.linspace(0, 2 * math.pi, 12, endpoint=False):
             movers.append(c + 0.25 * np.array([math.cos(a), math.sin(a)]))
             vel.append(v)
@@ -170,17 +171,18 @@ def search_inputs(draw):
 @given(search_inputs())
 def test_a_switched_move_keeps_the_swept_step_test_against_every_static_point_and_the_bounds(inputs):
     """Guarantee 1 through the look-ahead, for any one-step choice (shapely the oracle): a switched first move at
-    speed keeps min(r + margin, its distance) from every static point (remembered and sensed alike) and ends inside
-    the bounds shrunk by r + margin, whenever some heading could."""
+    speed keeps min(r + margin, its distance) from every static point, this scan's hits (all of them) as well as
+    the remembered points (half of them: the plans see only these), and ends inside the bounds shrunk by r + margin."""
     dt, s, p, bounds, statics, movers, vel, heading, fraction = inputs
     f = feas.feasibility(True, np.zeros((2, 0)), np.zeros((0, 2)), np.zeros(0), movers, vel, p, dt, s, R_EFF, 10,
                          bounds if feas.near_bounds(p, bounds, s, R_EFF) else None, statics)
-    offsets = statics - p
+    offsets = (statics - p)[np.random.default_rng(n := len(statics)).random(n) < 0.5]  # the remembered ones: not all
     firsts, commit = seq.durations(dt)
     H = math.ceil(seq.HORIZON_SHARE * math.ceil(4.0 / dt - 1e-9))
     plans = seq.look_ahead(f, offsets, (offsets ** 2).sum(axis=1), np.array([3.0, 0.0]) - p, heading, fraction, R_EFF,
                            bounds, H, firsts, commit)
-    assert plans.evaluations <= seq.BUDGET + len(movers) + 2 * len(statics)
+    assert plans.evaluations <= seq.BUDGET + len(movers) + 2 * len(offsets)
+    event("switched" if plans.switched else "kept")
     if not plans.switched or plans.fraction == 0.0:
         return
     end = p + s * plans.fraction * np.array([math.cos(plans.heading), math.sin(plans.heading)])
@@ -237,3 +239,40 @@ def test_the_work_is_bounded_by_the_budget_whatever_the_input(case):
                            (-50, -50, 50, 50), H, *seq.durations(dt))
     assert plans.evaluations <= seq.BUDGET + nm + 2 * len(statics)
     assert math.isfinite(plans.heading) and 0.0 <= plans.fraction <= 1.0
+
+
+@st.composite
+def clutter_with_movers(draw):
+    """test_planner_safety's random dense clutter (any noise) with 2-4 discs crossing it at 0.3-0.8 m/s."""
+    d = draw(clutter())
+    w, h = d["world"]["bounds"][2:]
+    for _ in range(draw(st.integers(2, 4))):
+        c = [draw(st.floats(1.0, w - 1.0)), draw(st.floats(0.3, h - 0.3))]
+        a, v = draw(st.floats(-math.pi, math.pi)), draw(st.floats(0.3, 0.8))
+        d["obstacles"].append({"type": "circle", "center": c, "radius": draw(st.floats(0.1, 0.25)),
+                               "motion": {"type": "linear", "velocity": [v * math.cos(a), v * math.sin(a)],
+                                          "bounce": True}})
+    return d
+
+
+@settings(max_examples=15, deadline=None, derandomize=True, phases=[Phase.explicit, Phase.reuse, Phase.generate],
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(scene=clutter_with_movers(), seed=st.integers(0, 2**16))
+def test_with_movers_in_dense_clutter_no_step_comes_nearer_a_sensed_static_point(scene, seed):
+    """Guarantee 1 on executed trajectories with the look-ahead on (the default): every step's segment keeps
+    min(r + margin, distance) from each hit of its scan on a static obstacle (shapely: hits on a mover excluded).
+    The small worlds' discs make the look-ahead switch often: with episode seed 0 the first 8 drawn switched 187 of their 708 steps."""
+    sc = _scene(scene)
+    if sc is None:
+        return
+    rec = MarginRecorder(make_planner("avoa"))
+    ep = simulate(sc, rec, seed)
+    statics = unary_union(static_shapes(sc))
+    tol = 1e-6 + 5.0 * sc.sensor.noise_std
+    path = ep.trajectory[:, :2]
+    for k in range(min(len(rec.scans), len(path) - 1)):
+        hits = np.asarray(rec.scans[k]).reshape(-1, 2)
+        hits = hits[shapely.distance(statics, shapely.points(hits)) <= tol]
+        need = np.minimum(RADIUS + rec.margins[k], np.hypot(*(hits - path[k]).T))
+        assert np.all(shapely.distance(LineString(path[k:k + 2]), shapely.points(hits)) >= need - 1e-9), k
+
