@@ -146,6 +146,57 @@ def _held(lo, hi, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, s
 
 
 @_jit
+def _moves(heading0, fraction0, goal_bearing, s):
+    """The plans' moves: first moves (heading, speed fraction, motion per step): 0 = the one-step choice, 1 = stop,
+    then ``HEADINGS`` headings spread evenly from it (never its own) at full speed, then the same at half speed;
+    second moves (motion per step): 0 = stop, then ``HEADINGS_2`` headings spread from the goal bearing, last the
+    goal bearing, at full speed (the step ``s``)."""
+    n1, n2 = _ACTIONS_1, 2 + HEADINGS_2
+    h1, f1 = np.empty(n1), np.empty(n1)
+    h1[0], f1[0] = heading0, fraction0
+    h1[1], f1[1] = heading0, 0.0
+    for i in range(HEADINGS):
+        a = heading0 + 2.0 * math.pi * (i + 1) / (HEADINGS + 1)
+        for j in range(2):
+            k = 2 + i + j * HEADINGS
+            h1[k], f1[k] = a, 1.0 if j == 0 else 0.5
+    w1x, w1y = np.empty(n1), np.empty(n1)
+    for i in range(n1):
+        w1x[i], w1y[i] = s * f1[i] * math.cos(h1[i]), s * f1[i] * math.sin(h1[i])
+    w2x, w2y = np.zeros(n2), np.zeros(n2)
+    for i in range(HEADINGS_2):
+        a = goal_bearing + 2.0 * math.pi * (i + 1) / (HEADINGS_2 + 1)
+        w2x[1 + i], w2y[1 + i] = s * math.cos(a), s * math.sin(a)
+    w2x[n2 - 1], w2y[n2 - 1] = s * math.cos(goal_bearing), s * math.sin(goal_bearing)
+    return h1, f1, w1x, w1y, w2x, w2y
+
+
+@_jit
+def _plan_ends(w1x, w1y, w2x, w2y, ok1, held, T, nt, gx, gy, H):
+    """Each plan's squared distance from its end (at the horizon ``H``) to the goal, inf for a plan not to try
+    (its first move not allowed, or met before its duration ``T`` ends): plan (i, t, j) = first move i for
+    T[i * nt + t] steps, then second move j, at (i * nt + t) * n2 + j; then, after all of them, each first move
+    held to H (tried only if it stays clear that long: ``held`` > H)."""
+    n1, n2 = w1x.shape[0], w2x.shape[0]
+    n_plans = n1 * nt * n2
+    end = np.empty(n_plans + n1)
+    for i in range(n1):
+        for t in range(nt):
+            T1 = T[i * nt + t]
+            for j in range(n2):
+                q = (i * nt + t) * n2 + j
+                if not ok1[i] or not (0.0 < T1 < min(held[i], H)):
+                    end[q] = np.inf
+                    continue
+                ex = w1x[i] * T1 + w2x[j] * (H - T1) - gx
+                ey = w1y[i] * T1 + w2y[j] * (H - T1) - gy
+                end[q] = ex * ex + ey * ey
+        ex, ey = w1x[i] * H - gx, w1y[i] * H - gy
+        end[n_plans + i] = ex * ex + ey * ey if ok1[i] and held[i] > H else np.inf
+    return end
+
+
+@_jit
 def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, commit, budget):
     """The look-ahead of the module docstring over Feasibility ``f`` (its moving points, step and near static
     points), static offsets (sx, sy) with squared contact distances sc2, the bounds shrunk by r + margin as offsets
@@ -158,32 +209,11 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
     mx, my = f.moving_x[keep], f.moving_y[keep]
     mdx, mdy, mc2 = f.moving_dx[keep], f.moving_dy[keep], f.moving_contact_sq[keep]
     s, H = f.step, horizon
-    # first moves: 0 = the one-step choice, 1 = stop, then the fan at full speed, then at half speed
-    n1 = _ACTIONS_1
-    h1 = np.empty(n1)
-    f1 = np.empty(n1)
+    n1, n2 = _ACTIONS_1, 2 + HEADINGS_2
+    h1, f1, w1x, w1y, w2x, w2y = _moves(heading0, fraction0, math.atan2(gy, gx), s)
     ok1 = np.ones(n1, np.bool_)
-    h1[0], f1[0] = heading0, fraction0
-    h1[1], f1[1] = heading0, 0.0
-    for i in range(HEADINGS):
-        a = heading0 + 2.0 * math.pi * (i + 1) / (HEADINGS + 1)  # never the one-step choice's own heading
-        for j in range(2):
-            k = 2 + i + j * HEADINGS
-            h1[k], f1[k] = a, 1.0 if j == 0 else 0.5
-    # second moves: stop, the fan, the goal bearing (full speed)
-    n2 = 2 + HEADINGS_2
-    w2x = np.zeros(n2)
-    w2y = np.zeros(n2)
-    gb = math.atan2(gy, gx)
-    for i in range(HEADINGS_2):
-        a = gb + 2.0 * math.pi * (i + 1) / (HEADINGS_2 + 1)
-        w2x[1 + i], w2y[1 + i] = s * math.cos(a), s * math.sin(a)
-    w2x[n2 - 1], w2y[n2 - 1] = s * math.cos(gb), s * math.sin(gb)
     # each first move held to the horizon, and its first static contact (for "up to the wall"): the one-step
     # choice's first, the others only if it has no clear plan
-    w1x, w1y = np.empty(n1), np.empty(n1)
-    for i in range(n1):
-        w1x[i], w1y[i] = s * f1[i] * math.cos(h1[i]), s * f1[i] * math.sin(h1[i])
     held = np.full(n1, -np.inf)
     wall = np.full(n1, np.inf)
     nt = firsts.shape[0] + 1
@@ -211,20 +241,7 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
     used = _held(1, n1, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box, used, budget)
     # else the first move of the first clear plan in order of its end's distance to the goal (the one-step
     # choice's own plans included: then it stands); a plan is dropped at its first contact within H
-    end = np.empty(n_plans + n1)
-    for i in range(n1):
-        for t in range(nt):
-            T1 = T[i * nt + t]
-            for j in range(n2):
-                q = (i * nt + t) * n2 + j
-                if not ok1[i] or not (0.0 < T1 < min(held[i], H)):
-                    end[q] = np.inf
-                    continue
-                ex = w1x[i] * T1 + w2x[j] * (H - T1) - gx
-                ey = w1y[i] * T1 + w2y[j] * (H - T1) - gy
-                end[q] = ex * ex + ey * ey
-        ex, ey = w1x[i] * H - gx, w1y[i] * H - gy
-        end[n_plans + i] = ex * ex + ey * ey if ok1[i] and held[i] > H else np.inf  # a first move held: clear?
+    end = _plan_ends(w1x, w1y, w2x, w2y, ok1, held, T, nt, gx, gy, H)
     for q in np.argsort(end):
         if end[q] == np.inf or used > budget:
             break
