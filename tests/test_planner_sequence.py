@@ -276,3 +276,11 @@ def test_with_movers_in_dense_clutter_no_step_comes_nearer_a_sensed_static_point
         need = np.minimum(RADIUS + rec.margins[k], np.hypot(*(hits - path[k]).T))
         assert np.all(shapely.distance(LineString(path[k:k + 2]), shapely.points(hits)) >= need - 1e-9), k
 
+
+
+def test_the_papers_method_has_no_sequence_look_ahead_whatever_the_option():
+    """avoa-paper (every layer of ours off, feasibility with it) decides alike with the option on or off, among movers."""
+    a = simulate("paper-dynamic-obstacles", make_planner("avoa-paper", {"sequence": True}), 1, max_steps=150)
+    b = simulate("paper-dynamic-obstacles", make_planner("avoa-paper", {"sequence": False}), 1, max_steps=150)
+    np.testing.assert_array_equal(a.commands, b.commands)
+    assert not any("+seq" in (i or {}).get("mode", "") for i in a.infos)
