@@ -284,3 +284,23 @@ def test_the_papers_method_has_no_sequence_look_ahead_whatever_the_option():
     b = simulate("paper-dynamic-obstacles", make_planner("avoa-paper", {"sequence": False}), 1, max_steps=150)
     np.testing.assert_array_equal(a.commands, b.commands)
     assert not any("+seq" in (i or {}).get("mode", "") for i in a.infos)
+
+
+@pytest.mark.parametrize("q, w, want", [
+    ((1.0, 0.0), (0.0, 0.0), math.inf),  # no relative motion, outside: never
+    ((0.1, 0.0), (0.0, 0.0), 0.0),  # already within: now, whatever the motion
+    ((0.1, 0.0), (-1.0, 0.0), 0.0),
+    ((1.0, 0.24), (1.0, 0.0), 1.0),  # tangent: the closest approach is exactly the radius, at t = 1
+    ((1.0, 0.24 + 1e-9), (1.0, 0.0), math.inf),  # grazing outside
+    ((1.0, 0.0), (-1.0, 0.0), math.inf),  # moving apart
+    ((1.0, 0.0), (2.0, 0.0), (1.0 - 0.24) / 2.0),  # head-on
+    ((1.0, 0.0), (1e-12, 0.0), math.inf),  # relative motion below 1e-9 per unit: none
+])
+def test_the_closed_form_contact_time_at_its_edge_cases(q, w, want):
+    """feasibility.contact_time (the plans' kernel) where the quadratic degenerates; the plans' box exit time too."""
+    got = feas.contact_time(q[0], q[1], w[0], w[1], 0.24 ** 2)
+    assert got == pytest.approx(want, abs=1e-9) if math.isfinite(want) else got == math.inf
+    box = (-1.0, -1.0, 1.0, 1.0)
+    assert seq._bounds_time(0.0, 0.0, 0.0, 0.0, *box) == math.inf  # at rest inside: never leaves
+    assert seq._bounds_time(1.5, 0.0, -1.0, 0.0, *box) == 0.0  # outside already: now
+    assert seq._bounds_time(0.5, 0.5, 0.25, -1.0, *box) == pytest.approx(1.5)  # the first wall it crosses (y_lo)
