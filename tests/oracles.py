@@ -3,7 +3,7 @@ numpy versions of the seed-paper planner's compiled kernels (clarity, not speed)
 
 Nothing here imports vulturenav.geometry: these are the references the library is checked against. The planner's
 oracles are written from the definitions (docs/planner.md), array by array: the tracker (clusters, persistence,
-association, velocities), the static memory (add, query, clear), carving, and Eq. 5 with the feasibility test for
+association, velocities), the static memory (add, query, clear), the baselines' point memory, carving, and Eq. 5 with the feasibility test for
 one heading. AVOA's moves have theirs in tests/test_optim_avoa.py (``reference_moves``: the authors' formulas
 vulture by vulture).
 """
@@ -16,6 +16,7 @@ from typing import NamedTuple
 import numpy as np
 from shapely.geometry import LineString, Point, Polygon
 
+from vulturenav.angles import wrap_angle
 from vulturenav.scenario import initial_position
 
 
@@ -251,6 +252,67 @@ class MemoryOracle:
     def clear(self, cells):
         for f in cells:
             self.cells.pop(int(f), None)
+
+
+# ----------------------------------------------------------------------------- planners/_scan.py's PointMemory
+class PointMemoryOracle:
+    """PointMemory (planners/_scan.py) as first written: decode, filter, re-encode and np.unique every step, one
+    flat array. A cell (i, j) = round(p / cell) is remembered while |i|, |j| < 2^30 (its key (i + 2^30) << 32 |
+    (j + 2^30) then holds it); points() lists the cells by key, after a cut to max_points by distance from where
+    it was cut (ties: by key). ``near`` hands on every point, as the planners were handed them before
+    PointMemory.near (they ignored the far ones themselves)."""
+
+    OFFSET = 1 << 30
+
+    def __init__(self, cell: float = 0.1, max_points: int = 20000) -> None:
+        self.cell = cell
+        self.max_points = max_points
+        self.keys = np.empty(0, dtype=np.int64)
+
+    def update(self, obs, task):
+        pts = self.points()
+        if len(pts):
+            pts = pts[~self.seen_through(pts, obs, task)]
+        keys = np.unique(self.key(np.concatenate((pts, obs.points))))
+        if len(keys) > self.max_points:
+            self.keys = keys
+            d = np.hypot(*(self.points() - obs.position).T)
+            keys = keys[np.argsort(d, kind="stable")[: self.max_points]]
+        self.keys = keys
+
+    def near(self, position, radius):
+        """Every point (see the class)."""
+        return self.points()
+
+    def __len__(self):
+        return len(self.keys)
+
+    def points(self):
+        ix = (self.keys >> 32) - self.OFFSET
+        iy = (self.keys & 0xFFFFFFFF) - self.OFFSET
+        return np.column_stack((ix, iy)).astype(float) * self.cell
+
+    def key(self, pts):
+        ij = np.round(pts / self.cell)
+        ij = ij[np.all(np.abs(ij) < self.OFFSET, axis=1)].astype(np.int64) + self.OFFSET
+        return (ij[:, 0] << 32) | ij[:, 1]
+
+    def seen_through(self, pts, obs, task):
+        """Points nearer than the sensor's range and than their beam's end by more than 2 cells."""
+        d = pts - obs.position
+        dist = np.hypot(d[:, 0], d[:, 1])
+        rel = wrap_angle(np.arctan2(d[:, 1], d[:, 0]) - obs.heading)
+        beams = task.sensor.relative_angles
+        if len(beams) < 2:
+            return np.zeros(len(pts), bool)
+        step = beams[1] - beams[0]
+        if task.sensor.fov_deg >= 360:
+            idx = np.round(wrap_angle(rel - beams[0]) / step).astype(int) % len(beams)
+        else:
+            idx = np.round((rel - beams[0]) / step).astype(int)
+        ci = np.clip(idx, 0, len(beams) - 1)
+        valid = (idx >= 0) & (idx < len(beams)) & (np.abs(wrap_angle(beams[ci] - rel)) < step)
+        return valid & (dist < obs.ranges[ci] - 2 * self.cell) & (dist < task.sensor.range)
 
 
 def carve_oracle(points, position, angles, ranges, max_range, margin, full_circle):

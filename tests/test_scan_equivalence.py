@@ -10,63 +10,15 @@ import functools
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from vulturenav.core import Observation, SensorSpec, Task
 from vulturenav.planners import _scan, make_planner
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 
-
-class RefMemory:
-    """PointMemory as first written: decode, filter, re-encode and np.unique every step."""
-
-    def __init__(self, cell: float = 0.1, max_points: int = 20000) -> None:
-        self.cell = cell
-        self.max_points = max_points
-        self.keys = np.empty(0, dtype=np.int64)
-
-    def update(self, obs, task):
-        pts = self.points()
-        if len(pts):
-            pts = pts[~self.seen_through(pts, obs, task)]
-        keys = np.unique(self.key(np.concatenate((pts, obs.points))))
-        if len(keys) > self.max_points:
-            self.keys = keys
-            d = np.hypot(*(self.points() - obs.position).T)
-            keys = keys[np.argsort(d, kind="stable")[: self.max_points]]
-        self.keys = keys
-
-    def near(self, position, radius):
-        """Every point, as the planners were handed them before near() (they ignored the far ones themselves)."""
-        return self.points()
-
-    def __len__(self):
-        return len(self.keys)
-
-    def points(self):
-        ix = (self.keys >> 32) - (1 << 30)
-        iy = (self.keys & 0xFFFFFFFF) - (1 << 30)
-        return np.column_stack((ix, iy)).astype(float) * self.cell
-
-    def key(self, pts):
-        ij = np.round(pts / self.cell).astype(np.int64) + (1 << 30)
-        return (ij[:, 0] << 32) | ij[:, 1]
-
-    def seen_through(self, pts, obs, task):
-        d = pts - obs.position
-        dist = np.hypot(d[:, 0], d[:, 1])
-        rel = _scan.wrap(np.arctan2(d[:, 1], d[:, 0]) - obs.heading)
-        beams = task.sensor.relative_angles
-        if len(beams) < 2:
-            return np.zeros(len(pts), bool)
-        step = beams[1] - beams[0]
-        if task.sensor.fov_deg >= 360:
-            idx = np.round(_scan.wrap(rel - beams[0]) / step).astype(int) % len(beams)
-        else:
-            idx = np.round((rel - beams[0]) / step).astype(int)
-        ci = np.clip(idx, 0, len(beams) - 1)
-        valid = (idx >= 0) & (idx < len(beams)) & (np.abs(_scan.wrap(beams[ci] - rel)) < step)
-        return valid & (dist < obs.ranges[ci] - 2 * self.cell) & (dist < task.sensor.range)
+from oracles import PointMemoryOracle as RefMemory
 
 
 def ref_free_travel(points, position, headings, radius, cap):
@@ -198,6 +150,73 @@ def test_the_cap_keeps_the_nearest_points_along_a_long_walk():
 def test_a_bucket_size_must_be_a_power_of_two():
     with pytest.raises(ValueError, match="bucket"):
         _scan.PointMemory(bucket=24)
+
+
+# where the memory may go wrong: bucket borders (negative too), next to the keys' limit of 2^30 cells, beyond it
+REGIONS = {"origin": 0.0, "border": -32.0, "far": -(2.0**30 - 40), "beyond": 2.0**30 - 3}  # in cells
+
+
+@st.composite
+def memory_walks(draw):
+    """A sensor, a memory's configuration and a short walk of scans on a half-cell lattice (ties in distance)."""
+    cell = draw(st.sampled_from([0.1, 1.0, 1e-3, 250.0]))
+    fov = draw(st.sampled_from([360.0, 120.0]))
+    sensor = SensorSpec(range=draw(st.sampled_from([3.0, 12.0])) * max(cell, 0.1) * 10, fov_deg=fov,
+                        beams=draw(st.sampled_from([1, 2, 4, 8, 24])))
+    base = REGIONS[draw(st.sampled_from(list(REGIONS)))] * cell
+    walk = []
+    for _ in range(draw(st.integers(1, 8))):
+        ij = draw(st.tuples(st.integers(-80, 80), st.integers(-80, 80)))
+        position = base + np.array(ij, dtype=float) * cell / 2
+        heading = draw(st.sampled_from([0.0, 0.5 * np.pi, 1.0, -2.5]))
+        reach = draw(st.lists(st.sampled_from([0, 3, 10, 11, 31]) | st.integers(0, 40), min_size=sensor.beams,
+                              max_size=sensor.beams))  # few values: points at equal distances
+        ranges = np.minimum(np.array(reach, dtype=float) * sensor.range / 30, sensor.range)  # 31 and above: no hit
+        walk.append(Observation(step=len(walk), t=0.5 * len(walk), position=position, heading=heading,
+                                angles=heading + sensor.relative_angles, ranges=ranges, hit=ranges < sensor.range,
+                                target=np.zeros(2)))
+    config = {"cell": cell, "max_points": draw(st.integers(1, 60)), "bucket": draw(st.sampled_from([1, 2, 4, 32])),
+              "flat_up_to": draw(st.sampled_from([0, 3, 16, 4096]))}
+    radius = draw((st.integers(0, 8) | st.integers(0, 400)).map(lambda k: k * cell / 2)
+                  | st.floats(0.0, 3.0).map(lambda f: f * sensor.range))
+    return sensor, config, walk, radius
+
+
+@settings(max_examples=300, deadline=None)
+@given(memory_walks())
+def test_the_memory_flat_or_bucketed_is_the_plain_reference_property(case):
+    """Any configuration (bucket sizes, switching flat <-> bucketed, the cap with ties, tiny and huge cells, near the
+    keys' limit and beyond it): the keys, points and near() of the plain reference (tests/oracles.py), step by step."""
+    sensor, config, walk, radius = case
+    task = task_with(sensor)
+    mem, ref = _scan.PointMemory(**config), RefMemory(cell=config["cell"], max_points=config["max_points"])
+    for obs in walk:
+        mem.update(obs, task)
+        ref.update(obs, task)
+        assert_same(mem.keys, ref.keys)
+        assert_same(mem.points(), ref.points())
+        assert len(mem) == len(ref)
+        edges = [p + radius * np.array(u) * 0.999 for p in ref.points()[:1] for u in ((1, 0), (-1, 0), (0, 1), (0, -1))]
+        for at in (obs.position, obs.position + radius / 2, obs.position + np.array([0.5, -1.5]) * config["cell"],
+                   *edges):  # edges: a remembered point just inside the disc's left, right, bottom and top
+            assert_near(mem.near(at, radius), ref.points(), at, radius)
+    assert np.all(np.abs(ref.points()) < 2**30 * config["cell"])  # beyond the keys' limit nothing is remembered
+
+
+def test_a_point_beyond_the_keys_limit_is_not_remembered_next_to_the_robot():
+    """A hit 429,497 km west (2^32 cells of 0.1 m and 2 m): its key wrapped round to a cell 2 m from the robot, a
+    phantom obstacle for dwa and tangentbug (1e9 m lidars and worlds are valid scenarios). Not remembered now."""
+    sensor = SensorSpec(range=1e9, fov_deg=360.0, beams=8)
+    task = task_with(sensor)
+    ranges = np.full(8, 1e9)
+    ranges[0] = 2**32 * 0.1 + 2.0  # beam 0 looks west
+    obs = Observation(step=0, t=0.0, position=np.zeros(2), heading=0.0, angles=sensor.relative_angles, ranges=ranges,
+                      hit=ranges < 1e9, target=np.zeros(2))
+    assert obs.points[0, 0] < -4e8
+    for flat_up_to in (4096, 0):
+        mem = _scan.PointMemory(flat_up_to=flat_up_to)
+        mem.update(obs, task)
+        assert len(mem) == 0 and len(mem.near(np.zeros(2), 10.0)) == 0
 
 
 @pytest.mark.parametrize("seed", range(6))

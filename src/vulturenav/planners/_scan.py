@@ -397,8 +397,14 @@ class PointMemory:
         return (((keys[:, None] >> self._SHIFT) & self._MASK) - self._OFFSET) * float(self.cell)
 
     def _key(self, pts: np.ndarray) -> np.ndarray:
-        """Integer keys of the grid cells containing ``pts``."""
-        ij = np.round(pts / self.cell).astype(np.int64) + self._OFFSET
+        """Integer keys of the grid cells containing ``pts``; a point more than 2^30 cells from (0, 0) on an axis
+        (107,374 km at 0.1 m) has no key and is not remembered (its key wrapped round: a wall 429,497 km away was
+        remembered 2 m from the robot)."""
+        ij = np.round(pts / self.cell)
+        fits = (np.abs(ij) < self._OFFSET).all(axis=1)  # also False for NaN
+        if not fits.all():
+            ij = ij[fits]
+        ij = ij.astype(np.int64) + self._OFFSET
         return (ij[:, 0] << 32) | ij[:, 1]
 
     def _seen_through(self, pts: np.ndarray, obs: Observation, task: Task) -> np.ndarray:
