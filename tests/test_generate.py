@@ -308,3 +308,14 @@ def test_a_scene_too_large_for_its_reference_path_is_one_line_not_gigabytes(monk
     monkeypatch.setattr(reference, "_CACHE", {})
     with pytest.raises(GenerateError, match="too large for its reference path .more than 10 corners"):
         generate("clutter", n=1, seed=0)
+
+
+def test_a_scene_with_too_many_tangent_segments_names_them_not_only_the_corners(monkeypatch):
+    """The reference is NaN beyond MAX_TANGENT_PAIRS too, with fewer corners than MAX_CORNERS: the line named
+    only the corners, which the scene did not exceed (review14)."""
+    from vulturenav import reference
+
+    monkeypatch.setattr(reference, "MAX_TANGENT_PAIRS", 10)
+    monkeypatch.setattr(reference, "_CACHE", {})
+    with pytest.raises(GenerateError, match=r"more than 10,000 corners of obstacles or 10 tangent segments"):
+        generate("clutter", n=1, seed=0)

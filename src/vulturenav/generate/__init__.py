@@ -130,11 +130,12 @@ def scene(family: str, seed: int, index: int, p: Params) -> dict:
             last = exc.path + ": " + exc.problem
             continue
         length = reference(scen)
-        if np.isnan(length):  # more corners than the reference's graph takes
-            from vulturenav.reference import MAX_CORNERS
+        if np.isnan(length):  # more corners or tangent segments than the reference's graph takes
+            from vulturenav.reference import MAX_CORNERS, MAX_TANGENT_PAIRS
 
             raise GenerateError(f"{family}: the scene is too large for its reference path (more than "
-                                f"{MAX_CORNERS:,} corners of obstacles); use fewer or larger obstacles")
+                                f"{MAX_CORNERS:,} corners of obstacles or {MAX_TANGENT_PAIRS:,} tangent segments "
+                                "between them); use fewer or larger obstacles")
         if not np.isfinite(length):
             last = "no collision-free path from the start to the goal"
             continue
