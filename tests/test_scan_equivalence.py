@@ -7,6 +7,7 @@ c*x + s*y where the reference's BLAS product may use a fused multiply-add: it ag
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 import pytest
@@ -88,14 +89,16 @@ def random_observations(seed: int, sensor: SensorSpec, steps: int, noise: float)
         heading = float(_scan.wrap(heading + rng.uniform(-0.5, 0.5)))
 
 
-@pytest.mark.parametrize("flat_up_to", [0, 40, 4096])  # bucketed, both in turn, flat
+@pytest.mark.parametrize("flat_up_to, flat_in_reach", [(0, math.inf), (40, math.inf), (4096, 0.5), (0, 0.5)])
+# bucketed, both in turn, flat, flat or bucketed by the share within reach
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("fov, beams, max_points", [(360.0, 180, 20000), (360.0, 90, 40), (180.0, 61, 20000),
                                                      (120.0, 2, 30), (360.0, 1, 20000)])
-def test_point_memory_matches_the_reference(seed, fov, beams, max_points, flat_up_to):
+def test_point_memory_matches_the_reference(seed, fov, beams, max_points, flat_up_to, flat_in_reach):
     sensor = SensorSpec(range=6.0, fov_deg=fov, beams=beams)
     task = task_with(sensor)
-    mem, ref = _scan.PointMemory(max_points=max_points, flat_up_to=flat_up_to), RefMemory(max_points=max_points)
+    mem = _scan.PointMemory(max_points=max_points, flat_up_to=flat_up_to, flat_in_reach=flat_in_reach)
+    ref = RefMemory(max_points=max_points)
     for obs in random_observations(seed, sensor, 40, 0.05 if seed % 2 else 0.0):
         if len(ref.keys):
             pts = ref.points()
@@ -117,7 +120,7 @@ def test_points_near_are_those_of_the_whole_memory_in_its_order(seed, bucket):  
     sensor = SensorSpec(range=6.0, fov_deg=360.0, beams=90)
     task = task_with(sensor)
     rng = np.random.default_rng(seed)
-    mem, ref = _scan.PointMemory(max_points=60, bucket=bucket, flat_up_to=0), RefMemory(max_points=60)  # the cap cuts most steps
+    mem, ref = _scan.PointMemory(max_points=60, bucket=bucket, flat_up_to=0, flat_in_reach=math.inf), RefMemory(max_points=60)  # the cap cuts most steps
     for obs in random_observations(seed, sensor, 40, 0.05):
         mem.update(obs, task)
         ref.update(obs, task)
@@ -133,7 +136,7 @@ def test_the_cap_keeps_the_nearest_points_along_a_long_walk():
     """A walk of 60 m leaves a trail of points across many buckets; the far end of it is cut, as the reference cuts."""
     sensor = SensorSpec(range=3.0, fov_deg=360.0, beams=120)
     task = task_with(sensor)
-    mem, ref = _scan.PointMemory(max_points=300, bucket=8, flat_up_to=0), RefMemory(max_points=300)
+    mem, ref = _scan.PointMemory(max_points=300, bucket=8, flat_up_to=0, flat_in_reach=math.inf), RefMemory(max_points=300)
     angles = sensor.relative_angles
     for t in range(120):
         x = 0.5 * t
@@ -176,7 +179,7 @@ def memory_walks(draw):
                                 angles=heading + sensor.relative_angles, ranges=ranges, hit=ranges < sensor.range,
                                 target=np.zeros(2)))
     config = {"cell": cell, "max_points": draw(st.integers(1, 60)), "bucket": draw(st.sampled_from([1, 2, 4, 32])),
-              "flat_up_to": draw(st.sampled_from([0, 3, 16, 4096]))}
+              "flat_up_to": draw(st.sampled_from([0, 3, 16, 4096])), "flat_in_reach": draw(st.sampled_from([math.inf, 0.5, 0.1]))}
     radius = draw((st.integers(0, 8) | st.integers(0, 400)).map(lambda k: k * cell / 2)
                   | st.floats(0.0, 3.0).map(lambda f: f * sensor.range))
     return sensor, config, walk, radius
@@ -201,6 +204,28 @@ def test_the_memory_flat_or_bucketed_is_the_plain_reference_property(case):
                    *edges):  # edges: a remembered point just inside the disc's left, right, bottom and top
             assert_near(mem.near(at, radius), ref.points(), at, radius)
     assert np.all(np.abs(ref.points()) < 2**30 * config["cell"])  # beyond the keys' limit nothing is remembered
+
+
+def test_a_memory_within_the_sensors_reach_stays_flat_and_one_beyond_it_is_bucketed():
+    """Buckets pay only when a step touches few of them: with most points within the sensor's range (a 10 km lidar of
+    10,000 beams refiled some 10,000 buckets a step, 150 ms against 5 ms flat) the memory stays one array."""
+    sensor = SensorSpec(range=6.0, fov_deg=360.0, beams=90)
+    task = task_with(sensor)
+    angles = sensor.relative_angles
+
+    def scans(step_m):  # a wavy wall 2.5-3.5 m round the robot, other cells each step; the robot step_m on a step
+        for k in range(12):
+            ranges = 3.0 + 0.5 * np.sin(7 * angles + k)
+            yield Observation(step=k, t=0.5 * k, position=np.array([step_m * k, 0.0]), heading=0.0, angles=angles,
+                              ranges=ranges, hit=np.ones(len(angles), bool), target=np.zeros(2))
+
+    near, far = _scan.PointMemory(flat_up_to=100), _scan.PointMemory(flat_up_to=100)
+    for obs in scans(0.0):
+        near.update(obs, task)
+    for obs in scans(20.0):
+        far.update(obs, task)
+    assert len(near) > 100 and near._flat is not None  # every point within range: one array
+    assert len(far) > 100 and far._flat is None  # the points left behind out of range: buckets
 
 
 def test_a_point_beyond_the_keys_limit_is_not_remembered_next_to_the_robot():
@@ -252,7 +277,8 @@ def test_episodes_match_the_reference(planner, scene, steps, monkeypatch):
 
     scenario = narrow_view("paper-map3", 120.0) if scene == "narrow-map3" else load_scenario(scene)
     for mod in (dwa_mod, tb_mod):  # bucketed from the first point (a memory this small is otherwise flat)
-        monkeypatch.setattr(mod, "PointMemory", functools.partial(_scan.PointMemory, flat_up_to=0, bucket=8))
+        monkeypatch.setattr(mod, "PointMemory", functools.partial(_scan.PointMemory, flat_up_to=0, bucket=8,
+                                                                flat_in_reach=math.inf))
     fast = simulate(scenario, make_planner(planner, {}), seed=1, max_steps=steps)
     for mod in (dwa_mod, tb_mod):
         monkeypatch.setattr(mod, "PointMemory", RefMemory)
@@ -279,7 +305,7 @@ def test_tangentbug_follows_a_remembered_point_beyond_its_reach_as_before(monkey
         planner = make_planner("tangentbug", {})
         planner.reset(task)
         if bucketed:  # a flat memory hands on every point: only a bucketed one leaves the far point out
-            planner.memory = _scan.PointMemory(flat_up_to=0)
+            planner.memory = _scan.PointMemory(flat_up_to=0, flat_in_reach=math.inf)
         out = []
         for t, (p, ranges) in enumerate(views):
             obs = Observation(step=t, t=0.5 * t, position=p, heading=0.0, angles=angles, ranges=ranges,

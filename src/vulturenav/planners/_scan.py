@@ -141,7 +141,9 @@ class PointMemory:
     A larger one is kept in square buckets of ``bucket`` x ``bucket`` cells (a dict from a bucket's key to the
     sorted keys of its cells), so that a step touches only the buckets near the robot: ``update`` those within
     the sensor's range (no farther point can be seen through), ``near`` those a planner asks for (a flat
-    memory hands on every point); it is flat again below half of ``flat_up_to``. Either way the decisions are those of the flat array
+    memory hands on every point); it is flat again below half of ``flat_up_to``, and while the buckets within the
+    sensor's range hold more than ``flat_in_reach`` of the points (a step looks at them anyway, and refiling many
+    buckets costs more than one array). Either way the decisions are those of the flat array
     (tests/test_scan_equivalence.py): ``near`` returns the points in the order ``points()`` has them, and the
     cap keeps the ``max_points`` nearest to the robot, in buckets found without measuring the distance to
     every point.
@@ -154,13 +156,18 @@ class PointMemory:
     #: slack (m) on a bucket's distance bounds: covers the rounding of np.hypot on a cell centre's offset
     _BOUND_SLACK = 1e-6
 
-    def __init__(self, cell: float = 0.1, max_points: int = 20000, bucket: int = 32, flat_up_to: int = 4096) -> None:
+    def __init__(self, cell: float = 0.1, max_points: int = 20000, bucket: int = 32, flat_up_to: int = 4096,
+                 flat_in_reach: float = 0.5) -> None:
         if bucket < 1 or bucket & (bucket - 1):
             raise ValueError(f"bucket: {bucket} is not a power of 2")
         self.cell = cell
         self.max_points = max_points
         self.bucket = bucket
         self.flat_up_to = flat_up_to  # measured: a step over 4096 points flat costs about what the buckets cost
+        # flat also while a step's buckets (those within the sensor's range) hold more than this share of the points,
+        # bucketed again below half of it: buckets only pay when a step touches few of them (a 10 km lidar of 10,000
+        # beams refiled some 10,000 buckets a step: 150 ms against 5 ms flat; review14)
+        self.flat_in_reach = flat_in_reach
         self._bucket_shift = bucket.bit_length() - 1
         # flat: every key, sorted (after a cut to max_points: by distance from there, ties by key); None = bucketed
         self._flat: np.ndarray | None = np.empty(0, dtype=np.int64)
@@ -215,16 +222,23 @@ class PointMemory:
         """Forget points the beams passed through, then add the current hit points; keep at most max_points."""
         if self._flat is not None:
             self._update_flat(obs, task)
-            if len(self._flat) > self.flat_up_to:  # to buckets
-                flat, self._flat, self._decoded = self._flat, None, (None, None)
+            if len(self._flat) > self.flat_up_to and self._in_reach_share(obs, task) < self.flat_in_reach / 2:
+                flat, self._flat, self._decoded = self._flat, None, (None, None)  # to buckets
                 self._store(np.sort(flat))
                 self._count = len(flat)
         else:
-            self._update_buckets(obs, task)
-            if self._count < self.flat_up_to // 2:  # flat again
+            looked = self._update_buckets(obs, task)
+            if self._count < self.flat_up_to // 2 or looked > self.flat_in_reach * self._count:  # flat again
                 self._flat, self._buckets, self._slot, self._free_slots = self.keys, {}, {}, []
                 self._slot_counts[:] = 0
                 self._trimmed_at = None
+
+    def _in_reach_share(self, obs: Observation, task: Task) -> float:
+        """The share of a flat memory's points within the sensor's range (those a bucketed update would look at)."""
+        if self.flat_in_reach > 2:  # never flat for this reason: nothing to measure
+            return 0.0
+        d = self._flat_points() - obs.position
+        return np.count_nonzero(np.hypot(d[:, 0], d[:, 1]) < task.sensor.range) / max(len(d), 1)
 
     def _update_flat(self, obs: Observation, task: Task) -> None:
         """update() of a flat memory: every point looked at."""
@@ -256,8 +270,9 @@ class PointMemory:
             self._decoded = (keys, pts)
         return pts
 
-    def _update_buckets(self, obs: Observation, task: Task) -> None:
-        """update() of a bucketed memory: only the buckets within the sensor's range (and of the new hits) looked at."""
+    def _update_buckets(self, obs: Observation, task: Task) -> int:
+        """update() of a bucketed memory: only the buckets within the sensor's range (and of the new hits) looked at;
+        returns how many remembered points those buckets held."""
         new = self._key(obs.points)
         # only points nearer than the sensor's range can be seen through (_seen_through's limit); the new hits
         # normally lie in those buckets too, any that do not are looked at with them
@@ -286,6 +301,7 @@ class PointMemory:
         self._trimmed_at = None
         if self._count > self.max_points:
             self._trim(np.array(obs.position, dtype=float))
+        return len(old)
 
     def _store(self, keys: np.ndarray) -> None:
         """File sorted, distinct cell keys (of buckets not in the dict) into their buckets."""
