@@ -77,7 +77,7 @@ def reference_path(scenario: sc.Scenario | str, seed: int = 0, quad_segs: int = 
 
 
 def reference_length(scenario: sc.Scenario | str, seed: int = 0) -> float:
-    """The length of :func:`reference_path` (inf when unreachable)."""
+    """The length of :func:`reference_path` (inf when unreachable, NaN when the map is too large to search)."""
     return reference_path(scenario, seed).length
 
 

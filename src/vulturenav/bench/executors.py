@@ -68,7 +68,8 @@ def run_cell(cell: dict) -> dict:
 
 
 def reference_task(task: dict) -> dict:
-    """Compute one static map's reference length in a worker: ``{map_key, length}`` (None: unreachable)."""
+    """Compute one static map's reference length in a worker: ``{map_key, length}`` (None: unreachable or not
+    computed, the map too large for the graph: no path ratio or score either way)."""
     from vulturenav.reference import reference_length
     from vulturenav.scenario import load_scenario
 

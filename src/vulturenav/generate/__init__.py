@@ -86,7 +86,7 @@ def skeleton(data: dict) -> dict:
 
 
 def reference(scenario) -> float:
-    """The reference length of a generated scene's skeleton (inf when unreachable)."""
+    """The reference length of a generated scene's skeleton (inf when unreachable, NaN when too large to search)."""
     from vulturenav.reference import reference_path
     from vulturenav.scenario import load_scenario, scenario_to_dict
 
