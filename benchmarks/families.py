@@ -109,7 +109,14 @@ def run_episode(cell: dict) -> dict:
         at_fault = bool(ep.collisions) and ep.collisions[-1].avoidable is not False  # unknown counts against us
     ms = float(np.median(ep.planner_ms)) if len(ep.planner_ms) else 0.0
     return {"scene": cell["scene"]["name"], "family": cell["family"], "planner": cell["planner"], "outcome": ep.outcome, "hit": hit, "at_fault": at_fault, "seed": cell["seed"],
-            "length": path_length(ep.trajectory), "reference": cell["reference"], "ms": ms, "steps": ep.steps}
+            "length": path_length(ep.trajectory), "reference": finite_or_none(cell["reference"]), "ms": ms,
+            "steps": ep.steps}
+
+
+def finite_or_none(value):
+    """``value`` if a finite number, else None: a row's reference (NaN for a moving scene or a map too large to
+    search) as strict JSON can hold it (--json wrote NaN tokens that JSON.parse and jq refuse)."""
+    return value if value is not None and math.isfinite(value) else None
 
 
 def table(rows: list[dict], families, planners, static=STATIC, targets=TARGETS) -> list[str]:

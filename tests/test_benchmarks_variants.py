@@ -195,3 +195,20 @@ def test_a_stress_shape_from_a_family_builds_only_its_own_scene(monkeypatch):
     data = stress.shape_scene("chase-maze", 200, 2)
     assert built == [2]
     assert data["obstacles"] == wanted["obstacles"] and data["robot"] == wanted["robot"]
+
+
+def test_an_episode_row_without_a_reference_is_strict_json(monkeypatch):
+    """A moving scene's reference is NaN (so is one of a map too large to search): the rows that stress.py and
+    variants.py write with --json held NaN tokens, which strict JSON (JSON.parse, jq) refuses (review14)."""
+    import json
+
+    from vulturenav.scenario import load_scenario, scenario_to_dict
+
+    scene = scenario_to_dict(load_scenario("paper-dynamic-obstacles"))
+    scene["world"]["max_steps"] = 3
+    row = families.run_episode({"family": "crowd", "scene": scene, "planner": "straight", "seed": 0,
+                                "reference": math.nan})
+    assert row["reference"] is None
+    json.dumps(row, allow_nan=False)
+    table = families.table([row, {**row, "outcome": "reached"}], ["crowd"], ["straight"], static=("crowd",))
+    assert "nan" not in "\n".join(table)
