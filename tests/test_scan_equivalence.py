@@ -228,6 +228,29 @@ def test_a_memory_within_the_sensors_reach_stays_flat_and_one_beyond_it_is_bucke
     assert len(far) > 100 and far._flat is None  # the points left behind out of range: buckets
 
 
+def test_a_memory_does_not_switch_between_flat_and_buckets_every_step():
+    """The share that sends a flat memory to buckets is the one that sends it back (the points in the buckets an
+    update looks at): measured by distance instead, 60 % of the points in the box's corners outside the range sent
+    the memory to buckets and back on every step, refiling them all each time."""
+    sensor = SensorSpec(range=5.0, fov_deg=360.0, beams=36)
+    task = task_with(sensor)
+    grid = np.stack(np.meshgrid(np.arange(-50, 51), np.arange(-50, 51)), axis=-1).reshape(-1, 2) * 0.1
+    corner = grid[np.hypot(*grid.T) > 5.1]  # the box's corners: beyond the range, in the buckets an update looks at
+    far = grid[:len(corner) // 2] + 300.0
+    pts = np.concatenate((corner, far))
+    origin = np.array([-1000.0, -1000.0])  # remembered from far away: nothing there is seen through
+    d = pts - origin
+    mem = _scan.PointMemory(flat_up_to=100, bucket=8)
+    mem.update(Observation(step=0, t=0.0, position=origin, heading=0.0, angles=np.arctan2(d[:, 1], d[:, 0]),
+                           ranges=np.hypot(d[:, 0], d[:, 1]), hit=np.ones(len(d), bool), target=np.zeros(2)), task)
+    flat = []
+    for k in range(6):
+        mem.update(Observation(step=k + 1, t=0.5 * k, position=np.zeros(2), heading=0.0, angles=sensor.relative_angles,
+                               ranges=np.full(36, 5.0), hit=np.zeros(36, bool), target=np.zeros(2)), task)
+        flat.append(mem._flat is not None)
+    assert len(mem) == len(pts) and flat == [flat[0]] * 6
+
+
 def test_a_point_beyond_the_keys_limit_is_not_remembered_next_to_the_robot():
     """A hit 429,497 km west (2^32 cells of 0.1 m and 2 m): its key wrapped round to a cell 2 m from the robot, a
     phantom obstacle for dwa and tangentbug (1e9 m lidars and worlds are valid scenarios). Not remembered now."""

@@ -234,11 +234,17 @@ class PointMemory:
                 self._trimmed_at = None
 
     def _in_reach_share(self, obs: Observation, task: Task) -> float:
-        """The share of a flat memory's points within the sensor's range (those a bucketed update would look at)."""
+        """The share of a flat memory's points in the buckets a bucketed update would look at (those that may hold
+        a point within the sensor's range: the measure that sends a bucketed memory back to flat)."""
         if self.flat_in_reach > 2:  # never flat for this reason: nothing to measure
             return 0.0
-        d = self._flat_points() - obs.position
-        return np.count_nonzero(np.hypot(d[:, 0], d[:, 1]) < task.sensor.range) / max(len(d), 1)
+        box = self._bucket_box(obs.position, task.sensor.range)
+        if box is None or not len(self._flat):
+            return 1.0
+        s, keys = self._bucket_shift, self._flat
+        bi, bj = keys >> (32 + s), (keys & 0xFFFFFFFF) >> s
+        inside = (bi >= box[0]) & (bi <= box[1]) & (bj >= box[2]) & (bj <= box[3])
+        return np.count_nonzero(inside) / len(keys)
 
     def _update_flat(self, obs: Observation, task: Task) -> None:
         """update() of a flat memory: every point looked at."""
@@ -385,18 +391,25 @@ class PointMemory:
         span = np.maximum(np.abs(near_side), np.abs(far_side))
         return np.hypot(*gap.T) - self._BOUND_SLACK, np.hypot(*span.T) + self._BOUND_SLACK
 
+    def _bucket_box(self, position: np.ndarray, radius: float) -> tuple[int, int, int, int] | None:
+        """The bucket indices (i from, i to, j from, j to) whose cells may lie within ``radius`` of ``position``; None
+        when the box is not finite or leaves the keys' range (every bucket may)."""
+        x, y = float(position[0]), float(position[1])
+        lo_i, hi_i = (x - radius) / self.cell, (x + radius) / self.cell
+        lo_j, hi_j = (y - radius) / self.cell, (y + radius) / self.cell
+        s, off = self._bucket_shift, self._OFFSET
+        if not all(math.isfinite(v) and abs(v) < off for v in (lo_i, hi_i, lo_j, hi_j)):
+            return None
+        return ((math.floor(lo_i) - 1 + off) >> s, (math.ceil(hi_i) + 1 + off) >> s,
+                (math.floor(lo_j) - 1 + off) >> s, (math.ceil(hi_j) + 1 + off) >> s)
+
     def _bucket_keys(self, position: np.ndarray, radius: float) -> list[int]:
         """Keys of the stored buckets that may hold a cell centre within ``radius`` of ``position``."""
         if not self._buckets:
             return []
-        x, y = float(position[0]), float(position[1])
-        lo_i, hi_i = (x - radius) / self.cell, (x + radius) / self.cell
-        lo_j, hi_j = (y - radius) / self.cell, (y + radius) / self.cell
-        box = (lo_i, hi_i, lo_j, hi_j)
-        s, off = self._bucket_shift, self._OFFSET
-        if all(math.isfinite(v) and abs(v) < off for v in box):
-            bi0, bi1 = (math.floor(lo_i) - 1 + off) >> s, (math.ceil(hi_i) + 1 + off) >> s
-            bj0, bj1 = (math.floor(lo_j) - 1 + off) >> s, (math.ceil(hi_j) + 1 + off) >> s
+        box = self._bucket_box(position, radius)
+        if box is not None:
+            bi0, bi1, bj0, bj1 = box
             if (bi1 - bi0 + 1) * (bj1 - bj0 + 1) <= len(self._buckets):
                 return [b for bi in range(bi0, bi1 + 1) for bj in range(bj0, bj1 + 1)
                         if (b := (bi << 32) | bj) in self._buckets]
