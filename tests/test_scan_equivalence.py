@@ -7,66 +7,19 @@ c*x + s*y where the reference's BLAS product may use a fused multiply-add: it ag
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from vulturenav.core import Observation, SensorSpec, Task
 from vulturenav.planners import _scan, make_planner
 from vulturenav.scenario import load_scenario
 from vulturenav.sim import simulate
 
-
-class RefMemory:
-    """PointMemory as first written: decode, filter, re-encode and np.unique every step."""
-
-    def __init__(self, cell: float = 0.1, max_points: int = 20000) -> None:
-        self.cell = cell
-        self.max_points = max_points
-        self.keys = np.empty(0, dtype=np.int64)
-
-    def update(self, obs, task):
-        pts = self.points()
-        if len(pts):
-            pts = pts[~self.seen_through(pts, obs, task)]
-        keys = np.unique(self.key(np.concatenate((pts, obs.points))))
-        if len(keys) > self.max_points:
-            self.keys = keys
-            d = np.hypot(*(self.points() - obs.position).T)
-            keys = keys[np.argsort(d, kind="stable")[: self.max_points]]
-        self.keys = keys
-
-    def near(self, position, radius):
-        """Every point, as the planners were handed them before near() (they ignored the far ones themselves)."""
-        return self.points()
-
-    def __len__(self):
-        return len(self.keys)
-
-    def points(self):
-        ix = (self.keys >> 32) - (1 << 30)
-        iy = (self.keys & 0xFFFFFFFF) - (1 << 30)
-        return np.column_stack((ix, iy)).astype(float) * self.cell
-
-    def key(self, pts):
-        ij = np.round(pts / self.cell).astype(np.int64) + (1 << 30)
-        return (ij[:, 0] << 32) | ij[:, 1]
-
-    def seen_through(self, pts, obs, task):
-        d = pts - obs.position
-        dist = np.hypot(d[:, 0], d[:, 1])
-        rel = _scan.wrap(np.arctan2(d[:, 1], d[:, 0]) - obs.heading)
-        beams = task.sensor.relative_angles
-        if len(beams) < 2:
-            return np.zeros(len(pts), bool)
-        step = beams[1] - beams[0]
-        if task.sensor.fov_deg >= 360:
-            idx = np.round(_scan.wrap(rel - beams[0]) / step).astype(int) % len(beams)
-        else:
-            idx = np.round((rel - beams[0]) / step).astype(int)
-        ci = np.clip(idx, 0, len(beams) - 1)
-        valid = (idx >= 0) & (idx < len(beams)) & (np.abs(_scan.wrap(beams[ci] - rel)) < step)
-        return valid & (dist < obs.ranges[ci] - 2 * self.cell) & (dist < task.sensor.range)
+from oracles import PointMemoryOracle as RefMemory
 
 
 def ref_free_travel(points, position, headings, radius, cap):
@@ -136,14 +89,16 @@ def random_observations(seed: int, sensor: SensorSpec, steps: int, noise: float)
         heading = float(_scan.wrap(heading + rng.uniform(-0.5, 0.5)))
 
 
-@pytest.mark.parametrize("flat_up_to", [0, 40, 4096])  # bucketed, both in turn, flat
+@pytest.mark.parametrize("flat_up_to, flat_in_reach", [(0, math.inf), (40, math.inf), (4096, 0.5), (0, 0.5)])
+# bucketed, both in turn, flat, flat or bucketed by the share within reach
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("fov, beams, max_points", [(360.0, 180, 20000), (360.0, 90, 40), (180.0, 61, 20000),
                                                      (120.0, 2, 30), (360.0, 1, 20000)])
-def test_point_memory_matches_the_reference(seed, fov, beams, max_points, flat_up_to):
+def test_point_memory_matches_the_reference(seed, fov, beams, max_points, flat_up_to, flat_in_reach):
     sensor = SensorSpec(range=6.0, fov_deg=fov, beams=beams)
     task = task_with(sensor)
-    mem, ref = _scan.PointMemory(max_points=max_points, flat_up_to=flat_up_to), RefMemory(max_points=max_points)
+    mem = _scan.PointMemory(max_points=max_points, flat_up_to=flat_up_to, flat_in_reach=flat_in_reach)
+    ref = RefMemory(max_points=max_points)
     for obs in random_observations(seed, sensor, 40, 0.05 if seed % 2 else 0.0):
         if len(ref.keys):
             pts = ref.points()
@@ -165,7 +120,7 @@ def test_points_near_are_those_of_the_whole_memory_in_its_order(seed, bucket):  
     sensor = SensorSpec(range=6.0, fov_deg=360.0, beams=90)
     task = task_with(sensor)
     rng = np.random.default_rng(seed)
-    mem, ref = _scan.PointMemory(max_points=60, bucket=bucket, flat_up_to=0), RefMemory(max_points=60)  # the cap cuts most steps
+    mem, ref = _scan.PointMemory(max_points=60, bucket=bucket, flat_up_to=0, flat_in_reach=math.inf), RefMemory(max_points=60)  # the cap cuts most steps
     for obs in random_observations(seed, sensor, 40, 0.05):
         mem.update(obs, task)
         ref.update(obs, task)
@@ -181,7 +136,7 @@ def test_the_cap_keeps_the_nearest_points_along_a_long_walk():
     """A walk of 60 m leaves a trail of points across many buckets; the far end of it is cut, as the reference cuts."""
     sensor = SensorSpec(range=3.0, fov_deg=360.0, beams=120)
     task = task_with(sensor)
-    mem, ref = _scan.PointMemory(max_points=300, bucket=8, flat_up_to=0), RefMemory(max_points=300)
+    mem, ref = _scan.PointMemory(max_points=300, bucket=8, flat_up_to=0, flat_in_reach=math.inf), RefMemory(max_points=300)
     angles = sensor.relative_angles
     for t in range(120):
         x = 0.5 * t
@@ -198,6 +153,118 @@ def test_the_cap_keeps_the_nearest_points_along_a_long_walk():
 def test_a_bucket_size_must_be_a_power_of_two():
     with pytest.raises(ValueError, match="bucket"):
         _scan.PointMemory(bucket=24)
+
+
+# where the memory may go wrong: bucket borders (negative too), next to the keys' limit of 2^30 cells, beyond it
+REGIONS = {"origin": 0.0, "border": -32.0, "far": -(2.0**30 - 40), "beyond": 2.0**30 - 3}  # in cells
+
+
+@st.composite
+def memory_walks(draw):
+    """A sensor, a memory's configuration and a short walk of scans on a half-cell lattice (ties in distance)."""
+    cell = draw(st.sampled_from([0.1, 1.0, 1e-3, 250.0]))
+    fov = draw(st.sampled_from([360.0, 120.0]))
+    sensor = SensorSpec(range=draw(st.sampled_from([3.0, 12.0])) * max(cell, 0.1) * 10, fov_deg=fov,
+                        beams=draw(st.sampled_from([1, 2, 4, 8, 24])))
+    base = REGIONS[draw(st.sampled_from(list(REGIONS)))] * cell
+    walk = []
+    for _ in range(draw(st.integers(1, 8))):
+        ij = draw(st.tuples(st.integers(-80, 80), st.integers(-80, 80)))
+        position = base + np.array(ij, dtype=float) * cell / 2
+        heading = draw(st.sampled_from([0.0, 0.5 * np.pi, 1.0, -2.5]))
+        reach = draw(st.lists(st.sampled_from([0, 3, 10, 11, 31]) | st.integers(0, 40), min_size=sensor.beams,
+                              max_size=sensor.beams))  # few values: points at equal distances
+        ranges = np.minimum(np.array(reach, dtype=float) * sensor.range / 30, sensor.range)  # 31 and above: no hit
+        walk.append(Observation(step=len(walk), t=0.5 * len(walk), position=position, heading=heading,
+                                angles=heading + sensor.relative_angles, ranges=ranges, hit=ranges < sensor.range,
+                                target=np.zeros(2)))
+    config = {"cell": cell, "max_points": draw(st.integers(1, 60)), "bucket": draw(st.sampled_from([1, 2, 4, 32])),
+              "flat_up_to": draw(st.sampled_from([0, 3, 16, 4096])), "flat_in_reach": draw(st.sampled_from([math.inf, 0.5, 0.1]))}
+    radius = draw((st.integers(0, 8) | st.integers(0, 400)).map(lambda k: k * cell / 2)
+                  | st.floats(0.0, 3.0).map(lambda f: f * sensor.range))
+    return sensor, config, walk, radius
+
+
+@settings(max_examples=300, deadline=None)
+@given(memory_walks())
+def test_the_memory_flat_or_bucketed_is_the_plain_reference_property(case):
+    """Any configuration (bucket sizes, switching flat <-> bucketed, the cap with ties, tiny and huge cells, near the
+    keys' limit and beyond it): the keys, points and near() of the plain reference (tests/oracles.py), step by step."""
+    sensor, config, walk, radius = case
+    task = task_with(sensor)
+    mem, ref = _scan.PointMemory(**config), RefMemory(cell=config["cell"], max_points=config["max_points"])
+    for obs in walk:
+        mem.update(obs, task)
+        ref.update(obs, task)
+        assert_same(mem.keys, ref.keys)
+        assert_same(mem.points(), ref.points())
+        assert len(mem) == len(ref)
+        edges = [p + radius * np.array(u) * 0.999 for p in ref.points()[:1] for u in ((1, 0), (-1, 0), (0, 1), (0, -1))]
+        for at in (obs.position, obs.position + radius / 2, obs.position + np.array([0.5, -1.5]) * config["cell"],
+                   *edges):  # edges: a remembered point just inside the disc's left, right, bottom and top
+            assert_near(mem.near(at, radius), ref.points(), at, radius)
+    assert np.all(np.abs(ref.points()) < 2**30 * config["cell"])  # beyond the keys' limit nothing is remembered
+
+
+def test_a_memory_within_the_sensors_reach_stays_flat_and_one_beyond_it_is_bucketed():
+    """Buckets pay only when a step touches few of them: with most points within the sensor's range (a 10 km lidar of
+    10,000 beams refiled some 10,000 buckets a step, 150 ms against 5 ms flat) the memory stays one array."""
+    sensor = SensorSpec(range=6.0, fov_deg=360.0, beams=90)
+    task = task_with(sensor)
+    angles = sensor.relative_angles
+
+    def scans(step_m):  # a wavy wall 2.5-3.5 m round the robot, other cells each step; the robot step_m on a step
+        for k in range(12):
+            ranges = 3.0 + 0.5 * np.sin(7 * angles + k)
+            yield Observation(step=k, t=0.5 * k, position=np.array([step_m * k, 0.0]), heading=0.0, angles=angles,
+                              ranges=ranges, hit=np.ones(len(angles), bool), target=np.zeros(2))
+
+    near, far = _scan.PointMemory(flat_up_to=100), _scan.PointMemory(flat_up_to=100)
+    for obs in scans(0.0):
+        near.update(obs, task)
+    for obs in scans(20.0):
+        far.update(obs, task)
+    assert len(near) > 100 and near._flat is not None  # every point within range: one array
+    assert len(far) > 100 and far._flat is None  # the points left behind out of range: buckets
+
+
+def test_a_memory_does_not_switch_between_flat_and_buckets_every_step():
+    """The share that sends a flat memory to buckets is the one that sends it back (the points in the buckets an
+    update looks at): measured by distance instead, 60 % of the points in the box's corners outside the range sent
+    the memory to buckets and back on every step, refiling them all each time."""
+    sensor = SensorSpec(range=5.0, fov_deg=360.0, beams=36)
+    task = task_with(sensor)
+    grid = np.stack(np.meshgrid(np.arange(-50, 51), np.arange(-50, 51)), axis=-1).reshape(-1, 2) * 0.1
+    corner = grid[np.hypot(*grid.T) > 5.1]  # the box's corners: beyond the range, in the buckets an update looks at
+    far = grid[:len(corner) // 2] + 300.0
+    pts = np.concatenate((corner, far))
+    origin = np.array([-1000.0, -1000.0])  # remembered from far away: nothing there is seen through
+    d = pts - origin
+    mem = _scan.PointMemory(flat_up_to=100, bucket=8)
+    mem.update(Observation(step=0, t=0.0, position=origin, heading=0.0, angles=np.arctan2(d[:, 1], d[:, 0]),
+                           ranges=np.hypot(d[:, 0], d[:, 1]), hit=np.ones(len(d), bool), target=np.zeros(2)), task)
+    flat = []
+    for k in range(6):
+        mem.update(Observation(step=k + 1, t=0.5 * k, position=np.zeros(2), heading=0.0, angles=sensor.relative_angles,
+                               ranges=np.full(36, 5.0), hit=np.zeros(36, bool), target=np.zeros(2)), task)
+        flat.append(mem._flat is not None)
+    assert len(mem) == len(pts) and flat == [flat[0]] * 6
+
+
+def test_a_point_beyond_the_keys_limit_is_not_remembered_next_to_the_robot():
+    """A hit 429,497 km west (2^32 cells of 0.1 m and 2 m): its key wrapped round to a cell 2 m from the robot, a
+    phantom obstacle for dwa and tangentbug (1e9 m lidars and worlds are valid scenarios). Not remembered now."""
+    sensor = SensorSpec(range=1e9, fov_deg=360.0, beams=8)
+    task = task_with(sensor)
+    ranges = np.full(8, 1e9)
+    ranges[0] = 2**32 * 0.1 + 2.0  # beam 0 looks west
+    obs = Observation(step=0, t=0.0, position=np.zeros(2), heading=0.0, angles=sensor.relative_angles, ranges=ranges,
+                      hit=ranges < 1e9, target=np.zeros(2))
+    assert obs.points[0, 0] < -4e8
+    for flat_up_to in (4096, 0):
+        mem = _scan.PointMemory(flat_up_to=flat_up_to)
+        mem.update(obs, task)
+        assert len(mem) == 0 and len(mem.near(np.zeros(2), 10.0)) == 0
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -233,7 +300,8 @@ def test_episodes_match_the_reference(planner, scene, steps, monkeypatch):
 
     scenario = narrow_view("paper-map3", 120.0) if scene == "narrow-map3" else load_scenario(scene)
     for mod in (dwa_mod, tb_mod):  # bucketed from the first point (a memory this small is otherwise flat)
-        monkeypatch.setattr(mod, "PointMemory", functools.partial(_scan.PointMemory, flat_up_to=0, bucket=8))
+        monkeypatch.setattr(mod, "PointMemory", functools.partial(_scan.PointMemory, flat_up_to=0, bucket=8,
+                                                                flat_in_reach=math.inf))
     fast = simulate(scenario, make_planner(planner, {}), seed=1, max_steps=steps)
     for mod in (dwa_mod, tb_mod):
         monkeypatch.setattr(mod, "PointMemory", RefMemory)
@@ -260,7 +328,7 @@ def test_tangentbug_follows_a_remembered_point_beyond_its_reach_as_before(monkey
         planner = make_planner("tangentbug", {})
         planner.reset(task)
         if bucketed:  # a flat memory hands on every point: only a bucketed one leaves the far point out
-            planner.memory = _scan.PointMemory(flat_up_to=0)
+            planner.memory = _scan.PointMemory(flat_up_to=0, flat_in_reach=math.inf)
         out = []
         for t, (p, ranges) in enumerate(views):
             obs = Observation(step=t, t=0.5 * t, position=p, heading=0.0, angles=angles, ranges=ranges,
