@@ -21,7 +21,8 @@ import numpy as np
 from vulturenav.optim.avoa_kernels import Archive, Box, Draws
 from vulturenav.optim.avoa_kernels import folded as avoa_folded
 from vulturenav.optim.avoa_kernels import step as avoa_step
-from vulturenav.planners.metaheuristic.feasibility import Feasibility, near_points, step_cost
+from vulturenav.planners.metaheuristic.feasibility import Feasibility, near_points, step_cost_on
+from vulturenav.planners.metaheuristic.feasibility import arrays as feasibility_arrays
 from vulturenav.planners.metaheuristic.feasibility import near_sq as near_sq_of
 
 _TWO_PI = 2.0 * math.pi
@@ -256,13 +257,15 @@ def population_cost(X, c, f, th_out, cost_out):
     # skipped (a call of it costs ~0.1 us, as much as Eq. 5)
     test = f.enabled and (f.moving_x.shape[0] > 0 or f.near_thresholds.shape[0] > 0 or f.check_bounds)
     B, R, m = c.contenders, c.contenders_sq, c.n_contenders  # once, not per candidate (eq5)
+    mx, my, mdx, mdy, mc, near, K = feasibility_arrays(f)  # once, likewise (feasibility.step_cost_on)
     for i in range(X.shape[0]):
         th = X[i, 0] + c.search_origin
         u0 = math.cos(th)  # Eqs. 1-2: p' = p + V·dt·u
         u1 = math.sin(th)
         cost = eq5(u0, u1, th, B, R, m, c)
         if test:
-            cost += step_cost(u0, u1, f)  # PENALTY if infeasible, else the contact look-ahead
+            # PENALTY if infeasible, else the contact look-ahead
+            cost += step_cost_on(u0, u1, mx, my, mdx, mdy, mc, near, K, f)
         th_out[i] = th
         cost_out[i] = cost
 

@@ -86,11 +86,26 @@ def swept_thresholds(d, rho2, near_sq, s, r_eff2):
     return K
 
 
-@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate: a call costs 0.2-0.4 us
-def static_infeasible(u0, u1, f):
-    """Whether the step along (u0, u1) touches a near static point or leaves the shrunk bounds."""
-    for q in range(f.near_thresholds.shape[0]):  # swept step against the near static points
-        if u0 * f.near_columns[0, q] + u1 * f.near_columns[1, q] > f.near_thresholds[q]:
+_jit_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")
+# per candidate, inlined: a call that passes the record costs 0.2-0.4 us. The kernels ``*_on`` take the record's
+# arrays as arguments, read once by the caller for a whole population (:func:`arrays`): an array read from a
+# record in the candidate's loop costs its reference count, ~100-250 ns a candidate (docs/results/performance.md,
+# "Twelfth pass"); the scalars still come from the record, which costs nothing.
+
+
+@_jit_inline
+def arrays(f):
+    """The record's arrays as the ``*_on`` kernels take them: (moving_x, moving_y, moving_dx, moving_dy,
+    moving_contact_sq, near_columns, near_thresholds)."""
+    return (f.moving_x, f.moving_y, f.moving_dx, f.moving_dy, f.moving_contact_sq, f.near_columns,
+            f.near_thresholds)
+
+
+@_jit_inline
+def static_infeasible_on(u0, u1, near_columns, near_thresholds, f):
+    """:func:`static_infeasible` on the record's near points passed as arrays (see :func:`arrays`)."""
+    for q in range(near_thresholds.shape[0]):  # swept step against the near static points
+        if u0 * near_columns[0, q] + u1 * near_columns[1, q] > near_thresholds[q]:
             return True
     if f.check_bounds:  # the step's end (hence, the box being convex, the step) leaves the shrunk bounds
         x = f.x + f.step * u0
@@ -100,20 +115,33 @@ def static_infeasible(u0, u1, f):
     return False
 
 
-@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate: a call costs 0.2-0.4 us
+@_jit_inline
+def static_infeasible(u0, u1, f):
+    """Whether the step along (u0, u1) touches a near static point or leaves the shrunk bounds."""
+    return static_infeasible_on(u0, u1, f.near_columns, f.near_thresholds, f)
+
+
+@_jit_inline
+def infeasible_on(u0, u1, mx, my, mdx, mdy, mc, near_columns, near_thresholds, f):
+    """:func:`infeasible` on the record's arrays passed as arguments (in :func:`arrays`' order)."""
+    h, s = f.horizon, f.step
+    for k in range(mx.shape[0]):  # relative motion over the horizon against each moving point
+        wx = h * (s * u0 - mdx[k])
+        wy = h * (s * u1 - mdy[k])
+        ww = wx * wx + wy * wy + 1e-12
+        t = min(max((mx[k] * wx + my[k] * wy) / ww, 0.0), 1.0)
+        dx = mx[k] - t * wx
+        dy = my[k] - t * wy
+        if dx * dx + dy * dy < mc[k]:
+            return True
+    return static_infeasible_on(u0, u1, near_columns, near_thresholds, f)
+
+
+@_jit_inline
 def infeasible(u0, u1, f):
     """Whether the step along (u0, u1) is infeasible (see the module docstring)."""
-    h, s = f.horizon, f.step
-    for k in range(f.moving_x.shape[0]):  # relative motion over the horizon against each moving point
-        wx = h * (s * u0 - f.moving_dx[k])
-        wy = h * (s * u1 - f.moving_dy[k])
-        ww = wx * wx + wy * wy + 1e-12
-        t = min(max((f.moving_x[k] * wx + f.moving_y[k] * wy) / ww, 0.0), 1.0)
-        dx = f.moving_x[k] - t * wx
-        dy = f.moving_y[k] - t * wy
-        if dx * dx + dy * dy < f.moving_contact_sq[k]:
-            return True
-    return static_infeasible(u0, u1, f)
+    mx, my, mdx, mdy, mc, near, K = arrays(f)
+    return infeasible_on(u0, u1, mx, my, mdx, mdy, mc, near, K, f)
 
 
 @_jit
@@ -144,23 +172,30 @@ def moving_contact_steps(v0, v1, f, radius_sq):
     return first
 
 
-@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate, like infeasible
+@_jit_inline
+def step_cost_on(u0, u1, mx, my, mdx, mdy, mc, near_columns, near_thresholds, f):
+    """:func:`step_cost` on the record's arrays passed as arguments (in :func:`arrays`' order), as the candidate
+    loop (cost.population_cost) calls it."""
+    if infeasible_on(u0, u1, mx, my, mdx, mdy, mc, near_columns, near_thresholds, f):
+        return PENALTY
+    L = f.lookahead
+    if L <= 0.0 or mx.shape[0] == 0:
+        return 0.0
+    v0, v1 = f.step * u0, f.step * u1
+    first = L
+    for k in range(mx.shape[0]):
+        first = min(first, contact_time(mx[k], my[k], v0 - mdx[k], v1 - mdy[k], mc[k]))
+    short = 1.0 - first / L
+    return f.lookahead_weight * short * short
+
+
+@_jit_inline
 def step_cost(u0, u1, f):
     """What the layer adds to the Eq. 5 cost of the heading (u0, u1): ``PENALTY`` if it is infeasible, else the
     look-ahead term ``lookahead_weight · (1 − t/lookahead)²`` for a first predicted contact at t < lookahead
     steps (each moving point's contact distance as in :func:`infeasible`), else 0."""
-    if infeasible(u0, u1, f):
-        return PENALTY
-    L = f.lookahead
-    if L <= 0.0 or f.moving_x.shape[0] == 0:
-        return 0.0
-    v0, v1 = f.step * u0, f.step * u1
-    first = L
-    for k in range(f.moving_x.shape[0]):
-        first = min(first, contact_time(f.moving_x[k], f.moving_y[k], v0 - f.moving_dx[k], v1 - f.moving_dy[k],
-                                        f.moving_contact_sq[k]))
-    short = 1.0 - first / L
-    return f.lookahead_weight * short * short
+    mx, my, mdx, mdy, mc, near, K = arrays(f)
+    return step_cost_on(u0, u1, mx, my, mdx, mdy, mc, near, K, f)
 
 
 @_jit
