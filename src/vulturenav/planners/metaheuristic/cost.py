@@ -21,8 +21,7 @@ import numpy as np
 from vulturenav.optim.avoa_kernels import Archive, Box, Draws
 from vulturenav.optim.avoa_kernels import folded as avoa_folded
 from vulturenav.optim.avoa_kernels import step as avoa_step
-from vulturenav.planners.metaheuristic.feasibility import Feasibility, near_points, step_cost_on
-from vulturenav.planners.metaheuristic.feasibility import arrays as feasibility_arrays
+from vulturenav.planners.metaheuristic.feasibility import Feasibility, add_layer_costs, near_points
 from vulturenav.planners.metaheuristic.feasibility import near_sq as near_sq_of
 
 _TWO_PI = 2.0 * math.pi
@@ -257,17 +256,18 @@ def population_cost(X, c, f, th_out, cost_out):
     # skipped (a call of it costs ~0.1 us, as much as Eq. 5)
     test = f.enabled and (f.moving_x.shape[0] > 0 or f.near_thresholds.shape[0] > 0 or f.check_bounds)
     B, R, m = c.contenders, c.contenders_sq, c.n_contenders  # once, not per candidate (eq5)
-    mx, my, mdx, mdy, mc, near, K = feasibility_arrays(f)  # once, likewise (feasibility.step_cost_on)
-    for i in range(X.shape[0]):
+    n = X.shape[0]
+    U = np.empty((n if test else 0, 2))  # the unit headings, for the layer's test of the whole population
+    for i in range(n):
         th = X[i, 0] + c.search_origin
         u0 = math.cos(th)  # Eqs. 1-2: p' = p + V·dt·u
         u1 = math.sin(th)
-        cost = eq5(u0, u1, th, B, R, m, c)
-        if test:
-            # PENALTY if infeasible, else the contact look-ahead
-            cost += step_cost_on(u0, u1, mx, my, mdx, mdy, mc, near, K, f)
+        cost_out[i] = eq5(u0, u1, th, B, R, m, c)
         th_out[i] = th
-        cost_out[i] = cost
+        if test:
+            U[i, 0], U[i, 1] = u0, u1
+    if test:  # PENALTY if infeasible, else the contact look-ahead (feasibility.step_cost), the record read once
+        add_layer_costs(U, f, cost_out, True, True)
 
 
 @_jit

@@ -87,61 +87,18 @@ def swept_thresholds(d, rho2, near_sq, s, r_eff2):
 
 
 _jit_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")
-# per candidate, inlined: a call that passes the record costs 0.2-0.4 us. The kernels ``*_on`` take the record's
-# arrays as arguments, read once by the caller for a whole population (:func:`arrays`): an array read from a
-# record in the candidate's loop costs its reference count, ~100-250 ns a candidate (docs/results/performance.md,
-# "Twelfth pass"); the scalars still come from the record, which costs nothing.
-
-
-@_jit_inline
-def arrays(f):
-    """The record's arrays as the ``*_on`` kernels take them: (moving_x, moving_y, moving_dx, moving_dy,
-    moving_contact_sq, near_columns, near_thresholds)."""
-    return (f.moving_x, f.moving_y, f.moving_dx, f.moving_dy, f.moving_contact_sq, f.near_columns,
-            f.near_thresholds)
-
-
-@_jit_inline
-def static_infeasible_on(u0, u1, near_columns, near_thresholds, f):
-    """:func:`static_infeasible` on the record's near points passed as arrays (see :func:`arrays`)."""
-    for q in range(near_thresholds.shape[0]):  # swept step against the near static points
-        if u0 * near_columns[0, q] + u1 * near_columns[1, q] > near_thresholds[q]:
-            return True
-    if f.check_bounds:  # the step's end (hence, the box being convex, the step) leaves the shrunk bounds
-        x = f.x + f.step * u0
-        y = f.y + f.step * u1
-        if x < f.x_lo or x > f.x_hi or y < f.y_lo or y > f.y_hi:
-            return True
-    return False
 
 
 @_jit_inline
 def static_infeasible(u0, u1, f):
     """Whether the step along (u0, u1) touches a near static point or leaves the shrunk bounds."""
-    return static_infeasible_on(u0, u1, f.near_columns, f.near_thresholds, f)
-
-
-@_jit_inline
-def infeasible_on(u0, u1, mx, my, mdx, mdy, mc, near_columns, near_thresholds, f):
-    """:func:`infeasible` on the record's arrays passed as arguments (in :func:`arrays`' order)."""
-    h, s = f.horizon, f.step
-    for k in range(mx.shape[0]):  # relative motion over the horizon against each moving point
-        wx = h * (s * u0 - mdx[k])
-        wy = h * (s * u1 - mdy[k])
-        ww = wx * wx + wy * wy + 1e-12
-        t = min(max((mx[k] * wx + my[k] * wy) / ww, 0.0), 1.0)
-        dx = mx[k] - t * wx
-        dy = my[k] - t * wy
-        if dx * dx + dy * dy < mc[k]:
-            return True
-    return static_infeasible_on(u0, u1, near_columns, near_thresholds, f)
+    return _one_heading(u0, u1, f, False, False) >= PENALTY
 
 
 @_jit_inline
 def infeasible(u0, u1, f):
     """Whether the step along (u0, u1) is infeasible (see the module docstring)."""
-    mx, my, mdx, mdy, mc, near, K = arrays(f)
-    return infeasible_on(u0, u1, mx, my, mdx, mdy, mc, near, K, f)
+    return _one_heading(u0, u1, f, True, False) >= PENALTY
 
 
 @_jit
@@ -173,29 +130,73 @@ def moving_contact_steps(v0, v1, f, radius_sq):
 
 
 @_jit_inline
-def step_cost_on(u0, u1, mx, my, mdx, mdy, mc, near_columns, near_thresholds, f):
-    """:func:`step_cost` on the record's arrays passed as arguments (in :func:`arrays`' order), as the candidate
-    loop (cost.population_cost) calls it."""
-    if infeasible_on(u0, u1, mx, my, mdx, mdy, mc, near_columns, near_thresholds, f):
-        return PENALTY
-    L = f.lookahead
-    if L <= 0.0 or mx.shape[0] == 0:
-        return 0.0
-    v0, v1 = f.step * u0, f.step * u1
-    first = L
-    for k in range(mx.shape[0]):
-        first = min(first, contact_time(mx[k], my[k], v0 - mdx[k], v1 - mdy[k], mc[k]))
-    short = 1.0 - first / L
-    return f.lookahead_weight * short * short
-
-
-@_jit_inline
 def step_cost(u0, u1, f):
     """What the layer adds to the Eq. 5 cost of the heading (u0, u1): ``PENALTY`` if it is infeasible, else the
     look-ahead term ``lookahead_weight · (1 − t/lookahead)²`` for a first predicted contact at t < lookahead
     steps (each moving point's contact distance as in :func:`infeasible`), else 0."""
-    mx, my, mdx, mdy, mc, near, K = arrays(f)
-    return step_cost_on(u0, u1, mx, my, mdx, mdy, mc, near, K, f)
+    return _one_heading(u0, u1, f, True, True)
+
+
+@_jit_inline
+def _one_heading(u0, u1, f, moving, lookahead):
+    """:func:`add_layer_costs` of the one heading (u0, u1)."""
+    U = np.empty((1, 2))
+    U[0, 0], U[0, 1] = u0, u1
+    out = np.zeros(1)
+    add_layer_costs(U, f, out, moving, lookahead)
+    return out[0]
+
+
+@_jit_inline
+def add_layer_costs(U, f, out, moving, lookahead):
+    """Adds to ``out[i]`` what the layer adds to the cost of the unit heading ``U[i]`` (rows (u0, u1)): ``PENALTY``
+    if its step is infeasible (the moving points tested only if ``moving``), else, if ``lookahead``,
+    :func:`step_cost`'s look-ahead term, else 0.
+
+    One implementation for a population (cost.population_cost) and for one heading (:func:`step_cost`,
+    :func:`infeasible`, :func:`static_infeasible`). The record's arrays are read once, not per heading: in a
+    loop over the candidates every read of an array from a record, and every inlined call that passes the
+    record or an array, costs its reference count, ~150 ns a candidate (docs/results/performance.md, "Twelfth
+    pass")."""
+    mx, my, mdx, mdy, mc = f.moving_x, f.moving_y, f.moving_dx, f.moving_dy, f.moving_contact_sq
+    near, K = f.near_columns, f.near_thresholds
+    h, s, L, w = f.horizon, f.step, f.lookahead, f.lookahead_weight
+    bounds, x0, y0, x_lo, y_lo, x_hi, y_hi = f.check_bounds, f.x, f.y, f.x_lo, f.y_lo, f.x_hi, f.y_hi
+    km = mx.shape[0] if moving else 0
+    for i in range(U.shape[0]):
+        u0, u1 = U[i, 0], U[i, 1]
+        bad = False
+        for k in range(km):  # relative motion over the horizon against each moving point
+            wx = h * (s * u0 - mdx[k])
+            wy = h * (s * u1 - mdy[k])
+            ww = wx * wx + wy * wy + 1e-12
+            t = min(max((mx[k] * wx + my[k] * wy) / ww, 0.0), 1.0)
+            dx = mx[k] - t * wx
+            dy = my[k] - t * wy
+            if dx * dx + dy * dy < mc[k]:
+                bad = True
+                break
+        if not bad:
+            for q in range(K.shape[0]):  # swept step against the near static points
+                if u0 * near[0, q] + u1 * near[1, q] > K[q]:
+                    bad = True
+                    break
+        if not bad and bounds:  # the step's end (hence, the box being convex, the step) leaves the shrunk bounds
+            x = x0 + s * u0
+            y = y0 + s * u1
+            bad = x < x_lo or x > x_hi or y < y_lo or y > y_hi
+        if bad:
+            out[i] += PENALTY
+        elif lookahead:
+            term = 0.0
+            if L > 0.0 and mx.shape[0] != 0:
+                v0, v1 = s * u0, s * u1
+                first = L
+                for k in range(mx.shape[0]):
+                    first = min(first, contact_time(mx[k], my[k], v0 - mdx[k], v1 - mdy[k], mc[k]))
+                short = 1.0 - first / L
+                term = w * short * short
+            out[i] += term
 
 
 @_jit
