@@ -17,6 +17,7 @@ from oracles import MemoryOracle, MotionTrackerOracle, TrackerOracle, carve_orac
 from vulturenav.optim import minimize
 from vulturenav.planners import make_planner
 from vulturenav.planners.metaheuristic import PENALTY, MetaheuristicPlanner
+from vulturenav.planners.metaheuristic import feasibility as feas
 from vulturenav.planners.metaheuristic.sensing import (Percept, Sensing, StaticMemory, Tracker, TrackState, carve,
                                                        hit_points, pack_state, unpack_state)
 from vulturenav.scenario import load_scenario
@@ -278,6 +279,33 @@ def test_population_cost_matches_the_eq5_oracle(seed):
                              lookahead=planner.lookahead, lookahead_weight=planner.lookahead_weight)
         assert (c >= PENALTY) == (not ok)
         assert c - (0 if ok else PENALTY) == pytest.approx(ref, rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_population_test_is_the_per_heading_test_bit_for_bit(seed):
+    """feasibility.add_layer_costs over a population (as cost.population_cost calls it) adds to each heading what
+    step_cost of that heading alone returns, bit for bit; infeasible and static_infeasible agree with it."""
+    rng = np.random.default_rng(100 + seed)
+    p = rng.uniform(-3, 3, 2)
+    k, m = (0, 3, 5, 2)[seed], (6, 0, 8, 3)[seed]
+    mx, my = rng.uniform(-1.5, 1.5, (2, k))
+    mdx, mdy = rng.uniform(-0.1, 0.1, (2, k))
+    near = rng.uniform(-0.3, 0.3, (2, m))
+    K = np.hypot(*near) * rng.uniform(0.85, 1.0, m)  # each near point forbids a cone of headings
+    f = feas.Feasibility(True, near, K, mx, my, mdx, mdy, np.full(k, 0.3 ** 2),
+                         10.0, 0.2, float(p[0]), float(p[1]), seed != 1, -3.1, -3.1, 3.1, 3.1, 40.0, 0.2)
+    th = rng.uniform(-np.pi, np.pi, 300)
+    U = np.column_stack((np.cos(th), np.sin(th)))
+    base = rng.uniform(0, 5, len(th))
+    out = base.copy()
+    feas.add_layer_costs.py_func(U, f, out, True, True)
+    one = np.array([feas.step_cost(u0, u1, f) for u0, u1 in U])
+    assert (out == base + one).all()
+    bad = np.array([feas.infeasible(u0, u1, f) for u0, u1 in U])
+    static = np.array([feas.static_infeasible(u0, u1, f) for u0, u1 in U])
+    assert ((one >= PENALTY) == bad).all() and (bad | ~static).all() and 0 < bad.sum() < len(th)
+    if k == 0:
+        assert (static == bad).all()
 
 
 @pytest.mark.parametrize(("seed", "noise"), [(0, 0.0), (1, 0.0), (2, 0.02), (3, 0.05)])
