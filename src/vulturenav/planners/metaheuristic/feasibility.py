@@ -206,10 +206,15 @@ def escape_order(headings, f, radius):
     n = headings.shape[0]
     out = np.empty((n + 1, 3))
     r_eff_sq = f.moving_contact_sq.max() if f.moving_contact_sq.shape[0] else 0.0
+    U = np.empty((n, 2))
+    for i in range(n):
+        U[i, 0], U[i, 1] = math.cos(headings[i]), math.sin(headings[i])
+    static = np.zeros(n)
+    add_layer_costs(U, f, static, False, False)  # PENALTY where statically infeasible
     for i in range(n + 1):
         if i < n:
-            u0, u1 = math.cos(headings[i]), math.sin(headings[i])
-            out[i, 0] = 0.0 if static_infeasible(u0, u1, f) else 1.0
+            u0, u1 = U[i, 0], U[i, 1]
+            out[i, 0] = 0.0 if static[i] >= PENALTY else 1.0
             v0, v1 = f.step * u0, f.step * u1
         else:
             out[i, 0] = 1.0  # standing still touches no static point
