@@ -86,34 +86,19 @@ def swept_thresholds(d, rho2, near_sq, s, r_eff2):
     return K
 
 
-@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate: a call costs 0.2-0.4 us
+_jit_inline = numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")
+
+
+@_jit_inline
 def static_infeasible(u0, u1, f):
     """Whether the step along (u0, u1) touches a near static point or leaves the shrunk bounds."""
-    for q in range(f.near_thresholds.shape[0]):  # swept step against the near static points
-        if u0 * f.near_columns[0, q] + u1 * f.near_columns[1, q] > f.near_thresholds[q]:
-            return True
-    if f.check_bounds:  # the step's end (hence, the box being convex, the step) leaves the shrunk bounds
-        x = f.x + f.step * u0
-        y = f.y + f.step * u1
-        if x < f.x_lo or x > f.x_hi or y < f.y_lo or y > f.y_hi:
-            return True
-    return False
+    return _one_heading(u0, u1, f, False, False) >= PENALTY
 
 
-@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate: a call costs 0.2-0.4 us
+@_jit_inline
 def infeasible(u0, u1, f):
     """Whether the step along (u0, u1) is infeasible (see the module docstring)."""
-    h, s = f.horizon, f.step
-    for k in range(f.moving_x.shape[0]):  # relative motion over the horizon against each moving point
-        wx = h * (s * u0 - f.moving_dx[k])
-        wy = h * (s * u1 - f.moving_dy[k])
-        ww = wx * wx + wy * wy + 1e-12
-        t = min(max((f.moving_x[k] * wx + f.moving_y[k] * wy) / ww, 0.0), 1.0)
-        dx = f.moving_x[k] - t * wx
-        dy = f.moving_y[k] - t * wy
-        if dx * dx + dy * dy < f.moving_contact_sq[k]:
-            return True
-    return static_infeasible(u0, u1, f)
+    return _one_heading(u0, u1, f, True, False) >= PENALTY
 
 
 @_jit
@@ -144,23 +129,74 @@ def moving_contact_steps(v0, v1, f, radius_sq):
     return first
 
 
-@numba.njit(cache=True, error_model="numpy", nogil=True, inline="always")  # per candidate, like infeasible
+@_jit_inline
 def step_cost(u0, u1, f):
     """What the layer adds to the Eq. 5 cost of the heading (u0, u1): ``PENALTY`` if it is infeasible, else the
     look-ahead term ``lookahead_weight · (1 − t/lookahead)²`` for a first predicted contact at t < lookahead
     steps (each moving point's contact distance as in :func:`infeasible`), else 0."""
-    if infeasible(u0, u1, f):
-        return PENALTY
-    L = f.lookahead
-    if L <= 0.0 or f.moving_x.shape[0] == 0:
-        return 0.0
-    v0, v1 = f.step * u0, f.step * u1
-    first = L
-    for k in range(f.moving_x.shape[0]):
-        first = min(first, contact_time(f.moving_x[k], f.moving_y[k], v0 - f.moving_dx[k], v1 - f.moving_dy[k],
-                                        f.moving_contact_sq[k]))
-    short = 1.0 - first / L
-    return f.lookahead_weight * short * short
+    return _one_heading(u0, u1, f, True, True)
+
+
+@_jit_inline
+def _one_heading(u0, u1, f, moving, lookahead):
+    """:func:`add_layer_costs` of the one heading (u0, u1)."""
+    U = np.empty((1, 2))
+    U[0, 0], U[0, 1] = u0, u1
+    out = np.zeros(1)
+    add_layer_costs(U, f, out, moving, lookahead)
+    return out[0]
+
+
+@_jit_inline
+def add_layer_costs(U, f, out, moving, lookahead):
+    """Adds to ``out[i]`` what the layer adds to the cost of the unit heading ``U[i]`` (rows (u0, u1)): ``PENALTY``
+    if its step is infeasible (the moving points tested only if ``moving``), else, if ``lookahead``,
+    :func:`step_cost`'s look-ahead term, else 0.
+
+    One implementation for a population (cost.population_cost) and for one heading (:func:`step_cost`,
+    :func:`infeasible`, :func:`static_infeasible`). The record's arrays are read once, not per heading: in a
+    loop over the candidates every read of an array from a record, and every inlined call that passes the
+    record or an array, costs its reference count, ~150 ns a candidate (docs/results/performance.md, "Twelfth
+    pass")."""
+    mx, my, mdx, mdy, mc = f.moving_x, f.moving_y, f.moving_dx, f.moving_dy, f.moving_contact_sq
+    near, K = f.near_columns, f.near_thresholds
+    h, s, L, w = f.horizon, f.step, f.lookahead, f.lookahead_weight
+    bounds, x0, y0, x_lo, y_lo, x_hi, y_hi = f.check_bounds, f.x, f.y, f.x_lo, f.y_lo, f.x_hi, f.y_hi
+    km = mx.shape[0] if moving else 0
+    for i in range(U.shape[0]):
+        u0, u1 = U[i, 0], U[i, 1]
+        bad = False
+        for k in range(km):  # relative motion over the horizon against each moving point
+            wx = h * (s * u0 - mdx[k])
+            wy = h * (s * u1 - mdy[k])
+            ww = wx * wx + wy * wy + 1e-12
+            t = min(max((mx[k] * wx + my[k] * wy) / ww, 0.0), 1.0)
+            dx = mx[k] - t * wx
+            dy = my[k] - t * wy
+            if dx * dx + dy * dy < mc[k]:
+                bad = True
+                break
+        if not bad:
+            for q in range(K.shape[0]):  # swept step against the near static points
+                if u0 * near[0, q] + u1 * near[1, q] > K[q]:
+                    bad = True
+                    break
+        if not bad and bounds:  # the step's end (hence, the box being convex, the step) leaves the shrunk bounds
+            x = x0 + s * u0
+            y = y0 + s * u1
+            bad = x < x_lo or x > x_hi or y < y_lo or y > y_hi
+        if bad:
+            out[i] += PENALTY
+        elif lookahead:
+            term = 0.0
+            if L > 0.0 and mx.shape[0] != 0:
+                v0, v1 = s * u0, s * u1
+                first = L
+                for k in range(mx.shape[0]):
+                    first = min(first, contact_time(mx[k], my[k], v0 - mdx[k], v1 - mdy[k], mc[k]))
+                short = 1.0 - first / L
+                term = w * short * short
+            out[i] += term
 
 
 @_jit
@@ -170,10 +206,15 @@ def escape_order(headings, f, radius):
     n = headings.shape[0]
     out = np.empty((n + 1, 3))
     r_eff_sq = f.moving_contact_sq.max() if f.moving_contact_sq.shape[0] else 0.0
+    U = np.empty((n, 2))
+    for i in range(n):
+        U[i, 0], U[i, 1] = math.cos(headings[i]), math.sin(headings[i])
+    static = np.zeros(n)
+    add_layer_costs(U, f, static, False, False)  # PENALTY where statically infeasible
     for i in range(n + 1):
         if i < n:
-            u0, u1 = math.cos(headings[i]), math.sin(headings[i])
-            out[i, 0] = 0.0 if static_infeasible(u0, u1, f) else 1.0
+            u0, u1 = U[i, 0], U[i, 1]
+            out[i, 0] = 0.0 if static[i] >= PENALTY else 1.0
             v0, v1 = f.step * u0, f.step * u1
         else:
             out[i, 0] = 1.0  # standing still touches no static point
