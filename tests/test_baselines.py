@@ -384,3 +384,18 @@ def test_wall_points_stay_bounded_for_a_huge_reach():
     assert np.all((np.abs(pts) <= 1e6).all(axis=1))
     small = _scan.wall_points((0.0, 0.0, 20.0, 10.0), np.array([8.0, 1.0]), 5.0)
     assert np.allclose(np.diff(np.sort(small[small[:, 1] == 0.0, 0])), 0.1)  # the usual spacing where it fits
+
+
+def test_wall_points_keep_the_usual_spacing_near_the_robot_for_a_long_reach():
+    """With more than MAX_WALL_POINTS x spacing of bound in reach the spacing grew along the whole wall, next to the
+    robot too (a 10 km wall and a 10 km lidar: 0.5 m, wider than a 0.2 m robot's disc, so dwa/tangentbug saw gaps
+    in the wall beside them; review15): within MAX_WALL_POINTS x spacing / 4 of the robot it stays ``spacing``."""
+    spacing = 0.1
+    for bounds, p in (((0.0, 0.0, 10_000.0, 10_000.0), (5_000.0, 0.5)), ((0.0, 0.0, 10_000.0, 10_000.0), (3.0, 0.5)),
+                      ((-1e6, -1e6, 1e6, 1e6), (0.0, -1e6 + 0.4))):
+        pts = _scan.wall_points(bounds, np.array(p), 1e4 if bounds[2] == 1e4 else 1e9, spacing)
+        assert len(pts) <= 4 * (_scan.MAX_WALL_POINTS + 4)
+        s = np.unique(pts[pts[:, 1] == bounds[1], 0])  # the wall the robot stands beside (corners twice: unique)
+        near = s[np.abs(s - p[0]) <= 100.0]
+        assert len(near) > 100 and np.diff(near).max() <= spacing * (1 + 1e-9)
+        assert bounds[0] <= s[0] and s[-1] <= bounds[2] and np.diff(s).max() <= (bounds[2] - bounds[0]) / 5000

@@ -33,10 +33,11 @@ def unit(angle) -> np.ndarray:
 
 
 MAX_WALL_POINTS = 20_000  # per side: beyond 2 km of bound within reach the spacing grows (a 1e9 m lidar asked for 82 GB)
+                          # away from the robot only: within a quarter of it (500 m) it stays ``spacing`` (review15)
 
 
 def wall_points(bounds, position: np.ndarray, reach: float, spacing: float = 0.1) -> np.ndarray:
-    """Points every ``spacing`` (coarser beyond ``MAX_WALL_POINTS`` a side) on the bounds within ``reach``, (n, 2)."""
+    """Points every ``spacing`` (beyond ``MAX_WALL_POINTS`` a side, coarser far from the robot) on the bounds within ``reach``, (n, 2)."""
     xmin, ymin, xmax, ymax = bounds
     x, y = float(position[0]), float(position[1])
     parts = []
@@ -53,12 +54,27 @@ def wall_points(bounds, position: np.ndarray, reach: float, spacing: float = 0.1
         a, b = max(lo, centre - half), min(hi, centre + half)
         if b < a:
             continue
-        step = max(spacing, (b - a) / MAX_WALL_POINTS)
-        s = np.arange(np.floor(a / step), np.ceil(b / step) + 1) * step
+        s = _wall_coordinates(a, b, centre, spacing)
         s = s[(s >= lo) & (s <= hi)]
         f = np.full_like(s, fixed)
         parts.append(np.column_stack((f, s)) if is_x else np.column_stack((s, f)))
     return np.concatenate(parts) if parts else np.empty((0, 2))
+
+
+def _wall_coordinates(a: float, b: float, centre: float, spacing: float) -> np.ndarray:
+    """Coordinates along a wall from ``a`` to ``b``, every ``spacing``; beyond MAX_WALL_POINTS of them, every
+    ``spacing`` within MAX_WALL_POINTS x spacing / 4 of ``centre`` (the robot's) and MAX_WALL_POINTS / 2 evenly
+    beyond (a coarse grid next to the robot left gaps a disc fitted through; review15)."""
+    if (b - a) / MAX_WALL_POINTS <= spacing:
+        return np.arange(np.floor(a / spacing), np.ceil(b / spacing) + 1) * spacing
+    w = MAX_WALL_POINTS * spacing / 4
+    fa, fb = max(a, centre - w), min(b, centre + w)
+    coarse = (b - a) / (MAX_WALL_POINTS // 2)
+    s = np.arange(np.floor(a / coarse), np.ceil(b / coarse) + 1) * coarse
+    if fb < fa:
+        return s
+    fine = np.arange(np.floor(fa / spacing), np.ceil(fb / spacing) + 1) * spacing
+    return np.concatenate((s[s < fine[0]], fine, s[s > fine[-1]]))
 
 
 def obstacle_points(obs: Observation, task: Task, extra: np.ndarray | None = None) -> np.ndarray:
