@@ -601,3 +601,47 @@ class MotionTrackerOracle:
                             "missed": tr["missed"] + 1})
         self.tracks = new if len(points) else []
         return TrackResult(labels, cent, vel, moving, moving[labels], False, True)
+
+
+def layer_cost_oracle(u0, u1, f, moving=True, lookahead=True):
+    """What the feasibility layer adds for the unit heading (u0, u1) of the record ``f`` (feasibility.Feasibility),
+    test by test as the per-heading kernels read before they became one population loop (speed12): PENALTY if a
+    moving point (only if ``moving``) comes within its contact distance over the horizon, or the swept step meets a
+    near static point, or its end leaves the shrunk bounds; else (if ``lookahead``) the look-ahead term."""
+    from vulturenav.planners.metaheuristic import PENALTY
+
+    h, s = f.horizon, f.step
+    bad = False
+    for k in range(len(f.moving_x) if moving else 0):
+        wx, wy = h * (s * u0 - f.moving_dx[k]), h * (s * u1 - f.moving_dy[k])
+        ww = wx * wx + wy * wy + 1e-12
+        t = (f.moving_x[k] * wx + f.moving_y[k] * wy) / ww
+        t = 0.0 if not t > 0.0 else min(t, 1.0)  # a NaN heading: no contact below (contact_sq < |q|^2)
+        dx, dy = f.moving_x[k] - t * wx, f.moving_y[k] - t * wy
+        bad = bad or dx * dx + dy * dy < f.moving_contact_sq[k]
+    for q in range(len(f.near_thresholds)):
+        bad = bad or u0 * f.near_columns[0, q] + u1 * f.near_columns[1, q] > f.near_thresholds[q]
+    if f.check_bounds:
+        x, y = f.x + s * u0, f.y + s * u1
+        bad = bad or x < f.x_lo or x > f.x_hi or y < f.y_lo or y > f.y_hi
+    if bad:
+        return PENALTY
+    L = f.lookahead
+    if not lookahead or L <= 0.0 or len(f.moving_x) == 0:
+        return 0.0
+    first = L
+    for k in range(len(f.moving_x)):  # the earliest τ >= 0 with |q − τ·w| = contact, w the relative motion a step
+        qx, qy = f.moving_x[k], f.moving_y[k]
+        wx, wy = s * u0 - f.moving_dx[k], s * u1 - f.moving_dy[k]
+        c = qx * qx + qy * qy - f.moving_contact_sq[k]
+        a, b = wx * wx + wy * wy, -2.0 * (qx * wx + qy * wy)
+        disc = b * b - 4.0 * a * c
+        if c <= 0.0:
+            t = 0.0
+        elif a > 1e-18 and b < 0.0 and disc >= 0.0:
+            t = (-b - math.sqrt(disc)) / (2.0 * a)
+        else:
+            t = math.inf
+        first = min(first, t)
+    short = 1.0 - first / L
+    return f.lookahead_weight * short * short

@@ -479,3 +479,44 @@ def test_without_the_memory_the_static_points_are_this_scans_hits_within_reach(t
         assert len(percept.static) or not (tracking and beams == 180 and step < 3)  # not vacuous: walls in reach
         bumped = sensing.memory.version > version
         assert bumped == bool(len(seen)) if step == 0 else not (step == 2 and tracking and bumped)  # step 2 = step 0
+
+
+@pytest.mark.parametrize("case", ["all", "static only", "movers only", "bounds only", "empty", "no look-ahead"])
+def test_the_layer_kernels_are_the_per_heading_oracle_bit_for_bit(case):
+    """feasibility.add_layer_costs (compiled, over a population with NaN headings), step_cost, infeasible,
+    static_infeasible and escape_order's static column equal oracles.layer_cost_oracle (the per-heading tests as
+    they read before speed12) bit for bit, in each case the population test runs in (cost.population_cost);
+    the test above compares the kernels with one another only (review15)."""
+    from oracles import layer_cost_oracle
+
+    rng = np.random.default_rng(7)
+    k = 0 if case in ("static only", "bounds only", "empty") else 4
+    m = 0 if case in ("movers only", "bounds only", "empty") else 7
+    far = rng.uniform(4.0, 6.0, k) * (np.arange(k) % 2)  # every other mover beyond the horizon, within look-ahead
+    ang = rng.uniform(-np.pi, np.pi, k)
+    mx, my = rng.uniform(-1.2, 1.2, (2, k)) + far * np.array([np.cos(ang), np.sin(ang)])
+    mdx, mdy = rng.uniform(-0.1, 0.1, (2, k))
+    contact = np.minimum(0.3 ** 2, (mx * mx + my * my) * (1 - 1e-9))  # as feasibility() makes them
+    near = rng.uniform(-0.3, 0.3, (2, m))
+    K = np.hypot(*near) * rng.uniform(0.85, 1.0, m)
+    bounds = case in ("all", "bounds only")
+    lookahead = 0.0 if case == "no look-ahead" else 40.0
+    f = feas.Feasibility(True, near, K, mx, my, mdx, mdy, contact, 10.0, 0.2, 0.1, 0.1, bounds, 0.0, 0.0, 3.0, 3.0,
+                         lookahead, 0.2)
+    th = np.concatenate((rng.uniform(-np.pi, np.pi, 400), [np.nan, np.inf]))
+    with np.errstate(invalid="ignore"):
+        U = np.column_stack((np.cos(th), np.sin(th)))
+    base = rng.uniform(0, 5, len(th))
+    out = base.copy()
+    feas.add_layer_costs(U, f, out, True, True)
+    ref = np.array([layer_cost_oracle(u0, u1, f) for u0, u1 in U])
+    assert (out == base + ref).all()
+    assert (np.array([feas.step_cost(u0, u1, f) for u0, u1 in U]) == ref).all()
+    assert (np.array([feas.infeasible(u0, u1, f) for u0, u1 in U]) == (ref >= PENALTY)).all()
+    static = np.array([layer_cost_oracle(u0, u1, f, moving=False) >= PENALTY for u0, u1 in U])
+    assert (np.array([feas.static_infeasible(u0, u1, f) for u0, u1 in U]) == static).all()
+    assert (feas.escape_order(th[:400], f, 0.2)[:400, 0] == ~static[:400]).all()
+    if case != "empty":
+        assert 0 < static.sum() + (ref >= PENALTY).sum() and (ref < PENALTY).any()
+    if k and lookahead:
+        assert ((ref > 0) & (ref < PENALTY)).any()  # the look-ahead term is met
