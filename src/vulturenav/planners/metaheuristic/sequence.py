@@ -38,7 +38,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-from vulturenav.planners.metaheuristic.feasibility import Feasibility, contact_time, static_infeasible
+from vulturenav.planners.metaheuristic.feasibility import PENALTY, Feasibility, add_layer_costs, contact_time
 
 HORIZON_SHARE = 1.5  # the plans' horizon, in units of the contact look-ahead (contact_lookahead: 4 s -> 6 s)
 HEADINGS = 16  # headings of the first moves (each at full and half speed)
@@ -236,8 +236,13 @@ def search(f, heading0, fraction0, sx, sy, sc2, box, gx, gy, horizon, firsts, co
                 break
     if kept >= H or used > budget:
         return heading0, fraction0, kept, kept, False, used
-    for k in range(2, n1):  # the fan: along headings whose full step the one-step swept test allows
-        ok1[k] = not static_infeasible(math.cos(h1[k]), math.sin(h1[k]), f)
+    U = np.empty((max(n1 - 2, 0), 2))  # the fan: along headings whose full step the one-step swept test allows
+    for k in range(2, n1):
+        U[k - 2, 0], U[k - 2, 1] = math.cos(h1[k]), math.sin(h1[k])
+    static = np.zeros(U.shape[0])
+    add_layer_costs(U, f, static, False, False)  # PENALTY where statically infeasible, in one loop (review15)
+    for k in range(2, n1):
+        ok1[k] = static[k - 2] < PENALTY
     used = _held(1, n1, w1x, w1y, ok1, held, wall, T, firsts, mx, my, mdx, mdy, mc2, sx, sy, sc2, box, used, budget)
     # else the first move of the first clear plan in order of its end's distance to the goal (the one-step
     # choice's own plans included: then it stands); a plan is dropped at its first contact within H
