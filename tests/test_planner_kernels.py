@@ -163,6 +163,10 @@ def test_a_packed_track_state_unpacks_to_the_same_arrays_bit_for_bit(n, k):
     tracker = Tracker((-5, -5, 5, 5), dt=0.1, gap=0.6, history_cell=0.15, gate=1.5, speed_threshold=0.25)
     tracker.state = state  # Tracker.state reads and writes the packed array
     assert all(np.array_equal(a, b) for a, b in zip(tracker.state, state))
+    for field, short in (("start", start[:-1]), ("age", state.age[:-1]), ("velocity", state.velocity[:0])):
+        if k or field == "start":  # a track state of mismatched lengths was packed reading past an array's end
+            with pytest.raises(ValueError, match="pack_state"):
+                tracker.state = state._replace(**{field: short})
 
 
 @settings(max_examples=40, deadline=None)

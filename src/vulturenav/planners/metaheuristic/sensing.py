@@ -204,6 +204,9 @@ def empty_track_state() -> TrackState:
 def pack_state(points, start, centroids, velocity, age, missed, streak):
     """The seven arrays of a TrackState as one float64 array (:func:`unpack_state` reads it back)."""
     n, k = points.shape[0], centroids.shape[0]
+    if (start.shape[0] != k + 1 or velocity.shape[0] != k or age.shape[0] != k or missed.shape[0] != k
+            or streak.shape[0] != k):  # compiled code does not check bounds: a short array was read past its end
+        raise ValueError("pack_state: start needs k + 1 entries, velocity, age, missed and streak k (k centroids)")
     out = np.empty(2 + 2 * n + 4 * k + (k + 1) + 3 * k)
     out[0], out[1] = n, k
     o = 2
