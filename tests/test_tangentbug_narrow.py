@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from oracles import static_shapes, step_is_contact_free
 
@@ -74,5 +75,10 @@ def test_the_reason_for_giving_up_while_following_names_its_cause():
     assert planner.why_stop() == "no way to move"
     planner.follow_path = [(3.0 + 0.1 * k, 1.0, 0.0) for k in range(30)] + [(3.0, 1.0, 0.0)]
     assert planner.why_stop() == "loop closed"
+    a = np.linspace(0, 4 * np.pi, 80)  # twice round a 0.3 m pillar: every point within loop_radius, a loop all the same
+    planner.follow_path = [(3.0 + 0.3 * np.cos(t), 1.0 + 0.3 * np.sin(t), t + np.pi / 2) for t in a]
+    assert planner.why_stop() == "loop closed"
+    planner.follow_path = [(3.0 + 0.01 * (k % 2), 1.0, 0.0) for k in range(40)]  # jiggling on the spot
+    assert planner.why_stop() == "no way to move"
     planner.follow_steps = 51
     assert planner.why_stop() == "follow step limit"

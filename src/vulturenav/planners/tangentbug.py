@@ -279,9 +279,10 @@ class TangentBugPlanner(Planner):
         if self.follow_steps > self.options.max_follow_steps:
             return "follow step limit"
         path = np.asarray(self.follow_path)
-        here = path[-1, :2]
-        if np.all(np.hypot(path[:, 0] - here[0], path[:, 1] - here[1]) < self.options.loop_radius):
-            return "no way to move"  # e.g. a corridor no wider than 2(r + margin): the loop test met the same spot
+        # travelled less than loop_radius in all: e.g. a corridor no wider than 2(r + margin), the loop test met the
+        # same spot; not the points' spread (a loop round a pillar narrower than loop_radius is a loop; review15)
+        if len(path) < 2 or np.hypot(*np.diff(path[:, :2], axis=0).T).sum() < self.options.loop_radius:
+            return "no way to move"
         return "loop closed"
 
     def loop_closed(self, obs: Observation) -> bool:
