@@ -165,6 +165,7 @@ def _compute(scenario: sc.Scenario, seed: int, quad_segs: int) -> ReferencePath:
 
     start, goal = tuple(map(float, scenario.robot.start)), tuple(map(float, scenario.target.position))
     unreachable = ReferencePath(math.inf, np.zeros((0, 2)))
+    too_large = ReferencePath(math.nan, np.zeros((0, 2)))  # beyond MAX_CORNERS or MAX_TANGENT_PAIRS: not computed
     if any(o.type == "occupancy_grid" for o in scenario.obstacles):  # A* on the grid (gridmap.py)
         from vulturenav.gridmap import grid_reference
 
@@ -180,14 +181,14 @@ def _compute(scenario: sc.Scenario, seed: int, quad_segs: int) -> ReferencePath:
     if checker.covers(LineString([start, goal])):
         return ReferencePath(math.dist(start, goal), np.array([start, goal]))
     corners, before, after = _reflex_corners(home)
-    if len(corners) > MAX_CORNERS:  # the graph's pairs grow with the square of the corners: not computed
-        return ReferencePath(math.nan, np.zeros((0, 2)))
+    if len(corners) > MAX_CORNERS:  # the graph's pairs grow with the square of the corners
+        return too_large
     xy = np.concatenate([np.array([start, goal]), corners])
     ends = np.array([start, goal])  # the start and the target bend nowhere: their neighbours are themselves
     before, after = np.concatenate([ends, before]), np.concatenate([ends, after])
     pairs = _tangent_pairs(xy, before, after)
     if pairs is None:
-        return ReferencePath(math.nan, np.zeros((0, 2)))
+        return too_large
     i, j = pairs
     lines = shapely.linestrings(np.stack([xy[i], xy[j]], axis=1))
     ok = shapely.covers(checker, lines)

@@ -99,7 +99,7 @@ def replay(row: dict, spec: dict):
     # never more steps than the row says the episode ran (the same episode, as episodes are deterministic): a
     # store is a file someone gave us, and 100 scenes at 1,000,000 steps each could keep a report busy for days
     steps = row.get("steps")
-    budget = max(1, steps) if isinstance(steps, int) and not isinstance(steps, bool) else row["max_steps"]
+    budget = row["max_steps"] if steps is None else max(1, steps)  # Store.rows checked it: an int or None
     if row["max_steps"] is not None:
         budget = min(budget, row["max_steps"])
     return scenario, simulate(scenario, make_planner(row["planner_name"], options), row["seed"],

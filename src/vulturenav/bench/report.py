@@ -117,7 +117,7 @@ def csv_cell(value):
         return value
     stripped = value.lstrip(" \n\v\f\u00a0\u3000")  # a spreadsheet may trim spaces before it parses
     first = unicodedata.normalize("NFKC", stripped[:1])  # '＝', '﹦', '＋', '－', '＠' read as '=', '+', '-', '@'
-    return "'" + value if value.startswith(FORMULA_STARTS) or first.startswith(FORMULA_STARTS) else value
+    return "'" + value if first.startswith(FORMULA_STARTS) else value  # lstrip keeps every formula start
 
 
 def _write_csv(path: Path, records: list[dict]) -> None:

@@ -49,6 +49,28 @@ from vulturenav.planners.base import Planner, PlannerOptions, register, warm_up_
 LOOP_SAME_WAY = np.pi / 4  # ours: 'going the same way' = headings within 45 deg (90 deg matched a pocket's U-turn)
 
 
+class PoseTrail:
+    """The (x, y, heading) poses of a path, appended in amortised O(1) and read as an (n, 3) array view (a list
+    converted whole at each step made the loop tests O(steps) in Python a step)."""
+
+    def __init__(self) -> None:
+        self._buf = np.empty((64, 3))
+        self._n = 0
+
+    def append(self, x: float, y: float, heading: float) -> None:
+        """Add one pose, doubling the buffer when it is full."""
+        if self._n == len(self._buf):
+            self._buf = np.concatenate((self._buf, np.empty_like(self._buf)))
+        self._buf[self._n] = x, y, heading
+        self._n += 1
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+        return np.asarray(self._buf[: self._n], dtype=dtype)
+
+
 class TangentBugOptions(PlannerOptions):
     """Options of the `tangentbug` planner."""
 
@@ -78,8 +100,8 @@ class TangentBugPlanner(Planner):
         self.mode = "motion_to_goal"
         self.h_best = math.inf
         self.side = 1  # +1: boundary kept on the left, -1: on the right
-        self.follow_path: list[tuple[float, float, float]] = []
-        self.goal_path: list[tuple[float, float, float]] = []  # (x, y, heading) of the motion-to-goal steps (ours)
+        self.follow_path = PoseTrail()
+        self.goal_path = PoseTrail()  # the motion-to-goal steps' poses (ours)
         self.goal_path_target = np.full(2, np.nan)  # the target's position when goal_path began
         self.follow_steps = 0
         self.d_followed = math.inf
@@ -211,7 +233,7 @@ class TangentBugPlanner(Planner):
         turn = float(wrap(toward - goal_dir))
         self.side = -1 if turn > 0 else 1  # passing on the left keeps the boundary on the right
         self.mode = "follow"
-        self.follow_path = []
+        self.follow_path = PoseTrail()
         self.follow_steps = 0
         self.d_followed = min(float(np.hypot(*(obs.target - obs.position))), d_followed)
         cmd = self._follow(obs, pts)
@@ -292,17 +314,17 @@ class TangentBugPlanner(Planner):
     def came_round_to_goal(self, obs: Observation) -> bool:
         """True when motion to goal is back on its own path, going the same way, the target not having moved (ours)."""
         if not np.hypot(*(obs.target - self.goal_path_target)) < self.options.loop_radius:  # also NaN: a new path
-            self.goal_path, self.goal_path_target = [], np.array(obs.target, dtype=float)
+            self.goal_path, self.goal_path_target = PoseTrail(), np.array(obs.target, dtype=float)
         return self.came_round(self.goal_path, obs)
 
-    def came_round(self, path: list, obs: Observation) -> bool:
+    def came_round(self, path: PoseTrail, obs: Observation) -> bool:
         """Append the robot's pose to ``path``; True when it is back on an older part of it, going the same way."""
         o = self.options
-        path.append((obs.position[0], obs.position[1], obs.heading))
+        path.append(obs.position[0], obs.position[1], obs.heading)
         old = len(path) - max(10, int(4 * o.loop_radius / self.step_len))
         if old <= 0:
             return False
-        past = np.asarray(path[:old])
+        past = np.asarray(path)[:old]
         near = np.hypot(past[:, 0] - obs.position[0], past[:, 1] - obs.position[1]) < o.loop_radius
         same_way = np.abs(wrap(past[:, 2] - obs.heading)) < LOOP_SAME_WAY
         return bool(np.any(near & same_way))

@@ -19,12 +19,12 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.collections import EllipseCollection, LineCollection  # noqa: E402
+from matplotlib.collections import LineCollection  # noqa: E402
 from matplotlib.patches import Circle, Wedge  # noqa: E402
 
 from vulturenav.core import Episode  # noqa: E402
 from vulturenav.outputs import replacing  # noqa: E402
-from vulturenav.viz.plot import _aspect, draw_static_map, mpl_text  # noqa: E402
+from vulturenav.viz.plot import _aspect, discs, draw_static_map, mpl_text  # noqa: E402
 from vulturenav.viz.replay import Frame, frames, load  # noqa: E402
 from vulturenav.world import World  # noqa: E402
 
@@ -81,9 +81,8 @@ class SceneRenderer:
         # the moving discs and their trails as one collection each: an artist per disc took over a second a frame
         # for 10,000 discs (a 600-frame GIF ran for more than 10 minutes; probe10)
         radii = np.asarray(world.movers.radius, dtype=float)
-        self.movers = EllipseCollection(2 * radii, 2 * radii, np.zeros_like(radii), units="xy",
-                                        offsets=np.zeros((len(radii), 2)), offset_transform=ax.transData,
-                                        facecolors="tab:orange", edgecolors="k", linewidths=0.5, alpha=0.9, zorder=6)
+        self.movers = discs(ax, np.zeros((len(radii), 2)), radii, facecolors="tab:orange", edgecolors="k",
+                            linewidths=0.5, alpha=0.9, zorder=6)
         ax.add_collection(self.movers)
         self.trails = LineCollection([], colors="tab:orange", lw=1.0, alpha=0.6, zorder=5)
         ax.add_collection(self.trails)

@@ -3,7 +3,7 @@ command sequences among moving obstacles.
 
 The one-step ranking (Eq. 5 with the feasibility test and its contact look-ahead) scores each heading as if
 the robot drove on along it; some crowds need a *sequence* of moves — step aside to the wall, then wait for
-the disc to pass — that no single held heading shows (docs/planner.md, "Scenes beyond the families"). Each
+the disc to pass — that no single held heading shows (docs/results/crowds.md, "The sequence look-ahead"). Each
 optimising step with a moving point in view, the one-step choice is tested as the first move of a *plan*:
 
     plan = (first move for T1 steps, then a second move held to the horizon H)
@@ -21,7 +21,8 @@ goal and the first move of the first clear one is taken (mode ``…+seq``; the o
 plan is one of its own); with no clear plan the one-step ranking and its fallback decide, as without the option.
 
 Static safety: a first move at full or half speed is only tried along a heading whose *full* step the
-one-step swept test (:func:`feasibility.static_infeasible`) finds feasible, and stopping moves into nothing,
+one-step swept test (:func:`feasibility.add_layer_costs` without the moving points, as
+:func:`feasibility.static_infeasible`) finds feasible, and stopping moves into nothing,
 so no move infeasible against a static point is taken where the one-step choice was feasible.
 Work is bounded whatever the input: no contact evaluation (a point against one piece of a plan, closed form) is
 begun once ``BUDGET`` are made in the step, so at most ``BUDGET`` + one plan's points; a plan is dropped at the
